@@ -1,0 +1,2 @@
+//! Monodromy benchmark (filled in by the Floquet engine).
+fn main() {}

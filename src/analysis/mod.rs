@@ -1,0 +1,1 @@
+//! Trim, time simulation and linearization about the periodic trim orbit.

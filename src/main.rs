@@ -1,0 +1,2 @@
+//! The `tiltsweep` command line: a thin layer over the library.
+fn main() {}

@@ -1,0 +1,179 @@
+//! Errors in user input: every message names the file, the key path and the value.
+
+use std::fmt;
+
+/// One problem found in an input file: which file, which key, what value, what is wrong.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct InputIssue {
+    /// The file the value came from (or `<inline>`, `<command line>`).
+    pub file: String,
+    /// Dotted key path, e.g. `rotor.radius_m` or `grid.tilt_deg.step`.
+    pub key: String,
+    /// The offending value as written (or as parsed).
+    pub value: String,
+    /// What is wrong with it and, where possible, what would be right.
+    pub message: String,
+}
+
+impl InputIssue {
+    /// A new issue.
+    pub fn new(
+        file: impl Into<String>,
+        key: impl Into<String>,
+        value: impl fmt::Display,
+        message: impl Into<String>,
+    ) -> Self {
+        Self {
+            file: file.into(),
+            key: key.into(),
+            value: value.to_string(),
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for InputIssue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.value.is_empty() {
+            write!(f, "{}: {}: {}", self.file, self.key, self.message)
+        } else {
+            write!(
+                f,
+                "{}: {} = {}: {}",
+                self.file, self.key, self.value, self.message
+            )
+        }
+    }
+}
+
+/// All problems found in one input file (never empty when returned as an error).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub struct InputError {
+    /// The problems, in the order found.
+    pub issues: Vec<InputIssue>,
+}
+
+impl InputError {
+    /// An error with a single issue.
+    pub fn single(issue: InputIssue) -> Self {
+        Self {
+            issues: vec![issue],
+        }
+    }
+}
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, issue) in self.issues.iter().enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "{issue}")?;
+        }
+        Ok(())
+    }
+}
+
+/// Collects issues while validating, with a key prefix for nested tables.
+#[derive(Debug)]
+pub struct Validator {
+    file: String,
+    issues: Vec<InputIssue>,
+}
+
+impl Validator {
+    /// A validator for values read from `file`.
+    pub fn new(file: impl Into<String>) -> Self {
+        Self {
+            file: file.into(),
+            issues: Vec::new(),
+        }
+    }
+
+    /// Records a problem.
+    pub fn issue(&mut self, key: &str, value: impl fmt::Display, message: impl Into<String>) {
+        self.issues
+            .push(InputIssue::new(self.file.clone(), key, value, message));
+    }
+
+    /// Requires a finite value strictly greater than zero.
+    pub fn positive(&mut self, key: &str, value: f64) {
+        if !(value.is_finite() && value > 0.0) {
+            self.issue(key, value, "must be a finite number > 0");
+        }
+    }
+
+    /// Requires a finite value greater than or equal to zero.
+    pub fn non_negative(&mut self, key: &str, value: f64) {
+        if !(value.is_finite() && value >= 0.0) {
+            self.issue(key, value, "must be a finite number >= 0");
+        }
+    }
+
+    /// Requires a finite value.
+    pub fn finite(&mut self, key: &str, value: f64) {
+        if !value.is_finite() {
+            self.issue(key, value, "must be a finite number");
+        }
+    }
+
+    /// Requires `lo <= value <= hi`.
+    pub fn in_range(&mut self, key: &str, value: f64, lo: f64, hi: f64) {
+        if !(value.is_finite() && value >= lo && value <= hi) {
+            self.issue(key, value, format!("must lie in [{lo}, {hi}]"));
+        }
+    }
+
+    /// The file name used in messages.
+    #[must_use]
+    pub fn file(&self) -> &str {
+        &self.file
+    }
+
+    /// Ok if nothing was recorded, otherwise all issues.
+    pub fn finish(self) -> Result<(), InputError> {
+        if self.issues.is_empty() {
+            Ok(())
+        } else {
+            Err(InputError {
+                issues: self.issues,
+            })
+        }
+    }
+}
+
+/// Turns a TOML parse or schema error into an [`InputError`] naming file, key and value.
+#[must_use]
+pub fn from_toml_error(file: &str, source: &str, err: &toml::de::Error) -> InputError {
+    let mut key = String::from("<document>");
+    let mut value = String::new();
+    if let Some(span) = err.span() {
+        let text = source.get(span.clone()).unwrap_or("").trim();
+        value = text.chars().take(60).collect();
+        // The key is the identifier before '=' on the line of the error, when there is one.
+        let line_start = source[..span.start].rfind('\n').map_or(0, |i| i + 1);
+        let line_end = source[span.start..]
+            .find('\n')
+            .map_or(source.len(), |i| span.start + i);
+        let line = &source[line_start..line_end];
+        let table = source[..line_start]
+            .lines()
+            .rev()
+            .map(str::trim)
+            .find(|l| l.starts_with('['))
+            .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+        if let Some((k, v)) = line.split_once('=') {
+            key = match table {
+                Some(t) => format!("{t}.{}", k.trim()),
+                None => k.trim().to_string(),
+            };
+            if value.is_empty() || value.contains('\n') {
+                value = v.trim().chars().take(60).collect();
+            }
+        } else {
+            key = line.trim().to_string();
+        }
+    }
+    let message = err.message().to_string();
+    InputError::single(InputIssue::new(file, key, value, message))
+}

@@ -1,0 +1,4 @@
+//! The aeroelastic model: aircraft and airfoil input, state layout, kinematics, loads, inflow.
+
+pub mod input;
+pub mod scalar;

@@ -1,0 +1,1 @@
+//! Stability of periodic linear systems: multi-blade coordinates, Floquet theory, test systems.
