@@ -1,1 +1,4 @@
 //! Trim, time simulation and linearization about the periodic trim orbit.
+
+pub mod linearize;
+pub mod trim;

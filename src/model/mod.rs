@@ -1,4 +1,12 @@
 //! The aeroelastic model: aircraft and airfoil input, state layout, kinematics, loads, inflow.
+//!
+//! [`system::Model::residual`] is the one residual `G(x, x', psi) = 0` used by time
+//! simulation, trim and linearization.
 
+pub mod aircraft;
 pub mod input;
+pub mod kinematics;
+pub mod layout;
+pub mod quadrature;
 pub mod scalar;
+pub mod system;

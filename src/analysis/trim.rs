@@ -1,0 +1,426 @@
+//! Wind-tunnel trim (paper section 6.1) by Fourier collocation on the periodic orbit.
+//!
+//! Unknowns: the state at `N` equally spaced azimuths over one period of the multi-blade
+//! system and the three pitch controls. Equations: the residual at every collocation point with
+//! `x'` from the Fourier differentiation matrix, plus the trim targets: the period-mean thrust
+//! coefficient equals its target and the period-mean first-harmonic flapping `beta_1c`,
+//! `beta_1s` is zero. Newton's method with the exact (dual-number) Jacobian and a backtracking
+//! line search, warm-started from a neighbouring solution. The time-domain auto-pilot of the
+//! paper (eq. 31) is in [`crate::analysis::simulate`]; the two agree (tested).
+
+use super::linearize::{JacobianScratch, jacobians};
+use crate::model::system::{Controls, FlightCondition, Model, ModelError, RotorOutputs};
+use faer::Mat;
+use faer::linalg::solvers::Solve;
+use std::f64::consts::PI;
+
+/// Why a trim failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrimError {
+    /// Newton did not reach the tolerance within the iteration cap.
+    #[error(
+        "trim did not converge: residual {residual_norm:.3e} after {iterations} iterations (tolerance {tolerance:.1e})"
+    )]
+    NotConverged {
+        /// Final scaled residual norm (max norm).
+        residual_norm: f64,
+        /// Iterations taken.
+        iterations: usize,
+        /// Tolerance asked for.
+        tolerance: f64,
+    },
+    /// The line search found no decrease of the residual.
+    #[error(
+        "trim stalled: no decrease of the residual {residual_norm:.3e} at iteration {iterations}"
+    )]
+    Stalled {
+        /// Residual norm where it stalled.
+        residual_norm: f64,
+        /// Iteration.
+        iterations: usize,
+    },
+    /// The model failed (non-finite loads).
+    #[error("model evaluation failed during trim: {0}")]
+    Model(#[from] ModelError),
+    /// Momentum inflow had no solution.
+    #[error(
+        "momentum inflow did not converge for C_T = {thrust_coefficient}, mu = {mu}, mu_z = {mu_z}"
+    )]
+    Inflow {
+        /// Thrust coefficient.
+        thrust_coefficient: f64,
+        /// Advance ratio.
+        mu: f64,
+        /// Axial ratio.
+        mu_z: f64,
+    },
+}
+
+/// Settings of the periodic trim solver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrimSettings {
+    /// Collocation points over one period (odd).
+    pub points: usize,
+    /// Newton iteration cap.
+    pub max_iterations: usize,
+    /// Tolerance on the max norm of the scaled residual.
+    pub tolerance: f64,
+}
+
+impl TrimSettings {
+    /// The settings of an aircraft file's `[trim]` table.
+    #[must_use]
+    pub fn from_model(model: &Model) -> Self {
+        Self {
+            points: model.spec.trim.collocation_points,
+            max_iterations: model.spec.trim.max_iterations,
+            tolerance: model.spec.trim.tolerance,
+        }
+    }
+}
+
+/// A trimmed periodic orbit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrimSolution {
+    /// Flight condition it was computed for (with the uniform inflow used, if any).
+    pub condition: FlightCondition,
+    /// Trimmed controls (rad).
+    pub controls: Controls<f64>,
+    /// Period of the orbit in psi.
+    pub period: f64,
+    /// State at the collocation azimuths `psi_k = k period / N` (N x n).
+    pub states: Vec<Vec<f64>>,
+    /// Rotor outputs at the collocation azimuths.
+    pub outputs: Vec<RotorOutputs<f64>>,
+    /// Newton iterations used.
+    pub iterations: usize,
+    /// Final scaled residual norm.
+    pub residual_norm: f64,
+    /// Target thrust coefficient.
+    pub target_thrust_coefficient: f64,
+}
+
+impl TrimSolution {
+    /// Period-mean thrust coefficient.
+    #[must_use]
+    pub fn mean_thrust_coefficient(&self) -> f64 {
+        self.outputs
+            .iter()
+            .map(|o| o.thrust_coefficient)
+            .sum::<f64>()
+            / self.outputs.len() as f64
+    }
+    /// Period-mean of state `i`.
+    #[must_use]
+    pub fn mean_state(&self, i: usize) -> f64 {
+        self.states.iter().map(|x| x[i]).sum::<f64>() / self.states.len() as f64
+    }
+    /// Period-mean inflow ratio.
+    #[must_use]
+    pub fn mean_inflow(&self) -> f64 {
+        self.outputs.iter().map(|o| o.inflow_mean).sum::<f64>() / self.outputs.len() as f64
+    }
+    /// The state and its psi-derivative at any azimuth by trigonometric interpolation.
+    #[must_use]
+    pub fn state_at(&self, psi: f64) -> (Vec<f64>, Vec<f64>) {
+        trig_interpolate(&self.states, self.period, psi)
+    }
+}
+
+/// Fourier differentiation matrix for `n` (odd) equally spaced points over `period`.
+#[must_use]
+pub fn fourier_differentiation(n: usize, period: f64) -> Vec<Vec<f64>> {
+    let mut d = vec![vec![0.0; n]; n];
+    for (k, row) in d.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            if k != j {
+                let diff = k as f64 - j as f64;
+                let sign = if (k + n - j) % 2 == 0 { 1.0 } else { -1.0 };
+                *v = PI / period * sign / (PI * diff / n as f64).sin();
+            }
+        }
+    }
+    d
+}
+
+/// Trigonometric interpolation of equally spaced periodic samples (odd count): value and
+/// derivative at `psi`.
+#[must_use]
+pub fn trig_interpolate(samples: &[Vec<f64>], period: f64, psi: f64) -> (Vec<f64>, Vec<f64>) {
+    let n = samples.len();
+    let dim = samples.first().map_or(0, Vec::len);
+    let w = 2.0 * PI / period;
+    let mut value = vec![0.0; dim];
+    let mut deriv = vec![0.0; dim];
+    let harmonics = (n - 1) / 2;
+    for (j, sample) in samples.iter().enumerate() {
+        let t = psi - period * j as f64 / n as f64;
+        // Dirichlet kernel: (1 + 2 sum cos(m w t)) / n, and its derivative.
+        let mut kernel = 1.0;
+        let mut dkernel = 0.0;
+        for m in 1..=harmonics {
+            let mf = m as f64;
+            let (s, c) = (mf * w * t).sin_cos();
+            kernel += 2.0 * c;
+            dkernel -= 2.0 * mf * w * s;
+        }
+        kernel /= n as f64;
+        dkernel /= n as f64;
+        for i in 0..dim {
+            value[i] += sample[i] * kernel;
+            deriv[i] += sample[i] * dkernel;
+        }
+    }
+    (value, deriv)
+}
+
+/// Momentum-theory uniform inflow: `lambda_i = C_T / (2 sqrt(mu^2 + (mu_z + lambda_i)^2))`,
+/// by Newton's method (at most 100 iterations).
+pub fn momentum_inflow(thrust_coefficient: f64, mu: f64, mu_z: f64) -> Result<f64, TrimError> {
+    let ct = thrust_coefficient;
+    // The hover value is an upper bound of the positive root for climb and forward flight,
+    // and Newton's iteration on this convex function converges from above.
+    let mut lam = (ct.abs() / 2.0).sqrt();
+    for _ in 0..100 {
+        let vt = (mu * mu + (mu_z + lam).powi(2)).sqrt();
+        let f = lam - ct / (2.0 * vt);
+        let df = 1.0 + ct * (mu_z + lam) / (2.0 * vt.powi(3));
+        let step = f / df;
+        lam -= step;
+        if step.abs() < 1e-14 {
+            return Ok(lam);
+        }
+    }
+    Err(TrimError::Inflow {
+        thrust_coefficient: ct,
+        mu,
+        mu_z,
+    })
+}
+
+/// Which trim targets apply: thrust always; first-harmonic flapping if the layout has it.
+fn cyclic_indices(model: &Model) -> Option<(usize, usize)> {
+    let c = model.layout.find("beta_1c")?;
+    let s = model.layout.find("beta_1s")?;
+    Some((c, s))
+}
+
+/// Trims the model at `cond` to `target_ct` (period-mean C_T) and zero mean first-harmonic
+/// flapping. `warm` is a neighbouring solution (same model and settings) to start from.
+pub fn trim(
+    model: &Model,
+    cond: &FlightCondition,
+    target_ct: f64,
+    settings: &TrimSettings,
+    warm: Option<&TrimSolution>,
+) -> Result<TrimSolution, TrimError> {
+    let n = model.n_states();
+    let n_pts = settings.points;
+    let period = model.period();
+    let mu = cond.advance_ratio();
+    let mu_z = cond.axial_ratio();
+    let lam_i = momentum_inflow(target_ct, mu, mu_z)?;
+    let mut cond = *cond;
+    cond.uniform_inflow = lam_i;
+    let cyclic = cyclic_indices(model);
+    let n_controls = if cyclic.is_some() { 3 } else { 1 };
+    let n_unknowns = n * n_pts + n_controls;
+    let psi: Vec<f64> = (0..n_pts)
+        .map(|k| period * k as f64 / n_pts as f64)
+        .collect();
+    let diff = fourier_differentiation(n_pts, period);
+    let sigma = model.spec.solidity();
+
+    // Initial guess.
+    let mut states = vec![vec![0.0; n]; n_pts];
+    let mut controls;
+    match warm {
+        Some(w) if w.states.len() == n_pts && w.states.first().map(Vec::len) == Some(n) => {
+            states.clone_from(&w.states);
+            controls = w.controls;
+        }
+        _ => {
+            let a = model.rotor.airfoil.lift_slope();
+            let lam_total = lam_i + mu_z;
+            let station = model.rotor.collective_station;
+            controls = Controls {
+                collective: (lam_total / station).atan()
+                    + 6.0 * target_ct / (sigma * a) / (1.0 + 1.5 * mu * mu),
+                cyclic_cos: 0.0,
+                cyclic_sin: 0.0,
+            };
+            if let crate::model::aircraft::InflowModelKind::Momentum = model.inflow {
+                for s in &mut states {
+                    s[model.layout.inflow_index(0)] = lam_i;
+                }
+            }
+        }
+    }
+
+    let mut scratch = JacobianScratch::default();
+    let mut residual = vec![0.0; n_unknowns];
+    let eval = |states: &[Vec<f64>],
+                controls: &Controls<f64>,
+                residual: &mut [f64]|
+     -> Result<Vec<RotorOutputs<f64>>, ModelError> {
+        let mut outputs = Vec::with_capacity(n_pts);
+        let mut xdot = vec![0.0; n];
+        for k in 0..n_pts {
+            for v in xdot.iter_mut() {
+                *v = 0.0;
+            }
+            for (j, s) in states.iter().enumerate() {
+                let d = diff[k][j];
+                if d != 0.0 {
+                    for i in 0..n {
+                        xdot[i] += d * s[i];
+                    }
+                }
+            }
+            let o = model.residual(
+                &cond,
+                controls,
+                psi[k],
+                &states[k],
+                &xdot,
+                &mut residual[k * n..(k + 1) * n],
+            )?;
+            outputs.push(o);
+        }
+        let base = n * n_pts;
+        let mean_ct = outputs.iter().map(|o| o.thrust_coefficient).sum::<f64>() / n_pts as f64;
+        residual[base] = (mean_ct - target_ct) / sigma;
+        if let Some((ic, is)) = cyclic {
+            residual[base + 1] = states.iter().map(|x| x[ic]).sum::<f64>() / n_pts as f64;
+            residual[base + 2] = states.iter().map(|x| x[is]).sum::<f64>() / n_pts as f64;
+        }
+        Ok(outputs)
+    };
+    let norm = |r: &[f64]| r.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+
+    let mut outputs = eval(&states, &controls, &mut residual)?;
+    let mut res_norm = norm(&residual);
+    let mut iterations = 0;
+    while res_norm > settings.tolerance {
+        if iterations >= settings.max_iterations {
+            return Err(TrimError::NotConverged {
+                residual_norm: res_norm,
+                iterations,
+                tolerance: settings.tolerance,
+            });
+        }
+        iterations += 1;
+        // Assemble the Jacobian.
+        let mut jac = Mat::<f64>::zeros(n_unknowns, n_unknowns);
+        let base = n * n_pts;
+        let mut xdot = vec![0.0; n];
+        for k in 0..n_pts {
+            for v in xdot.iter_mut() {
+                *v = 0.0;
+            }
+            for (j, s) in states.iter().enumerate() {
+                let d = diff[k][j];
+                for i in 0..n {
+                    xdot[i] += d * s[i];
+                }
+            }
+            let pj = jacobians(
+                model,
+                &cond,
+                &controls,
+                psi[k],
+                &states[k],
+                &xdot,
+                true,
+                &mut scratch,
+            )?;
+            for (j, drow) in diff[k].iter().enumerate() {
+                for c in 0..n {
+                    for r in 0..n {
+                        let mut v = pj.d_rate[(r, c)] * drow;
+                        if j == k {
+                            v += pj.d_state[(r, c)];
+                        }
+                        if v != 0.0 {
+                            jac[(k * n + r, j * n + c)] = v;
+                        }
+                    }
+                    // Thrust target row.
+                    let mut t = pj.thrust_d_rate[c] * drow;
+                    if j == k {
+                        t += pj.thrust_d_state[c];
+                    }
+                    jac[(base, j * n + c)] += t / (sigma * n_pts as f64);
+                }
+            }
+            for u in 0..n_controls {
+                for r in 0..n {
+                    jac[(k * n + r, base + u)] = pj.d_controls[(r, u)];
+                }
+                jac[(base, base + u)] += pj.thrust_d_controls[u] / (sigma * n_pts as f64);
+            }
+            if let Some((ic, is)) = cyclic {
+                jac[(base + 1, k * n + ic)] = 1.0 / n_pts as f64;
+                jac[(base + 2, k * n + is)] = 1.0 / n_pts as f64;
+            }
+        }
+        let mut step = Mat::<f64>::zeros(n_unknowns, 1);
+        for i in 0..n_unknowns {
+            step[(i, 0)] = -residual[i];
+        }
+        jac.partial_piv_lu().solve_in_place(&mut step);
+        if (0..n_unknowns).any(|i| !step[(i, 0)].is_finite()) {
+            return Err(TrimError::Stalled {
+                residual_norm: res_norm,
+                iterations,
+            });
+        }
+        // Backtracking line search on the max norm.
+        let mut alpha = 1.0;
+        let mut accepted = false;
+        let mut trial_res = vec![0.0; n_unknowns];
+        for _ in 0..12 {
+            let mut trial_states = states.clone();
+            for (k, s) in trial_states.iter_mut().enumerate() {
+                for i in 0..n {
+                    s[i] += alpha * step[(k * n + i, 0)];
+                }
+            }
+            let mut trial_controls = controls;
+            trial_controls.collective += alpha * step[(base, 0)];
+            if n_controls == 3 {
+                trial_controls.cyclic_cos += alpha * step[(base + 1, 0)];
+                trial_controls.cyclic_sin += alpha * step[(base + 2, 0)];
+            }
+            if let Ok(o) = eval(&trial_states, &trial_controls, &mut trial_res) {
+                let r = norm(&trial_res);
+                if r < res_norm * (1.0 - 1e-4 * alpha) || r <= settings.tolerance {
+                    states = trial_states;
+                    controls = trial_controls;
+                    outputs = o;
+                    residual.clone_from(&trial_res);
+                    res_norm = r;
+                    accepted = true;
+                    break;
+                }
+            }
+            alpha *= 0.5;
+        }
+        if !accepted {
+            return Err(TrimError::Stalled {
+                residual_norm: res_norm,
+                iterations,
+            });
+        }
+    }
+    Ok(TrimSolution {
+        condition: cond,
+        controls,
+        period,
+        states,
+        outputs,
+        iterations,
+        residual_norm: res_norm,
+        target_thrust_coefficient: target_ct,
+    })
+}

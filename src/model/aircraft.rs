@@ -1,0 +1,533 @@
+//! The aircraft input file (TOML, SI units): rotor, pylon, wing, atmosphere, inflow, active DOFs.
+//!
+//! Unknown keys are errors; every value is validated and a problem names the file, the key path
+//! and the value. `docs/aircraft.md` documents every key.
+
+use super::input::{InputError, InputIssue, Validator, from_toml_error};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The whole aircraft file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AircraftSpec {
+    /// Free-text name.
+    #[serde(default)]
+    pub name: String,
+    /// The rotor.
+    pub rotor: RotorSpec,
+    /// The rigid pylon between wing tip and hub.
+    pub pylon: PylonSpec,
+    /// The elastic wing.
+    pub wing: WingSpecInput,
+    /// The air.
+    #[serde(default)]
+    pub atmosphere: AtmosphereSpec,
+    /// The inflow model.
+    #[serde(default)]
+    pub inflow: InflowSpec,
+    /// Which degrees of freedom are active.
+    #[serde(default)]
+    pub dofs: DofSpec,
+    /// Trim targets and solver settings.
+    #[serde(default)]
+    pub trim: TrimSpec,
+}
+
+/// Rotor parameters (paper Table 1, rotor half).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotorSpec {
+    /// Number of blades N_b (>= 2).
+    pub blades: usize,
+    /// Rotor radius R (m).
+    pub radius_m: f64,
+    /// Blade chord c (m); give `chord_m` or `solidity`, not both.
+    #[serde(default)]
+    pub chord_m: Option<f64>,
+    /// Solidity sigma = N_b c / (pi R).
+    #[serde(default)]
+    pub solidity: Option<f64>,
+    /// Rotor speed Omega (rad/s).
+    pub rotor_speed_rad_s: f64,
+    /// Linear twist from root to tip (deg, negative = washout).
+    #[serde(default)]
+    pub twist_deg: f64,
+    /// Root cut-out: start of the aerodynamic blade as a fraction of R.
+    #[serde(default)]
+    pub root_cutout: f64,
+    /// Flap hinge offset as a fraction of R.
+    #[serde(default)]
+    pub flap_hinge_offset: f64,
+    /// Lag hinge offset as a fraction of R (>= flap hinge offset).
+    #[serde(default)]
+    pub lag_hinge_offset: f64,
+    /// Flap hinge spring (N m/rad).
+    #[serde(default)]
+    pub flap_spring_n_m_per_rad: f64,
+    /// Lag hinge spring (N m/rad).
+    #[serde(default)]
+    pub lag_spring_n_m_per_rad: f64,
+    /// Lag damper (N m s/rad).
+    #[serde(default)]
+    pub lag_damper_n_m_s_per_rad: f64,
+    /// Blade flap moment of inertia about the flap hinge I_b (kg m^2). The blade mass is
+    /// taken as uniform along the blade outboard of the lag hinge with this inertia, unless
+    /// `mass_per_length_kg_m` is given.
+    #[serde(default)]
+    pub flap_inertia_kg_m2: Option<f64>,
+    /// Uniform blade mass per unit length (kg/m) outboard of the lag hinge.
+    #[serde(default)]
+    pub mass_per_length_kg_m: Option<f64>,
+    /// Precone (deg): the flap angle where the flap spring is relaxed.
+    #[serde(default)]
+    pub precone_deg: f64,
+    /// Pitch-flap coupling K_p = tan(delta_3): pitch change -K_p beta.
+    #[serde(default)]
+    pub pitch_flap_coupling: f64,
+    /// Pitch-lag coupling: pitch change -K_xi xi.
+    #[serde(default)]
+    pub pitch_lag_coupling: f64,
+    /// Radial station where the collective is defined, as a fraction of R.
+    #[serde(default = "default_collective_station")]
+    pub collective_reference_station: f64,
+    /// Airfoil of the blade.
+    pub airfoil: AirfoilSpecInput,
+    /// Gauss-Legendre points along the blade for the aerodynamic loads.
+    #[serde(default = "default_quadrature")]
+    pub quadrature_points: usize,
+    /// Include the unsteady terms of paper eq. 13-14 (3/4-chord pitch rate, apparent mass).
+    #[serde(default = "default_true")]
+    pub unsteady_terms: bool,
+}
+
+fn default_collective_station() -> f64 {
+    0.75
+}
+fn default_quadrature() -> usize {
+    12
+}
+fn default_true() -> bool {
+    true
+}
+
+/// Airfoil of the blade section.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, tag = "model", rename_all = "snake_case")]
+pub enum AirfoilSpecInput {
+    /// `C_l = (a/2) sin 2 alpha`, `C_d = c_d0`, `C_m = c_m0`, valid over +-180 deg.
+    Analytic {
+        /// Lift-curve slope a (1/rad).
+        lift_slope_per_rad: f64,
+        /// Profile drag coefficient c_d0.
+        #[serde(default)]
+        drag_coefficient: f64,
+        /// Moment coefficient about the quarter chord.
+        #[serde(default)]
+        moment_coefficient: f64,
+    },
+    /// A C81 table, path relative to the aircraft file.
+    C81 {
+        /// Path of the table.
+        file: String,
+    },
+}
+
+/// The rigid pylon (paper Fig. 1): pivot at the wing tip, hub at `length_m` along the shaft.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PylonSpec {
+    /// Pivot-to-hub distance h along the shaft (m).
+    pub length_m: f64,
+    /// Mass of pylon, nacelle and hub (kg), blades excluded.
+    pub mass_kg: f64,
+    /// Distance of the pylon CG from the pivot along the shaft (m).
+    #[serde(default)]
+    pub cg_from_pivot_m: f64,
+    /// Moments of inertia about the CG in shaft axes (kg m^2): about the pitch (tilt) axis.
+    #[serde(default)]
+    pub pitch_inertia_kg_m2: f64,
+    /// About the roll axis (shaft x, in-plane, aft in helicopter mode).
+    #[serde(default)]
+    pub roll_inertia_kg_m2: f64,
+    /// About the shaft axis.
+    #[serde(default)]
+    pub yaw_inertia_kg_m2: f64,
+}
+
+/// The wing: modal (paper Table 1) or finite-element beam.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, tag = "model", rename_all = "snake_case")]
+pub enum WingSpecInput {
+    /// Rigid support: the hub does not move (isolated rotor).
+    Rigid,
+    /// Modes of the wing with generalized mass, stiffness, damping and tip mode shape.
+    Modal {
+        /// Wing span (m).
+        span_m: f64,
+        /// The modes.
+        modes: Vec<WingModeSpec>,
+    },
+}
+
+/// One wing mode of a modal wing.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WingModeSpec {
+    /// Name (`q1`, `q2`, `p`, ...).
+    pub name: String,
+    /// Generalized mass (kg, or kg m^2 for a rotation-normalized mode).
+    pub generalized_mass: f64,
+    /// Generalized stiffness (N/m or N m/rad).
+    pub stiffness: f64,
+    /// Generalized damping (N s/m or N m s/rad).
+    #[serde(default)]
+    pub damping: f64,
+    /// Tip motion per unit modal coordinate: `[u_x, u_y, u_z, theta_x, theta_y, theta_z]`
+    /// (m and rad) in wing-root axes: x aft, y along the span, z up.
+    pub tip_shape: [f64; 6],
+}
+
+/// The atmosphere.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AtmosphereSpec {
+    /// Air density (kg/m^3).
+    pub density_kg_m3: f64,
+    /// Speed of sound (m/s).
+    pub speed_of_sound_m_s: f64,
+}
+
+impl Default for AtmosphereSpec {
+    fn default() -> Self {
+        Self {
+            density_kg_m3: 1.225,
+            speed_of_sound_m_s: 340.3,
+        }
+    }
+}
+
+/// Inflow model choice.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InflowModelKind {
+    /// Uniform inflow fixed at its momentum-theory trim value (not perturbed).
+    Uniform,
+    /// Dynamic uniform inflow: one state with momentum theory's mass flow.
+    Momentum,
+}
+
+/// The inflow settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InflowSpec {
+    /// Which model.
+    pub model: InflowModelKind,
+}
+
+impl Default for InflowSpec {
+    fn default() -> Self {
+        Self {
+            model: InflowModelKind::Momentum,
+        }
+    }
+}
+
+/// Which degrees of freedom are active.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DofSpec {
+    /// Blade flap.
+    pub flap: bool,
+    /// Blade lag.
+    pub lag: bool,
+    /// Wing coordinates (false: rigid wing).
+    pub wing: bool,
+}
+
+impl Default for DofSpec {
+    fn default() -> Self {
+        Self {
+            flap: true,
+            lag: true,
+            wing: true,
+        }
+    }
+}
+
+/// Trim target and solver settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrimSpec {
+    /// Target thrust coefficient C_T (give this or `thrust_over_solidity`).
+    #[serde(default)]
+    pub thrust_coefficient: Option<f64>,
+    /// Target C_T / sigma.
+    #[serde(default)]
+    pub thrust_over_solidity: Option<f64>,
+    /// Collocation points over one period of the trim orbit (odd).
+    pub collocation_points: usize,
+    /// Newton iteration cap.
+    pub max_iterations: usize,
+    /// Convergence tolerance on the scaled residual norm.
+    pub tolerance: f64,
+}
+
+impl Default for TrimSpec {
+    fn default() -> Self {
+        Self {
+            thrust_coefficient: None,
+            thrust_over_solidity: Some(0.08),
+            collocation_points: 9,
+            max_iterations: 30,
+            tolerance: 1e-9,
+        }
+    }
+}
+
+impl AircraftSpec {
+    /// Reads and validates an aircraft file.
+    pub fn load(path: &Path) -> Result<(Self, PathBuf), InputError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            InputError::single(InputIssue::new(
+                &file,
+                "<file>",
+                "",
+                format!("cannot read: {e}"),
+            ))
+        })?;
+        let spec = Self::parse(&text, &file)?;
+        let base = path.parent().map_or_else(PathBuf::new, Path::to_path_buf);
+        Ok((spec, base))
+    }
+
+    /// Parses and validates aircraft TOML text; `file` names it in messages.
+    pub fn parse(text: &str, file: &str) -> Result<Self, InputError> {
+        let spec: Self = toml::from_str(text).map_err(|e| from_toml_error(file, text, &e))?;
+        spec.validate(file)?;
+        Ok(spec)
+    }
+
+    /// Parses and validates an aircraft given as a TOML value (sweeps apply overrides to it).
+    pub fn from_value(value: &toml::Value, file: &str) -> Result<Self, InputError> {
+        let text = toml::to_string(value).map_err(|e| {
+            InputError::single(InputIssue::new(file, "<document>", "", e.to_string()))
+        })?;
+        Self::parse(&text, file)
+    }
+
+    /// Checks every value; all problems are reported together.
+    pub fn validate(&self, file: &str) -> Result<(), InputError> {
+        let mut v = Validator::new(file);
+        let r = &self.rotor;
+        if r.blades < 2 || r.blades > 12 {
+            v.issue("rotor.blades", r.blades, "must be between 2 and 12");
+        }
+        v.positive("rotor.radius_m", r.radius_m);
+        v.positive("rotor.rotor_speed_rad_s", r.rotor_speed_rad_s);
+        match (r.chord_m, r.solidity) {
+            (Some(c), None) => v.positive("rotor.chord_m", c),
+            (None, Some(s)) => v.in_range("rotor.solidity", s, 1e-4, 0.5),
+            (Some(c), Some(s)) => v.issue(
+                "rotor.chord_m",
+                c,
+                format!("give chord_m or solidity, not both (solidity = {s})"),
+            ),
+            (None, None) => v.issue("rotor", "", "one of chord_m or solidity is required"),
+        }
+        v.in_range("rotor.twist_deg", r.twist_deg, -80.0, 80.0);
+        v.in_range("rotor.root_cutout", r.root_cutout, 0.0, 0.9);
+        v.in_range("rotor.flap_hinge_offset", r.flap_hinge_offset, 0.0, 0.5);
+        v.in_range("rotor.lag_hinge_offset", r.lag_hinge_offset, 0.0, 0.5);
+        if r.lag_hinge_offset < r.flap_hinge_offset {
+            v.issue(
+                "rotor.lag_hinge_offset",
+                r.lag_hinge_offset,
+                format!(
+                    "must be >= rotor.flap_hinge_offset = {} (flap hinge inboard)",
+                    r.flap_hinge_offset
+                ),
+            );
+        }
+        if r.root_cutout < r.lag_hinge_offset {
+            v.issue(
+                "rotor.root_cutout",
+                r.root_cutout,
+                format!("must be >= rotor.lag_hinge_offset = {}", r.lag_hinge_offset),
+            );
+        }
+        v.non_negative("rotor.flap_spring_n_m_per_rad", r.flap_spring_n_m_per_rad);
+        v.non_negative("rotor.lag_spring_n_m_per_rad", r.lag_spring_n_m_per_rad);
+        v.non_negative("rotor.lag_damper_n_m_s_per_rad", r.lag_damper_n_m_s_per_rad);
+        match (r.flap_inertia_kg_m2, r.mass_per_length_kg_m) {
+            (Some(i), None) => v.positive("rotor.flap_inertia_kg_m2", i),
+            (None, Some(m)) => v.positive("rotor.mass_per_length_kg_m", m),
+            (Some(i), Some(_)) => v.issue(
+                "rotor.flap_inertia_kg_m2",
+                i,
+                "give flap_inertia_kg_m2 or mass_per_length_kg_m, not both",
+            ),
+            (None, None) => v.issue(
+                "rotor",
+                "",
+                "one of flap_inertia_kg_m2 or mass_per_length_kg_m is required",
+            ),
+        }
+        v.in_range("rotor.precone_deg", r.precone_deg, -15.0, 15.0);
+        v.in_range(
+            "rotor.pitch_flap_coupling",
+            r.pitch_flap_coupling,
+            -3.0,
+            3.0,
+        );
+        v.in_range("rotor.pitch_lag_coupling", r.pitch_lag_coupling, -3.0, 3.0);
+        v.in_range(
+            "rotor.collective_reference_station",
+            r.collective_reference_station,
+            0.0,
+            1.0,
+        );
+        if !(2..=64).contains(&r.quadrature_points) {
+            v.issue(
+                "rotor.quadrature_points",
+                r.quadrature_points,
+                "must be between 2 and 64",
+            );
+        }
+        match &r.airfoil {
+            AirfoilSpecInput::Analytic {
+                lift_slope_per_rad,
+                drag_coefficient,
+                moment_coefficient,
+            } => {
+                v.in_range(
+                    "rotor.airfoil.lift_slope_per_rad",
+                    *lift_slope_per_rad,
+                    0.1,
+                    10.0,
+                );
+                v.in_range(
+                    "rotor.airfoil.drag_coefficient",
+                    *drag_coefficient,
+                    0.0,
+                    1.0,
+                );
+                v.in_range(
+                    "rotor.airfoil.moment_coefficient",
+                    *moment_coefficient,
+                    -1.0,
+                    1.0,
+                );
+            }
+            AirfoilSpecInput::C81 { file } => {
+                if file.trim().is_empty() {
+                    v.issue("rotor.airfoil.file", "\"\"", "must name a C81 file");
+                }
+            }
+        }
+        let p = &self.pylon;
+        v.non_negative("pylon.length_m", p.length_m);
+        v.non_negative("pylon.mass_kg", p.mass_kg);
+        v.finite("pylon.cg_from_pivot_m", p.cg_from_pivot_m);
+        v.non_negative("pylon.pitch_inertia_kg_m2", p.pitch_inertia_kg_m2);
+        v.non_negative("pylon.roll_inertia_kg_m2", p.roll_inertia_kg_m2);
+        v.non_negative("pylon.yaw_inertia_kg_m2", p.yaw_inertia_kg_m2);
+        match &self.wing {
+            WingSpecInput::Rigid => {}
+            WingSpecInput::Modal { span_m, modes } => {
+                v.positive("wing.span_m", *span_m);
+                if modes.is_empty() {
+                    v.issue("wing.modes", "[]", "a modal wing needs at least one mode");
+                }
+                for (i, m) in modes.iter().enumerate() {
+                    let k = format!("wing.modes[{i}]");
+                    if m.name.trim().is_empty() || m.name.contains(char::is_whitespace) {
+                        v.issue(&format!("{k}.name"), &m.name, "must be a non-empty word");
+                    }
+                    if modes[..i].iter().any(|o| o.name == m.name) {
+                        v.issue(&format!("{k}.name"), &m.name, "duplicate mode name");
+                    }
+                    v.positive(&format!("{k}.generalized_mass"), m.generalized_mass);
+                    v.positive(&format!("{k}.stiffness"), m.stiffness);
+                    v.non_negative(&format!("{k}.damping"), m.damping);
+                    if m.tip_shape.iter().any(|x| !x.is_finite())
+                        || m.tip_shape.iter().all(|x| *x == 0.0)
+                    {
+                        v.issue(
+                            &format!("{k}.tip_shape"),
+                            format!("{:?}", m.tip_shape),
+                            "must be finite and not all zero",
+                        );
+                    }
+                }
+            }
+        }
+        v.positive("atmosphere.density_kg_m3", self.atmosphere.density_kg_m3);
+        v.positive(
+            "atmosphere.speed_of_sound_m_s",
+            self.atmosphere.speed_of_sound_m_s,
+        );
+        if !(self.dofs.flap || self.dofs.lag) {
+            v.issue(
+                "dofs",
+                "flap = false, lag = false",
+                "at least one blade DOF must be active",
+            );
+        }
+        let t = &self.trim;
+        match (t.thrust_coefficient, t.thrust_over_solidity) {
+            (Some(c), None) => v.in_range("trim.thrust_coefficient", c, -0.05, 0.05),
+            (None, Some(c)) => v.in_range("trim.thrust_over_solidity", c, -0.3, 0.3),
+            (Some(c), Some(_)) => v.issue(
+                "trim.thrust_coefficient",
+                c,
+                "give thrust_coefficient or thrust_over_solidity, not both",
+            ),
+            (None, None) => v.issue(
+                "trim",
+                "",
+                "one of thrust_coefficient or thrust_over_solidity is required",
+            ),
+        }
+        if t.collocation_points < 3 || t.collocation_points % 2 == 0 || t.collocation_points > 101 {
+            v.issue(
+                "trim.collocation_points",
+                t.collocation_points,
+                "must be odd and between 3 and 101",
+            );
+        }
+        if t.max_iterations == 0 || t.max_iterations > 1000 {
+            v.issue(
+                "trim.max_iterations",
+                t.max_iterations,
+                "must be between 1 and 1000",
+            );
+        }
+        v.in_range("trim.tolerance", t.tolerance, 1e-15, 1e-2);
+        v.finish()
+    }
+
+    /// Blade chord (m).
+    #[must_use]
+    pub fn chord_m(&self) -> f64 {
+        let r = &self.rotor;
+        r.chord_m.unwrap_or_else(|| {
+            r.solidity.unwrap_or(0.0) * std::f64::consts::PI * r.radius_m / r.blades as f64
+        })
+    }
+
+    /// Solidity sigma = N_b c / (pi R).
+    #[must_use]
+    pub fn solidity(&self) -> f64 {
+        self.rotor.blades as f64 * self.chord_m() / (std::f64::consts::PI * self.rotor.radius_m)
+    }
+
+    /// Target thrust coefficient.
+    #[must_use]
+    pub fn target_thrust_coefficient(&self) -> f64 {
+        self.trim
+            .thrust_coefficient
+            .unwrap_or_else(|| self.trim.thrust_over_solidity.unwrap_or(0.0) * self.solidity())
+    }
+}
