@@ -1,4 +1,5 @@
 //! Trim, time simulation and linearization about the periodic trim orbit.
 
 pub mod linearize;
+pub mod simulate;
 pub mod trim;

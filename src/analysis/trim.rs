@@ -135,7 +135,7 @@ pub fn fourier_differentiation(n: usize, period: f64) -> Vec<Vec<f64>> {
         for (j, v) in row.iter_mut().enumerate() {
             if k != j {
                 let diff = k as f64 - j as f64;
-                let sign = if (k + n - j) % 2 == 0 { 1.0 } else { -1.0 };
+                let sign = if (k + j) % 2 == 0 { 1.0 } else { -1.0 };
                 *v = PI / period * sign / (PI * diff / n as f64).sin();
             }
         }
@@ -423,4 +423,35 @@ pub fn trim(
         residual_norm: res_norm,
         target_thrust_coefficient: target_ct,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The differentiation matrix is exact for trigonometric polynomials it can represent.
+    #[test]
+    fn fourier_differentiation_is_exact_for_resolved_harmonics() {
+        let (n, period) = (9, 2.0 * PI / 3.0);
+        let d = fourier_differentiation(n, period);
+        let w = 2.0 * PI / period;
+        for m in 1..=4 {
+            let mf = m as f64;
+            let x: Vec<f64> = (0..n)
+                .map(|k| (mf * w * period * k as f64 / n as f64 + 0.3).sin())
+                .collect();
+            for k in 0..n {
+                let dx: f64 = (0..n).map(|j| d[k][j] * x[j]).sum();
+                let exact = mf * w * (mf * w * period * k as f64 / n as f64 + 0.3).cos();
+                assert!(
+                    (dx - exact).abs() < 1e-12 * mf * w,
+                    "m={m} k={k}: {dx} vs {exact}"
+                );
+            }
+            let samples: Vec<Vec<f64>> = x.iter().map(|v| vec![*v]).collect();
+            let (v, dv) = trig_interpolate(&samples, period, 0.123);
+            assert!((v[0] - (mf * w * 0.123 + 0.3).sin()).abs() < 1e-12);
+            assert!((dv[0] - mf * w * (mf * w * 0.123 + 0.3).cos()).abs() < 1e-11 * mf * w);
+        }
+    }
 }
