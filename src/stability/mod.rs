@@ -1,1 +1,12 @@
 //! Stability of periodic linear systems: multi-blade coordinates, Floquet theory, test systems.
+
+pub mod error;
+pub mod expm;
+pub mod periodic;
+
+pub use error::StabilityError;
+pub use expm::{ExpmInfo, ExpmWorkspace, expm};
+pub use periodic::{
+    ConstantSystem, Integrator, MonodromyOptions, MonodromyReport, MonodromyWorkspace,
+    PeriodicSystem, SampledPeriodicSystem, StepControl, monodromy,
+};
