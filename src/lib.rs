@@ -17,5 +17,6 @@
 #![deny(missing_docs)]
 
 pub mod analysis;
+pub mod cli;
 pub mod model;
 pub mod stability;

@@ -1,2 +1,15 @@
-//! The `tiltsweep` command line: a thin layer over the library.
-fn main() {}
+//! The `tiltsweep` binary: parses arguments and calls the library (`tiltsweep::cli`).
+use clap::Parser;
+use std::process::ExitCode;
+use tiltsweep::cli::{Cli, commands};
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match commands::run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("tiltsweep: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

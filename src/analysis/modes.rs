@@ -1,0 +1,291 @@
+//! One flight condition end to end: trim, linearization at `N_psi` azimuths, Floquet analysis,
+//! and mode labels from the participation of the named states.
+
+use super::linearize::{JacobianScratch, jacobians, state_matrix};
+use super::trim::{TrimError, TrimSettings, TrimSolution, trim};
+use crate::model::layout::StateLayout;
+use crate::model::system::{FlightCondition, Model, ModelError};
+use crate::stability::floquet::{FloquetOptions, FloquetWorkspace, analyze};
+use crate::stability::{
+    Integrator, MonodromyOptions, MonodromyWorkspace, SampledPeriodicSystem, StabilityError,
+    StepControl,
+};
+use faer::Mat;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Settings of the stability analysis of one point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointSettings {
+    /// Trim solver settings.
+    pub trim: TrimSettings,
+    /// Azimuths at which A(psi) is sampled over one period (Fourier-interpolated between).
+    pub azimuth_samples: usize,
+    /// Monodromy integrator.
+    pub integrator: Integrator,
+    /// Integration steps over one period.
+    pub steps: usize,
+}
+
+impl PointSettings {
+    /// Defaults for `model`: its trim settings, 24 azimuth samples, 6th-order Magnus with 48
+    /// steps per period.
+    #[must_use]
+    pub fn for_model(model: &Model) -> Self {
+        Self {
+            trim: TrimSettings::from_model(model),
+            azimuth_samples: 24,
+            integrator: Integrator::Magnus6,
+            steps: 48,
+        }
+    }
+}
+
+/// Why a point failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PointError {
+    /// Trim failed.
+    #[error("trim: {0}")]
+    Trim(#[from] TrimError),
+    /// Linearization failed.
+    #[error("linearization: {0}")]
+    Model(#[from] ModelError),
+    /// Floquet analysis failed.
+    #[error("floquet: {0}")]
+    Stability(#[from] StabilityError),
+}
+
+/// One mode of a point, as reported in tables and stored by sweeps.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModeReport {
+    /// Label from the dominant coordinate (`beta_1c`, `xi_1s`, `wing.q2`, `inflow.lambda_0`).
+    pub label: String,
+    /// Frequency (Hz), resolved from the periodic eigenvector's harmonic content.
+    pub frequency_hz: f64,
+    /// Frequency per rev.
+    pub frequency_per_rev: f64,
+    /// Damping -Re(eta) (1/s), positive = stable.
+    pub damping_per_s: f64,
+    /// Damping ratio.
+    pub damping_ratio: f64,
+    /// The coordinates with the largest participation (name, share), largest first.
+    pub dominant_states: Vec<(String, f64)>,
+    /// Participation summed per coordinate over the layout's second-order and inflow
+    /// coordinates (position and rate of a coordinate counted together).
+    pub participation: Vec<f64>,
+    /// The eigenvector over the position states (complex, unit norm) for mode tracking.
+    pub shape: Vec<[f64; 2]>,
+}
+
+/// Timings of one point (s).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PointTimings {
+    /// Trim.
+    pub trim_s: f64,
+    /// Linearization (A(psi) samples).
+    pub linearize_s: f64,
+    /// Monodromy and eigen-analysis.
+    pub floquet_s: f64,
+}
+
+/// The result of one point.
+#[derive(Clone, Debug)]
+pub struct PointAnalysis {
+    /// The trimmed orbit.
+    pub trim: TrimSolution,
+    /// Modes sorted by frequency.
+    pub modes: Vec<ModeReport>,
+    /// Timings.
+    pub timings: PointTimings,
+}
+
+/// Per-worker buffers of a point analysis.
+pub struct PointWorkspace {
+    jac: JacobianScratch,
+    mono: MonodromyWorkspace,
+    floquet: FloquetWorkspace,
+}
+
+impl PointWorkspace {
+    /// Buffers for `model`.
+    #[must_use]
+    pub fn new(model: &Model) -> Self {
+        let n = model.n_states();
+        Self {
+            jac: JacobianScratch::default(),
+            mono: MonodromyWorkspace::new(n),
+            floquet: FloquetWorkspace::new(n),
+        }
+    }
+}
+
+/// Samples `A(psi)` at `count` equally spaced azimuths over the orbit's period.
+pub fn sample_state_matrices(
+    model: &Model,
+    sol: &TrimSolution,
+    count: usize,
+    scratch: &mut JacobianScratch,
+) -> Result<Vec<Mat<f64>>, ModelError> {
+    (0..count)
+        .map(|k| {
+            let psi = sol.period * k as f64 / count as f64;
+            let (x, xd) = sol.state_at(psi);
+            let jac = jacobians(
+                model,
+                &sol.condition,
+                &sol.controls,
+                psi,
+                &x,
+                &xd,
+                false,
+                scratch,
+            )?;
+            state_matrix(&jac)
+        })
+        .collect()
+}
+
+/// Trims, linearizes and analyses one flight condition.
+pub fn analyze_point(
+    model: &Model,
+    cond: &FlightCondition,
+    target_ct: f64,
+    settings: &PointSettings,
+    warm: Option<&TrimSolution>,
+    ws: &mut PointWorkspace,
+) -> Result<PointAnalysis, PointError> {
+    let t0 = Instant::now();
+    let sol = trim(model, cond, target_ct, &settings.trim, warm)?;
+    let t1 = Instant::now();
+    let samples = sample_state_matrices(model, &sol, settings.azimuth_samples, &mut ws.jac)?;
+    let weights = energy_weights(model, &sol, &mut ws.jac)?;
+    let system = SampledPeriodicSystem::from_samples(sol.period, &samples)?;
+    let t2 = Instant::now();
+    let mono_opts = MonodromyOptions {
+        integrator: settings.integrator,
+        steps: StepControl::Fixed(settings.steps),
+        record_trajectory: true,
+        parallelism: faer::Par::Seq,
+    };
+    let options = FloquetOptions::azimuth(model.rotor.omega_rad_s);
+    let result = analyze(&system, &mono_opts, &options, &mut ws.mono, &mut ws.floquet)?;
+    let t3 = Instant::now();
+    let modes = result
+        .modes
+        .iter()
+        .map(|m| {
+            let participation = coordinate_participation(&model.layout, &m.participation, &weights);
+            let names = coordinate_names(&model.layout);
+            let mut order: Vec<usize> = (0..participation.len()).collect();
+            order.sort_by(|&a, &b| participation[b].total_cmp(&participation[a]));
+            let dominant_states: Vec<(String, f64)> = order
+                .iter()
+                .take(3)
+                .filter(|&&i| participation[i] > 0.02)
+                .map(|&i| (names[i].clone(), participation[i]))
+                .collect();
+            let label = order
+                .first()
+                .map_or_else(String::new, |&i| names[i].clone());
+            let n2 = model.layout.n_second();
+            let n1 = model.layout.n_first();
+            let shape = m
+                .eigenvector
+                .iter()
+                .take(n2)
+                .chain(m.eigenvector.iter().skip(2 * n2).take(n1))
+                .map(|z| [z.re, z.im])
+                .collect();
+            ModeReport {
+                label,
+                frequency_hz: m.frequency_hz,
+                frequency_per_rev: m.frequency_per_rev,
+                damping_per_s: m.damping_per_s,
+                damping_ratio: m.damping_ratio,
+                dominant_states,
+                participation,
+                shape,
+            }
+        })
+        .collect();
+    Ok(PointAnalysis {
+        trim: sol,
+        modes,
+        timings: PointTimings {
+            trim_s: (t1 - t0).as_secs_f64(),
+            linearize_s: (t2 - t1).as_secs_f64(),
+            floquet_s: (t3 - t2).as_secs_f64(),
+        },
+    })
+}
+
+/// Names of the coordinates participation is summed over: second-order, then inflow.
+#[must_use]
+pub fn coordinate_names(layout: &StateLayout) -> Vec<String> {
+    layout
+        .second_order
+        .iter()
+        .chain(&layout.first_order)
+        .map(|c| c.name.clone())
+        .collect()
+}
+
+/// Energy weights of the coordinates: the diagonal of the (symmetric, model-unit) mass matrix
+/// of the second-order rows and of the inflow rows' apparent mass, at `psi = 0` of the orbit.
+/// State magnitudes alone mix units (rad, m / R, inflow ratio); weighting by the mass makes the
+/// participation a share of kinetic energy.
+pub fn energy_weights(
+    model: &Model,
+    sol: &TrimSolution,
+    scratch: &mut JacobianScratch,
+) -> Result<Vec<f64>, ModelError> {
+    let (x, xd) = sol.state_at(0.0);
+    let jac = jacobians(
+        model,
+        &sol.condition,
+        &sol.controls,
+        0.0,
+        &x,
+        &xd,
+        false,
+        scratch,
+    )?;
+    let n2 = model.layout.n_second();
+    let n1 = model.layout.n_first();
+    Ok((0..n2)
+        .map(|i| jac.d_rate[(n2 + i, n2 + i)].abs())
+        .chain((0..n1).map(|j| jac.d_rate[(2 * n2 + j, 2 * n2 + j)].abs()))
+        .collect())
+}
+
+/// Sums state participation per coordinate (a position and its rate together), weighted by
+/// the coordinate's energy weight, normalized to sum 1.
+#[must_use]
+pub fn coordinate_participation(
+    layout: &StateLayout,
+    state_participation: &[f64],
+    weights: &[f64],
+) -> Vec<f64> {
+    let n2 = layout.n_second();
+    let n1 = layout.n_first();
+    let mut p = vec![0.0; n2 + n1];
+    for (i, share) in state_participation.iter().enumerate() {
+        let c = if i < n2 {
+            i
+        } else if i < 2 * n2 {
+            i - n2
+        } else {
+            i - n2
+        };
+        if c < p.len() {
+            p[c] += share * weights.get(c).copied().unwrap_or(1.0);
+        }
+    }
+    let total: f64 = p.iter().sum();
+    if total > 0.0 {
+        for v in &mut p {
+            *v /= total;
+        }
+    }
+    p
+}
