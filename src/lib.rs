@@ -11,6 +11,7 @@
 //! | [`model`] | aircraft and airfoil input, state layout, kinematics, loads, inflow: the residual |
 //! | [`analysis`] | trim, time simulation, linearization |
 //! | [`stability`] | multi-blade coordinates, Floquet theory, eigen-analysis, test systems |
+//! | [`plot`] | SVG charts: line charts, stacked frequency and damping panels, heat maps with contours |
 //!
 //! The reference paper is "Aeroelastic modelling and stability analysis of tiltrotor aircraft
 //! in conversion flight"; equation numbers in doc comments refer to it.
@@ -18,4 +19,5 @@
 
 pub mod analysis;
 pub mod model;
+pub mod plot;
 pub mod stability;

@@ -1,0 +1,323 @@
+//! A 2-D map of a scalar over two sweep axes (tilt x speed) with its zero contour.
+
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::PlotError;
+use super::contour::contour_lines;
+use super::layout::{
+    LegendEntry, LegendSample, check_size, draw_legend, drawing, font, format_tick, hatch_lines,
+    text_width_px, tick_decimals,
+};
+use super::style::{DivergingScale, RenderOptions, Rgb};
+
+/// A scalar sampled on a rectilinear grid, e.g. the least-damped mode's damping over pylon
+/// tilt (x, deg) and flight speed (y).
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeatMap {
+    /// Title above the map.
+    pub title: String,
+    /// x-axis label with unit, e.g. `"pylon tilt (deg)"`.
+    pub x_label: String,
+    /// y-axis label with unit, e.g. `"advance ratio V/(ΩR) (-)"`.
+    pub y_label: String,
+    /// Colour-bar label with unit, e.g. `"least damping ratio (-)"`.
+    pub value_label: String,
+    /// Strictly increasing x nodes.
+    pub x: Vec<f64>,
+    /// Strictly increasing y nodes.
+    pub y: Vec<f64>,
+    /// `values[iy * x.len() + ix]` at `(x[ix], y[iy])`; `None` (or non-finite) is a failed
+    /// point, drawn grey and hatched.
+    pub values: Vec<Option<f64>>,
+    /// Level of the contour drawn over the map (`Some(0.0)`: the stability boundary).
+    pub contour_level: Option<f64>,
+    /// Legend label of the contour, e.g. `"zero damping"`.
+    pub contour_label: String,
+    /// Half-width of the symmetric colour scale; by default the largest |value|.
+    pub colour_limit: Option<f64>,
+}
+
+impl HeatMap {
+    /// A map with the zero contour, labelled "zero damping", and an automatic colour scale.
+    #[must_use]
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+        value_label: impl Into<String>,
+        x: Vec<f64>,
+        y: Vec<f64>,
+        values: Vec<Option<f64>>,
+    ) -> Self {
+        Self {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            value_label: value_label.into(),
+            x,
+            y,
+            values,
+            contour_level: Some(0.0),
+            contour_label: "zero damping".to_owned(),
+            colour_limit: None,
+        }
+    }
+
+    /// The colour scale used for the cells.
+    #[must_use]
+    pub fn scale(&self) -> DivergingScale {
+        match self.colour_limit {
+            Some(limit) => DivergingScale::new(limit),
+            None => DivergingScale::covering(self.values.iter().filter_map(|v| *v)),
+        }
+    }
+
+    fn value(&self, ix: usize, iy: usize) -> Option<f64> {
+        self.values[iy * self.x.len() + ix].filter(|v| v.is_finite())
+    }
+}
+
+/// Cell boundaries around nodes: midpoints between neighbours, half a spacing beyond the
+/// ends (half a unit for a single node).
+fn cell_edges(nodes: &[f64]) -> Vec<f64> {
+    let n = nodes.len();
+    if n == 1 {
+        return vec![nodes[0] - 0.5, nodes[0] + 0.5];
+    }
+    let mut edges = Vec::with_capacity(n + 1);
+    edges.push(nodes[0] - 0.5 * (nodes[1] - nodes[0]));
+    for w in nodes.windows(2) {
+        edges.push(0.5 * (w[0] + w[1]));
+    }
+    edges.push(nodes[n - 1] + 0.5 * (nodes[n - 1] - nodes[n - 2]));
+    edges
+}
+
+/// Render a heat map as SVG text: one cell per grid node coloured on a diverging scale
+/// centred at zero, failed points grey and hatched, the contour at `contour_level` (by
+/// marching squares on the node grid), and a colour bar with the value label.
+pub fn render_heat_map(map: &HeatMap, options: &RenderOptions) -> Result<String, PlotError> {
+    check_size(options)?;
+    // Validates the axes and the value count as well.
+    let contours = match map.contour_level {
+        Some(level) => contour_lines(&map.x, &map.y, &map.values, level)?,
+        None => {
+            contour_lines(&map.x, &map.y, &map.values, 0.0)?;
+            Vec::new()
+        }
+    };
+    if let Some(limit) = map.colour_limit {
+        if !(limit.is_finite() && limit > 0.0) {
+            return Err(PlotError::InvalidData(format!(
+                "heat map {:?}: colour_limit = {limit} must be positive",
+                map.title
+            )));
+        }
+    }
+    let theme = options.theme;
+    let font_px = options.font_px;
+    let fg = theme.foreground();
+    let scale = map.scale();
+    let x_edges = cell_edges(&map.x);
+    let y_edges = cell_edges(&map.y);
+    let (nx, ny) = (map.x.len(), map.y.len());
+    let x_range = (x_edges[0], x_edges[nx]);
+    let y_range = (y_edges[0], y_edges[ny]);
+    let any_missing = (0..ny).any(|iy| (0..nx).any(|ix| map.value(ix, iy).is_none()));
+
+    let mut key = Vec::new();
+    if map.contour_level.is_some() && !map.contour_label.is_empty() {
+        key.push(LegendEntry {
+            label: map.contour_label.clone(),
+            sample: LegendSample::Line {
+                colour: Rgb(0, 0, 0),
+                style: super::style::LineStyle::Solid,
+                marker: false,
+            },
+        });
+    }
+    if any_missing {
+        key.push(LegendEntry {
+            label: "failed point".to_owned(),
+            sample: LegendSample::Hatch,
+        });
+    }
+
+    let bar_decimals = tick_decimals(2.0 * scale.limit());
+    let bar_tick_px = [-scale.limit(), scale.limit()]
+        .iter()
+        .map(|v| text_width_px(&format_tick(*v, bar_decimals), font_px * 0.85))
+        .fold(0.0, f64::max);
+    let bar_label_px = (bar_tick_px + font_px * 1.6 + 14.0).ceil() as u32;
+    let key_px = key
+        .iter()
+        .map(|e| text_width_px(&e.label, font_px) + 60.0)
+        .fold(0.0, f64::max)
+        .ceil() as u32;
+    let column_px = (40 + bar_label_px)
+        .max(key_px)
+        .min(options.width_px * 2 / 5);
+
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (options.width_px, options.height_px))
+            .into_drawing_area();
+        root.fill(&theme.background().plotters()).map_err(drawing)?;
+        let body = if map.title.is_empty() {
+            root.clone()
+        } else {
+            root.titled(&map.title, font(font_px * 1.3, fg))
+                .map_err(drawing)?
+        };
+        let (map_area, column) = body.split_horizontally(options.width_px - column_px);
+
+        // The map.
+        let x_decimals = tick_decimals(x_range.1 - x_range.0);
+        let y_decimals = tick_decimals(y_range.1 - y_range.0);
+        let y_tick_px = [y_range.0, y_range.1]
+            .iter()
+            .map(|v| text_width_px(&format_tick(*v, y_decimals), font_px * 0.85))
+            .fold(0.0, f64::max);
+        let mut ctx = ChartBuilder::on(&map_area)
+            .margin_top(8)
+            .margin_right(12)
+            .margin_left(6)
+            .margin_bottom(4)
+            .x_label_area_size((font_px * 3.2).ceil() as u32)
+            .y_label_area_size((y_tick_px + font_px * 1.6 + 14.0).ceil() as u32)
+            .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)
+            .map_err(drawing)?;
+        for iy in 0..ny {
+            for ix in 0..nx {
+                let (x0, x1, y0, y1) = (x_edges[ix], x_edges[ix + 1], y_edges[iy], y_edges[iy + 1]);
+                let fill = match map.value(ix, iy) {
+                    Some(v) => scale.colour(v),
+                    None => theme.missing_fill(),
+                };
+                ctx.draw_series(std::iter::once(Rectangle::new(
+                    [(x0, y0), (x1, y1)],
+                    fill.plotters().filled(),
+                )))
+                .map_err(drawing)?;
+                if map.value(ix, iy).is_none() {
+                    ctx.draw_series(hatch_lines(x0, x1, y0, y1).into_iter().map(|[a, b]| {
+                        PathElement::new(
+                            vec![a, b],
+                            theme.missing_hatch().plotters().stroke_width(1),
+                        )
+                    }))
+                    .map_err(drawing)?;
+                }
+            }
+        }
+        let x_format = move |v: &f64| format_tick(*v, x_decimals);
+        let y_format = move |v: &f64| format_tick(*v, y_decimals);
+        ctx.configure_mesh()
+            .disable_mesh()
+            .axis_style(fg.plotters().stroke_width(1))
+            .label_style(font(font_px * 0.85, fg))
+            .axis_desc_style(font(font_px, fg))
+            .x_labels(8)
+            .y_labels(7)
+            .x_label_formatter(&x_format)
+            .y_label_formatter(&y_format)
+            .x_desc(map.x_label.as_str())
+            .y_desc(map.y_label.as_str())
+            .draw()
+            .map_err(drawing)?;
+        for line in &contours {
+            ctx.draw_series(std::iter::once(PathElement::new(
+                line.points.clone(),
+                BLACK.stroke_width(2),
+            )))
+            .map_err(drawing)?;
+        }
+        ctx.draw_series(std::iter::once(Rectangle::new(
+            [(x_range.0, y_range.0), (x_range.1, y_range.1)],
+            fg.plotters().stroke_width(1),
+        )))
+        .map_err(drawing)?;
+
+        // The colour bar and its key.
+        let column_height = options.height_px.saturating_sub(
+            (options.height_px as i32 - body.dim_in_pixel().1 as i32).max(0) as u32,
+        );
+        let key_height = ((key.len() as f64) * font_px * 1.6 + 24.0).ceil() as u32;
+        let (bar_area, key_area) =
+            column.split_vertically(column_height.saturating_sub(key_height));
+        let limit = scale.limit();
+        let mut bar = ChartBuilder::on(&bar_area)
+            .margin_top(8)
+            .margin_bottom((font_px * 3.2).ceil() as u32 - 4)
+            .margin_left(8)
+            .right_y_label_area_size(bar_label_px)
+            .build_cartesian_2d(0.0..1.0, -limit..limit)
+            .map_err(drawing)?;
+        let steps = 96;
+        bar.draw_series((0..steps).map(|k| {
+            let lo = -limit + 2.0 * limit * f64::from(k) / f64::from(steps);
+            let hi = -limit + 2.0 * limit * f64::from(k + 1) / f64::from(steps);
+            Rectangle::new(
+                [(0.0, lo), (1.0, hi)],
+                scale.colour(0.5 * (lo + hi)).plotters().filled(),
+            )
+        }))
+        .map_err(drawing)?;
+        let bar_format = move |v: &f64| format_tick(*v, bar_decimals);
+        bar.configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .axis_style(fg.plotters().stroke_width(1))
+            .label_style(font(font_px * 0.85, fg))
+            .axis_desc_style(font(font_px, fg))
+            .y_labels(7)
+            .y_label_formatter(&bar_format)
+            .y_desc(map.value_label.as_str())
+            .draw()
+            .map_err(drawing)?;
+        if let Some(level) = map.contour_level {
+            if level > -limit && level < limit {
+                bar.draw_series(std::iter::once(PathElement::new(
+                    vec![(0.0, level), (1.0, level)],
+                    BLACK.stroke_width(2),
+                )))
+                .map_err(drawing)?;
+            }
+        }
+        bar.draw_series(std::iter::once(Rectangle::new(
+            [(0.0, -limit), (1.0, limit)],
+            fg.plotters().stroke_width(1),
+        )))
+        .map_err(drawing)?;
+        bar.draw_series(
+            [(limit, "stable"), (-limit, "unstable")]
+                .into_iter()
+                .map(|(v, t)| {
+                    let v_pos = if v > 0.0 { VPos::Bottom } else { VPos::Top };
+                    let offset = if v > 0.0 { -4 } else { 4 };
+                    EmptyElement::at((0.5, v))
+                        + Text::new(
+                            t,
+                            (0, offset),
+                            font(font_px * 0.8, fg).pos(Pos::new(HPos::Center, v_pos)),
+                        )
+                }),
+        )
+        .map_err(drawing)?;
+        draw_legend(&key_area, &key, theme, font_px, 4)?;
+        root.present().map_err(drawing)?;
+    }
+    Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cells_surround_their_nodes() {
+        assert_eq!(cell_edges(&[0.0, 10.0, 30.0]), vec![-5.0, 5.0, 20.0, 40.0]);
+        assert_eq!(cell_edges(&[2.0]), vec![1.5, 2.5]);
+    }
+}

@@ -1,0 +1,296 @@
+//! Shared pieces of chart layout: fonts, text extents, tick formatting, the legend column.
+
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::PlotError;
+use super::style::{LineStyle, RenderOptions, Rgb, Theme};
+
+/// The drawing area type every renderer uses.
+pub(crate) type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+
+/// Smallest width or height a chart can be laid out in.
+pub(crate) const MIN_SIDE_PX: u32 = 200;
+
+/// Refuse sizes too small for the layout.
+pub(crate) fn check_size(options: &RenderOptions) -> Result<(), PlotError> {
+    if options.width_px < MIN_SIDE_PX || options.height_px < MIN_SIDE_PX {
+        return Err(PlotError::TooSmall {
+            width_px: options.width_px,
+            height_px: options.height_px,
+            min_px: MIN_SIDE_PX,
+        });
+    }
+    if !(options.font_px.is_finite() && options.font_px > 0.0) {
+        return Err(PlotError::InvalidData(format!(
+            "font size {} px must be positive",
+            options.font_px
+        )));
+    }
+    Ok(())
+}
+
+/// Turn a plotters error into ours.
+pub(crate) fn drawing<E: std::error::Error + Send + Sync>(
+    error: DrawingAreaErrorKind<E>,
+) -> PlotError {
+    PlotError::Drawing(error.to_string())
+}
+
+/// A sans-serif text style whose SVG `font-size` is `px` (plotters writes size / 1.24).
+pub(crate) fn font(px: f64, colour: Rgb) -> TextStyle<'static> {
+    let mut style = TextStyle::from(("sans-serif", px * 1.24).into_font());
+    style.color = colour.plotters().to_backend_color();
+    style
+}
+
+/// Approximate width of `text` in a sans-serif font of `px` pixels (an average glyph is
+/// about 0.56 em wide; exact extents are unknowable without the viewer's font).
+pub(crate) fn text_width_px(text: &str, px: f64) -> f64 {
+    text.chars().count() as f64 * 0.56 * px
+}
+
+/// Number of decimals that resolve ticks spaced about `span / 8` apart.
+pub(crate) fn tick_decimals(span: f64) -> usize {
+    if !(span > 0.0 && span.is_finite()) {
+        return 0;
+    }
+    (-(span / 8.0).log10()).ceil().clamp(0.0, 8.0) as usize
+}
+
+/// A tick label with `decimals` digits, never written as `-0`.
+pub(crate) fn format_tick(value: f64, decimals: usize) -> String {
+    let text = format!("{value:.decimals$}");
+    if text
+        .trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        text.trim_start_matches('-').to_owned()
+    } else {
+        text
+    }
+}
+
+/// A range `[lo, hi]` covering `values` with 5 % padding; a degenerate range is widened.
+pub(crate) fn padded_range(values: impl IntoIterator<Item = f64>, pad: bool) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo > hi {
+        return None;
+    }
+    if hi == lo {
+        let half = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
+        return Some((lo - half, hi + half));
+    }
+    let margin = if pad { 0.05 * (hi - lo) } else { 0.0 };
+    Some((lo - margin, hi + margin))
+}
+
+/// What a legend entry shows beside its label.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum LegendSample {
+    /// A short line in a colour and style, with a marker dot if the series has markers.
+    Line {
+        colour: Rgb,
+        style: LineStyle,
+        marker: bool,
+    },
+    /// A filled square (a shaded region).
+    Swatch { colour: Rgb, opacity: f64 },
+    /// A ring marker (an instability crossing).
+    Ring { colour: Rgb },
+    /// A grey hatched square (a failed point).
+    Hatch,
+}
+
+/// One legend row.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct LegendEntry {
+    pub label: String,
+    pub sample: LegendSample,
+}
+
+/// Width of the legend column for `entries` (0 if there are none).
+pub(crate) fn legend_width_px(entries: &[LegendEntry], font_px: f64, total_width: u32) -> u32 {
+    if entries.is_empty() {
+        return 0;
+    }
+    let text = entries
+        .iter()
+        .map(|e| text_width_px(&e.label, font_px))
+        .fold(0.0, f64::max);
+    let wanted = SAMPLE_PX + 10.0 + text + 2.0 * LEGEND_PAD_PX;
+    (wanted.ceil() as u32).min(total_width * 2 / 5)
+}
+
+const SAMPLE_PX: f64 = 30.0;
+const LEGEND_PAD_PX: f64 = 10.0;
+
+/// Draw a straight polyline of pixel points in a line style.
+pub(crate) fn draw_pixel_line(
+    area: &Area<'_>,
+    points: Vec<(i32, i32)>,
+    colour: Rgb,
+    width: u32,
+    style: LineStyle,
+) -> Result<(), PlotError> {
+    let stroke = colour.plotters().stroke_width(width);
+    match style.dash_px() {
+        None => area.draw(&PathElement::new(points, stroke)),
+        Some((dash, gap)) => area.draw(&DashedPathElement::new(points, dash, gap, stroke)),
+    }
+    .map_err(drawing)
+}
+
+/// Hatching lines of a rectangle `[x0, x1] x [y0, y1]` (any coordinates): segments parallel
+/// to its rising diagonal at offsets of a quarter of the side.
+pub(crate) fn hatch_lines(x0: f64, x1: f64, y0: f64, y1: f64) -> Vec<[(f64, f64); 2]> {
+    let (w, h) = (x1 - x0, y1 - y0);
+    [-0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75]
+        .iter()
+        .map(|&f: &f64| {
+            // Points (x0 + u w, y0 + (u + f) h) with u and u + f in [0, 1].
+            let (u0, u1) = ((-f).max(0.0), (1.0 - f).min(1.0));
+            [
+                (x0 + u0 * w, y0 + (u0 + f) * h),
+                (x0 + u1 * w, y0 + (u1 + f) * h),
+            ]
+        })
+        .collect()
+}
+
+/// Draw the legend rows top-down in `area`.
+pub(crate) fn draw_legend(
+    area: &Area<'_>,
+    entries: &[LegendEntry],
+    theme: Theme,
+    font_px: f64,
+    top_px: i32,
+) -> Result<(), PlotError> {
+    let row = (font_px * 1.6).round() as i32;
+    let left = LEGEND_PAD_PX as i32;
+    let sample = SAMPLE_PX as i32;
+    let text_style = font(font_px, theme.foreground()).pos(Pos::new(HPos::Left, VPos::Center));
+    for (i, entry) in entries.iter().enumerate() {
+        let y = top_px + row / 2 + row * i as i32;
+        match &entry.sample {
+            LegendSample::Line {
+                colour,
+                style,
+                marker,
+            } => {
+                draw_pixel_line(
+                    area,
+                    vec![(left, y), (left + sample, y)],
+                    *colour,
+                    2,
+                    *style,
+                )?;
+                if *marker {
+                    area.draw(&Circle::new(
+                        (left + sample / 2, y),
+                        3,
+                        colour.plotters().filled(),
+                    ))
+                    .map_err(drawing)?;
+                }
+            }
+            LegendSample::Swatch { colour, opacity } => {
+                area.draw(&Rectangle::new(
+                    [(left, y - row / 3), (left + sample, y + row / 3)],
+                    colour.plotters().mix(*opacity).filled(),
+                ))
+                .map_err(drawing)?;
+            }
+            LegendSample::Ring { colour } => {
+                area.draw(&Circle::new(
+                    (left + sample / 2, y),
+                    5,
+                    colour.plotters().stroke_width(2),
+                ))
+                .map_err(drawing)?;
+            }
+            LegendSample::Hatch => {
+                let (x0, x1) = (left + sample / 4, left + 3 * sample / 4);
+                let (y0, y1) = (y - row / 3, y + row / 3);
+                draw_hatched_pixels(area, (x0, y0), (x1, y1), theme)?;
+            }
+        }
+        area.draw(&Text::new(
+            entry.label.clone(),
+            (left + sample + 10, y),
+            text_style.clone(),
+        ))
+        .map_err(drawing)?;
+    }
+    Ok(())
+}
+
+/// A grey hatched rectangle between two pixel corners.
+pub(crate) fn draw_hatched_pixels(
+    area: &Area<'_>,
+    (x0, y0): (i32, i32),
+    (x1, y1): (i32, i32),
+    theme: Theme,
+) -> Result<(), PlotError> {
+    area.draw(&Rectangle::new(
+        [(x0, y0), (x1, y1)],
+        theme.missing_fill().plotters().filled(),
+    ))
+    .map_err(drawing)?;
+    for [a, b] in hatch_lines(f64::from(x0), f64::from(x1), f64::from(y1), f64::from(y0)) {
+        area.draw(&PathElement::new(
+            vec![
+                (a.0.round() as i32, a.1.round() as i32),
+                (b.0.round() as i32, b.1.round() as i32),
+            ],
+            theme.missing_hatch().plotters().stroke_width(1),
+        ))
+        .map_err(drawing)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tick_formatting() {
+        assert_eq!(tick_decimals(90.0), 0);
+        assert_eq!(tick_decimals(0.6), 2);
+        assert_eq!(tick_decimals(0.05), 3);
+        assert_eq!(format_tick(-0.0001, 2), "0.00");
+        assert_eq!(format_tick(-0.5, 1), "-0.5");
+        assert_eq!(format_tick(30.0, 0), "30");
+    }
+
+    #[test]
+    fn ranges() {
+        assert_eq!(padded_range([0.0, 10.0], true), Some((-0.5, 10.5)));
+        assert_eq!(
+            padded_range([0.0, 10.0, f64::NAN], false),
+            Some((0.0, 10.0))
+        );
+        assert_eq!(padded_range([2.0], true), Some((1.8, 2.2)));
+        assert_eq!(padded_range([], true), None);
+    }
+
+    #[test]
+    fn hatch_stays_in_its_cell() {
+        for [a, b] in hatch_lines(1.0, 3.0, 10.0, 14.0) {
+            for p in [a, b] {
+                assert!((1.0..=3.0).contains(&p.0) && (10.0..=14.0).contains(&p.1));
+            }
+            // Parallel to the rising diagonal: slope (14 - 10) / (3 - 1).
+            assert!(((b.1 - a.1) - 2.0 * (b.0 - a.0)).abs() < 1e-12);
+        }
+    }
+}

@@ -1,0 +1,74 @@
+//! SVG charts drawn with plotters' SVG backend (no system fonts: text is emitted as SVG
+//! `<text>` in a generic `sans-serif` family and laid out with approximate extents).
+//!
+//! The charts are drawn from plain data structures defined here; the sweep and conversion
+//! code fill them. Nothing in this module depends on model, analysis or sweep types.
+//!
+//! | chart | data | renderer |
+//! |---|---|---|
+//! | frequency, damping, trim controls or a time history against one axis | [`LineChart`] | [`render_line_chart`] |
+//! | several such charts stacked with a shared x axis (frequency above damping) | [`StackedChart`] | [`render_stacked`] |
+//! | a scalar over tilt x speed with its zero contour | [`HeatMap`] | [`render_heat_map`] |
+//!
+//! Conventions: on damping charts a positive damping is stable, so the region below zero is
+//! shaded as unstable; a heat map's diverging colour scale is centred at zero (blue stable,
+//! orange unstable). Series take their colour from a [`ColourKey`] (an index into a fixed,
+//! colour-blind-safe [`PALETTE`]), so a tracked mode keeps its colour in every chart; the line
+//! style ([`LineStyle`]) tells cases apart. Output is deterministic: the same data gives
+//! byte-identical SVG.
+
+mod contour;
+mod decimate;
+mod heatmap;
+mod layout;
+mod line;
+mod style;
+
+use std::path::{Path, PathBuf};
+
+pub use contour::{ContourLine, contour_lines};
+pub use heatmap::{HeatMap, render_heat_map};
+pub use line::{Crossing, LineChart, Series, StackedChart, render_line_chart, render_stacked};
+pub use style::{
+    ColourKey, ColourTracker, DivergingScale, LineStyle, PALETTE, RenderOptions, Rgb, Theme,
+    contrast_ratio, relative_luminance,
+};
+
+/// Why a chart could not be drawn or written.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// The chart's data are inconsistent (lengths, ordering, non-finite coordinates).
+    #[error("invalid chart data: {0}")]
+    InvalidData(String),
+    /// The drawing size is too small to lay the chart out.
+    #[error(
+        "chart size {width_px} x {height_px} px is too small (need at least {min_px} x {min_px})"
+    )]
+    TooSmall {
+        /// Requested width.
+        width_px: u32,
+        /// Requested height.
+        height_px: u32,
+        /// Minimum side length.
+        min_px: u32,
+    },
+    /// plotters reported an error while drawing.
+    #[error("drawing failed: {0}")]
+    Drawing(String),
+    /// The SVG file could not be written.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file being written.
+        path: PathBuf,
+        /// The underlying I/O error.
+        source: std::io::Error,
+    },
+}
+
+/// Write rendered SVG text to `path` (created or truncated), naming the path on error.
+pub fn write_svg(path: &Path, svg: &str) -> Result<(), PlotError> {
+    std::fs::write(path, svg).map_err(|source| PlotError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}

@@ -1,0 +1,384 @@
+//! Colours, line styles, themes and the diverging colour scale.
+
+use std::collections::BTreeMap;
+
+/// An sRGB colour, 8 bits per channel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Rgb(pub u8, pub u8, pub u8);
+
+impl Rgb {
+    /// The colour as an SVG hex string, `#RRGGBB` (upper case, as plotters writes it).
+    #[must_use]
+    pub fn hex(self) -> String {
+        format!("#{:02X}{:02X}{:02X}", self.0, self.1, self.2)
+    }
+
+    /// The same colour with red and blue channels exchanged (the mirror used by
+    /// [`DivergingScale`]).
+    #[must_use]
+    pub fn swap_red_blue(self) -> Self {
+        Self(self.2, self.1, self.0)
+    }
+
+    pub(crate) fn plotters(self) -> plotters::style::RGBColor {
+        plotters::style::RGBColor(self.0, self.1, self.2)
+    }
+}
+
+/// WCAG 2 relative luminance of an sRGB colour, in [0, 1].
+#[must_use]
+pub fn relative_luminance(colour: Rgb) -> f64 {
+    fn linear(channel: u8) -> f64 {
+        let c = f64::from(channel) / 255.0;
+        if c <= 0.040_45 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    }
+    0.2126 * linear(colour.0) + 0.7152 * linear(colour.1) + 0.0722 * linear(colour.2)
+}
+
+/// WCAG 2 contrast ratio between two colours, in [1, 21].
+#[must_use]
+pub fn contrast_ratio(a: Rgb, b: Rgb) -> f64 {
+    let la = relative_luminance(a);
+    let lb = relative_luminance(b);
+    (la.max(lb) + 0.05) / (la.min(lb) + 0.05)
+}
+
+/// Series colours: the Okabe-Ito colour-blind-safe set, with its two light members (orange,
+/// sky blue) darkened and its black and yellow replaced by violet and olive, so that every
+/// colour has a contrast ratio of at least 3 against both the light and the dark
+/// [`Theme`] backgrounds. The same palette serves both themes, so a series keeps its colour.
+pub const PALETTE: [Rgb; 8] = [
+    Rgb(0x00, 0x72, 0xB2), // blue
+    Rgb(0xD5, 0x5E, 0x00), // vermillion
+    Rgb(0x00, 0x9E, 0x73), // bluish green
+    Rgb(0xCC, 0x79, 0xA7), // reddish purple
+    Rgb(0xB0, 0x7A, 0x00), // dark orange
+    Rgb(0x8C, 0x6B, 0xB1), // violet
+    Rgb(0x7A, 0x7A, 0x00), // olive
+    Rgb(0x3C, 0x8D, 0xD0), // dark sky blue
+];
+
+/// A stable colour identity for a series: an index into [`PALETTE`] (taken modulo its
+/// length). The sweep gives each tracked mode one key, so the mode has the same colour in
+/// every chart.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ColourKey(pub usize);
+
+impl ColourKey {
+    /// The palette colour of this key.
+    #[must_use]
+    pub fn colour(self) -> Rgb {
+        PALETTE[self.0 % PALETTE.len()]
+    }
+}
+
+/// Hands out [`ColourKey`]s to labels in order of first appearance and returns the same key
+/// whenever a label comes again, so one tracker shared by all charts of a study keeps each
+/// mode's colour.
+#[derive(Clone, Debug, Default)]
+pub struct ColourTracker {
+    keys: BTreeMap<String, ColourKey>,
+}
+
+impl ColourTracker {
+    /// An empty tracker.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The key of `label`, assigning the next free one on first use.
+    pub fn key(&mut self, label: &str) -> ColourKey {
+        let next = ColourKey(self.keys.len());
+        *self.keys.entry(label.to_owned()).or_insert(next)
+    }
+
+    /// The key already assigned to `label`, if any.
+    #[must_use]
+    pub fn get(&self, label: &str) -> Option<ColourKey> {
+        self.keys.get(label).copied()
+    }
+}
+
+/// How a series' line is drawn; cases compared on one chart use different styles (e.g. solid
+/// for wake-bending inflow, dashed for uniform inflow).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum LineStyle {
+    /// A continuous line.
+    #[default]
+    Solid,
+    /// Long dashes.
+    Dashed,
+    /// Short dots.
+    Dotted,
+}
+
+impl LineStyle {
+    /// Dash length and gap in pixels, or `None` for a solid line.
+    pub(crate) fn dash_px(self) -> Option<(f64, f64)> {
+        match self {
+            Self::Solid => None,
+            Self::Dashed => Some((9.0, 5.0)),
+            Self::Dotted => Some((2.5, 3.5)),
+        }
+    }
+}
+
+/// Background and ink colours. Series colours come from [`PALETTE`] in both themes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Theme {
+    /// Dark ink on white: for print and papers.
+    #[default]
+    Light,
+    /// Light ink on near-black: for slides and dark viewers.
+    Dark,
+}
+
+impl Theme {
+    /// Page background.
+    #[must_use]
+    pub fn background(self) -> Rgb {
+        match self {
+            Self::Light => Rgb(0xFF, 0xFF, 0xFF),
+            Self::Dark => Rgb(0x1B, 0x1B, 0x1B),
+        }
+    }
+
+    /// Text, axes and frame.
+    #[must_use]
+    pub fn foreground(self) -> Rgb {
+        match self {
+            Self::Light => Rgb(0x1A, 0x1A, 0x1A),
+            Self::Dark => Rgb(0xE8, 0xE8, 0xE8),
+        }
+    }
+
+    /// Major grid lines.
+    #[must_use]
+    pub fn grid_major(self) -> Rgb {
+        match self {
+            Self::Light => Rgb(0xD4, 0xD4, 0xD4),
+            Self::Dark => Rgb(0x44, 0x44, 0x44),
+        }
+    }
+
+    /// Minor grid lines.
+    #[must_use]
+    pub fn grid_minor(self) -> Rgb {
+        match self {
+            Self::Light => Rgb(0xEE, 0xEE, 0xEE),
+            Self::Dark => Rgb(0x2C, 0x2C, 0x2C),
+        }
+    }
+
+    /// Tint of the shaded unstable region (drawn with [`Theme::unstable_opacity`]).
+    #[must_use]
+    pub fn unstable_tint(self) -> Rgb {
+        Rgb(0xD5, 0x5E, 0x00)
+    }
+
+    /// Opacity of the unstable-region tint.
+    #[must_use]
+    pub fn unstable_opacity(self) -> f64 {
+        match self {
+            Self::Light => 0.12,
+            Self::Dark => 0.22,
+        }
+    }
+
+    /// Fill of a heat-map cell whose point failed (under the hatching).
+    #[must_use]
+    pub fn missing_fill(self) -> Rgb {
+        Rgb(0xA0, 0xA0, 0xA0)
+    }
+
+    /// Hatching of a failed heat-map cell.
+    #[must_use]
+    pub fn missing_hatch(self) -> Rgb {
+        Rgb(0x50, 0x50, 0x50)
+    }
+}
+
+/// Size, theme and base font size of a rendered chart.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderOptions {
+    /// Width of the SVG in pixels (user units).
+    pub width_px: u32,
+    /// Height of the SVG in pixels.
+    pub height_px: u32,
+    /// Colours of background and ink.
+    pub theme: Theme,
+    /// Font size of axis labels and legend in pixels; the title is 1.3 times, tick labels
+    /// 0.85 times this.
+    pub font_px: f64,
+}
+
+impl RenderOptions {
+    /// A light-themed chart of the given size with 15 px labels.
+    #[must_use]
+    pub fn new(width_px: u32, height_px: u32) -> Self {
+        Self {
+            width_px,
+            height_px,
+            theme: Theme::Light,
+            font_px: 15.0,
+        }
+    }
+
+    /// The same options with another theme.
+    #[must_use]
+    pub fn with_theme(mut self, theme: Theme) -> Self {
+        self.theme = theme;
+        self
+    }
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        Self::new(900, 560)
+    }
+}
+
+/// A diverging colour scale centred at zero and symmetric about it: `-limit` and `+limit`
+/// map to the two extremes, zero to a light neutral grey. Positive values (stable damping)
+/// are blue, negative values (unstable) orange; each side darkens monotonically with the
+/// magnitude so the map also reads in greyscale print. The orange side is the blue side
+/// with red and blue channels exchanged, so `colour(-v) == colour(v).swap_red_blue()`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DivergingScale {
+    limit: f64,
+}
+
+/// Anchors of the positive (blue) half, from zero to the limit, equally spaced in |v|/limit.
+const BLUE_HALF: [Rgb; 4] = [
+    Rgb(0xF2, 0xF2, 0xF2),
+    Rgb(0xA9, 0xC8, 0xE6),
+    Rgb(0x4F, 0x8C, 0xC9),
+    Rgb(0x1B, 0x4F, 0x96),
+];
+
+impl DivergingScale {
+    /// A scale spanning `[-limit, limit]`; a non-positive or non-finite limit becomes 1.
+    #[must_use]
+    pub fn new(limit: f64) -> Self {
+        let limit = if limit.is_finite() && limit > 0.0 {
+            limit
+        } else {
+            1.0
+        };
+        Self { limit }
+    }
+
+    /// The symmetric scale covering all finite `values`: limit = max |v| (1 if none is
+    /// non-zero).
+    #[must_use]
+    pub fn covering(values: impl IntoIterator<Item = f64>) -> Self {
+        let limit = values
+            .into_iter()
+            .filter(|v| v.is_finite())
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        Self::new(limit)
+    }
+
+    /// Half-width of the scale: it spans `[-limit, limit]`.
+    #[must_use]
+    pub fn limit(&self) -> f64 {
+        self.limit
+    }
+
+    /// Position of `value` along the scale in [0, 1]: 0 at `-limit`, 1/2 at zero, 1 at
+    /// `+limit` (clamped outside).
+    #[must_use]
+    pub fn position(&self, value: f64) -> f64 {
+        (0.5 + 0.5 * value / self.limit).clamp(0.0, 1.0)
+    }
+
+    /// The colour of `value` (clamped to the scale's range).
+    #[must_use]
+    pub fn colour(&self, value: f64) -> Rgb {
+        let magnitude = (value.abs() / self.limit).clamp(0.0, 1.0);
+        let segments = (BLUE_HALF.len() - 1) as f64;
+        let s = magnitude * segments;
+        let i = (s.floor() as usize).min(BLUE_HALF.len() - 2);
+        let t = s - i as f64;
+        let (a, b) = (BLUE_HALF[i], BLUE_HALF[i + 1]);
+        let mix = |p: u8, q: u8| (f64::from(p) + (f64::from(q) - f64::from(p)) * t).round() as u8;
+        let blue = Rgb(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2));
+        if value < 0.0 {
+            blue.swap_red_blue()
+        } else {
+            blue
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn luminance_of_black_and_white() {
+        assert_eq!(relative_luminance(Rgb(0, 0, 0)), 0.0);
+        assert!((relative_luminance(Rgb(255, 255, 255)) - 1.0).abs() < 1e-12);
+        assert!((contrast_ratio(Rgb(0, 0, 0), Rgb(255, 255, 255)) - 21.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn palette_reads_on_both_themes() {
+        for colour in PALETTE {
+            for theme in [Theme::Light, Theme::Dark] {
+                let ratio = contrast_ratio(colour, theme.background());
+                assert!(ratio >= 3.0, "{} on {theme:?}: {ratio}", colour.hex());
+            }
+        }
+        for theme in [Theme::Light, Theme::Dark] {
+            assert!(contrast_ratio(theme.foreground(), theme.background()) >= 7.0);
+        }
+    }
+
+    #[test]
+    fn tracker_keeps_keys() {
+        let mut tracker = ColourTracker::new();
+        let q1 = tracker.key("q1");
+        let q2 = tracker.key("q2");
+        assert_ne!(q1, q2);
+        assert_eq!(tracker.key("q1"), q1);
+        assert_eq!(tracker.get("q2"), Some(q2));
+        assert_eq!(tracker.get("q3"), None);
+    }
+
+    #[test]
+    fn diverging_scale_is_symmetric_about_zero() {
+        let scale = DivergingScale::covering([-0.2, 0.05, f64::NAN, 0.1]);
+        assert_eq!(scale.limit(), 0.2);
+        assert_eq!(scale.position(0.0), 0.5);
+        assert_eq!(scale.colour(0.0), BLUE_HALF[0]);
+        assert_eq!(scale.colour(0.2), BLUE_HALF[3]);
+        assert_eq!(scale.colour(-0.2), BLUE_HALF[3].swap_red_blue());
+        let mut previous_luminance = relative_luminance(scale.colour(0.0));
+        let mut previous_negative = previous_luminance;
+        for k in 1..=40 {
+            let v = 0.2 * f64::from(k) / 40.0;
+            assert!((scale.position(v) + scale.position(-v) - 1.0).abs() < 1e-15);
+            let (pos, neg) = (scale.colour(v), scale.colour(-v));
+            assert_eq!(neg, pos.swap_red_blue());
+            assert!(pos.2 > pos.0, "stable side is blue: {pos:?}");
+            assert!(neg.0 > neg.2, "unstable side is orange: {neg:?}");
+            let l = relative_luminance(pos);
+            assert!(l < previous_luminance, "darker with |v| at {v}");
+            assert!(
+                relative_luminance(neg) < previous_negative,
+                "darker with |v| at -{v}"
+            );
+            previous_luminance = l;
+            previous_negative = relative_luminance(neg);
+        }
+        // Clamped beyond the limit.
+        assert_eq!(scale.colour(5.0), scale.colour(0.2));
+        assert_eq!(DivergingScale::covering([]).limit(), 1.0);
+    }
+}
