@@ -6,8 +6,8 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use super::PlotError;
 use super::contour::contour_lines;
 use super::layout::{
-    LegendEntry, LegendSample, check_size, draw_legend, drawing, font, format_tick, hatch_lines,
-    text_width_px, tick_decimals,
+    LegendEntry, LegendSample, TickFormat, X_LABELS, Y_LABELS, check_size, draw_legend, drawing,
+    font, hatch_lines, text_width_px,
 };
 use super::style::{DivergingScale, RenderOptions, Rgb};
 
@@ -144,10 +144,10 @@ pub fn render_heat_map(map: &HeatMap, options: &RenderOptions) -> Result<String,
         });
     }
 
-    let bar_decimals = tick_decimals(2.0 * scale.limit());
+    let bar_ticks = TickFormat::new(2.0 * scale.limit(), Y_LABELS);
     let bar_tick_px = [-scale.limit(), scale.limit()]
         .iter()
-        .map(|v| text_width_px(&format_tick(*v, bar_decimals), font_px * 0.85))
+        .map(|v| text_width_px(&bar_ticks.format(*v), font_px * 0.85))
         .fold(0.0, f64::max);
     let bar_label_px = (bar_tick_px + font_px * 1.6 + 14.0).ceil() as u32;
     let key_px = key
@@ -173,11 +173,11 @@ pub fn render_heat_map(map: &HeatMap, options: &RenderOptions) -> Result<String,
         let (map_area, column) = body.split_horizontally(options.width_px - column_px);
 
         // The map.
-        let x_decimals = tick_decimals(x_range.1 - x_range.0);
-        let y_decimals = tick_decimals(y_range.1 - y_range.0);
+        let x_ticks = TickFormat::new(x_range.1 - x_range.0, X_LABELS);
+        let y_ticks = TickFormat::new(y_range.1 - y_range.0, Y_LABELS);
         let y_tick_px = [y_range.0, y_range.1]
             .iter()
-            .map(|v| text_width_px(&format_tick(*v, y_decimals), font_px * 0.85))
+            .map(|v| text_width_px(&y_ticks.format(*v), font_px * 0.85))
             .fold(0.0, f64::max);
         let mut ctx = ChartBuilder::on(&map_area)
             .margin_top(8)
@@ -211,15 +211,15 @@ pub fn render_heat_map(map: &HeatMap, options: &RenderOptions) -> Result<String,
                 }
             }
         }
-        let x_format = move |v: &f64| format_tick(*v, x_decimals);
-        let y_format = move |v: &f64| format_tick(*v, y_decimals);
+        let x_format = move |v: &f64| x_ticks.format(*v);
+        let y_format = move |v: &f64| y_ticks.format(*v);
         ctx.configure_mesh()
             .disable_mesh()
             .axis_style(fg.plotters().stroke_width(1))
             .label_style(font(font_px * 0.85, fg))
             .axis_desc_style(font(font_px, fg))
-            .x_labels(8)
-            .y_labels(7)
+            .x_labels(X_LABELS)
+            .y_labels(Y_LABELS)
             .x_label_formatter(&x_format)
             .y_label_formatter(&y_format)
             .x_desc(map.x_label.as_str())
@@ -264,14 +264,14 @@ pub fn render_heat_map(map: &HeatMap, options: &RenderOptions) -> Result<String,
             )
         }))
         .map_err(drawing)?;
-        let bar_format = move |v: &f64| format_tick(*v, bar_decimals);
+        let bar_format = move |v: &f64| bar_ticks.format(*v);
         bar.configure_mesh()
             .disable_mesh()
             .disable_x_axis()
             .axis_style(fg.plotters().stroke_width(1))
             .label_style(font(font_px * 0.85, fg))
             .axis_desc_style(font(font_px, fg))
-            .y_labels(7)
+            .y_labels(Y_LABELS)
             .y_label_formatter(&bar_format)
             .y_desc(map.value_label.as_str())
             .draw()

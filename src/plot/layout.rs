@@ -52,25 +52,66 @@ pub(crate) fn text_width_px(text: &str, px: f64) -> f64 {
     text.chars().count() as f64 * 0.56 * px
 }
 
-/// Number of decimals that resolve ticks spaced about `span / 8` apart.
-pub(crate) fn tick_decimals(span: f64) -> usize {
-    if !(span > 0.0 && span.is_finite()) {
-        return 0;
-    }
-    (-(span / 8.0).log10()).ceil().clamp(0.0, 8.0) as usize
+/// Most tick labels on an x axis.
+pub(crate) const X_LABELS: usize = 8;
+/// Most tick labels on a y axis.
+pub(crate) const Y_LABELS: usize = 7;
+
+/// Tick labels for an axis spanning `span` with at most `max_labels` labels.
+///
+/// plotters places ticks at multiples of 1, 2 or 5 times a power of ten, the finest that
+/// gives at most `max_labels` ticks; the label shows the decimals that step needs (so all
+/// labels of an axis agree), more only if a value needs them, and never `-0`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct TickFormat {
+    decimals: usize,
+    step: f64,
 }
 
-/// A tick label with `decimals` digits, never written as `-0`.
-pub(crate) fn format_tick(value: f64, decimals: usize) -> String {
-    let text = format!("{value:.decimals$}");
-    if text
-        .trim_start_matches('-')
-        .chars()
-        .all(|c| c == '0' || c == '.')
-    {
-        text.trim_start_matches('-').to_owned()
-    } else {
-        text
+impl TickFormat {
+    pub(crate) fn new(span: f64, max_labels: usize) -> Self {
+        if !(span > 0.0 && span.is_finite()) || max_labels == 0 {
+            return Self {
+                decimals: 0,
+                step: 1.0,
+            };
+        }
+        let raw = span / max_labels as f64;
+        let power = 10_f64.powf(raw.log10().floor());
+        let mantissa = raw / power;
+        let nice = if mantissa <= 1.0 {
+            1.0
+        } else if mantissa <= 2.0 {
+            2.0
+        } else if mantissa <= 5.0 {
+            5.0
+        } else {
+            10.0
+        };
+        let step = nice * power;
+        let decimals = (-step.log10()).ceil().clamp(0.0, 12.0) as usize;
+        Self { decimals, step }
+    }
+
+    pub(crate) fn format(&self, value: f64) -> String {
+        let mut decimals = self.decimals;
+        while decimals < self.decimals + 3 {
+            let scale = 10_f64.powi(decimals as i32);
+            if ((value * scale).round() / scale - value).abs() <= 1e-6 * self.step {
+                break;
+            }
+            decimals += 1;
+        }
+        let text = format!("{value:.decimals$}");
+        if text
+            .trim_start_matches('-')
+            .chars()
+            .all(|c| c == '0' || c == '.')
+        {
+            text.trim_start_matches('-').to_owned()
+        } else {
+            text
+        }
     }
 }
 
@@ -264,12 +305,18 @@ mod tests {
 
     #[test]
     fn tick_formatting() {
-        assert_eq!(tick_decimals(90.0), 0);
-        assert_eq!(tick_decimals(0.6), 2);
-        assert_eq!(tick_decimals(0.05), 3);
-        assert_eq!(format_tick(-0.0001, 2), "0.00");
-        assert_eq!(format_tick(-0.5, 1), "-0.5");
-        assert_eq!(format_tick(30.0, 0), "30");
+        // Tilt 0-90 deg, 8 labels: step 20 (11.25 rounds up to 20).
+        let tilt = TickFormat::new(90.0, 8);
+        assert_eq!(tilt.step, 20.0);
+        assert_eq!(tilt.format(40.0), "40");
+        // Damping -0.1..0.06 with 7 labels: step 0.05.
+        let damping = TickFormat::new(0.16, 7);
+        assert!((damping.step - 0.05).abs() < 1e-15);
+        assert_eq!(damping.format(-0.05), "-0.05");
+        assert_eq!(damping.format(-1e-17), "0.00");
+        // A value finer than the step keeps its digits.
+        assert_eq!(damping.format(0.025), "0.025");
+        assert_eq!(TickFormat::new(5.5, 7).format(3.0), "3");
     }
 
     #[test]

@@ -8,8 +8,8 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use super::PlotError;
 use super::decimate::{clip_polyline, decimate_run};
 use super::layout::{
-    Area, LegendEntry, LegendSample, check_size, draw_legend, drawing, font, format_tick,
-    legend_width_px, padded_range, text_width_px, tick_decimals,
+    Area, LegendEntry, LegendSample, TickFormat, X_LABELS, Y_LABELS, check_size, draw_legend,
+    drawing, font, legend_width_px, padded_range, text_width_px,
 };
 use super::style::{ColourKey, LineStyle, RenderOptions, Rgb, Theme};
 
@@ -380,8 +380,8 @@ fn y_label_area_px(y_ranges: &[(f64, f64)], font_px: f64) -> u32 {
     let widest = y_ranges
         .iter()
         .flat_map(|&(lo, hi)| {
-            let decimals = tick_decimals(hi - lo);
-            [format_tick(lo, decimals), format_tick(hi, decimals)]
+            let ticks = TickFormat::new(hi - lo, Y_LABELS);
+            [ticks.format(lo), ticks.format(hi)]
         })
         .map(|t| text_width_px(&t, tick_px))
         .fold(0.0, f64::max);
@@ -442,24 +442,25 @@ fn draw_panel(chart: &LineChart, area: &Area<'_>, layout: PanelLayout) -> Result
         }
     }
 
-    let x_decimals = tick_decimals(x_range.1 - x_range.0);
-    let y_decimals = tick_decimals(y_range.1 - y_range.0);
+    let x_ticks = TickFormat::new(x_range.1 - x_range.0, X_LABELS);
+    let y_ticks = TickFormat::new(y_range.1 - y_range.0, Y_LABELS);
     let x_format = move |v: &f64| {
         if show_x_axis {
-            format_tick(*v, x_decimals)
+            x_ticks.format(*v)
         } else {
             String::new()
         }
     };
-    let y_format = move |v: &f64| format_tick(*v, y_decimals);
+    let y_format = move |v: &f64| y_ticks.format(*v);
     let mut mesh = ctx.configure_mesh();
     mesh.bold_line_style(theme.grid_major().plotters().stroke_width(1))
         .light_line_style(theme.grid_minor().plotters().stroke_width(1))
         .axis_style(fg.plotters().stroke_width(1))
         .label_style(tick_font)
         .axis_desc_style(font(font_px, fg))
-        .x_labels(8)
-        .y_labels(7)
+        .x_labels(X_LABELS)
+        .y_labels(Y_LABELS)
+        .max_light_lines(1)
         .x_label_formatter(&x_format)
         .y_label_formatter(&y_format)
         .y_desc(chart.y_label.as_str());
@@ -510,17 +511,35 @@ fn draw_panel(chart: &LineChart, area: &Area<'_>, layout: PanelLayout) -> Result
         }
     }
 
-    for crossing in &chart.crossings {
-        if crossing.x < window_x.0 || crossing.x > window_x.1 {
-            continue;
-        }
+    let mut visible: Vec<&Crossing> = chart
+        .crossings
+        .iter()
+        .filter(|c| c.x >= window_x.0 && c.x <= window_x.1)
+        .collect();
+    visible.sort_by(|a, b| a.x.total_cmp(&b.x));
+    // Labels go in the lowest row above the zero line where they do not overlap a label
+    // already placed (pixel extents estimated from the text length).
+    let mut row_ends: Vec<f64> = Vec::new();
+    for crossing in visible {
+        let left = f64::from(ctx.backend_coord(&(crossing.x, 0.0)).0) + LABEL_OFFSET_PX;
+        let right = left + text_width_px(&crossing.label, font_px * 0.85);
+        let row = if let Some(row) = row_ends.iter().position(|&end| end + 4.0 <= left) {
+            row
+        } else {
+            row_ends.push(f64::NEG_INFINITY);
+            row_ends.len() - 1
+        };
+        row_ends[row] = right;
         draw_crossing(
             &mut ctx,
             crossing,
-            window_y,
-            chart.zero_line,
-            theme,
-            font_px,
+            CrossingLayout {
+                window_y,
+                on_zero_line: chart.zero_line,
+                label_row: row,
+                theme,
+                font_px,
+            },
         )?;
     }
 
@@ -539,14 +558,29 @@ type Ctx<'a, 'b> = ChartContext<
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
+/// Horizontal distance of a crossing label from its mark.
+const LABEL_OFFSET_PX: f64 = 6.0;
+
+struct CrossingLayout {
+    window_y: (f64, f64),
+    on_zero_line: bool,
+    label_row: usize,
+    theme: Theme,
+    font_px: f64,
+}
+
 fn draw_crossing(
     ctx: &mut Ctx<'_, '_>,
     crossing: &Crossing,
-    window_y: (f64, f64),
-    on_zero_line: bool,
-    theme: Theme,
-    font_px: f64,
+    layout: CrossingLayout,
 ) -> Result<(), PlotError> {
+    let CrossingLayout {
+        window_y,
+        on_zero_line,
+        label_row,
+        theme,
+        font_px,
+    } = layout;
     let colour: Rgb = crossing.colour.colour();
     ctx.draw_series(std::iter::once(DashedPathElement::new(
         vec![(crossing.x, window_y.0), (crossing.x, window_y.1)],
@@ -562,9 +596,16 @@ fn draw_crossing(
             theme.foreground().plotters().stroke_width(2),
         )))
         .map_err(drawing)?;
-        let style = font(font_px * 0.85, colour).pos(Pos::new(HPos::Left, VPos::Bottom));
+        let label_px = font_px * 0.85;
+        let style = font(label_px, colour).pos(Pos::new(HPos::Left, VPos::Bottom));
+        let rise = 6 + (label_row as f64 * label_px * 1.3).round() as i32;
         ctx.draw_series(std::iter::once(
-            EmptyElement::at((crossing.x, 0.0)) + Text::new(crossing.label.clone(), (6, -6), style),
+            EmptyElement::at((crossing.x, 0.0))
+                + Text::new(
+                    crossing.label.clone(),
+                    (LABEL_OFFSET_PX as i32, -rise),
+                    style,
+                ),
         ))
         .map_err(drawing)?;
     }

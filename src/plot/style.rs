@@ -185,8 +185,8 @@ impl Theme {
     #[must_use]
     pub fn unstable_opacity(self) -> f64 {
         match self {
-            Self::Light => 0.12,
-            Self::Dark => 0.22,
+            Self::Light => 0.10,
+            Self::Dark => 0.16,
         }
     }
 
