@@ -414,6 +414,36 @@ fn long_time_history_is_decimated() {
     );
     assert!(lengths[0] >= 100);
     assert!(svg.len() < 400_000, "{} bytes", svg.len());
+
+    // The conversion figure: controls stacked over time, both inflow models in each panel.
+    let panels = ["θ0 (deg)", "θ1s (deg)", "θ1c (deg)"]
+        .iter()
+        .enumerate()
+        .map(|(k, label)| {
+            let mut panel = chart.clone();
+            panel.title = String::new();
+            panel.y_label = (*label).to_owned();
+            for series in &mut panel.series {
+                for p in &mut series.points {
+                    p.1 = p.1.map(|y| y * (1.0 + k as f64));
+                }
+            }
+            panel
+        })
+        .collect();
+    let stacked = StackedChart {
+        title: "Conversion at V/(ΩR) = 0.3: wake bending (solid) vs uniform inflow (dashed)"
+            .to_owned(),
+        panels,
+    };
+    let svg = render_stacked(&stacked, &RenderOptions::new(900, 900)).expect("renders");
+    dump("history_stacked.svg", &svg);
+    check_well_formed(&svg).expect("well-formed");
+    assert_eq!(texts(&svg).iter().filter(|t| *t == "time (s)").count(), 1);
+    assert_eq!(
+        texts(&svg).iter().filter(|t| *t == "wake bending").count(),
+        1
+    );
 }
 
 #[test]
@@ -440,6 +470,10 @@ fn heat_map_with_failures_and_contour() {
         speeds,
         values,
     );
+    let dark = render_heat_map(&map, &RenderOptions::new(900, 600).with_theme(Theme::Dark))
+        .expect("renders");
+    dump("heatmap_dark.svg", &dark);
+    check_well_formed(&dark).expect("well-formed");
     let svg = render_heat_map(&map, &RenderOptions::new(900, 600)).expect("renders");
     dump("heatmap.svg", &svg);
     check_well_formed(&svg).expect("well-formed");
@@ -466,6 +500,44 @@ fn heat_map_with_failures_and_contour() {
             .count()
             >= 2
     );
+}
+
+#[test]
+fn heat_map_colours_are_symmetric_about_zero() {
+    // Values +-0.01 and +-0.04 on a scale of half-width 0.04: mirrored colours, neutral zero.
+    let map = HeatMap::new(
+        "symmetry",
+        "pylon tilt (deg)",
+        "speed (m/s)",
+        "damping ratio (-)",
+        vec![0.0, 10.0, 20.0],
+        vec![50.0, 60.0],
+        vec![
+            Some(-0.04),
+            Some(-0.01),
+            Some(0.0),
+            Some(0.01),
+            Some(0.04),
+            Some(0.02),
+        ],
+    );
+    let scale = map.scale();
+    assert_eq!(scale.limit(), 0.04);
+    let svg = render_heat_map(&map, &RenderOptions::default()).expect("renders");
+    check_well_formed(&svg).expect("well-formed");
+    for v in [0.0, 0.01, 0.04] {
+        let (pos, neg) = (scale.colour(v), scale.colour(-v));
+        assert_eq!(neg, pos.swap_red_blue());
+        for colour in [pos, neg] {
+            assert!(
+                svg.contains(&format!("fill=\"{}\"", colour.hex())),
+                "cell colour {} missing",
+                colour.hex()
+            );
+        }
+    }
+    let neutral = scale.colour(0.0);
+    assert_eq!(neutral.0, neutral.2, "zero is a neutral grey");
 }
 
 #[test]

@@ -304,7 +304,7 @@ mod tests {
         }
         assert!(worst <= vertex_tol, "worst {worst} > {vertex_tol}");
         for w in line.points.windows(2) {
-            let mid = ((w[0].0 + w[1].0) / 2.0, (w[0].1 + w[1].1) / 2.0);
+            let mid = (w[0].0.midpoint(w[1].0), w[0].1.midpoint(w[1].1));
             let err = (mid.0.hypot(mid.1) - r).abs();
             assert!(
                 err <= vertex_tol + h * h / (4.0 * r),

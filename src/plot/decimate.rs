@@ -14,7 +14,7 @@ pub(crate) fn decimate_run(
     out: &mut Vec<(f64, f64)>,
 ) {
     let span = x_max - x_min;
-    if columns == 0 || !(span > 0.0) || run.len() <= 4 {
+    if columns == 0 || span.is_nan() || span <= 0.0 || run.len() <= 4 {
         out.extend_from_slice(run);
         return;
     }
@@ -72,23 +72,20 @@ pub(crate) fn clip_polyline(
     let mut current: Vec<(f64, f64)> = Vec::new();
     for w in run.windows(2) {
         let (a, b) = (w[0], w[1]);
-        match clip_segment(a, b, (x0, x1), (y0, y1)) {
-            Some((ca, cb)) => {
-                if current.last() != Some(&ca) {
-                    if current.len() > 1 {
-                        parts.push(std::mem::take(&mut current));
-                    }
-                    current.clear();
-                    current.push(ca);
-                }
-                current.push(cb);
-            }
-            None => {
+        if let Some((ca, cb)) = clip_segment(a, b, (x0, x1), (y0, y1)) {
+            if current.last() != Some(&ca) {
                 if current.len() > 1 {
                     parts.push(std::mem::take(&mut current));
                 }
                 current.clear();
+                current.push(ca);
             }
+            current.push(cb);
+        } else {
+            if current.len() > 1 {
+                parts.push(std::mem::take(&mut current));
+            }
+            current.clear();
         }
     }
     if current.len() > 1 {
@@ -163,7 +160,7 @@ mod tests {
         let mut full = vec![(f64::INFINITY, f64::NEG_INFINITY); columns + 1];
         let mut kept = full.clone();
         for (table, points) in [(&mut full, &run), (&mut kept, &out)] {
-            for &(x, y) in points.iter() {
+            for &(x, y) in points {
                 let c = column(x);
                 table[c] = (table[c].0.min(y), table[c].1.max(y));
             }

@@ -100,12 +100,16 @@ fn cell_edges(nodes: &[f64]) -> Vec<f64> {
 pub fn render_heat_map(map: &HeatMap, options: &RenderOptions) -> Result<String, PlotError> {
     check_size(options)?;
     // Validates the axes and the value count as well.
-    let contours = match map.contour_level {
-        Some(level) => contour_lines(&map.x, &map.y, &map.values, level)?,
-        None => {
-            contour_lines(&map.x, &map.y, &map.values, 0.0)?;
-            Vec::new()
-        }
+    let contours = contour_lines(
+        &map.x,
+        &map.y,
+        &map.values,
+        map.contour_level.unwrap_or(0.0),
+    )?;
+    let contours = if map.contour_level.is_some() {
+        contours
+    } else {
+        Vec::new()
     };
     if let Some(limit) = map.colour_limit {
         if !(limit.is_finite() && limit > 0.0) {

@@ -32,7 +32,8 @@ pub(crate) fn check_size(options: &RenderOptions) -> Result<(), PlotError> {
     Ok(())
 }
 
-/// Turn a plotters error into ours.
+/// Turn a plotters error into ours (by value, to fit `map_err`).
+#[allow(clippy::needless_pass_by_value)]
 pub(crate) fn drawing<E: std::error::Error + Send + Sync>(
     error: DrawingAreaErrorKind<E>,
 ) -> PlotError {

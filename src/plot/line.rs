@@ -388,6 +388,7 @@ fn y_label_area_px(y_ranges: &[(f64, f64)], font_px: f64) -> u32 {
     (widest + font_px * 1.6 + 14.0).ceil() as u32
 }
 
+#[derive(Clone, Copy)]
 struct PanelLayout {
     x_range: (f64, f64),
     y_range: (f64, f64),
@@ -561,6 +562,7 @@ type Ctx<'a, 'b> = ChartContext<
 /// Horizontal distance of a crossing label from its mark.
 const LABEL_OFFSET_PX: f64 = 6.0;
 
+#[derive(Clone, Copy)]
 struct CrossingLayout {
     window_y: (f64, f64),
     on_zero_line: bool,
