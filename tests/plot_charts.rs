@@ -490,8 +490,10 @@ fn heat_map_with_failures_and_contour() {
     ] {
         assert!(texts.iter().any(|t| t == wanted), "missing {wanted:?}");
     }
-    // The contour is drawn in black, the bar's zero mark too, and legend sample.
+    // The contour is drawn in black over a white halo, as are the bar's zero mark and the
+    // legend sample.
     assert!(polylines_in(&svg, "#000000") >= 3);
+    assert_eq!(polylines_in(&svg, "#000000"), polylines_in(&svg, "#FFFFFF"));
     // Every failed cell is grey.
     let grey = format!("fill=\"{}\"", Theme::Light.missing_fill().hex());
     assert!(
@@ -598,6 +600,18 @@ fn invalid_inputs_are_errors() {
         vec![Some(1.0)],
     );
     assert!(render_heat_map(&map, &RenderOptions::default()).is_err());
+    // A single sweep line (one speed) is a one-row map without contour cells.
+    let row = HeatMap::new(
+        "one speed",
+        "pylon tilt (deg)",
+        "V/(ΩR) (-)",
+        "damping ratio (-)",
+        vec![0.0, 30.0, 60.0, 90.0],
+        vec![0.5],
+        vec![Some(0.02), Some(-0.01), None, Some(0.01)],
+    );
+    let svg = render_heat_map(&row, &RenderOptions::default()).expect("renders");
+    check_well_formed(&svg).expect("well-formed");
     // An all-failed chart still renders (the sweep may have failed everywhere).
     let mut empty = LineChart::damping("all failed", "tilt (deg)", "damping (-)");
     empty.series.push(Series::new(

@@ -5,11 +5,12 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::PlotError;
 use super::contour::contour_lines;
+use super::layout::{CONTOUR_HALO, CONTOUR_INK};
 use super::layout::{
     LegendEntry, LegendSample, TickFormat, X_LABELS, Y_LABELS, check_size, draw_legend, drawing,
     font, hatch_lines, text_width_px,
 };
-use super::style::{DivergingScale, RenderOptions, Rgb};
+use super::style::{DivergingScale, RenderOptions};
 
 /// A scalar sampled on a rectilinear grid, e.g. the least-damped mode's damping over pylon
 /// tilt (x, deg) and flight speed (y).
@@ -134,11 +135,7 @@ pub fn render_heat_map(map: &HeatMap, options: &RenderOptions) -> Result<String,
     if map.contour_level.is_some() && !map.contour_label.is_empty() {
         key.push(LegendEntry {
             label: map.contour_label.clone(),
-            sample: LegendSample::Line {
-                colour: Rgb(0, 0, 0),
-                style: super::style::LineStyle::Solid,
-                marker: false,
-            },
+            sample: LegendSample::Contour,
         });
     }
     if any_missing {
@@ -230,11 +227,11 @@ pub fn render_heat_map(map: &HeatMap, options: &RenderOptions) -> Result<String,
             .y_desc(map.y_label.as_str())
             .draw()
             .map_err(drawing)?;
-        for line in &contours {
-            ctx.draw_series(std::iter::once(PathElement::new(
-                line.points.clone(),
-                BLACK.stroke_width(2),
-            )))
+        // Black on a white halo: visible over every cell colour and on either theme.
+        for (colour, width) in [(CONTOUR_HALO, 4), (CONTOUR_INK, 2)] {
+            ctx.draw_series(contours.iter().map(|line| {
+                PathElement::new(line.points.clone(), colour.plotters().stroke_width(width))
+            }))
             .map_err(drawing)?;
         }
         ctx.draw_series(std::iter::once(Rectangle::new(
@@ -282,11 +279,13 @@ pub fn render_heat_map(map: &HeatMap, options: &RenderOptions) -> Result<String,
             .map_err(drawing)?;
         if let Some(level) = map.contour_level {
             if level > -limit && level < limit {
-                bar.draw_series(std::iter::once(PathElement::new(
-                    vec![(0.0, level), (1.0, level)],
-                    BLACK.stroke_width(2),
-                )))
-                .map_err(drawing)?;
+                for (colour, width) in [(CONTOUR_HALO, 4), (CONTOUR_INK, 2)] {
+                    bar.draw_series(std::iter::once(PathElement::new(
+                        vec![(0.0, level), (1.0, level)],
+                        colour.plotters().stroke_width(width),
+                    )))
+                    .map_err(drawing)?;
+                }
             }
         }
         bar.draw_series(std::iter::once(Rectangle::new(

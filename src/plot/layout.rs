@@ -150,6 +150,8 @@ pub(crate) enum LegendSample {
     Ring { colour: Rgb },
     /// A grey hatched square (a failed point).
     Hatch,
+    /// A heat-map contour: black on a white halo.
+    Contour,
 }
 
 /// One legend row.
@@ -173,6 +175,11 @@ pub(crate) fn legend_width_px(entries: &[LegendEntry], font_px: f64, total_width
 }
 
 const SAMPLE_PX: f64 = 30.0;
+
+/// Ink of heat-map contours.
+pub(crate) const CONTOUR_INK: Rgb = Rgb(0, 0, 0);
+/// Halo under heat-map contours.
+pub(crate) const CONTOUR_HALO: Rgb = Rgb(0xFF, 0xFF, 0xFF);
 const LEGEND_PAD_PX: f64 = 10.0;
 
 /// Draw a straight polyline of pixel points in a line style.
@@ -258,6 +265,17 @@ pub(crate) fn draw_legend(
                     colour.plotters().stroke_width(2),
                 ))
                 .map_err(drawing)?;
+            }
+            LegendSample::Contour => {
+                for (colour, width) in [(CONTOUR_HALO, 4), (CONTOUR_INK, 2)] {
+                    draw_pixel_line(
+                        area,
+                        vec![(left, y), (left + sample, y)],
+                        colour,
+                        width,
+                        LineStyle::Solid,
+                    )?;
+                }
             }
             LegendSample::Hatch => {
                 let (x0, x1) = (left + sample / 4, left + 3 * sample / 4);

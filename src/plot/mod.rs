@@ -16,6 +16,33 @@
 //! colour-blind-safe [`PALETTE`]), so a tracked mode keeps its colour in every chart; the line
 //! style ([`LineStyle`]) tells cases apart. Output is deterministic: the same data gives
 //! byte-identical SVG.
+//!
+//! ```
+//! use tiltsweep::plot::{
+//!     ColourTracker, Crossing, LineChart, LineStyle, RenderOptions, Series, render_line_chart,
+//! };
+//!
+//! let mut colours = ColourTracker::new();
+//! let q2 = colours.key("q2");
+//! let mut chart = LineChart::damping(
+//!     "Damping at V/(ΩR) = 0.5",
+//!     "pylon tilt (deg)",
+//!     "damping ratio (-)",
+//! );
+//! let tilt_deg = [0.0, 15.0, 30.0, 45.0];
+//! let wake = [0.02, 0.01, -0.004, -0.01];
+//! chart.series.push(
+//!     Series::new("q2, wake bending", q2, tilt_deg.iter().zip(wake).map(|(&t, d)| (t, Some(d))).collect()),
+//! );
+//! chart.series.push(
+//!     Series::new("q2, uniform", q2, vec![(0.0, Some(0.025)), (15.0, None), (30.0, Some(0.002))])
+//!         .with_line(LineStyle::Dashed),
+//! );
+//! chart.crossings.push(Crossing { x: 25.7, label: "q2 25.7°".into(), colour: q2 });
+//! let svg = render_line_chart(&chart, &RenderOptions::default())?;
+//! assert!(svg.contains("pylon tilt (deg)"));
+//! # Ok::<(), tiltsweep::plot::PlotError>(())
+//! ```
 
 mod contour;
 mod decimate;
