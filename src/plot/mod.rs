@@ -29,15 +29,13 @@
 //!     "pylon tilt (deg)",
 //!     "damping ratio (-)",
 //! );
-//! let tilt_deg = [0.0, 15.0, 30.0, 45.0];
-//! let wake = [0.02, 0.01, -0.004, -0.01];
-//! chart.series.push(
-//!     Series::new("q2, wake bending", q2, tilt_deg.iter().zip(wake).map(|(&t, d)| (t, Some(d))).collect()),
-//! );
-//! chart.series.push(
-//!     Series::new("q2, uniform", q2, vec![(0.0, Some(0.025)), (15.0, None), (30.0, Some(0.002))])
-//!         .with_line(LineStyle::Dashed),
-//! );
+//! // Wake-bending inflow, solid; uniform inflow, dashed, with a failed point at 15 deg.
+//! let wake_bending = vec![(0.0, Some(0.02)), (15.0, Some(0.01)), (30.0, Some(-0.004))];
+//! let uniform = vec![(0.0, Some(0.025)), (15.0, None), (30.0, Some(0.002))];
+//! chart.series.push(Series::new("q2, wake bending", q2, wake_bending));
+//! chart
+//!     .series
+//!     .push(Series::new("q2, uniform", q2, uniform).with_line(LineStyle::Dashed));
 //! chart.crossings.push(Crossing { x: 25.7, label: "q2 25.7°".into(), colour: q2 });
 //! let svg = render_line_chart(&chart, &RenderOptions::default())?;
 //! assert!(svg.contains("pylon tilt (deg)"));
