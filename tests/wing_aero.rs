@@ -1,6 +1,7 @@
 //! Strip aerodynamics against closed forms: lift on a rigid pitched wing, heave damping,
 //! pitch-rate and aerodynamic-stiffness terms, static beam deflection under aerodynamic load,
 //! and exact (dual-number) derivatives against central differences.
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use tiltsweep::model::scalar::Dual;
 use tiltsweep::model::wing::{

@@ -1,6 +1,7 @@
 //! Finite-element beam wing against closed forms: cantilever bending and torsion frequencies
 //! (with and without tip mass), static tip stiffness, convergence orders, matrix properties,
 //! modal reduction and damping.
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use nalgebra::DMatrix;
 use tiltsweep::model::wing::{
@@ -174,12 +175,12 @@ fn torsion_frequencies_and_second_order_convergence() {
     for elements in [10, 20] {
         let computed = frequencies_of(&build(beam_spec(elements, 0.0)), WingMotion::Torsion);
         let mut e = Vec::new();
-        for k in 0..3 {
+        for (k, computed_k) in computed.iter().enumerate().take(3) {
             // Linear elements, consistent mass: omega_h^2 = omega^2 (1 + (kh)^2/12 + ...), so the
             // relative frequency error is (kh)^2/24 to leading order.
             let wavenumber = std::f64::consts::FRAC_PI_2 * (2 * k + 1) as f64 / SPAN_M;
             let predicted = (wavenumber * SPAN_M / elements as f64).powi(2) / 24.0;
-            let relative = computed[k] / exact(k) - 1.0;
+            let relative = computed_k / exact(k) - 1.0;
             assert!(
                 relative > 0.95 * predicted && relative < 1.02 * predicted,
                 "torsion mode {} on {elements} elements: {relative:.3e} vs {predicted:.3e}",
@@ -189,8 +190,8 @@ fn torsion_frequencies_and_second_order_convergence() {
         }
         errors.push(e);
     }
-    for k in 0..3 {
-        let order = (errors[0][k] / errors[1][k]).log2();
+    for (k, (coarse, fine)) in errors[0].iter().zip(&errors[1]).enumerate() {
+        let order = (coarse / fine).log2();
         assert!(
             (order - 2.0).abs() < 0.02,
             "torsion mode {}: order {order}",
@@ -388,7 +389,7 @@ fn modal_reduction_keeps_the_first_modes() {
     }
     assert_eq!(reduced.dof_names[0], "wing.vertical_1");
     // The tip map of a mode is the full tip map times its shape.
-    let tip_full = &full.tip_motion_matrix * &full_modes.shapes.columns(0, 6);
+    let tip_full = &full.tip_motion_matrix * full_modes.shapes.columns(0, 6);
     assert!(
         (&reduced.tip_motion_matrix - tip_full).amax() < 1e-12 * reduced.tip_motion_matrix.amax()
     );

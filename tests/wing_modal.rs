@@ -1,5 +1,6 @@
 //! Modal wing: named shapes against the cantilever's closed forms and the beam, and a modal
 //! wing built from a beam's first modes against the beam itself.
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use nalgebra::DMatrix;
 use tiltsweep::model::wing::{

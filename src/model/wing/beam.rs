@@ -296,7 +296,6 @@ pub(crate) fn build(spec: &BeamWingSpec) -> Result<WingStructure, WingError> {
         None
     };
     wing.damping = match (&spec.damping, &modes) {
-        (None, _) => DMatrix::zeros(n, n),
         (
             Some(BeamDampingSpec::Rayleigh {
                 mass_coefficient_per_s,
@@ -311,7 +310,8 @@ pub(crate) fn build(spec: &BeamWingSpec) -> Result<WingStructure, WingError> {
             let m_phi = &wing.mass * &modes.shapes;
             &m_phi * DMatrix::from_diagonal(&diag) * m_phi.transpose()
         }
-        (Some(BeamDampingSpec::Modal { .. }), None) => DMatrix::zeros(n, n),
+        // No damping, or (unreachable) modal damping without modes.
+        (None | Some(BeamDampingSpec::Modal { .. }), _) => DMatrix::zeros(n, n),
     };
     if let (Some(kept), Some(modes)) = (spec.reduce_to_modes, modes) {
         let phi = modes.shapes.columns(0, kept).into_owned();

@@ -57,8 +57,10 @@ pub enum WingError {
 
 /// The `[wing]` table of the aircraft file: a modal wing or a finite-element beam wing.
 ///
-/// Internally tagged by `model = "modal"` or `model = "beam"`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// Internally tagged by `model = "modal"` or `model = "beam"`. Deserialization reads the
+/// table, takes `model`, then reads the rest as the chosen variant, so that an unknown key is
+/// reported with its name and table path (serde's buffered internally tagged enums lose both).
+#[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "model", rename_all = "snake_case")]
 pub enum WingSpec {
     /// Generalized coordinates given directly (paper Table 1: q1, q2, p).
@@ -508,6 +510,32 @@ pub fn symmetric_generalized_eigen(
     Ok((values, shapes))
 }
 
+impl<'de> Deserialize<'de> for WingSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let mut table = toml::Table::deserialize(deserializer)?;
+        let model = match table.remove("model") {
+            Some(toml::Value::String(s)) => s,
+            Some(other) => {
+                return Err(D::Error::custom(format!(
+                    "`model` must be \"modal\" or \"beam\", found {other}"
+                )));
+            }
+            None => return Err(D::Error::custom("missing `model` (\"modal\" or \"beam\")")),
+        };
+        let value = toml::Value::Table(table);
+        let in_wing =
+            |e: toml::de::Error| D::Error::custom(e.to_string().trim().replace('\n', " "));
+        match model.as_str() {
+            "modal" => value.try_into().map(Self::Modal).map_err(in_wing),
+            "beam" => value.try_into().map(Self::Beam).map_err(in_wing),
+            other => Err(D::Error::custom(format!(
+                "unknown wing model \"{other}\": expected \"modal\" or \"beam\""
+            ))),
+        }
+    }
+}
+
 impl WingSpec {
     /// Wing length (m).
     #[must_use]
@@ -770,7 +798,9 @@ impl BeamWingSpec {
                     "the first station must be the root, 0",
                 );
             }
-            if i > 0 && !(y > table[i - 1].station_m) {
+            let increasing = i == 0
+                || y.partial_cmp(&table[i - 1].station_m) == Some(std::cmp::Ordering::Greater);
+            if !increasing {
                 v.issue(
                     &format!("{skey}.station_m"),
                     y,

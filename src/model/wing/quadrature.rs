@@ -68,6 +68,7 @@ fn legendre_and_derivative(n: usize, x: f64) -> (f64, f64) {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 
