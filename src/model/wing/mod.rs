@@ -45,6 +45,9 @@ pub enum WingError {
     /// The symmetric eigensolver did not converge.
     #[error("wing eigenproblem failed: {0}")]
     Eigen(String),
+    /// The spec was built without passing validation.
+    #[error("invalid wing spec: {0}")]
+    Unvalidated(String),
     /// A Gauss-Legendre rule could not be computed.
     #[error("Gauss-Legendre rule with {points} points: {reason}")]
     Quadrature {

@@ -202,8 +202,8 @@ pub(crate) fn build(spec: &ModalWingSpec) -> Result<WingStructure, WingError> {
                 (tip, s, m)
             }
             (None, None) => {
-                return Err(WingError::Eigen(format!(
-                    "mode {} has no shape (validation should have caught this)",
+                return Err(WingError::Unvalidated(format!(
+                    "mode {} has no shape",
                     mode.name
                 )));
             }
