@@ -4,9 +4,11 @@
 //! simulation, trim and linearization.
 
 pub mod aircraft;
+pub mod airfoil;
 pub mod input;
 pub mod kinematics;
 pub mod layout;
 pub mod quadrature;
 pub mod scalar;
 pub mod system;
+pub mod wing;
