@@ -554,13 +554,16 @@ impl<'a> LineReader<'a> {
                                 first_start + FIELD_WIDTH * (index + 1)
                             ),
                         ),
-                        FieldError::Extra { text } => (
-                            first_fields,
-                            text,
-                            format!(
-                                "line {number}: content after the {first_fields} expected fields"
-                            ),
-                        ),
+                        FieldError::Extra { text } => {
+                            return Err(self.error(
+                                key,
+                                text,
+                                format!(
+                                    "line {number}: content after the {first_fields} expected \
+                                     fields"
+                                ),
+                            ));
+                        }
                     };
                     return Err(self.error(&field_name(index), text, message));
                 }
@@ -603,14 +606,16 @@ impl<'a> LineReader<'a> {
                                 FIELD_WIDTH * (index + 2)
                             ),
                         ),
-                        FieldError::Extra { text } => (
-                            offset,
-                            text,
-                            format!(
-                                "line {number} (continuation): expected {remaining} values \
-                                 after 7 skipped columns"
-                            ),
-                        ),
+                        FieldError::Extra { text } => {
+                            return Err(self.error(
+                                key,
+                                text,
+                                format!(
+                                    "line {number} (continuation): expected {remaining} values \
+                                     after 7 skipped columns"
+                                ),
+                            ));
+                        }
                     };
                     return Err(self.error(&field_name(index), text, message));
                 }
@@ -786,7 +791,7 @@ impl CoefficientTable {
         let alpha_fraction = (alpha_deg - alphas[row]) / (alphas[row + 1] - alphas[row]);
         let nm = machs.len();
         let m = mach.re();
-        let (column, mach_fraction) = if nm == 1 || m <= machs[0] || m.is_nan() {
+        let (column, mach_fraction) = if nm == 1 || m < machs[0] || m.is_nan() {
             (0, T::zero())
         } else if m >= machs[nm - 1] {
             (nm - 2, T::one())
@@ -822,7 +827,7 @@ impl CoefficientTable {
     /// Bilinear interpolation at `alpha_deg` (already in the table's range) and `mach`
     /// (clamped to the table's Mach range: constant beyond it, zero Mach derivative).
     /// Derivatives carried by `T` are those of the bilinear patch containing the point; on a
-    /// grid line the patch above is used.
+    /// grid line the patch above is used (at the highest Mach number, the constant beyond).
     #[inline]
     pub fn interpolate<T: Real>(&self, alpha_deg: T, mach: T) -> T {
         let st = self.stencil(alpha_deg, mach);
