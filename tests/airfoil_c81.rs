@@ -365,14 +365,17 @@ fn non_increasing_alpha_is_named() {
     );
 }
 
+/// The first `n` lines of `text`, each ended by a newline.
+fn first_lines(text: &str, n: usize) -> String {
+    let mut kept = text.lines().take(n).collect::<Vec<_>>().join("\n");
+    kept.push('\n');
+    kept
+}
+
 #[test]
 fn truncated_file_names_the_missing_row() {
     // Keep the header, the lift table and the drag Mach row and first row only.
-    let text: String = HAND_TABLE
-        .lines()
-        .take(8)
-        .map(|l| format!("{l}\n"))
-        .collect();
+    let text = first_lines(HAND_TABLE, 8);
     let err = C81Table::parse(&text, "short.c81").expect_err("rejected");
     let (file, key, value, message) = first_issue(&err);
     assert_eq!(file, "short.c81");
@@ -384,7 +387,7 @@ fn truncated_file_names_the_missing_row() {
         .table()
         .expect("table")
         .to_c81_string(&[]);
-    let cut: String = wrapped.lines().take(6).map(|l| format!("{l}\n")).collect();
+    let cut = first_lines(&wrapped, 6);
     let err = C81Table::parse(&cut, "cut.c81").expect_err("rejected");
     assert_eq!(err.issues[0].key, "lift.row 2");
 }

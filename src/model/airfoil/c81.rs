@@ -262,8 +262,10 @@ impl C81Data {
     }
 
     /// Writes C81 text that [`C81Data::parse`] reads back to the same numbers once they are
-    /// representable in 7-character fields (a value is rounded to the most decimals that fit in
-    /// 6 characters, keeping one blank between fields). Each line of `comments` is appended
+    /// representable in 7-character fields (a value is rounded to the most decimals, at most 4,
+    /// that fit in 6 characters, keeping one blank between fields: 4 decimals below 1 in
+    /// magnitude, negative fractions written `-.1234`; 4 for positive and 3 for negative values
+    /// below 10). Each line of `comments` is appended
     /// after the moment table as `# line`.
     #[must_use]
     pub fn to_c81_string(&self, comments: &[&str]) -> String {
@@ -334,10 +336,15 @@ fn write_wrapped(out: &mut String, alpha_deg: Option<f64>, values: &[f64]) {
 }
 
 /// A number right-aligned in 7 characters with the most decimals (at most 4) that fit in 6,
-/// so that fields stay blank-separated; exponent notation only for magnitudes of 10^6 and more.
+/// so that fields stay blank-separated. A negative fraction drops its leading zero (`-.0123`,
+/// as Fortran's `F6.4` writes it), so every value below 1 in magnitude keeps 4 decimals.
+/// Exponent notation only for magnitudes of 10^6 and more.
 fn format_field(v: f64) -> String {
     for decimals in (0..=4).rev() {
-        let s = format!("{v:.decimals$}");
+        let mut s = format!("{v:.decimals$}");
+        if s.starts_with("-0.") {
+            s.remove(1);
+        }
         if s.parse::<f64>().is_ok_and(|x| x == 0.0) {
             // Rounds to zero (possibly "-0.000"): write the zero that 0.0 itself is written as.
             return format!("{:>FIELD_WIDTH$}", "0.0000");
@@ -397,9 +404,6 @@ impl<'a> LineReader<'a> {
     }
 
     fn header(&mut self) -> Result<(String, [usize; 6]), InputError> {
-        let (line, _) = self.line("header", "the header line")?;
-        let name: String = line.chars().take(NAME_WIDTH).collect();
-        let rest: String = line.chars().skip(NAME_WIDTH).collect();
         const KEYS: [&str; 6] = [
             "header.ML",
             "header.NL",
@@ -408,6 +412,9 @@ impl<'a> LineReader<'a> {
             "header.MM",
             "header.NM",
         ];
+        let (line, _) = self.line("header", "the header line")?;
+        let name: String = line.chars().take(NAME_WIDTH).collect();
+        let rest: String = line.chars().skip(NAME_WIDTH).collect();
         let fields: Vec<String> = if rest.len() <= 12 && rest.is_ascii() {
             (0..6)
                 .map(|k| rest.get(2 * k..(2 * k + 2).min(rest.len())).unwrap_or(""))
@@ -964,8 +971,8 @@ mod tests {
     #[test]
     fn field_format_fits_and_reads_back() {
         for &v in &[
-            0.0, -0.0, 0.1234, -0.1234, 1.0, -180.0, 180.0, 12.345, 1234.5, 99999.9, -9999.99,
-            1.0e7, -3.2e12, 9.99996, -4e-6,
+            0.0, -0.0, 0.1234, -0.1234, -0.99996, 1.0, -180.0, 180.0, 12.345, 1234.5, 99999.9,
+            -9999.99, 1.0e7, -3.2e12, 9.99996, -4e-6, -0.00004, -0.00006,
         ] {
             let s = format_field(v);
             assert_eq!(s.len(), FIELD_WIDTH, "{v}: '{s}'");

@@ -19,7 +19,7 @@
 //!   `c_d,base = c_d0 + (c_d180 - c_d0)(1 - cos alpha) / 2`; the centre of pressure moves from
 //!   the quarter chord at 0 deg through mid-chord at 90 deg to the three-quarter chord at 180
 //!   deg, `x_cp / c = 0.5 - 0.25 cos alpha`, so `C_m = -(x_cp/c - 1/4) C_N` with the normal
-//!   force `C_N = C_l cos alpha + C_d sin alpha`.
+//!   force of the section's final lift and drag, `C_N = C_l cos alpha + C_d sin alpha`.
 //! - **Reversed flow** (near +-180 deg, a thin airfoil flying backwards): the separated model
 //!   holds there, so `C_l(180 deg + delta) = A sin 2 delta`: the lift slope at 180 deg has the
 //!   same sign as at 0 deg and the flat plate's magnitude `2A` per rad, and the moment about the
@@ -186,14 +186,15 @@ impl SyntheticAirfoil {
             + (self.reversed_drag_coefficient - self.drag_coefficient) * (1.0 - cos_a) / 2.0;
         let plate_lift = self.flat_plate_lift_amplitude * (2.0 * alpha).sin();
         let plate_drag = base_drag + self.flat_plate_normal_drag * sin_a * sin_a;
-        let plate_normal = plate_lift * cos_a + plate_drag * sin_a;
-        let plate_moment = -0.25 * (1.0 - cos_a) * plate_normal;
 
         let attached_lift = self.lift_slope_at(mach) * alpha;
         let attached_drag = base_drag + self.drag_quadratic_per_rad2 * alpha * alpha;
 
         let lift = (1.0 - s) * attached_lift + s * plate_lift;
         let drag = (1.0 - s) * attached_drag + s * plate_drag + self.wave_drag(mach, lift);
+        // Separated flow: the whole normal force acts at the moving centre of pressure.
+        let normal = lift * cos_a + drag * sin_a;
+        let plate_moment = -0.25 * (1.0 - cos_a) * normal;
         let moment = (1.0 - s) * self.moment_coefficient + s * plate_moment;
         SectionCoefficients { lift, drag, moment }
     }
