@@ -74,16 +74,6 @@ impl Coefficient {
             Self::Moment => "moment",
         }
     }
-
-    /// Header names of the Mach and alpha counts of this table.
-    #[must_use]
-    pub const fn header_keys(self) -> (&'static str, &'static str) {
-        match self {
-            Self::Lift => ("header.ML", "header.NL"),
-            Self::Drag => ("header.MD", "header.ND"),
-            Self::Moment => ("header.MM", "header.NM"),
-        }
-    }
 }
 
 /// One coefficient as read from or written to a file: a grid in alpha and Mach, unchecked.
@@ -245,14 +235,10 @@ impl C81Data {
     pub fn parse(text: &str, file: &str) -> Result<Self, InputError> {
         let mut reader = LineReader::new(text, file);
         let (name, counts) = reader.header()?;
-        let mut grids = Vec::with_capacity(3);
-        for (k, which) in Coefficient::ALL.into_iter().enumerate() {
-            grids.push(reader.table(which, counts[2 * k], counts[2 * k + 1])?);
-        }
+        let lift = reader.table(Coefficient::Lift, counts[0], counts[1])?;
+        let drag = reader.table(Coefficient::Drag, counts[2], counts[3])?;
+        let moment = reader.table(Coefficient::Moment, counts[4], counts[5])?;
         reader.trailer()?;
-        let moment = grids.pop().unwrap_or_else(empty_grid);
-        let drag = grids.pop().unwrap_or_else(empty_grid);
-        let lift = grids.pop().unwrap_or_else(empty_grid);
         Ok(Self {
             name,
             lift,
@@ -299,14 +285,6 @@ impl C81Data {
             let _ = writeln!(out, "# {line}");
         }
         out
-    }
-}
-
-fn empty_grid() -> CoefficientGrid {
-    CoefficientGrid {
-        mach: Vec::new(),
-        alpha_deg: Vec::new(),
-        values: Vec::new(),
     }
 }
 
