@@ -423,6 +423,19 @@ fn bad_fields_are_named_with_their_text() {
             "{err}"
         );
     }
+    // A bad field on a continuation line is counted across the wrap: the tenth value.
+    let wrapped = SyntheticAirfoil::thin_symmetric_12()
+        .table()
+        .expect("table")
+        .to_c81_string(&[]);
+    let mut lines: Vec<String> = wrapped.lines().map(String::from).collect();
+    lines[6] = lines[6].replacen('.', ",", 1);
+    let err = C81Table::parse(&lines.join("\n"), "w.c81").expect_err("comma");
+    assert_eq!(err.issues[0].key, "lift.row 2.value 10");
+    assert!(
+        err.issues[0].message.starts_with("line 7, columns 8-14"),
+        "{err}"
+    );
     // Alpha not reaching -180 deg.
     let err = C81Table::parse(&with_line(3, " -170.0    0.0    0.0"), "f.c81").expect_err("cover");
     assert_eq!(err.issues[0].key, "lift.alpha");

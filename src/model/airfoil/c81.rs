@@ -512,45 +512,23 @@ impl<'a> LineReader<'a> {
         };
         let mut free_format = false;
         if let Some(fixed_error) = fixed_error {
-            let tokens = parse_tokens(line);
-            match tokens {
+            match parse_tokens(line) {
                 Some(t) if t.len() == total || t.len() == first_fields => {
                     out.extend(t);
                     free_format = true;
                 }
                 _ => {
-                    let (index, text, message) = match fixed_error {
-                        FieldError::Bad { index, text } => (
-                            index,
-                            text,
-                            format!(
-                                "line {number}, columns {}-{}: not a number",
-                                first_start + FIELD_WIDTH * index + 1,
-                                first_start + FIELD_WIDTH * (index + 1)
-                            ),
-                        ),
-                        FieldError::Blank { index } => (
-                            index,
-                            "<blank>".to_string(),
-                            format!(
-                                "line {number}, columns {}-{}: field is blank (line too short or \
-                                 value missing)",
-                                first_start + FIELD_WIDTH * index + 1,
-                                first_start + FIELD_WIDTH * (index + 1)
-                            ),
-                        ),
-                        FieldError::Extra { text } => {
-                            return Err(self.error(
-                                key,
-                                text,
-                                format!(
-                                    "line {number}: content after the {first_fields} expected \
-                                     fields"
-                                ),
-                            ));
-                        }
-                    };
-                    return Err(self.error(&field_name(index), text, message));
+                    return Err(self.field_error(
+                        fixed_error,
+                        key,
+                        &field_name,
+                        &Place {
+                            line: number,
+                            first_column: first_start,
+                            offset: 0,
+                            expected: first_fields,
+                        },
+                    ));
                 }
             }
         }
@@ -570,43 +548,65 @@ impl<'a> LineReader<'a> {
             match parsed {
                 Ok(v) => out.extend(v),
                 Err(e) => {
-                    let offset = out.len();
-                    let (index, text, message) = match e {
-                        FieldError::Bad { index, text } => (
-                            offset + index,
-                            text,
-                            format!(
-                                "line {number} (continuation), columns {}-{}: not a number",
-                                FIELD_WIDTH * (index + 1) + 1,
-                                FIELD_WIDTH * (index + 2)
-                            ),
-                        ),
-                        FieldError::Blank { index } => (
-                            offset + index,
-                            "<blank>".to_string(),
-                            format!(
-                                "line {number} (continuation), columns {}-{}: field is blank \
-                                 (line too short or value missing)",
-                                FIELD_WIDTH * (index + 1) + 1,
-                                FIELD_WIDTH * (index + 2)
-                            ),
-                        ),
-                        FieldError::Extra { text } => {
-                            return Err(self.error(
-                                key,
-                                text,
-                                format!(
-                                    "line {number} (continuation): expected {remaining} values \
-                                     after 7 skipped columns"
-                                ),
-                            ));
-                        }
-                    };
-                    return Err(self.error(&field_name(index), text, message));
+                    return Err(self.field_error(
+                        e,
+                        key,
+                        &field_name,
+                        &Place {
+                            line: number,
+                            first_column: FIELD_WIDTH,
+                            offset: out.len(),
+                            expected: remaining,
+                        },
+                    ));
                 }
             }
         }
         Ok(out)
+    }
+
+    /// The error for a field that could not be read: the field's key and text, with line and
+    /// columns in the message; extra content is reported against the record's key.
+    fn field_error(
+        &self,
+        error: FieldError,
+        key: &str,
+        field_name: &dyn Fn(usize) -> String,
+        place: &Place,
+    ) -> InputError {
+        let line = place.line;
+        let columns = |index: usize| {
+            let start = place.first_column + FIELD_WIDTH * index;
+            format!("line {line}, columns {}-{}", start + 1, start + FIELD_WIDTH)
+        };
+        match error {
+            FieldError::Bad { index, text } => self.error(
+                &field_name(place.offset + index),
+                text,
+                format!("{}: not a number", columns(index)),
+            ),
+            FieldError::Blank { index } => self.error(
+                &field_name(place.offset + index),
+                "<blank>",
+                format!(
+                    "{}: field is blank (line too short or value missing)",
+                    columns(index)
+                ),
+            ),
+            FieldError::Extra { text } => self.error(
+                key,
+                text,
+                format!(
+                    "line {line}: expected {} fields of 7 columns{}",
+                    place.expected,
+                    if place.first_column > 0 {
+                        " after 7 skipped columns"
+                    } else {
+                        ""
+                    }
+                ),
+            ),
+        }
     }
 
     /// After the moment table only blank lines and `#` comments may follow.
@@ -638,6 +638,18 @@ enum FieldError {
     Blank { index: usize },
     /// The line holds more than the expected fields.
     Extra { text: String },
+}
+
+/// Where a line of a record sits, for messages.
+struct Place {
+    /// 1-based line number.
+    line: usize,
+    /// Column (0-based) where the line's first field starts.
+    first_column: usize,
+    /// Values of the record read before this line.
+    offset: usize,
+    /// Fields expected on this line.
+    expected: usize,
 }
 
 /// Reads `fields` fixed-width fields starting at byte `start`.
