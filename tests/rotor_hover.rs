@@ -23,8 +23,6 @@ unsteady_terms = false
 [pylon]
 length_m = 0.0
 mass_kg = 0.0
-[wing]
-model = "rigid"
 [atmosphere]
 density_kg_m3 = 1.2586
 speed_of_sound_m_s = 340.0

@@ -240,7 +240,7 @@ pub fn simulate(
     let dt = h / omega;
     let steps = (settings.duration_s / dt).ceil() as usize;
     let sigma = model.spec.solidity();
-    let a = model.rotor.airfoil.lift_slope();
+    let a = model.rotor.lift_slope;
     let gamma = model.rotor.lock_number;
     let nu2 = 1.0 + model.rotor.flap_spring / (model.rotor.flap_inertia * omega * omega);
     let coupling = 8.0 * (nu2 - 1.0) / gamma;

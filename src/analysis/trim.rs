@@ -240,7 +240,7 @@ pub fn trim(
             controls = w.controls;
         }
         _ => {
-            let a = model.rotor.airfoil.lift_slope();
+            let a = model.rotor.lift_slope;
             let lam_total = lam_i + mu_z;
             let station = model.rotor.collective_station;
             controls = Controls {

@@ -3,7 +3,9 @@
 //! Unknown keys are errors; every value is validated and a problem names the file, the key path
 //! and the value. `docs/aircraft.md` documents every key.
 
+use super::airfoil::AirfoilSpec;
 use super::input::{InputError, InputIssue, Validator, from_toml_error};
+use super::wing::WingSpec;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -18,8 +20,9 @@ pub struct AircraftSpec {
     pub rotor: RotorSpec,
     /// The rigid pylon between wing tip and hub.
     pub pylon: PylonSpec,
-    /// The elastic wing.
-    pub wing: WingSpecInput,
+    /// The elastic wing; absent = rigid support (an isolated rotor on a fixed hub).
+    #[serde(default)]
+    pub wing: Option<WingSpec>,
     /// The air.
     #[serde(default)]
     pub atmosphere: AtmosphereSpec,
@@ -92,7 +95,7 @@ pub struct RotorSpec {
     #[serde(default = "default_collective_station")]
     pub collective_reference_station: f64,
     /// Airfoil of the blade.
-    pub airfoil: AirfoilSpecInput,
+    pub airfoil: AirfoilSpec,
     /// Gauss-Legendre points along the blade for the aerodynamic loads.
     #[serde(default = "default_quadrature")]
     pub quadrature_points: usize,
@@ -109,28 +112,6 @@ fn default_quadrature() -> usize {
 }
 fn default_true() -> bool {
     true
-}
-
-/// Airfoil of the blade section.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, tag = "model", rename_all = "snake_case")]
-pub enum AirfoilSpecInput {
-    /// `C_l = (a/2) sin 2 alpha`, `C_d = c_d0`, `C_m = c_m0`, valid over +-180 deg.
-    Analytic {
-        /// Lift-curve slope a (1/rad).
-        lift_slope_per_rad: f64,
-        /// Profile drag coefficient c_d0.
-        #[serde(default)]
-        drag_coefficient: f64,
-        /// Moment coefficient about the quarter chord.
-        #[serde(default)]
-        moment_coefficient: f64,
-    },
-    /// A C81 table, path relative to the aircraft file.
-    C81 {
-        /// Path of the table.
-        file: String,
-    },
 }
 
 /// The rigid pylon (paper Fig. 1): pivot at the wing tip, hub at `length_m` along the shaft.
@@ -153,39 +134,6 @@ pub struct PylonSpec {
     /// About the shaft axis.
     #[serde(default)]
     pub yaw_inertia_kg_m2: f64,
-}
-
-/// The wing: modal (paper Table 1) or finite-element beam.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, tag = "model", rename_all = "snake_case")]
-pub enum WingSpecInput {
-    /// Rigid support: the hub does not move (isolated rotor).
-    Rigid,
-    /// Modes of the wing with generalized mass, stiffness, damping and tip mode shape.
-    Modal {
-        /// Wing span (m).
-        span_m: f64,
-        /// The modes.
-        modes: Vec<WingModeSpec>,
-    },
-}
-
-/// One wing mode of a modal wing.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct WingModeSpec {
-    /// Name (`q1`, `q2`, `p`, ...).
-    pub name: String,
-    /// Generalized mass (kg, or kg m^2 for a rotation-normalized mode).
-    pub generalized_mass: f64,
-    /// Generalized stiffness (N/m or N m/rad).
-    pub stiffness: f64,
-    /// Generalized damping (N s/m or N m s/rad).
-    #[serde(default)]
-    pub damping: f64,
-    /// Tip motion per unit modal coordinate: `[u_x, u_y, u_z, theta_x, theta_y, theta_z]`
-    /// (m and rad) in wing-root axes: x aft, y along the span, z up.
-    pub tip_shape: [f64; 6],
 }
 
 /// The atmosphere.
@@ -395,37 +343,7 @@ impl AircraftSpec {
                 "must be between 2 and 64",
             );
         }
-        match &r.airfoil {
-            AirfoilSpecInput::Analytic {
-                lift_slope_per_rad,
-                drag_coefficient,
-                moment_coefficient,
-            } => {
-                v.in_range(
-                    "rotor.airfoil.lift_slope_per_rad",
-                    *lift_slope_per_rad,
-                    0.1,
-                    10.0,
-                );
-                v.in_range(
-                    "rotor.airfoil.drag_coefficient",
-                    *drag_coefficient,
-                    0.0,
-                    1.0,
-                );
-                v.in_range(
-                    "rotor.airfoil.moment_coefficient",
-                    *moment_coefficient,
-                    -1.0,
-                    1.0,
-                );
-            }
-            AirfoilSpecInput::C81 { file } => {
-                if file.trim().is_empty() {
-                    v.issue("rotor.airfoil.file", "\"\"", "must name a C81 file");
-                }
-            }
-        }
+        r.airfoil.check("rotor.airfoil", &mut v);
         let p = &self.pylon;
         v.non_negative("pylon.length_m", p.length_m);
         v.non_negative("pylon.mass_kg", p.mass_kg);
@@ -433,35 +351,8 @@ impl AircraftSpec {
         v.non_negative("pylon.pitch_inertia_kg_m2", p.pitch_inertia_kg_m2);
         v.non_negative("pylon.roll_inertia_kg_m2", p.roll_inertia_kg_m2);
         v.non_negative("pylon.yaw_inertia_kg_m2", p.yaw_inertia_kg_m2);
-        match &self.wing {
-            WingSpecInput::Rigid => {}
-            WingSpecInput::Modal { span_m, modes } => {
-                v.positive("wing.span_m", *span_m);
-                if modes.is_empty() {
-                    v.issue("wing.modes", "[]", "a modal wing needs at least one mode");
-                }
-                for (i, m) in modes.iter().enumerate() {
-                    let k = format!("wing.modes[{i}]");
-                    if m.name.trim().is_empty() || m.name.contains(char::is_whitespace) {
-                        v.issue(&format!("{k}.name"), &m.name, "must be a non-empty word");
-                    }
-                    if modes[..i].iter().any(|o| o.name == m.name) {
-                        v.issue(&format!("{k}.name"), &m.name, "duplicate mode name");
-                    }
-                    v.positive(&format!("{k}.generalized_mass"), m.generalized_mass);
-                    v.positive(&format!("{k}.stiffness"), m.stiffness);
-                    v.non_negative(&format!("{k}.damping"), m.damping);
-                    if m.tip_shape.iter().any(|x| !x.is_finite())
-                        || m.tip_shape.iter().all(|x| *x == 0.0)
-                    {
-                        v.issue(
-                            &format!("{k}.tip_shape"),
-                            format!("{:?}", m.tip_shape),
-                            "must be finite and not all zero",
-                        );
-                    }
-                }
-            }
+        if let Some(w) = &self.wing {
+            w.validate(&mut v, "wing");
         }
         v.positive("atmosphere.density_kg_m3", self.atmosphere.density_kg_m3);
         v.positive(

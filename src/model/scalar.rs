@@ -353,10 +353,11 @@ impl Real for Dual {
 mod tests {
     use super::*;
 
-    /// Central difference of a scalar function, step chosen for O(h^2) truncation.
+    /// Richardson-extrapolated central difference: truncation O(h^4), round-off ~ eps / h.
     fn central(f: impl Fn(f64) -> f64, x: f64) -> f64 {
-        let h = 1e-5 * (1.0 + x.abs());
-        (f(x + h) - f(x - h)) / (2.0 * h)
+        let h = 1e-3 * (1.0 + x.abs());
+        let d = |h: f64| (f(x + h) - f(x - h)) / (2.0 * h);
+        (4.0 * d(h / 2.0) - d(h)) / 3.0
     }
 
     fn generic_fn<T: Real>(x: T) -> T {
@@ -372,7 +373,8 @@ mod tests {
             let d = generic_fn(Dual::var(x));
             assert!((d.re - generic_fn(x)).abs() < 1e-15);
             let fd = central(generic_fn::<f64>, x);
-            // Central differences with h ~ 1e-5 are accurate to ~h^2 f''' ~ 1e-9.
+            // Extrapolated differences with h ~ 1e-3: h^4 |f^(5)| / 120 ~ 1e-10 even near the tan
+            // pole at 1.4 (|f^(5)| ~ 1e4 there), round-off 1e-16 / 1e-3 ~ 1e-13.
             assert!(
                 (d.eps - fd).abs() < 1e-8 * (1.0 + fd.abs()),
                 "{x}: {} vs {fd}",

@@ -30,12 +30,14 @@
 //! generalized forces conjugate to the model coordinates divided by `I_b Omega^2`, so the mass
 //! matrix is symmetric.
 
-use super::aircraft::{AircraftSpec, AirfoilSpecInput, InflowModelKind, WingSpecInput};
+use super::aircraft::{AircraftSpec, InflowModelKind};
+use super::airfoil::Airfoil;
 use super::input::InputError;
 use super::kinematics::{Frame, Motion, Vec3};
 use super::layout::{Coordinate, CoordinateKind, StateLayout};
 use super::quadrature::gauss_legendre;
 use super::scalar::Real;
+use super::wing::{WingMotion, WingStructure};
 use std::f64::consts::PI;
 use std::path::Path;
 
@@ -180,51 +182,14 @@ pub struct RotorModel {
     pub stations: Vec<f64>,
     /// Gauss weights of the stations.
     pub weights: Vec<f64>,
-    /// Lift-curve slope, drag and moment of the analytic airfoil.
-    pub airfoil: SectionAirfoil,
+    /// Airfoil of the blade.
+    pub airfoil: Airfoil,
+    /// Small-angle lift-curve slope (1/rad) for the Lock number and trim gains.
+    pub lift_slope: f64,
     /// Include paper eq. 13-14 unsteady terms.
     pub unsteady: bool,
     /// Lock number gamma = rho a c R^4 / I_b.
     pub lock_number: f64,
-}
-
-/// Section aerodynamic coefficients.
-#[derive(Clone, Debug)]
-pub enum SectionAirfoil {
-    /// `C_l = (a/2) sin 2 alpha`, `C_d = c_d0`, `C_m = c_m0`.
-    Analytic {
-        /// Lift-curve slope (1/rad).
-        lift_slope: f64,
-        /// Drag coefficient.
-        drag: f64,
-        /// Moment coefficient.
-        moment: f64,
-    },
-}
-
-impl SectionAirfoil {
-    /// Lift, drag and moment coefficients at angle of attack `alpha` (rad) and Mach number.
-    pub fn coefficients<T: Real>(&self, alpha: T, _mach: T) -> (T, T, T) {
-        match self {
-            Self::Analytic {
-                lift_slope,
-                drag,
-                moment,
-            } => (
-                (alpha * 2.0).sin() * (0.5 * lift_slope),
-                T::cst(*drag),
-                T::cst(*moment),
-            ),
-        }
-    }
-
-    /// Small-angle lift-curve slope (1/rad), used for the Lock number and trim gains.
-    #[must_use]
-    pub fn lift_slope(&self) -> f64 {
-        match self {
-            Self::Analytic { lift_slope, .. } => *lift_slope,
-        }
-    }
 }
 
 /// The rigid pylon's derived parameters.
@@ -255,6 +220,8 @@ pub struct WingDynamics {
     pub stiffness: Vec<f64>,
     /// Tip motion per SI coordinate: 6 rows (u_x, u_y, u_z, theta_x, theta_y, theta_z), n columns.
     pub tip_map: Vec<[f64; 6]>,
+    /// The structure (for strip aerodynamics), when the wing is elastic.
+    pub structure: Option<WingStructure>,
 }
 
 impl WingDynamics {
@@ -378,7 +345,7 @@ pub const UNIFORM_INFLOW_APPARENT_MASS: f64 = 8.0 / (3.0 * PI);
 impl Model {
     /// Builds the model from a validated aircraft specification; `base_dir` resolves relative
     /// file names (airfoil tables).
-    pub fn new(spec: &AircraftSpec, _base_dir: &Path) -> Result<Self, InputError> {
+    pub fn new(spec: &AircraftSpec, base_dir: &Path) -> Result<Self, InputError> {
         spec.validate("<aircraft>")?;
         let r = &spec.rotor;
         let radius = r.radius_m;
@@ -396,28 +363,11 @@ impl Model {
         let s1 = mass_per_length * blade_length.powi(2) / 2.0;
         let s2 = mass_per_length * blade_length.powi(3) / 3.0;
         let flap_inertia = s2 + 2.0 * hinge_gap * s1 + hinge_gap * hinge_gap * s0;
-        let airfoil = match &r.airfoil {
-            AirfoilSpecInput::Analytic {
-                lift_slope_per_rad,
-                drag_coefficient,
-                moment_coefficient,
-            } => SectionAirfoil::Analytic {
-                lift_slope: *lift_slope_per_rad,
-                drag: *drag_coefficient,
-                moment: *moment_coefficient,
-            },
-            AirfoilSpecInput::C81 { file } => {
-                return Err(InputError::single(super::input::InputIssue::new(
-                    "<aircraft>",
-                    "rotor.airfoil.file",
-                    file,
-                    "C81 tables are not available in this build",
-                )));
-            }
-        };
+        let airfoil = r.airfoil.load(base_dir)?;
+        let lift_slope = small_angle_lift_slope(&airfoil);
         let (stations, weights) = gauss_legendre(r.quadrature_points, r.root_cutout, 1.0);
         let density = spec.atmosphere.density_kg_m3;
-        let lock_number = density * airfoil.lift_slope() * chord * radius.powi(4) / flap_inertia;
+        let lock_number = density * lift_slope * chord * radius.powi(4) / flap_inertia;
         let rotor = RotorModel {
             blades: r.blades,
             radius_m: radius,
@@ -438,6 +388,7 @@ impl Model {
             stations,
             weights,
             airfoil,
+            lift_slope,
             unsteady: r.unsteady_terms,
             lock_number,
         };
@@ -452,7 +403,7 @@ impl Model {
                 p.yaw_inertia_kg_m2,
             ],
         };
-        let wing = build_wing(&spec.wing, spec.dofs.wing, radius);
+        let wing = build_wing(spec, radius)?;
         let basis = ColemanBasis::new(r.blades);
         let inflow_coords = match spec.inflow.model {
             InflowModelKind::Uniform => vec![],
@@ -668,7 +619,8 @@ impl Model {
                 let phi = u_p_eff.atan2(u_t);
                 let alpha = wrap_angle(theta - phi);
                 let mach = u / self.speed_of_sound;
-                let (cl, cd, cm) = rot.airfoil.coefficients(alpha, mach);
+                let c = rot.airfoil.coefficients(alpha, mach);
+                let (cl, cd, cm) = (c.lift, c.drag, c.moment);
                 let q_dyn = u_sq * (0.5 * rho * chord);
                 // Lift perpendicular to the section-plane relative wind, drag along the full
                 // relative wind (paper eq. 13, 15).
@@ -760,8 +712,31 @@ impl Model {
                     axis.dot(m_tip)
                 };
             }
+            // Quasi-steady strip aerodynamics of the wing (airplane mode matters).
+            let mut wing_aero = [T::zero(); 64];
+            if let Some(structure) = self
+                .wing
+                .structure
+                .as_ref()
+                .filter(|s| s.has_aerodynamics())
+            {
+                let mut q_si = [T::zero(); 64];
+                let mut qd_si = [T::zero(); 64];
+                for k in 0..wcount {
+                    let s = self.wing.coordinates[k].si_per_unit;
+                    q_si[k] = q[wstart + k] * s;
+                    qd_si[k] = v[wstart + k] * (s * omega);
+                }
+                structure.aero_generalized_forces(
+                    &q_si[..wcount],
+                    &qd_si[..wcount],
+                    T::cst(cond.speed_ratio * omega_r),
+                    rho,
+                    &mut wing_aero[..wcount],
+                );
+            }
             for k in 0..wcount {
-                let mut qk = T::zero();
+                let mut qk = wing_aero[k];
                 for (j, qt) in q_tip.iter().enumerate() {
                     let m = self.wing.tip_map[k][j];
                     if m != 0.0 {
@@ -850,60 +825,74 @@ fn wrap_angle<T: Real>(a: T) -> T {
     }
 }
 
-fn build_wing(spec: &WingSpecInput, active: bool, radius: f64) -> WingDynamics {
-    match spec {
-        WingSpecInput::Rigid => WingDynamics {
-            span_m: 0.0,
-            coordinates: vec![],
-            mass: vec![],
-            damping: vec![],
-            stiffness: vec![],
-            tip_map: vec![],
-        },
-        WingSpecInput::Modal { span_m, modes } => {
-            if !active {
-                return WingDynamics {
-                    span_m: *span_m,
-                    coordinates: vec![],
-                    mass: vec![],
-                    damping: vec![],
-                    stiffness: vec![],
-                    tip_map: vec![],
-                };
-            }
-            let n = modes.len();
-            let mut mass = vec![0.0; n * n];
-            let mut damping = vec![0.0; n * n];
-            let mut stiffness = vec![0.0; n * n];
-            let mut coords = Vec::new();
-            let mut tip_map = Vec::new();
-            for (k, m) in modes.iter().enumerate() {
-                mass[k * n + k] = m.generalized_mass;
-                damping[k * n + k] = m.damping;
-                stiffness[k * n + k] = m.stiffness;
-                // A mode normalized by a tip translation is scaled by R, by a rotation by 1.
-                let translational = m.tip_shape[..3].iter().map(|x| x.abs()).fold(0.0, f64::max)
-                    >= m.tip_shape[3..].iter().map(|x| x.abs()).fold(0.0, f64::max);
-                coords.push(Coordinate {
-                    name: format!("wing.{}", m.name),
-                    kind: CoordinateKind::Wing,
-                    si_per_unit: if translational { radius } else { 1.0 },
-                    si_unit: if translational {
-                        "m".into()
-                    } else {
-                        "rad".into()
-                    },
-                });
-                tip_map.push(m.tip_shape);
-            }
-            WingDynamics {
-                span_m: *span_m,
-                coordinates: coords,
-                mass,
-                damping,
-                stiffness,
-                tip_map,
-            }
+/// The small-angle lift-curve slope of an airfoil: the central difference of C_l over +-1 deg
+/// at Mach 0.3 (exact for the analytic airfoil up to O(1e-4)).
+fn small_angle_lift_slope(airfoil: &Airfoil) -> f64 {
+    let h = 1f64.to_radians();
+    let up = airfoil.coefficients(h, 0.3).lift;
+    let down = airfoil.coefficients(-h, 0.3).lift;
+    (up - down) / (2.0 * h)
+}
+
+fn build_wing(spec: &AircraftSpec, radius: f64) -> Result<WingDynamics, InputError> {
+    let empty = |span_m: f64| WingDynamics {
+        span_m,
+        coordinates: vec![],
+        mass: vec![],
+        damping: vec![],
+        stiffness: vec![],
+        tip_map: vec![],
+        structure: None,
+    };
+    let Some(wing) = &spec.wing else {
+        return Ok(empty(0.0));
+    };
+    if !spec.dofs.wing {
+        return Ok(empty(wing.span_m()));
+    }
+    let structure = wing.build_in("<aircraft>", "wing")?;
+    let n = structure.n_dofs();
+    let mut mass = vec![0.0; n * n];
+    let mut damping = vec![0.0; n * n];
+    let mut stiffness = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..n {
+            mass[i * n + j] = structure.mass[(i, j)];
+            damping[i * n + j] = structure.damping[(i, j)];
+            stiffness[i * n + j] = structure.stiffness[(i, j)];
         }
     }
+    let coordinates = (0..n)
+        .map(|k| {
+            let name = &structure.dof_names[k];
+            // Rotations (slopes, twist, torsion modes) are in rad; translations are scaled by R.
+            let rotation = name.ends_with('\'')
+                || name.ends_with(".phi")
+                || matches!(structure.dof_motion[k], WingMotion::Torsion);
+            Coordinate {
+                name: name.clone(),
+                kind: CoordinateKind::Wing,
+                si_per_unit: if rotation { 1.0 } else { radius },
+                si_unit: if rotation { "rad".into() } else { "m".into() },
+            }
+        })
+        .collect();
+    let tip_map = (0..n)
+        .map(|k| {
+            let mut col = [0.0; 6];
+            for (j, c) in col.iter_mut().enumerate() {
+                *c = structure.tip_motion_matrix[(j, k)];
+            }
+            col
+        })
+        .collect();
+    Ok(WingDynamics {
+        span_m: structure.span_m,
+        coordinates,
+        mass,
+        damping,
+        stiffness,
+        tip_map,
+        structure: Some(structure),
+    })
 }
