@@ -30,9 +30,10 @@ pub use wake_bending::{WakeBending, wake_curvature};
 /// The Peters-He mass flow `V_T = sqrt(mu^2 + lambda^2)` vanishes only for a rotor with no
 /// free stream and no thrust; there the inflow equations lose their damping and the skew angle
 /// is undefined. `V_T` is computed as `sqrt(mu^2 + lambda^2 + MIN_MASS_FLOW^2)`, which changes
-/// it by less than `1e-12` relative whenever `V_T > 1e-6`, and keeps the derivative finite at
-/// zero thrust (the start of a time simulation from rest).
-pub const MIN_MASS_FLOW: f64 = 1e-6;
+/// it by the relative amount `MIN_MASS_FLOW^2 / (2 V_T^2)`, less than `1e-12` whenever
+/// `V_T > 1e-3` (any loaded rotor), and keeps the derivative finite at zero thrust (the start of
+/// a time simulation from rest).
+pub const MIN_MASS_FLOW: f64 = 1e-9;
 
 /// Errors of the inflow models.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
