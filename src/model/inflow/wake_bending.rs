@@ -23,14 +23,14 @@
 //! first-harmonic inflow change stays a pure linear gradient for every truncation.
 //!
 //! Normalization (Keller's form): in hover, steady, the state `alpha_2^1` changes by
-//! `C kappa_c tau_1^0 / (2 V)` (the steady solution of `V L'^-1 a = tau / 2` is
-//! `a = L' V^-1 tau / 2`). In hover `tau_1^0 = sqrt(3) C_T / 2`, `V = 2 lambda_0`,
-//! `C_T = 2 lambda_0^2` and `kappa_c = q_h / lambda_0`, so `alpha_2^1` changes by
-//! `sqrt(3) C q_h / 4` and the inflow by `sqrt(15/2) rbar cos(psi) sqrt(3) C q_h / 4`.
-//! Choosing
+//! `C kappa_c tau_1^0 / (2 V_T)` (the steady solution of `V L'^-1 a = tau / 2` is
+//! `a = L' V^-1 tau / 2`, and the `(0,1)` column of `V^-1` carries `V_T`). In hover
+//! `tau_1^0 = sqrt(3) C_T / 2`, `V_T = lambda_0`, `C_T = 2 lambda_0^2` and
+//! `kappa_c = q_h / lambda_0`, so `alpha_2^1` changes by `sqrt(3) C q_h / 2` and the inflow by
+//! `sqrt(15/2) rbar cos(psi) sqrt(3) C q_h / 2`. Choosing
 //!
 //! ```text
-//! C = 4 K_R / (sqrt(3) sqrt(15/2)) = (4 sqrt(10) / 15) K_R
+//! C = 2 K_R / (sqrt(3) sqrt(15/2)) = (2 sqrt(10) / 15) K_R
 //! ```
 //!
 //! makes a steady shaft pitch rate `q` in hover produce the inflow `K_R (q / Omega) rbar cos
@@ -70,11 +70,11 @@ impl WakeBending {
     }
 
     /// The entry `C` of the coupling matrix `C_pk` (paper eq. 26), normalized as in the module
-    /// documentation: `C = (4 sqrt(10) / 15) K_R`; zero when switched off.
+    /// documentation: `C = (2 sqrt(10) / 15) K_R`; zero when switched off.
     #[must_use]
     pub fn coupling(&self) -> f64 {
         if self.enabled {
-            4.0 * 10f64.sqrt() / 15.0 * self.coefficient
+            2.0 * 10f64.sqrt() / 15.0 * self.coefficient
         } else {
             0.0
         }

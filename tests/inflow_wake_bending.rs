@@ -1,0 +1,141 @@
+//! Wake-bending normalization: in hover, a steady shaft pitch (roll) rate `q` gives the
+//! first-harmonic inflow change `K_R q / Omega` as a linear gradient (Keller's form), for every
+//! truncation that has the first harmonic; the tip-path-plane rate cancels it; off means off.
+
+use std::f64::consts::PI;
+use tiltsweep::model::inflow::{FlowConditions, PetersHe, WakeBending, wake_curvature};
+
+const CT: f64 = 0.008;
+const K_R: f64 = 1.5;
+
+/// Hover loads with the triangular distribution of an ideally twisted rotor, carried by
+/// enough blades (12) that no harmonic up to 4 is aliased: only the mean loading is present.
+fn hover_tau(model: &PetersHe, weights: &[f64]) -> Vec<f64> {
+    let mut tau = vec![0.0; model.len()];
+    let blades = 12;
+    // L = k r with C_T = (1/pi) blades int k r dr = blades k / (2 pi).
+    let k = 2.0 * PI * CT / blades as f64;
+    for q in 0..blades {
+        let psi = 2.0 * PI * q as f64 / blades as f64;
+        for (i, (&r, &w)) in model.radii().iter().zip(weights).enumerate() {
+            model.accumulate_load(&mut tau, i, psi, w, k * r);
+        }
+    }
+    tau
+}
+
+/// Radii and weights of 8-point Gauss-Legendre on [0, 1] (exact for the polynomial loads).
+fn gauss8() -> (Vec<f64>, Vec<f64>) {
+    let x = [
+        0.183_434_642_495_649_8,
+        0.525_532_409_916_329,
+        0.796_666_477_413_626_7,
+        0.960_289_856_497_536_3,
+    ];
+    let w = [
+        0.362_683_783_378_362,
+        0.313_706_645_877_887_3,
+        0.222_381_034_453_374_5,
+        0.101_228_536_290_376_3,
+    ];
+    let mut radii = Vec::new();
+    let mut weights = Vec::new();
+    for i in 0..4 {
+        radii.push(0.5 * (1.0 - x[i]));
+        weights.push(0.5 * w[i]);
+        radii.push(0.5 * (1.0 + x[i]));
+        weights.push(0.5 * w[i]);
+    }
+    (radii, weights)
+}
+
+/// Steady states in hover with the flow parameters consistent with them.
+fn steady_hover(model: &PetersHe, conditions: &FlowConditions<f64>, tau: &[f64]) -> Vec<f64> {
+    let mut scratch = model.scratch();
+    let mut states = vec![0.0; model.len()];
+    let mut lambda_0 = 0.05;
+    for _ in 0..200 {
+        let flow = conditions.flow_at(lambda_0);
+        model.steady_states(tau, &flow, &mut scratch, &mut states).expect("sizes");
+        let next = model.mean_inflow(&states, &flow, &mut scratch).expect("regular");
+        if (next - lambda_0).abs() < 1e-16 {
+            break;
+        }
+        lambda_0 = 0.5 * (lambda_0 + next);
+    }
+    let flow = model
+        .flow_from_states(&states, conditions, &mut scratch)
+        .expect("converges");
+    assert!((flow.mean_induced_inflow - (CT / 2.0).sqrt()).abs() < 1e-14);
+    let mut rate = vec![0.0; model.len()];
+    model.state_derivative(&states, tau, &flow, &mut scratch, &mut rate).expect("regular");
+    assert!(rate.iter().all(|r| r.abs() < 1e-12), "{rate:?}");
+    states
+}
+
+/// First-harmonic inflow gradients (cos, sin) at radius index `i`, from lambda_w at four
+/// azimuths, divided by rbar.
+fn gradients(model: &PetersHe, states: &[f64], i: usize) -> (f64, f64) {
+    let r = model.radii()[i];
+    let at = |psi: f64| model.inflow_at(states, i, psi);
+    (
+        (at(0.0) - at(PI)) / (2.0 * r),
+        (at(0.5 * PI) - at(1.5 * PI)) / (2.0 * r),
+    )
+}
+
+#[test]
+fn steady_pitch_and_roll_rates_in_hover_give_keller_gradient() {
+    let (radii, weights) = gauss8();
+    let (pitch_rate, roll_rate) = (0.012, -0.007);
+    for (harmonics, shapes) in [(1, 1), (2, 3), (4, 4)] {
+        let model = PetersHe::new(harmonics, shapes, &radii).expect("valid");
+        let tau = hover_tau(&model, &weights);
+        let conditions = FlowConditions::new(0.0, 0.0).with_wake_bending(
+            WakeBending::with_coefficient(K_R),
+            pitch_rate,
+            roll_rate,
+            0.0,
+            0.0,
+        );
+        let states = steady_hover(&model, &conditions, &tau);
+        for i in 0..radii.len() {
+            let (cosine, sine) = gradients(&model, &states, i);
+            // Round-off of a sum of O(10) terms of size lambda_h.
+            assert!((cosine - K_R * pitch_rate).abs() < 1e-13, "{harmonics}x{shapes}: {cosine}");
+            assert!((sine - K_R * roll_rate).abs() < 1e-13, "{harmonics}x{shapes}: {sine}");
+        }
+    }
+}
+
+#[test]
+fn tip_path_plane_following_the_shaft_and_bending_off_give_no_gradient() {
+    let (radii, weights) = gauss8();
+    let model = PetersHe::new(2, 3, &radii).expect("valid");
+    let tau = hover_tau(&model, &weights);
+    let rate = 0.01;
+    let following = FlowConditions::new(0.0, 0.0).with_wake_bending(
+        WakeBending::with_coefficient(K_R),
+        rate,
+        rate,
+        rate,
+        rate,
+    );
+    let off = FlowConditions::new(0.0, 0.0).with_wake_bending(WakeBending::OFF, rate, rate, 0.0, 0.0);
+    for conditions in [following, off] {
+        let states = steady_hover(&model, &conditions, &tau);
+        for i in 0..radii.len() {
+            let (cosine, sine) = gradients(&model, &states, i);
+            assert!(cosine.abs() < 1e-15 && sine.abs() < 1e-15, "{cosine} {sine}");
+        }
+    }
+}
+
+#[test]
+fn curvature_is_eq_27() {
+    let (kc, ks) = wake_curvature(0.02, -0.01, 0.005, 0.002, 0.04, 0.01);
+    assert!((kc - 0.015 / 0.05).abs() < 1e-15);
+    assert!((ks + 0.012 / 0.05).abs() < 1e-15);
+    assert!((WakeBending::with_coefficient(2.0).coupling() - 4.0 * 10f64.sqrt() / 15.0).abs() < 1e-15);
+    assert_eq!(WakeBending::OFF.coupling(), 0.0);
+}
