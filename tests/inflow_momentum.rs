@@ -45,7 +45,10 @@ fn level_forward_flight_matches_quartic_root_and_high_speed_limit() {
         let (lambda, _) = solve(CT, mu, 0.0);
         // lambda^2 (mu^2 + lambda^2) = C_T^2 / 4, root in the form without cancellation.
         let exact = (CT * CT / 2.0 / (mu * mu + (mu.powi(4) + CT * CT).sqrt())).sqrt();
-        assert!((lambda - exact).abs() <= 1e-12 * exact, "mu {mu}: {lambda} vs {exact}");
+        assert!(
+            (lambda - exact).abs() <= 1e-12 * exact,
+            "mu {mu}: {lambda} vs {exact}"
+        );
         // High speed: lambda = C_T / (2 mu) (1 - (lambda/mu)^2 / 2 + ...).
         if mu >= 0.3 {
             let limit = CT / (2.0 * mu);
@@ -78,7 +81,10 @@ fn slow_axial_descent_is_refused_as_vortex_ring_state() {
     let hover = (CT / 2.0).sqrt();
     for ratio in [-0.2, -1.0, -1.9] {
         let err = momentum_inflow(CT, 0.0, ratio * hover).expect_err("vortex ring state");
-        assert!(matches!(err, InflowError::OutsideMomentumTheory { .. }), "{err}");
+        assert!(
+            matches!(err, InflowError::OutsideMomentumTheory { .. }),
+            "{err}"
+        );
     }
     // Slow descent in fast forward flight: the wake is swept clear, Glauert holds.
     let (lambda, state) = solve(CT, 0.3, -0.01);
@@ -117,7 +123,10 @@ fn one_state_dynamic_inflow_has_pitt_peters_time_constant() {
     let rate = momentum_inflow_rate(Dual::var(hover), c(CT), c(0.0), c(0.0));
     let tau = -1.0 / rate.eps;
     let expected = 8.0 / (3.0 * std::f64::consts::PI) / (4.0 * hover);
-    assert!((tau - expected).abs() <= 1e-10 * expected, "{tau} vs {expected}");
+    assert!(
+        (tau - expected).abs() <= 1e-10 * expected,
+        "{tau} vs {expected}"
+    );
     assert!((momentum_time_constant(hover, 0.0, 0.0) - expected).abs() <= 1e-12 * expected);
     assert!((expected * 2.0 * hover - 0.4244).abs() < 1e-4);
 }
@@ -147,6 +156,9 @@ fn one_state_hover_start_matches_tanh_solution_with_rk4_order() {
     let fine = integrate(40);
     // Fourth order: halving the step divides the error by about 16.
     let ratio = coarse / fine;
-    assert!((12.0..20.0).contains(&ratio), "error ratio {ratio} ({coarse:e}, {fine:e})");
+    assert!(
+        (12.0..20.0).contains(&ratio),
+        "error ratio {ratio} ({coarse:e}, {fine:e})"
+    );
     assert!(fine < 1e-6 * hover);
 }

@@ -6,9 +6,7 @@
 //! axial-flow solution as shape functions are added.
 
 use std::f64::consts::PI;
-use tiltsweep::model::inflow::{
-    FlowConditions, FlowParams, PetersHe, StateKind, momentum_inflow,
-};
+use tiltsweep::model::inflow::{FlowConditions, FlowParams, PetersHe, StateKind, momentum_inflow};
 use tiltsweep::model::scalar::Dual;
 
 /// Gauss-Legendre nodes and weights on [0, 1] (Newton on P_n, exact for degree 2n-1).
@@ -99,13 +97,17 @@ fn shape_functions_are_orthonormal_with_weight_sqrt_one_minus_r2() {
                     .zip(&weights)
                     .map(|(&nu, &w)| {
                         let r = (1.0 - nu * nu).sqrt();
-                        w * nu * nu
+                        w * nu
+                            * nu
                             * PetersHe::shape_function(m, j, r)
                             * PetersHe::shape_function(m, n, r)
                     })
                     .sum();
                 let expected = if j == n { 1.0 } else { 0.0 };
-                assert!((integral - expected).abs() < 1e-12, "({m},{j},{n}): {integral}");
+                assert!(
+                    (integral - expected).abs() < 1e-12,
+                    "({m},{j},{n}): {integral}"
+                );
             }
         }
     }
@@ -114,7 +116,9 @@ fn shape_functions_are_orthonormal_with_weight_sqrt_one_minus_r2() {
     let plain: f64 = nodes
         .iter()
         .zip(&weights)
-        .map(|(&r, &w)| w * r * PetersHe::shape_function(0, 1, r) * PetersHe::shape_function(0, 3, r))
+        .map(|(&r, &w)| {
+            w * r * PetersHe::shape_function(0, 1, r) * PetersHe::shape_function(0, 3, r)
+        })
         .sum();
     assert!((plain + 21f64.sqrt() / 8.0).abs() < 1e-14, "{plain}");
 }
@@ -124,7 +128,9 @@ fn gains(model: &PetersHe, x: f64) -> (Vec<f64>, Vec<f64>) {
     let ns = model.len() - nc;
     let mut lc = vec![0.0; nc * nc];
     let mut ls = vec![0.0; ns * ns];
-    model.gain_matrices(x, &mut lc, &mut ls).expect("sizes match");
+    model
+        .gain_matrices(x, &mut lc, &mut ls)
+        .expect("sizes match");
     (lc, ls)
 }
 
@@ -199,7 +205,11 @@ fn three_state_skew_dependence_has_the_pitt_peters_forms() {
         let chi = f64::atan2(mu, f64::abs(lambda));
         let x = (chi / 2.0).tan();
         let flow = FlowConditions::new(mu, lambda - 0.01).flow_at(0.01);
-        assert!((flow.skew_parameter - x).abs() < 1e-15, "X {}", flow.skew_parameter);
+        assert!(
+            (flow.skew_parameter - x).abs() < 1e-15,
+            "X {}",
+            flow.skew_parameter
+        );
         let (lc, ls) = gains(&model, x);
         let (l00, l01, l10, l11) = (lc[0], lc[1], lc[2], lc[3]);
         assert!((l00 - 0.75).abs() < 1e-15);
@@ -207,7 +217,11 @@ fn three_state_skew_dependence_has_the_pitt_peters_forms() {
         assert!((l10 - coupling * x).abs() < 1e-15, "{l10}");
         assert!((l01 + 0.5 * coupling * x).abs() < 1e-15, "{l01}");
         let ratio = l11 / ls[0];
-        assert!((ratio - chi.cos()).abs() < 1e-14, "{ratio} vs {}", chi.cos());
+        assert!(
+            (ratio - chi.cos()).abs() < 1e-14,
+            "{ratio} vs {}",
+            chi.cos()
+        );
         let sine_ratio = ls[0] / 0.625;
         assert!((sine_ratio - 2.0 / (1.0 + chi.cos())).abs() < 1e-14);
     }
@@ -223,7 +237,7 @@ fn loads_into(
     load: impl Fn(f64, f64) -> f64,
     tau: &mut [f64],
 ) -> (f64, f64, f64) {
-    tau.iter_mut().for_each(|t| *t = 0.0);
+    tau.fill(0.0);
     let (mut ct, mut cmc, mut cms) = (0.0, 0.0, 0.0);
     for q in 0..blades {
         let psi = 0.3 + 2.0 * PI * q as f64 / blades as f64;
@@ -266,7 +280,11 @@ fn apparent_masses_match_pitt_peters_and_carry_the_half() {
     let gradient_c = (7.5f64).sqrt() * rate[c];
     let gradient_s = (7.5f64).sqrt() * rate[s];
     // Gauss with 12 points integrates the polynomial loads exactly: round-off only.
-    assert!((ct / mean_rate - 8.0 / (3.0 * PI)).abs() < 1e-13, "{}", ct / mean_rate);
+    assert!(
+        (ct / mean_rate - 8.0 / (3.0 * PI)).abs() < 1e-13,
+        "{}",
+        ct / mean_rate
+    );
     assert!((cmc / gradient_c - 16.0 / (45.0 * PI)).abs() < 1e-13);
     assert!((cms / gradient_s - 16.0 / (45.0 * PI)).abs() < 1e-13);
     assert!((model.mass_diagonal()[0] - 2.0 / PI).abs() < 1e-16);
@@ -310,19 +328,34 @@ fn steady_mean_inflow_is_momentum_theory_for_every_truncation() {
             |r, psi| 0.03 * r * r * (1.0 + 0.3 * psi.sin() + 0.2 * (2.0 * psi).cos()) + 0.01 * r,
             &mut tau,
         );
-        for (mu, mu_z) in [(0.0, 0.0), (0.0, 0.05), (0.15, 0.0), (0.35, 0.03), (0.3, -0.02)] {
+        for (mu, mu_z) in [
+            (0.0, 0.0),
+            (0.0, 0.05),
+            (0.15, 0.0),
+            (0.35, 0.03),
+            (0.3, -0.02),
+        ] {
             let conditions = FlowConditions::new(mu, mu_z);
             // Identity: at any lambda_0, mean_inflow(L' V^-1 tau/2) = C_T / (2 V_T).
             let trial = conditions.flow_at(0.037);
             let mut scratch = model.scratch();
             let mut states = vec![0.0; model.len()];
-            model.steady_states(&tau, &trial, &mut scratch, &mut states).expect("sizes");
-            let mean = model.mean_inflow(&states, &trial, &mut scratch).expect("regular");
+            model
+                .steady_states(&tau, &trial, &mut scratch, &mut states)
+                .expect("sizes");
+            let mean = model
+                .mean_inflow(&states, &trial, &mut scratch)
+                .expect("regular");
             let identity = ct / (2.0 * trial.mean_mass_flow);
-            assert!((mean - identity).abs() < 1e-14, "{harmonics}x{shapes}: {mean} vs {identity}");
+            assert!(
+                (mean - identity).abs() < 1e-14,
+                "{harmonics}x{shapes}: {mean} vs {identity}"
+            );
 
             let (states, flow) = steady(&model, &tau, &conditions);
-            let glauert = momentum_inflow(ct, mu, mu_z).expect("momentum holds").induced_inflow;
+            let glauert = momentum_inflow(ct, mu, mu_z)
+                .expect("momentum holds")
+                .induced_inflow;
             assert!(
                 (flow.mean_induced_inflow - glauert).abs() < 1e-13,
                 "{harmonics}x{shapes} mu {mu} mu_z {mu_z}: {} vs {glauert}",
@@ -368,7 +401,10 @@ fn hover_time_constant_of_one_state_model() {
     let time_constant = -1.0 / rate[0].eps;
     let expected = 3.0 / (4.0 * PI * hover);
     assert!(rate[0].re.abs() < 1e-14);
-    assert!((time_constant - expected).abs() < 1e-9 * expected, "{time_constant} vs {expected}");
+    assert!(
+        (time_constant - expected).abs() < 1e-9 * expected,
+        "{time_constant} vs {expected}"
+    );
     let pitt_peters = 8.0 / (3.0 * PI) / (4.0 * hover);
     assert!((time_constant / pitt_peters - 9.0 / 8.0).abs() < 1e-9);
 }
@@ -378,15 +414,25 @@ fn dual_derivatives_of_the_rates_match_central_differences_in_skewed_flow() {
     let (radii, weights) = gauss_legendre(10);
     let model = PetersHe::new(2, 3, &radii).expect("valid");
     let mut tau = vec![0.0; model.len()];
-    loads_into(&model, &weights, 4, |r, psi| 0.02 * r * (1.0 + 0.5 * psi.cos()), &mut tau);
+    loads_into(
+        &model,
+        &weights,
+        4,
+        |r, psi| 0.02 * r * (1.0 + 0.5 * psi.cos()),
+        &mut tau,
+    );
     let conditions = FlowConditions::new(0.25, 0.02);
     let (base, _) = steady(&model, &tau, &conditions);
     let n = model.len();
     let rates = |states: &[f64]| {
         let mut scratch = model.scratch();
-        let flow = model.flow_from_states(states, &conditions, &mut scratch).expect("flow");
+        let flow = model
+            .flow_from_states(states, &conditions, &mut scratch)
+            .expect("flow");
         let mut out = vec![0.0; n];
-        model.state_derivative(states, &tau, &flow, &mut scratch, &mut out).expect("rate");
+        model
+            .state_derivative(states, &tau, &flow, &mut scratch, &mut out)
+            .expect("rate");
         out
     };
     let dual_conditions = FlowConditions::new(Dual::new(0.25, 0.0), Dual::new(0.02, 0.0));
@@ -457,7 +503,9 @@ fn axial_convergence(pressure: impl Fn(f64) -> f64) -> Vec<f64> {
         };
         let mut scratch = model.scratch();
         let mut states = vec![0.0; model.len()];
-        model.steady_states(&tau, &flow, &mut scratch, &mut states).expect("sizes");
+        model
+            .steady_states(&tau, &flow, &mut scratch, &mut states)
+            .expect("sizes");
         // Error norm of the Galerkin projection: int (lambda - exact)^2 sqrt(1-r^2) r dr.
         let error: f64 = nus
             .iter()

@@ -56,8 +56,12 @@ fn steady_hover(model: &PetersHe, conditions: &FlowConditions<f64>, tau: &[f64])
     let mut lambda_0 = 0.05;
     for _ in 0..200 {
         let flow = conditions.flow_at(lambda_0);
-        model.steady_states(tau, &flow, &mut scratch, &mut states).expect("sizes");
-        let next = model.mean_inflow(&states, &flow, &mut scratch).expect("regular");
+        model
+            .steady_states(tau, &flow, &mut scratch, &mut states)
+            .expect("sizes");
+        let next = model
+            .mean_inflow(&states, &flow, &mut scratch)
+            .expect("regular");
         if (next - lambda_0).abs() < 1e-16 {
             break;
         }
@@ -68,7 +72,9 @@ fn steady_hover(model: &PetersHe, conditions: &FlowConditions<f64>, tau: &[f64])
         .expect("converges");
     assert!((flow.mean_induced_inflow - (CT / 2.0).sqrt()).abs() < 1e-14);
     let mut rate = vec![0.0; model.len()];
-    model.state_derivative(&states, tau, &flow, &mut scratch, &mut rate).expect("regular");
+    model
+        .state_derivative(&states, tau, &flow, &mut scratch, &mut rate)
+        .expect("regular");
     assert!(rate.iter().all(|r| r.abs() < 1e-12), "{rate:?}");
     states
 }
@@ -102,8 +108,14 @@ fn steady_pitch_and_roll_rates_in_hover_give_keller_gradient() {
         for i in 0..radii.len() {
             let (cosine, sine) = gradients(&model, &states, i);
             // Round-off of a sum of O(10) terms of size lambda_h.
-            assert!((cosine - K_R * pitch_rate).abs() < 1e-13, "{harmonics}x{shapes}: {cosine}");
-            assert!((sine - K_R * roll_rate).abs() < 1e-13, "{harmonics}x{shapes}: {sine}");
+            assert!(
+                (cosine - K_R * pitch_rate).abs() < 1e-13,
+                "{harmonics}x{shapes}: {cosine}"
+            );
+            assert!(
+                (sine - K_R * roll_rate).abs() < 1e-13,
+                "{harmonics}x{shapes}: {sine}"
+            );
         }
     }
 }
@@ -121,12 +133,16 @@ fn tip_path_plane_following_the_shaft_and_bending_off_give_no_gradient() {
         rate,
         rate,
     );
-    let off = FlowConditions::new(0.0, 0.0).with_wake_bending(WakeBending::OFF, rate, rate, 0.0, 0.0);
+    let off =
+        FlowConditions::new(0.0, 0.0).with_wake_bending(WakeBending::OFF, rate, rate, 0.0, 0.0);
     for conditions in [following, off] {
         let states = steady_hover(&model, &conditions, &tau);
         for i in 0..radii.len() {
             let (cosine, sine) = gradients(&model, &states, i);
-            assert!(cosine.abs() < 1e-15 && sine.abs() < 1e-15, "{cosine} {sine}");
+            assert!(
+                cosine.abs() < 1e-15 && sine.abs() < 1e-15,
+                "{cosine} {sine}"
+            );
         }
     }
 }
@@ -136,6 +152,8 @@ fn curvature_is_eq_27() {
     let (kc, ks) = wake_curvature(0.02, -0.01, 0.005, 0.002, 0.04, 0.01);
     assert!((kc - 0.015 / 0.05).abs() < 1e-15);
     assert!((ks + 0.012 / 0.05).abs() < 1e-15);
-    assert!((WakeBending::with_coefficient(2.0).coupling() - 4.0 * 10f64.sqrt() / 15.0).abs() < 1e-15);
+    assert!(
+        (WakeBending::with_coefficient(2.0).coupling() - 4.0 * 10f64.sqrt() / 15.0).abs() < 1e-15
+    );
     assert_eq!(WakeBending::OFF.coupling(), 0.0);
 }

@@ -403,7 +403,11 @@ impl PetersHe {
         let (jf, nf) = (j as f64, n as f64);
         if (r + m) % 2 == 0 {
             let exponent = (n as i64 + j as i64 - 2 * r as i64) / 2;
-            let sign = if exponent.rem_euclid(2) == 0 { 1.0 } else { -1.0 };
+            let sign = if exponent.rem_euclid(2) == 0 {
+                1.0
+            } else {
+                -1.0
+            };
             let d = nf - jf;
             sign * 2.0 * ((2.0 * nf + 1.0) * (2.0 * jf + 1.0)).sqrt()
                 / (h * (nf + jf) * (nf + jf + 2.0) * (d * d - 1.0))
@@ -624,7 +628,11 @@ impl PetersHe {
         let nc = self.cosine_count;
         let ns = self.states.len() - nc;
         fill_powers(flow.skew_parameter, &mut scratch.powers);
-        fill_gains(&self.cosine_entries, &scratch.powers, &mut scratch.cosine_gain);
+        fill_gains(
+            &self.cosine_entries,
+            &scratch.powers,
+            &mut scratch.cosine_gain,
+        );
         fill_gains(&self.sine_entries, &scratch.powers, &mut scratch.sine_gain);
         if let Some((row, _)) = self.bending_rows() {
             scratch.cosine_gain[row * nc] += flow.curvature_c * flow.bending_coupling;
@@ -837,7 +845,11 @@ impl PetersHe {
         check_len("tau", tau.len(), n)?;
         check_len("out", out.len(), n)?;
         fill_powers(flow.skew_parameter, &mut scratch.powers);
-        fill_gains(&self.cosine_entries, &scratch.powers, &mut scratch.cosine_gain);
+        fill_gains(
+            &self.cosine_entries,
+            &scratch.powers,
+            &mut scratch.cosine_gain,
+        );
         fill_gains(&self.sine_entries, &scratch.powers, &mut scratch.sine_gain);
         let bending = self.bending_rows();
         if let Some((row, _)) = bending {
