@@ -607,10 +607,11 @@ impl PetersHe {
         let ns = self.states.len() - nc;
         check_len("cosine gain matrix", cosine.len(), nc * nc)?;
         check_len("sine gain matrix", sine.len(), ns * ns)?;
-        let mut powers = vec![T::zero(); 2 * self.max_harmonic + 1];
-        fill_powers(skew_parameter, &mut powers);
-        fill_gains(&self.cosine_entries, &powers, cosine);
-        fill_gains(&self.sine_entries, &powers, sine);
+        let mut powers = [T::zero(); 2 * MAX_TRUNCATION + 1];
+        let powers = &mut powers[..=2 * self.max_harmonic];
+        fill_powers(skew_parameter, powers);
+        fill_gains(&self.cosine_entries, powers, cosine);
+        fill_gains(&self.sine_entries, powers, sine);
         Ok(())
     }
 
