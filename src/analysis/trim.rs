@@ -174,28 +174,17 @@ pub fn trig_interpolate(samples: &[Vec<f64>], period: f64, psi: f64) -> (Vec<f64
     (value, deriv)
 }
 
-/// Momentum-theory uniform inflow: `lambda_i = C_T / (2 sqrt(mu^2 + (mu_z + lambda_i)^2))`,
-/// by Newton's method (at most 100 iterations).
+/// Momentum-theory uniform inflow `lambda_i = C_T / (2 sqrt(mu^2 + (mu_z + lambda_i)^2))`
+/// ([`crate::model::inflow::momentum::momentum_inflow`]), as a trim error when it has no
+/// solution.
 pub fn momentum_inflow(thrust_coefficient: f64, mu: f64, mu_z: f64) -> Result<f64, TrimError> {
-    let ct = thrust_coefficient;
-    // The hover value is an upper bound of the positive root for climb and forward flight,
-    // and Newton's iteration on this convex function converges from above.
-    let mut lam = (ct.abs() / 2.0).sqrt();
-    for _ in 0..100 {
-        let vt = (mu * mu + (mu_z + lam).powi(2)).sqrt();
-        let f = lam - ct / (2.0 * vt);
-        let df = 1.0 + ct * (mu_z + lam) / (2.0 * vt.powi(3));
-        let step = f / df;
-        lam -= step;
-        if step.abs() < 1e-14 {
-            return Ok(lam);
-        }
-    }
-    Err(TrimError::Inflow {
-        thrust_coefficient: ct,
-        mu,
-        mu_z,
-    })
+    crate::model::inflow::momentum::momentum_inflow(thrust_coefficient, mu, mu_z)
+        .map(|s| s.induced_inflow)
+        .map_err(|_| TrimError::Inflow {
+            thrust_coefficient,
+            mu,
+            mu_z,
+        })
 }
 
 /// Which trim targets apply: thrust always; first-harmonic flapping if the layout has it.

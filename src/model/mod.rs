@@ -5,6 +5,7 @@
 
 pub mod aircraft;
 pub mod airfoil;
+pub mod inflow;
 pub mod input;
 pub mod kinematics;
 pub mod layout;
