@@ -327,7 +327,7 @@ impl Default for MonodromyOptions {
 }
 
 /// What a monodromy computation did.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct MonodromyReport {
     /// Steps of the accepted integration.
     pub steps: usize,
