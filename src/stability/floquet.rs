@@ -114,8 +114,8 @@ impl From<ComplexValue> for c64 {
     }
 }
 
-/// One Floquet mode (one multiplier of each complex-conjugate pair, with Im(Lambda) >= 0, and
-/// every real multiplier).
+/// One Floquet mode: one member of each complex-conjugate pair of multipliers (the one whose
+/// resolved frequency is positive), and every real multiplier.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FloquetMode {
     /// Characteristic multiplier Lambda, an eigenvalue of Phi(T).
@@ -145,7 +145,7 @@ pub struct FloquetMode {
     /// Participation of each state: the time average over the period of |p_i(t)|^2 (or
     /// |v_i|^2 without trajectory), normalized to sum 1.
     pub participation: Vec<f64>,
-    /// Right eigenvector v of Phi(T) (unit 2-norm, largest component real positive).
+    /// Right eigenvector v of Phi(T) for `multiplier` (unit 2-norm, largest component real).
     pub eigenvector: Vec<ComplexValue>,
     /// Eigenvalue condition number ||w|| ||v|| / |w^H v| (1 for a normal matrix); the
     /// multiplier's absolute error is about condition * eps * ||Phi||.
@@ -489,14 +489,35 @@ pub fn floquet_modes(
             ),
             None => (None, None, participation_of(ws.right.col(j))),
         };
-        let resolved = c64::new(
-            eta.re,
-            eta.im + harmonic.unwrap_or(0) as f64 * two_pi_over_t,
-        );
+        let mut eta = eta;
+        let mut multiplier = ws.values[j];
+        let mut harmonic = harmonic;
+        let mut conjugate = false;
+        let resolved_im = |eta: c64, m: Option<i64>| eta.im + m.unwrap_or(0) as f64 * two_pi_over_t;
+        // Report the member of a conjugate pair whose resolved frequency is positive (for a
+        // real multiplier, mirror the harmonic: p is then real and P_-m = conj(P_m)).
+        if resolved_im(eta, harmonic) < 0.0 {
+            if multiplier.im > 0.0 {
+                conjugate = true;
+                eta = eta.conj();
+                multiplier = multiplier.conj();
+                harmonic = harmonic.map(|m| -m);
+            } else {
+                let shift = (eta.im * period / std::f64::consts::PI).round() as i64;
+                harmonic = harmonic.map(|m| -m - shift);
+            }
+        }
+        let resolved = c64::new(eta.re, resolved_im(eta, harmonic));
         let resolved_s = resolved * rate;
         let m = modal(resolved_s, options.rotor_speed_rad_s);
+        let eigenvector = ws
+            .right
+            .col(j)
+            .iter()
+            .map(|&z| if conjugate { z.conj() } else { z }.into())
+            .collect();
         modes.push(FloquetMode {
-            multiplier: ws.values[j].into(),
+            multiplier: multiplier.into(),
             exponent_principal_per_s: (eta * rate).into(),
             exponent_per_s: resolved_s.into(),
             frequency_rad_s: m.frequency_rad_s,
@@ -508,7 +529,7 @@ pub fn floquet_modes(
             dominant_harmonic: harmonic,
             harmonic_share: share,
             participation,
-            eigenvector: ws.right.col(j).iter().map(|&z| z.into()).collect(),
+            eigenvector,
             eigenvalue_condition: ws.condition[j],
         });
     }
