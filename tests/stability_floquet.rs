@@ -2,6 +2,7 @@
 //! flap coefficients in forward flight, frequency resolution against systems with known
 //! frequencies (constant high-frequency, rotating conjugation), time units, participation,
 //! serialization.
+#![allow(clippy::unwrap_used)]
 
 use faer::{Mat, MatMut, c64};
 use tiltsweep::stability::test_systems::{FlapBlade, RandomPeriodicSystem, RotatingConjugation};

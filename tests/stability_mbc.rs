@@ -2,6 +2,7 @@
 //! Coleman ground resonance (MBC transform of the rotating system against the closed-form
 //! fixed-frame equations; Floquet of the rotating system against the constant MBC eigenvalues;
 //! the undamped instability boundary against the discriminant of the frequency quartic).
+#![allow(clippy::unwrap_used)]
 
 use faer::{Mat, c64};
 use proptest::prelude::*;
@@ -246,7 +247,7 @@ fn period_rule_and_reactionless_sign_flip() {
             // ... but equal after flipping the sign of zeta_d (the last coordinate).
             let d = dim - 1;
             let flipped = Mat::from_fn(dim, dim, |i, j| {
-                let s = if (i == d) != (j == d) { -1.0 } else { 1.0 };
+                let s = if (i == d) == (j == d) { 1.0 } else { -1.0 };
                 s * k0[(i, j)]
             });
             assert!(

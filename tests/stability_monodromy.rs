@@ -1,6 +1,7 @@
 //! Monodromy integrators against closed forms: constant A (matrix exponential), Meissner's
 //! square-wave equation, Mathieu transition curves, Liouville's formula, and the measured order
 //! of convergence of each integrator.
+#![allow(clippy::unwrap_used)]
 
 use faer::{Mat, MatRef};
 use tiltsweep::stability::test_systems::{

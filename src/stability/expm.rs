@@ -22,7 +22,7 @@ use super::error::StabilityError;
 /// approximant meets double precision backward error.
 const THETA: [(usize, f64); 5] = [
     (3, 1.495_585_217_958_292e-2),
-    (5, 2.539_398_330_063_230e-1),
+    (5, 2.539_398_330_063_23e-1),
     (7, 9.504_178_996_162_932e-1),
     (9, 2.097_847_961_257_068e0),
     (13, 5.371_920_351_148_152e0),
@@ -83,7 +83,7 @@ impl ExpmWorkspace {
     #[must_use]
     pub fn new(dim: usize) -> Self {
         let req = StackReq::any_of(&[
-            factor::lu_in_place_scratch::<usize, f64>(dim, dim, Par::Seq, Default::default()),
+            factor::lu_in_place_scratch::<usize, f64>(dim, dim, Par::Seq, faer::Spec::default()),
             solve::solve_in_place_scratch::<usize, f64>(dim, dim, Par::Seq),
         ]);
         Self {
@@ -311,7 +311,7 @@ pub fn expm(
         &mut ws.perm_inv,
         par,
         stack,
-        Default::default(),
+        faer::Spec::default(),
     );
     for i in 0..n {
         if ws.tmp[(i, i)] == 0.0 {
@@ -355,6 +355,7 @@ fn zip_scale(mut dst: MatMut<'_, f64>, src: MatRef<'_, f64>, scale: f64) {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
     use faer::linalg::solvers::DenseSolveCore;

@@ -224,7 +224,7 @@ impl FloquetWorkspace {
             ComputeEigenvectors::Yes,
             ComputeEigenvectors::Yes,
             Par::Seq,
-            Default::default(),
+            faer::Spec::default(),
         );
         Self {
             dim,
@@ -284,7 +284,7 @@ impl FloquetWorkspace {
             Some(self.ur.as_mut()),
             Par::Seq,
             MemStack::new(&mut self.stack),
-            Default::default(),
+            faer::Spec::default(),
         )
         .map_err(|_| StabilityError::EigenNoConvergence)?;
         let s_re = self.s_re.column_vector();
@@ -416,7 +416,7 @@ fn modal(exponent_per_s: c64, rotor_speed_rad_s: f64) -> Modal {
 }
 
 fn participation_of(v: faer::ColRef<'_, c64>) -> Vec<f64> {
-    let total: f64 = v.iter().map(|z| z.norm_sqr()).sum();
+    let total: f64 = v.iter().map(c64::norm_sqr).sum();
     v.iter()
         .map(|z| {
             if total > 0.0 {

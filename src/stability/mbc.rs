@@ -8,8 +8,8 @@
 //! n = 1 .. (N-1)/2 (odd N) or (N-2)/2 (even N),
 //! beta_d = (1/N) sum_i beta_i (-1)^i (even N only, the reactionless "differential" mode),
 //!
-//! with the exact inverse beta_i = beta_0 + sum_n (beta_nc cos n psi_i + beta_ns sin n psi_i)
-//! + beta_d (-1)^i, i.e. beta_rot = T(psi) beta_mbc. Differentiating, with Omega = dpsi/dt (1 if
+//! with the exact inverse beta_i = beta_0 + sum_n (beta_nc cos n psi_i + beta_ns sin n psi_i) plus
+//! beta_d (-1)^i, i.e. beta_rot = T(psi) beta_mbc. Differentiating, with Omega = dpsi/dt (1 if
 //! time is psi) and the constant matrix D (D[nc, ns] = n, D[ns, nc] = -n) such that
 //! dT/dpsi = T D:
 //!
@@ -63,7 +63,7 @@ fn cyclic_harmonics(n_blades: usize) -> usize {
 }
 
 /// The Coleman transform for one rotating quantity on N_b blades.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct MultiBlade {
     n_blades: usize,
 }
@@ -458,8 +458,8 @@ impl MbcLayout {
 
     /// The per-blade transform.
     #[must_use]
-    pub fn multi_blade(&self) -> MultiBlade {
-        self.mbc
+    pub fn multi_blade(&self) -> &MultiBlade {
+        &self.mbc
     }
 
     /// Dimension of the transformed vectors.
