@@ -11,6 +11,7 @@
 //! | [`model`] | aircraft and airfoil input, state layout, kinematics, loads, inflow: the residual |
 //! | [`analysis`] | trim, time simulation, linearization |
 //! | [`stability`] | multi-blade coordinates, Floquet theory, eigen-analysis, test systems |
+//! | [`sweep`] | sweep file, grid, parallel engine, mode tracking, boundaries, results store |
 //!
 //! The reference paper is "Aeroelastic modelling and stability analysis of tiltrotor aircraft
 //! in conversion flight"; equation numbers in doc comments refer to it.
@@ -19,3 +20,4 @@
 pub mod analysis;
 pub mod model;
 pub mod stability;
+pub mod sweep;

@@ -1,0 +1,12 @@
+//! Sweeps: the sweep file, the grid, the parallel engine, stability boundaries and the results
+//! store.
+//!
+//! The data's path: a [`spec::SweepSpec`] (the one source of truth for how a grid point's inputs
+//! are formed) gives a [`grid::Grid`]; the [`engine`] evaluates its points in parallel through a
+//! [`engine::PointEvaluator`] the model implements, continuing the trim along grid lines; each
+//! finished [`record::PointRecord`] is appended to the [`store`] at once; afterwards modes are
+//! tracked across the grid ([`crate::stability::tracking`]) and [`boundaries`] of zero damping
+//! are located.
+
+pub mod grid;
+pub mod record;

@@ -1,0 +1,181 @@
+//! The records a sweep writes: one per grid point, serialized as one JSON line each.
+//!
+//! Field names are stable: scripts read `points.jsonl` directly. A failed point is recorded as
+//! a failure with its stage and reason, never as numbers.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+/// One mode of the linearized periodic system at one grid point.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModeRecord {
+    /// The mode's name. In `points.jsonl` this is the point-local label from participation
+    /// (what the evaluator calls it); the tracked label across the grid is in `modes.csv`.
+    pub label: String,
+    /// Damped frequency in Hz (resolved from the Floquet exponent's harmonic content).
+    pub frequency_hz: f64,
+    /// Damped frequency per rotor revolution (frequency / rotor frequency).
+    pub frequency_per_rev: f64,
+    /// Damping in 1/s, `-Re(eta)`: positive means stable.
+    pub damping_per_s: f64,
+    /// Damping ratio `-Re(eta) / |eta|` (positive means stable).
+    pub damping_ratio: f64,
+    /// Participation by state name, largest first (fractions summing to one over all states).
+    pub dominant_states: Vec<(String, f64)>,
+    /// The complex eigenvector `[re, im]` over a fixed list of states, normalized, used for the
+    /// modal assurance criterion between neighbouring points.
+    pub shape: Vec<[f64; 2]>,
+}
+
+/// The trim solution at one grid point.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrimRecord {
+    /// Collective pitch theta_0 in degrees.
+    pub collective_deg: f64,
+    /// Lateral (cosine) cyclic pitch theta_1c in degrees.
+    pub cyclic_cos_deg: f64,
+    /// Longitudinal (sine) cyclic pitch theta_1s in degrees.
+    pub cyclic_sin_deg: f64,
+    /// Thrust coefficient C_T reached.
+    pub thrust_coefficient: f64,
+    /// Mean flap (coning) angle beta_0 in degrees.
+    pub flap_coning_deg: f64,
+    /// Mean induced inflow ratio lambda_0.
+    pub inflow_mean: f64,
+    /// Iterations the trim solver used.
+    pub iterations: u32,
+    /// Norm of the trim residual at the solution.
+    pub residual_norm: f64,
+    /// Further trim quantities the model reports (name -> value).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub extras: BTreeMap<String, f64>,
+}
+
+/// What became of a grid point.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum PointOutcome {
+    /// The point was trimmed and analysed.
+    Ok {
+        /// The trim solution.
+        trim: TrimRecord,
+        /// The modes, in the evaluator's order.
+        modes: Vec<ModeRecord>,
+        /// Wall-clock seconds by stage (`trim`, `linearization`, `floquet`, ..., and `total`).
+        timings_s: BTreeMap<String, f64>,
+        /// The opaque warm-start vector of the trim, so that a resumed run continues from it.
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        warm_start: Vec<f64>,
+    },
+    /// The point failed; the sweep went on.
+    Failed {
+        /// The stage that failed (`input`, `trim`, `linearization`, `floquet`, `panic`, ...).
+        stage: String,
+        /// Why, in words.
+        reason: String,
+    },
+}
+
+/// One line of `points.jsonl`: a grid point and its outcome.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PointRecord {
+    /// Hash of the resolved sweep specification this point belongs to.
+    pub sweep_hash: String,
+    /// Case name.
+    pub case: String,
+    /// Grid index over all axes (tilt, speed, then the parameter axes, in that order).
+    pub index: Vec<usize>,
+    /// Coordinates by axis name (`tilt_deg`, `advance_ratio` | `speed_m_s` | `speed_knots`, and
+    /// each parameter's key path).
+    pub coords: BTreeMap<String, f64>,
+    /// The result.
+    pub outcome: PointOutcome,
+}
+
+impl PointRecord {
+    /// True when the point was analysed successfully.
+    #[must_use]
+    pub fn is_ok(&self) -> bool {
+        matches!(self.outcome, PointOutcome::Ok { .. })
+    }
+
+    /// The modes, empty for a failed point.
+    #[must_use]
+    pub fn modes(&self) -> &[ModeRecord] {
+        match &self.outcome {
+            PointOutcome::Ok { modes, .. } => modes,
+            PointOutcome::Failed { .. } => &[],
+        }
+    }
+
+    /// The trim solution, `None` for a failed point.
+    #[must_use]
+    pub fn trim(&self) -> Option<&TrimRecord> {
+        match &self.outcome {
+            PointOutcome::Ok { trim, .. } => Some(trim),
+            PointOutcome::Failed { .. } => None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn failed_point_round_trips_without_numbers() {
+        let record = PointRecord {
+            sweep_hash: "abc".into(),
+            case: "uniform".into(),
+            index: vec![1, 2],
+            coords: BTreeMap::from([("tilt_deg".into(), 30.0), ("advance_ratio".into(), 0.4)]),
+            outcome: PointOutcome::Failed {
+                stage: "trim".into(),
+                reason: "no convergence in 50 iterations".into(),
+            },
+        };
+        let line = serde_json::to_string(&record).unwrap();
+        assert!(line.contains(r#""status":"failed""#), "{line}");
+        assert!(!line.contains("modes"), "{line}");
+        let back: PointRecord = serde_json::from_str(&line).unwrap();
+        assert_eq!(back, record);
+    }
+
+    #[test]
+    fn ok_point_round_trips() {
+        let record = PointRecord {
+            sweep_hash: "abc".into(),
+            case: "c".into(),
+            index: vec![0],
+            coords: BTreeMap::new(),
+            outcome: PointOutcome::Ok {
+                trim: TrimRecord {
+                    collective_deg: 10.5,
+                    cyclic_cos_deg: -0.25,
+                    cyclic_sin_deg: 1.0 / 3.0,
+                    thrust_coefficient: 0.0104,
+                    flap_coning_deg: 2.0,
+                    inflow_mean: 0.05,
+                    iterations: 4,
+                    residual_norm: 1e-12,
+                    extras: BTreeMap::new(),
+                },
+                modes: vec![ModeRecord {
+                    label: "wing.q1".into(),
+                    frequency_hz: 3.1,
+                    frequency_per_rev: 0.4,
+                    damping_per_s: -0.1,
+                    damping_ratio: -0.005,
+                    dominant_states: vec![("wing.q1".into(), 0.9)],
+                    shape: vec![[1.0, 0.0], [0.0, 0.1]],
+                }],
+                timings_s: BTreeMap::from([("total".into(), 0.01)]),
+                warm_start: vec![0.1, 0.2],
+            },
+        };
+        let line = serde_json::to_string(&record).unwrap();
+        let back: PointRecord = serde_json::from_str(&line).unwrap();
+        assert_eq!(back, record, "floats must round-trip exactly through JSON");
+    }
+}
