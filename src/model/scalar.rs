@@ -373,7 +373,11 @@ mod tests {
             assert!((d.re - generic_fn(x)).abs() < 1e-15);
             let fd = central(generic_fn::<f64>, x);
             // Central differences with h ~ 1e-5 are accurate to ~h^2 f''' ~ 1e-9.
-            assert!((d.eps - fd).abs() < 1e-8 * (1.0 + fd.abs()), "{x}: {} vs {fd}", d.eps);
+            assert!(
+                (d.eps - fd).abs() < 1e-8 * (1.0 + fd.abs()),
+                "{x}: {} vs {fd}",
+                d.eps
+            );
         }
     }
 }

@@ -1,1 +1,2 @@
 //! Stability of periodic linear systems: multi-blade coordinates, Floquet theory, test systems.
+pub mod tracking;

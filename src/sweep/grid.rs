@@ -404,7 +404,12 @@ mod tests {
     use super::*;
 
     fn grid(shape: &[usize], cases: usize) -> Grid {
-        let names = ["tilt_deg", "advance_ratio", "rotor.rotor_speed_rad_s", "wing.k"];
+        let names = [
+            "tilt_deg",
+            "advance_ratio",
+            "rotor.rotor_speed_rad_s",
+            "wing.k",
+        ];
         Grid {
             cases: (0..cases).map(|c| format!("case{c}")).collect(),
             speed_unit: SpeedUnit::AdvanceRatio,

@@ -1,0 +1,628 @@
+//! Mode tracking across a grid: which mode at one point is which mode at its neighbour.
+//!
+//! Two modes at neighbouring points are compared by the modal assurance criterion (MAC) of their
+//! complex shapes, weighted by how close their frequencies are; the modes of the two points are
+//! matched one to one by the Hungarian algorithm (maximum total similarity; the two points may
+//! have different numbers of modes). Labels are seeded at the grid point where the modes are
+//! cleanest (the caller's labels from participation, accepted where that participation is
+//! dominant), carried along the grid line through the seed on every other axis (the *spine*),
+//! then along every line from the spine. Every other neighbouring pair (across lines) is
+//! matched as a check and each pair of matched modes whose labels differ is reported.
+//!
+//! What "right" means: a label follows a mode's shape from one point to the next. For modes
+//! whose frequencies cross without coupling, the shapes do not change, so the labels swap
+//! places in frequency order with the physics. For a veering (coupled modes), the shapes rotate
+//! continuously into each other along each frequency branch; where the grid resolves that
+//! rotation the label stays on its branch and ends with the other mode's shape. Where it does
+//! not (coupling so weak that neighbouring points differ by more than 45 degrees of rotation),
+//! the label follows the shape across the gap as for a crossing.
+
+use std::collections::BTreeSet;
+
+/// Similarity of modes and the options of the tracker.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackingOptions {
+    /// Relative frequency scale: the weight is `exp(-(df/s)^2 / 2)` with
+    /// `s = max(frequency_scale_hz, frequency_scale_relative * max(f_a, f_b))`.
+    pub frequency_scale_relative: f64,
+    /// Absolute floor of the frequency scale in Hz.
+    pub frequency_scale_hz: f64,
+    /// Participation share at or above which a caller's label is accepted at the seed point
+    /// (and for a mode that appears later).
+    pub seed_dominance: f64,
+    /// Matches with a similarity below this are reported as weak.
+    pub weak_similarity: f64,
+}
+
+impl Default for TrackingOptions {
+    fn default() -> Self {
+        Self {
+            frequency_scale_relative: 0.2,
+            frequency_scale_hz: 0.05,
+            seed_dominance: 0.6,
+            weak_similarity: 0.5,
+        }
+    }
+}
+
+/// One mode at one point, as the tracker sees it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModeSample<'a> {
+    /// Frequency in Hz.
+    pub frequency_hz: f64,
+    /// Complex shape `[re, im]` over a fixed list of states (the same at every point).
+    pub shape: &'a [[f64; 2]],
+    /// The caller's label from participation, if any.
+    pub candidate_label: Option<&'a str>,
+    /// The participation share behind `candidate_label` (0 to 1).
+    pub dominance: f64,
+}
+
+/// Errors of the tracker (caller bugs or unusable numbers, never a hang).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum TrackingError {
+    /// The points do not fill the grid shape.
+    #[error("tracking grid of shape {shape:?} needs {expected} points, got {got}")]
+    GridSize {
+        /// Grid shape.
+        shape: Vec<usize>,
+        /// Product of the shape.
+        expected: usize,
+        /// Points given.
+        got: usize,
+    },
+    /// The line axis does not exist.
+    #[error("line axis {axis} out of range for a grid of {dims} axes")]
+    LineAxis {
+        /// Axis given.
+        axis: usize,
+        /// Number of axes.
+        dims: usize,
+    },
+    /// Shapes of different lengths cannot be compared.
+    #[error("mode shapes have {found} states at point {point:?}, {expected} elsewhere")]
+    ShapeLength {
+        /// Grid index of the offending point.
+        point: Vec<usize>,
+        /// Length found first.
+        expected: usize,
+        /// Length found here.
+        found: usize,
+    },
+    /// A cost was not a finite number.
+    #[error("assignment cost [{row}, {col}] is not finite")]
+    NonFiniteCost {
+        /// Row.
+        row: usize,
+        /// Column.
+        col: usize,
+    },
+    /// The assignment did not terminate within its bound (impossible for finite costs).
+    #[error("assignment did not terminate within {cap} augmenting steps")]
+    NoConvergence {
+        /// The bound.
+        cap: usize,
+    },
+}
+
+/// Modal assurance criterion of two complex shapes: `|a^H b|^2 / ((a^H a)(b^H b))`, in [0, 1],
+/// invariant to complex scaling of either shape; 0 if either shape is zero.
+#[must_use]
+pub fn mac(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
+    let (mut re, mut im, mut aa, mut bb) = (0.0, 0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        // conj(x) * y
+        re += x[0] * y[0] + x[1] * y[1];
+        im += x[0] * y[1] - x[1] * y[0];
+        aa += x[0] * x[0] + x[1] * x[1];
+        bb += y[0] * y[0] + y[1] * y[1];
+    }
+    if aa == 0.0 || bb == 0.0 {
+        return 0.0;
+    }
+    ((re * re + im * im) / (aa * bb)).min(1.0)
+}
+
+/// Similarity of two modes: MAC times the frequency-closeness weight `exp(-(df/s)^2/2)`.
+#[must_use]
+pub fn similarity(a: &ModeSample<'_>, b: &ModeSample<'_>, options: &TrackingOptions) -> f64 {
+    let scale = options
+        .frequency_scale_hz
+        .max(options.frequency_scale_relative * a.frequency_hz.abs().max(b.frequency_hz.abs()));
+    let df = (a.frequency_hz - b.frequency_hz) / scale;
+    mac(a.shape, b.shape) * (-0.5 * df * df).exp()
+}
+
+/// Minimum-cost one-to-one assignment (Hungarian algorithm with potentials, O(n^2 m)).
+///
+/// `cost` is row-major `rows x cols`; any shape is allowed. Returns, for each row, its column,
+/// or `None` for rows left over when there are more rows than columns.
+pub fn hungarian(
+    cost: &[f64],
+    rows: usize,
+    cols: usize,
+) -> Result<Vec<Option<usize>>, TrackingError> {
+    assert_eq!(cost.len(), rows * cols, "cost matrix size");
+    if let Some(k) = cost.iter().position(|c| !c.is_finite()) {
+        return Err(TrackingError::NonFiniteCost {
+            row: k / cols,
+            col: k % cols,
+        });
+    }
+    if rows == 0 || cols == 0 {
+        return Ok(vec![None; rows]);
+    }
+    if rows > cols {
+        // Solve the transpose and invert it.
+        let mut transposed = vec![0.0; rows * cols];
+        for i in 0..rows {
+            for j in 0..cols {
+                transposed[j * rows + i] = cost[i * cols + j];
+            }
+        }
+        let by_col = hungarian(&transposed, cols, rows)?;
+        let mut by_row = vec![None; rows];
+        for (j, i) in by_col.iter().enumerate() {
+            if let Some(i) = *i {
+                by_row[i] = Some(j);
+            }
+        }
+        return Ok(by_row);
+    }
+    // rows <= cols: 1-based potentials u (rows), v (cols); col_row[j] = row matched to column j.
+    let (n, m) = (rows, cols);
+    let at = |i: usize, j: usize| cost[(i - 1) * m + (j - 1)];
+    let mut u = vec![0.0; n + 1];
+    let mut v = vec![0.0; m + 1];
+    let mut col_row = vec![0_usize; m + 1];
+    let mut way = vec![0_usize; m + 1];
+    let mut min_slack = vec![0.0; m + 1];
+    let mut used = vec![false; m + 1];
+    for i in 1..=n {
+        col_row[0] = i;
+        let mut j0 = 0;
+        min_slack.fill(f64::INFINITY);
+        used.fill(false);
+        // Each step marks one more column used, so m + 1 steps always suffice.
+        let mut steps = 0;
+        loop {
+            steps += 1;
+            if steps > m + 1 {
+                return Err(TrackingError::NoConvergence { cap: m + 1 });
+            }
+            used[j0] = true;
+            let i0 = col_row[j0];
+            let mut delta = f64::INFINITY;
+            let mut j1 = 0;
+            for j in 1..=m {
+                if !used[j] {
+                    let slack = at(i0, j) - u[i0] - v[j];
+                    if slack < min_slack[j] {
+                        min_slack[j] = slack;
+                        way[j] = j0;
+                    }
+                    if min_slack[j] < delta {
+                        delta = min_slack[j];
+                        j1 = j;
+                    }
+                }
+            }
+            if j1 == 0 {
+                return Err(TrackingError::NoConvergence { cap: m + 1 });
+            }
+            for j in 0..=m {
+                if used[j] {
+                    u[col_row[j]] += delta;
+                    v[j] -= delta;
+                } else {
+                    min_slack[j] -= delta;
+                }
+            }
+            j0 = j1;
+            if col_row[j0] == 0 {
+                break;
+            }
+        }
+        // Augment along the alternating path (at most m columns long).
+        for _ in 0..=m {
+            let j1 = way[j0];
+            col_row[j0] = col_row[j1];
+            j0 = j1;
+            if j0 == 0 {
+                break;
+            }
+        }
+    }
+    let mut by_row = vec![None; n];
+    for j in 1..=m {
+        if col_row[j] != 0 {
+            by_row[col_row[j] - 1] = Some(j - 1);
+        }
+    }
+    Ok(by_row)
+}
+
+/// Matches the modes of point `a` to those of point `b` by maximum total similarity. Returns
+/// `(mode in a, mode in b, similarity)` for each matched pair.
+pub fn match_modes(
+    a: &[ModeSample<'_>],
+    b: &[ModeSample<'_>],
+    options: &TrackingOptions,
+) -> Result<Vec<(usize, usize, f64)>, TrackingError> {
+    let mut sim = vec![0.0; a.len() * b.len()];
+    for (i, ma) in a.iter().enumerate() {
+        for (j, mb) in b.iter().enumerate() {
+            sim[i * b.len() + j] = similarity(ma, mb, options);
+        }
+    }
+    let cost: Vec<f64> = sim.iter().map(|s| 1.0 - s).collect();
+    let assignment = hungarian(&cost, a.len(), b.len())?;
+    Ok(assignment
+        .iter()
+        .enumerate()
+        .filter_map(|(i, j)| j.map(|j| (i, j, sim[i * b.len() + j])))
+        .collect())
+}
+
+/// Two neighbouring points whose matched modes carry different labels.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Disagreement {
+    /// Grid index of the first point.
+    pub point_a: Vec<usize>,
+    /// Grid index of the second point.
+    pub point_b: Vec<usize>,
+    /// Label at the first point.
+    pub label_a: String,
+    /// Label at the second point.
+    pub label_b: String,
+    /// Similarity of the matched pair.
+    pub similarity: f64,
+}
+
+/// A match along the tracking tree whose similarity is below the weak threshold.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WeakMatch {
+    /// Grid index of the point the label came from.
+    pub from: Vec<usize>,
+    /// Grid index of the point it went to.
+    pub to: Vec<usize>,
+    /// The label.
+    pub label: String,
+    /// Its similarity.
+    pub similarity: f64,
+}
+
+/// Labels over the grid and what the checks found.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Tracked {
+    /// Per point (flat, row-major over the shape): the label of each of its modes, in the
+    /// point's own mode order; `None` where the point has no modes.
+    pub labels: Vec<Option<Vec<String>>>,
+    /// Grid index of the seed point, if any point had modes.
+    pub seed: Option<Vec<usize>>,
+    /// Cross-line pairs whose labels disagree.
+    pub disagreements: Vec<Disagreement>,
+    /// Weak matches along the tracking tree.
+    pub weak_matches: Vec<WeakMatch>,
+}
+
+fn unflatten(mut flat: usize, shape: &[usize]) -> Vec<usize> {
+    let mut index = vec![0; shape.len()];
+    for (slot, &n) in index.iter_mut().zip(shape).rev() {
+        *slot = flat % n;
+        flat /= n;
+    }
+    index
+}
+
+fn flatten(index: &[usize], shape: &[usize]) -> usize {
+    index.iter().zip(shape).fold(0, |acc, (&i, &n)| acc * n + i)
+}
+
+/// The tracking tree's parent of `index`: one step toward the seed along the line axis, or, on
+/// the seed's line position, one step toward the seed on the first other axis that differs.
+fn parent(index: &[usize], seed: &[usize], line_axis: usize) -> Option<Vec<usize>> {
+    let step = |axis: usize| {
+        let mut p = index.to_vec();
+        if p[axis] > seed[axis] {
+            p[axis] -= 1;
+        } else {
+            p[axis] += 1;
+        }
+        p
+    };
+    if index[line_axis] != seed[line_axis] {
+        return Some(step(line_axis));
+    }
+    (0..index.len())
+        .find(|&a| a != line_axis && index[a] != seed[a])
+        .map(step)
+}
+
+/// Labels the modes over a grid of `shape` (flat row-major `points`, `None` where a point has
+/// no modes), covering it line by line along `line_axis` and checking across lines.
+pub fn track_grid(
+    shape: &[usize],
+    line_axis: usize,
+    points: &[Option<Vec<ModeSample<'_>>>],
+    options: &TrackingOptions,
+) -> Result<Tracked, TrackingError> {
+    let expected: usize = shape.iter().product();
+    if points.len() != expected {
+        return Err(TrackingError::GridSize {
+            shape: shape.to_vec(),
+            expected,
+            got: points.len(),
+        });
+    }
+    if line_axis >= shape.len() {
+        return Err(TrackingError::LineAxis {
+            axis: line_axis,
+            dims: shape.len(),
+        });
+    }
+    let mut state_count = None;
+    for (flat, modes) in points.iter().enumerate() {
+        for mode in modes.iter().flatten() {
+            match state_count {
+                None => state_count = Some(mode.shape.len()),
+                Some(n) if n != mode.shape.len() => {
+                    return Err(TrackingError::ShapeLength {
+                        point: unflatten(flat, shape),
+                        expected: n,
+                        found: mode.shape.len(),
+                    });
+                }
+                Some(_) => {}
+            }
+        }
+    }
+    let mut tracked = Tracked {
+        labels: vec![None; points.len()],
+        ..Tracked::default()
+    };
+    // Seed: the point with the most dominant candidate labels, then the largest dominance sum.
+    let clean = |modes: &[ModeSample<'_>]| {
+        let dominant: Vec<f64> = modes
+            .iter()
+            .filter(|m| m.candidate_label.is_some() && m.dominance >= options.seed_dominance)
+            .map(|m| m.dominance)
+            .collect();
+        (dominant.len(), dominant.iter().sum::<f64>())
+    };
+    let mut seed: Option<(usize, (usize, f64))> = None;
+    for (flat, modes) in points.iter().enumerate() {
+        if let Some(modes) = modes {
+            let score = clean(modes);
+            let better = match seed {
+                None => true,
+                Some((_, best)) => score.0 > best.0 || (score.0 == best.0 && score.1 > best.1),
+            };
+            if better {
+                seed = Some((flat, score));
+            }
+        }
+    }
+    let Some((seed_flat, _)) = seed else {
+        return Ok(tracked);
+    };
+    let seed_index = unflatten(seed_flat, shape);
+    tracked.seed = Some(seed_index.clone());
+
+    let mut used_labels: BTreeSet<String> = BTreeSet::new();
+    let mut generic = 0_usize;
+    let mut fresh_label = |mode: &ModeSample<'_>, used: &mut BTreeSet<String>| -> String {
+        if let Some(label) = mode.candidate_label
+            && mode.dominance >= options.seed_dominance
+            && !used.contains(label)
+        {
+            used.insert(label.to_string());
+            return label.to_string();
+        }
+        loop {
+            generic += 1;
+            let label = format!("mode {generic}");
+            if used.insert(label.clone()) {
+                return label;
+            }
+        }
+    };
+
+    // Seed labels: the most dominant candidates first.
+    if let Some(modes) = &points[seed_flat] {
+        let mut order: Vec<usize> = (0..modes.len()).collect();
+        order.sort_by(|&a, &b| modes[b].dominance.total_cmp(&modes[a].dominance));
+        let mut labels = vec![String::new(); modes.len()];
+        for k in order {
+            labels[k] = fresh_label(&modes[k], &mut used_labels);
+        }
+        tracked.labels[seed_flat] = Some(labels);
+    }
+
+    // Cover the tree in order of distance from the seed (a parent is one step closer).
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    let distance = |flat: usize| -> usize {
+        unflatten(flat, shape)
+            .iter()
+            .zip(&seed_index)
+            .map(|(a, b)| a.abs_diff(*b))
+            .sum()
+    };
+    order.sort_by_key(|&flat| (distance(flat), flat));
+    let mut tree_parent: Vec<Option<usize>> = vec![None; points.len()];
+    for &flat in &order {
+        let index = unflatten(flat, shape);
+        let direct = parent(&index, &seed_index, line_axis).map(|p| flatten(&p, shape));
+        tree_parent[flat] = direct;
+        if flat == seed_flat {
+            continue;
+        }
+        let Some(modes) = &points[flat] else { continue };
+        // The nearest ancestor that has labels (skipping failed points).
+        let mut ancestor = direct;
+        while let Some(a) = ancestor {
+            if tracked.labels[a].is_some() {
+                break;
+            }
+            ancestor =
+                parent(&unflatten(a, shape), &seed_index, line_axis).map(|p| flatten(&p, shape));
+        }
+        let mut labels: Vec<Option<String>> = vec![None; modes.len()];
+        if let Some(a) = ancestor
+            && let (Some(from_modes), Some(from_labels)) = (&points[a], &tracked.labels[a])
+        {
+            for (i, j, s) in match_modes(from_modes, modes, options)? {
+                labels[j] = Some(from_labels[i].clone());
+                if s < options.weak_similarity {
+                    tracked.weak_matches.push(WeakMatch {
+                        from: unflatten(a, shape),
+                        to: index.clone(),
+                        label: from_labels[i].clone(),
+                        similarity: s,
+                    });
+                }
+            }
+        }
+        let labels = labels
+            .into_iter()
+            .zip(modes)
+            .map(|(l, m)| l.unwrap_or_else(|| fresh_label(m, &mut used_labels)))
+            .collect();
+        tracked.labels[flat] = Some(labels);
+    }
+
+    // Check every neighbouring pair that is not a tree edge.
+    for flat in 0..points.len() {
+        let index = unflatten(flat, shape);
+        for axis in 0..shape.len() {
+            if index[axis] + 1 >= shape[axis] {
+                continue;
+            }
+            let mut next = index.clone();
+            next[axis] += 1;
+            let other = flatten(&next, shape);
+            if tree_parent[other] == Some(flat) || tree_parent[flat] == Some(other) {
+                continue;
+            }
+            let (Some(ma), Some(mb)) = (&points[flat], &points[other]) else {
+                continue;
+            };
+            let (Some(la), Some(lb)) = (&tracked.labels[flat], &tracked.labels[other]) else {
+                continue;
+            };
+            for (i, j, s) in match_modes(ma, mb, options)? {
+                if la[i] != lb[j] {
+                    tracked.disagreements.push(Disagreement {
+                        point_a: index.clone(),
+                        point_b: next.clone(),
+                        label_a: la[i].clone(),
+                        label_b: lb[j].clone(),
+                        similarity: s,
+                    });
+                }
+            }
+        }
+    }
+    Ok(tracked)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Small deterministic generator for test matrices (xorshift64*).
+    struct Rng(u64);
+    impl Rng {
+        fn next_f64(&mut self) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1_u64 << 53) as f64
+        }
+    }
+
+    /// Minimum total cost over all injective maps of the smaller side into the larger.
+    fn brute_force(cost: &[f64], rows: usize, cols: usize) -> f64 {
+        fn go(cost: &[f64], rows: usize, cols: usize, row: usize, used: &mut Vec<bool>) -> f64 {
+            if row == rows {
+                return 0.0;
+            }
+            let mut best = f64::INFINITY;
+            for j in 0..cols {
+                if !used[j] {
+                    used[j] = true;
+                    best = best.min(cost[row * cols + j] + go(cost, rows, cols, row + 1, used));
+                    used[j] = false;
+                }
+            }
+            best
+        }
+        if rows <= cols {
+            go(cost, rows, cols, 0, &mut vec![false; cols])
+        } else {
+            let mut t = vec![0.0; rows * cols];
+            for i in 0..rows {
+                for j in 0..cols {
+                    t[j * rows + i] = cost[i * cols + j];
+                }
+            }
+            go(&t, cols, rows, 0, &mut vec![false; rows])
+        }
+    }
+
+    #[test]
+    fn hungarian_matches_brute_force_on_random_matrices() {
+        let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+        for trial in 0..400 {
+            let rows = 1 + trial % 6;
+            let cols = 1 + (trial / 6) % 7;
+            // Integer-valued costs in half the trials force many ties.
+            let cost: Vec<f64> = (0..rows * cols)
+                .map(|_| {
+                    let x = rng.next_f64() * 10.0 - 3.0;
+                    if trial % 2 == 0 { x.round() } else { x }
+                })
+                .collect();
+            let assignment = hungarian(&cost, rows, cols).unwrap();
+            let mut seen = vec![false; cols];
+            let mut total = 0.0;
+            let mut matched = 0;
+            for (i, j) in assignment.iter().enumerate() {
+                if let Some(j) = *j {
+                    assert!(!seen[j], "column {j} assigned twice");
+                    seen[j] = true;
+                    total += cost[i * cols + j];
+                    matched += 1;
+                }
+            }
+            assert_eq!(matched, rows.min(cols));
+            let best = brute_force(&cost, rows, cols);
+            // Sums of at most 6 terms of size ~10: round-off far below 1e-12.
+            assert!(
+                (total - best).abs() < 1e-12,
+                "{rows}x{cols}: {total} vs {best}"
+            );
+        }
+    }
+
+    #[test]
+    fn hungarian_rejects_nan() {
+        let err = hungarian(&[0.0, f64::NAN, 1.0, 2.0], 2, 2).unwrap_err();
+        assert_eq!(err, TrackingError::NonFiniteCost { row: 0, col: 1 });
+    }
+
+    #[test]
+    fn mac_is_scale_invariant() {
+        let a = [[1.0, 0.5], [0.0, -2.0], [0.3, 0.0]];
+        // b = (0.6 - 0.8 i) * a
+        let b: Vec<[f64; 2]> = a
+            .iter()
+            .map(|z| [0.6 * z[0] + 0.8 * z[1], 0.6 * z[1] - 0.8 * z[0]])
+            .collect();
+        assert!((mac(&a, &b) - 1.0).abs() < 1e-15);
+        assert_eq!(
+            mac(&[[1.0, 0.0], [0.0, 0.0]], &[[0.0, 0.0], [0.0, 3.0]]),
+            0.0
+        );
+    }
+}

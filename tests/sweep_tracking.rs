@@ -1,0 +1,320 @@
+//! Mode tracking on systems whose answer is known: two (or three) oscillators whose
+//! frequencies cross without coupling or veer with it, on 1-D and 2-D grids.
+//!
+//! The system is `M = I`, `K = [[k1, c], [c, k2]]`; its modes are the eigenpairs of `K`, known in
+//! closed form. The evaluator-like order of the modes is ascending frequency (as a solver gives
+//! them), and every shape is multiplied by an arbitrary complex factor, so neither the order
+//! nor the phase can carry the identity: only the shapes can.
+
+use std::f64::consts::PI;
+
+use tiltsweep::stability::tracking::{ModeSample, Tracked, TrackingOptions, mac, track_grid};
+
+/// One mode: frequency in Hz and a complex shape.
+#[derive(Clone, Debug)]
+struct Mode {
+    frequency_hz: f64,
+    shape: Vec<[f64; 2]>,
+    label: String,
+    dominance: f64,
+}
+
+/// Rotate a real vector by a complex factor of unit modulus and angle `phase`, scaled by `scale`.
+fn complexify(real: &[f64], phase: f64, scale: f64) -> Vec<[f64; 2]> {
+    real.iter()
+        .map(|x| [scale * x * phase.cos(), scale * x * phase.sin()])
+        .collect()
+}
+
+fn participation_label(real: &[f64]) -> (String, f64) {
+    let total: f64 = real.iter().map(|x| x * x).sum();
+    let (k, big) = real
+        .iter()
+        .enumerate()
+        .map(|(k, x)| (k, x * x))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    (format!("x{}", k + 1), big / total)
+}
+
+/// Modes of the symmetric 2x2 stiffness [[a, c], [c, b]] (M = I), ascending in frequency.
+fn two_modes(a: f64, b: f64, c: f64, point: usize) -> Vec<Mode> {
+    let mean = 0.5 * (a + b);
+    let radius = (0.25 * (a - b) * (a - b) + c * c).sqrt();
+    let theta = 0.5 * (2.0 * c).atan2(a - b);
+    let upper = [theta.cos(), theta.sin()];
+    let lower = [-theta.sin(), theta.cos()];
+    [(mean - radius, lower), (mean + radius, upper)]
+        .iter()
+        .enumerate()
+        .map(|(k, (lambda, v))| {
+            let (label, dominance) = participation_label(v);
+            Mode {
+                frequency_hz: lambda.sqrt() / (2.0 * PI),
+                // Arbitrary but reproducible phase and scale per point and mode.
+                shape: complexify(v, 0.7 * point as f64 + 2.1 * k as f64, 1.0 + 0.1 * k as f64),
+                label,
+                dominance,
+            }
+        })
+        .collect()
+}
+
+fn samples(modes: &[Mode]) -> Vec<ModeSample<'_>> {
+    modes
+        .iter()
+        .map(|m| ModeSample {
+            frequency_hz: m.frequency_hz,
+            shape: &m.shape,
+            candidate_label: Some(&m.label),
+            dominance: m.dominance,
+        })
+        .collect()
+}
+
+fn track(shape: &[usize], line_axis: usize, grid: &[Vec<Mode>]) -> Tracked {
+    let points: Vec<_> = grid.iter().map(|m| Some(samples(m))).collect();
+    track_grid(shape, line_axis, &points, &TrackingOptions::default()).unwrap()
+}
+
+fn label_of<'a>(tracked: &'a Tracked, point: usize, mode: usize) -> &'a str {
+    &tracked.labels[point].as_ref().unwrap()[mode]
+}
+
+fn mode_with_label<'a>(
+    tracked: &Tracked,
+    grid: &'a [Vec<Mode>],
+    point: usize,
+    label: &str,
+) -> &'a Mode {
+    let k = tracked.labels[point]
+        .as_ref()
+        .unwrap()
+        .iter()
+        .position(|l| l == label)
+        .unwrap_or_else(|| panic!("no {label} at point {point}"));
+    &grid[point][k]
+}
+
+const E1: [[f64; 2]; 2] = [[1.0, 0.0], [0.0, 0.0]];
+const E2: [[f64; 2]; 2] = [[0.0, 0.0], [1.0, 0.0]];
+
+fn s_values(n: usize) -> Vec<f64> {
+    (0..n).map(|i| i as f64 / (n - 1) as f64).collect()
+}
+
+#[test]
+fn uncoupled_crossing_labels_follow_the_shapes() {
+    // k1 = 1 + s rises through k2 = 2 - s at s = 0.5 (not a grid point: step 1/19).
+    let s = s_values(20);
+    let grid: Vec<Vec<Mode>> = s
+        .iter()
+        .enumerate()
+        .map(|(i, &s)| two_modes(1.0 + s, 2.0 - s, 0.0, i))
+        .collect();
+    let tracked = track(&[s.len()], 0, &grid);
+    assert!(tracked.disagreements.is_empty());
+    assert!(
+        tracked.weak_matches.is_empty(),
+        "{:?}",
+        tracked.weak_matches
+    );
+    for (i, &s) in s.iter().enumerate() {
+        let x1 = mode_with_label(&tracked, &grid, i, "x1");
+        let x2 = mode_with_label(&tracked, &grid, i, "x2");
+        // Exact shapes and the closed-form frequencies of the uncoupled oscillators.
+        assert!((mac(&x1.shape, &E1) - 1.0).abs() < 1e-12);
+        assert!((mac(&x2.shape, &E2) - 1.0).abs() < 1e-12);
+        assert!((x1.frequency_hz - (1.0 + s).sqrt() / (2.0 * PI)).abs() < 1e-12);
+        assert!((x2.frequency_hz - (2.0 - s).sqrt() / (2.0 * PI)).abs() < 1e-12);
+        // And the labels did swap places in frequency order at the crossing.
+        let lower = label_of(&tracked, i, 0);
+        assert_eq!(lower, if s < 0.5 { "x1" } else { "x2" });
+    }
+}
+
+#[test]
+fn resolved_veering_labels_stay_on_their_branches_and_exchange_shapes() {
+    // Coupling c = 0.1: the frequencies veer (gap >= 2c) and the shapes rotate by 90 degrees,
+    // at most 1/(2c) = 5 rad per unit s; with step 1/40 that is <= 0.125 rad between points,
+    // so the rotation is resolved and each label must stay on its frequency branch.
+    let s = s_values(41);
+    let grid: Vec<Vec<Mode>> = s
+        .iter()
+        .enumerate()
+        .map(|(i, &s)| two_modes(1.0 + s, 2.0 - s, 0.1, i))
+        .collect();
+    let tracked = track(&[s.len()], 0, &grid);
+    assert!(
+        tracked.weak_matches.is_empty(),
+        "{:?}",
+        tracked.weak_matches
+    );
+    let lower = label_of(&tracked, 0, 0).to_string();
+    let upper = label_of(&tracked, 0, 1).to_string();
+    assert_ne!(lower, upper);
+    for i in 0..s.len() {
+        assert_eq!(
+            label_of(&tracked, i, 0),
+            lower,
+            "lower branch at s = {}",
+            s[i]
+        );
+        assert_eq!(
+            label_of(&tracked, i, 1),
+            upper,
+            "upper branch at s = {}",
+            s[i]
+        );
+    }
+    // End to end, the lower branch went from x1-like to x2-like: the modes exchanged shapes.
+    let last = s.len() - 1;
+    let (first_mode, last_mode) = (&grid[0][0], &grid[last][0]);
+    assert!(mac(&first_mode.shape, &E1) > 0.99);
+    assert!(mac(&last_mode.shape, &E2) > 0.99);
+}
+
+#[test]
+fn unresolved_veering_labels_follow_the_shapes_across_the_gap() {
+    // c = 0.002: the 90-degree rotation happens within |2s - 1| ~ few c, inside one grid step
+    // (1/19), so neighbouring points differ by nearly 90 degrees of rotation; the label follows
+    // the shape (as for a crossing), jumping from one frequency branch to the other.
+    let s = s_values(20);
+    let grid: Vec<Vec<Mode>> = s
+        .iter()
+        .enumerate()
+        .map(|(i, &s)| two_modes(1.0 + s, 2.0 - s, 0.002, i))
+        .collect();
+    let tracked = track(&[s.len()], 0, &grid);
+    for i in 1..s.len() {
+        for label in ["x1", "x2"] {
+            let before = mode_with_label(&tracked, &grid, i - 1, label);
+            let after = mode_with_label(&tracked, &grid, i, label);
+            assert!(
+                mac(&before.shape, &after.shape) > 0.99,
+                "{label} at s = {}",
+                s[i]
+            );
+        }
+    }
+    assert_eq!(label_of(&tracked, 0, 0), "x1");
+    assert_eq!(label_of(&tracked, s.len() - 1, 1), "x1");
+}
+
+/// Three uncoupled oscillators on a 2-D grid (s, t): k1 = 1 + s + t/2 crosses k2 = 2.2 - s
+/// along the line 2s + t/2 = 1.2 (no grid point on it); k3 = 4 + t never crosses.
+#[test]
+fn two_dimensional_grid_with_a_crossing_curve() {
+    let (ns, nt) = (15, 9);
+    let mut grid = Vec::new();
+    for i in 0..ns {
+        for j in 0..nt {
+            let (s, t) = (i as f64 / (ns - 1) as f64, j as f64 / (nt - 1) as f64);
+            let k = [1.0 + s + 0.5 * t, 2.2 - s, 4.0 + t];
+            let mut modes: Vec<Mode> = (0..3)
+                .map(|m| {
+                    let mut v = [0.0; 3];
+                    v[m] = 1.0;
+                    Mode {
+                        frequency_hz: k[m].sqrt() / (2.0 * PI),
+                        shape: complexify(&v, 1.3 * (i * nt + j) as f64 + m as f64, 1.0),
+                        label: format!("x{}", m + 1),
+                        dominance: 1.0,
+                    }
+                })
+                .collect();
+            modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+            grid.push(modes);
+        }
+    }
+    let tracked = track(&[ns, nt], 0, &grid);
+    assert!(
+        tracked.disagreements.is_empty(),
+        "{:?}",
+        tracked.disagreements
+    );
+    assert!(tracked.weak_matches.is_empty());
+    let mut swapped = 0;
+    for (p, modes) in grid.iter().enumerate() {
+        for (k, mode) in modes.iter().enumerate() {
+            assert_eq!(label_of(&tracked, p, k), mode.label, "point {p}");
+        }
+        swapped += usize::from(modes[0].label == "x2");
+    }
+    assert!(
+        swapped > 0 && swapped < grid.len(),
+        "the crossing lies inside the grid"
+    );
+}
+
+/// A conical intersection: K = [[1 + s, c], [c, 2 - s]] over s x c with c >= 0 has a
+/// degeneracy at (s, c) = (0.5, 0). Along c = 0 the labels follow the shapes through the
+/// crossing; along well-coupled lines they stay on their branches. No labelling can be
+/// consistent around the degeneracy, so the cross-line check must report disagreements, and
+/// only beyond it (s > 0.5), where the lines' stories differ.
+#[test]
+fn disagreements_are_reported_around_a_degeneracy() {
+    let s = s_values(20);
+    let couplings = [0.0, 0.01, 0.03, 0.1, 0.2, 0.3];
+    let mut grid = Vec::new();
+    for (i, &s) in s.iter().enumerate() {
+        for (j, &c) in couplings.iter().enumerate() {
+            grid.push(two_modes(1.0 + s, 2.0 - s, c, i * couplings.len() + j));
+        }
+    }
+    let tracked = track(&[s.len(), couplings.len()], 0, &grid);
+    assert_eq!(
+        tracked.seed,
+        Some(vec![0, 0]),
+        "cleanest point: s = 0, c = 0"
+    );
+    assert!(!tracked.disagreements.is_empty());
+    for d in &tracked.disagreements {
+        assert!(s[d.point_a[0]] > 0.5 && s[d.point_b[0]] > 0.5, "{d:?}");
+    }
+    // The uncoupled line crossed; the most coupled line veered.
+    let last = (s.len() - 1) * couplings.len();
+    assert_eq!(
+        label_of(&tracked, last, 1),
+        "x1",
+        "c = 0: x1 is the upper mode at s = 1"
+    );
+    let coupled = last + couplings.len() - 1;
+    assert_eq!(
+        label_of(&tracked, coupled, 0),
+        "x1",
+        "c = 0.3: x1 stays the lower mode"
+    );
+}
+
+#[test]
+fn failed_points_are_skipped_and_new_modes_get_labels() {
+    let s = s_values(6);
+    let mut grid: Vec<Vec<Mode>> = s
+        .iter()
+        .enumerate()
+        .map(|(i, &s)| two_modes(1.0 + s, 2.0 - s, 0.0, i))
+        .collect();
+    // At the last point a third, non-dominant mode appears.
+    grid[5].push(Mode {
+        frequency_hz: 1.0,
+        shape: vec![[0.6, 0.0], [0.8, 0.0]],
+        label: "x2".into(),
+        dominance: 0.64,
+    });
+    let mut points: Vec<_> = grid.iter().map(|m| Some(samples(m))).collect();
+    points[2] = None;
+    let options = TrackingOptions {
+        seed_dominance: 0.9,
+        ..TrackingOptions::default()
+    };
+    let tracked = track_grid(&[6], 0, &points, &options).unwrap();
+    assert!(tracked.labels[2].is_none());
+    for i in [0, 1, 3, 4, 5] {
+        assert_eq!(
+            mode_with_label(&tracked, &grid, i, "x1").shape,
+            grid[i].iter().find(|m| m.label == "x1").unwrap().shape
+        );
+    }
+    assert_eq!(tracked.labels[5].as_ref().unwrap()[2], "mode 1");
+}
