@@ -265,7 +265,7 @@ pub fn match_modes(
 }
 
 /// Two neighbouring points whose matched modes carry different labels.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Disagreement {
     /// Grid index of the first point.
     pub point_a: Vec<usize>,
@@ -280,7 +280,7 @@ pub struct Disagreement {
 }
 
 /// A match along the tracking tree whose similarity is below the weak threshold.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WeakMatch {
     /// Grid index of the point the label came from.
     pub from: Vec<usize>,

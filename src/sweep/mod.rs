@@ -8,5 +8,9 @@
 //! tracked across the grid ([`crate::stability::tracking`]) and [`boundaries`] of zero damping
 //! are located.
 
+pub mod boundaries;
+pub mod engine;
 pub mod grid;
 pub mod record;
+pub mod store;
+pub mod tracked;

@@ -1,0 +1,442 @@
+//! The parallel sweep engine: evaluates the points of a grid (or of one shard of it) on a rayon
+//! pool of its own, continuing the trim along grid lines, and hands every finished point to a
+//! sink at once.
+//!
+//! Scheduling: the shard's points are grouped by grid line and cut into short runs along the
+//! line (*work units*, about eight per thread). Each worker owns one scratch and repeatedly takes
+//! the next unit from a shared counter, evaluating its points in order; each point is warm
+//! started from the nearest finished neighbour (the previous point of the run when it
+//! succeeded, otherwise a finished neighbour on the next line or the other side). Consecutive
+//! units are consecutive pieces of a line or neighbouring lines, so after the first unit of
+//! each worker almost every point has a finished neighbour. Units are short so that the workers
+//! finish together (the tail is at most one unit). Which neighbour warm-starts a point may
+//! depend on timing; the set of points a shard evaluates never does.
+
+use std::any::Any;
+use std::collections::BTreeMap;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Mutex, OnceLock};
+use std::time::Instant;
+
+use super::grid::{Grid, GridPoint, PointId, Shard};
+use super::record::{ModeRecord, PointOutcome, PointRecord, TrimRecord};
+
+/// Opaque warm-start data of a trim (e.g. the previous point's periodic orbit coefficients).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct WarmStart(pub Vec<f64>);
+
+/// What an evaluator returns for a point that worked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointSolution {
+    /// The trim solution.
+    pub trim: TrimRecord,
+    /// The modes.
+    pub modes: Vec<ModeRecord>,
+    /// Warm-start data for neighbouring points.
+    pub warm: WarmStart,
+    /// Seconds spent by stage (`trim`, `linearization`, `floquet`, ...).
+    pub timings_s: BTreeMap<String, f64>,
+}
+
+/// Why a point failed: the stage and a reason in words.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{stage}: {reason}")]
+pub struct PointFailure {
+    /// `input`, `trim`, `linearization`, `floquet`, ...
+    pub stage: String,
+    /// What went wrong.
+    pub reason: String,
+}
+
+impl PointFailure {
+    /// A failure at `stage`.
+    pub fn new(stage: impl Into<String>, reason: impl Into<String>) -> Self {
+        Self {
+            stage: stage.into(),
+            reason: reason.into(),
+        }
+    }
+}
+
+/// The model side of a sweep: evaluates one grid point.
+pub trait PointEvaluator: Sync {
+    /// Per-worker buffers (Floquet workspace, ...), created once per worker.
+    type Scratch: Send;
+    /// A fresh scratch.
+    fn new_scratch(&self) -> Self::Scratch;
+    /// Trims and analyses `point`, starting the trim from `warm_start` when given.
+    fn evaluate(
+        &self,
+        point: &GridPoint,
+        warm_start: Option<&WarmStart>,
+        scratch: &mut Self::Scratch,
+    ) -> Result<PointSolution, PointFailure>;
+}
+
+/// Progress of a running sweep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    /// Points finished (including those finished by an earlier run that is being resumed).
+    pub done: usize,
+    /// Points in this run's shard.
+    pub total: usize,
+    /// Points that failed (of `done`).
+    pub failures: usize,
+    /// Seconds since this run started.
+    pub elapsed_s: f64,
+    /// Points per second evaluated by this run.
+    pub rate_per_s: f64,
+}
+
+/// Options of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EngineOptions {
+    /// Worker threads; 0 means one per available core.
+    pub threads: usize,
+    /// Evaluate only this shard.
+    pub shard: Option<Shard>,
+    /// The sweep hash written into every record.
+    pub sweep_hash: String,
+    /// Keep every record in the returned [`SweepRun`] (turn off for very large shards whose
+    /// records only need to reach the sink).
+    pub keep_records: bool,
+}
+
+impl Default for EngineOptions {
+    fn default() -> Self {
+        Self {
+            threads: 0,
+            shard: None,
+            sweep_hash: String::new(),
+            keep_records: true,
+        }
+    }
+}
+
+/// Errors that stop a run (a failing point never does).
+#[derive(Debug, thiserror::Error)]
+pub enum EngineError {
+    /// The thread pool could not be built.
+    #[error("could not start {threads} worker threads: {reason}")]
+    ThreadPool {
+        /// Threads asked for.
+        threads: usize,
+        /// Why not.
+        reason: String,
+    },
+    /// The sink refused a record (e.g. the results file could not be written); the run stopped.
+    #[error("could not store point {case} {index:?}: {source}")]
+    Sink {
+        /// Case of the point.
+        case: String,
+        /// Grid index of the point.
+        index: Vec<usize>,
+        /// The sink's error.
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+}
+
+/// The result of a run.
+#[derive(Clone, Debug, Default)]
+pub struct SweepRun {
+    /// By flat point id: the record (prior or new), `None` for points outside the shard, not
+    /// reached before cancellation, or not kept.
+    pub records: Vec<Option<PointRecord>>,
+    /// Points evaluated by this run.
+    pub evaluated: usize,
+    /// Of those, failed.
+    pub failed: usize,
+    /// Points of the shard skipped because an earlier run had finished them.
+    pub resumed: usize,
+    /// Points of the shard in all.
+    pub shard_points: usize,
+    /// True when the run stopped because it was cancelled.
+    pub cancelled: bool,
+    /// Wall-clock seconds of the run.
+    pub wall_s: f64,
+    /// Worker threads used.
+    pub threads: usize,
+    /// Seconds each worker spent evaluating points (load balance: compare with `wall_s`).
+    pub worker_busy_s: Vec<f64>,
+    /// Points that started from a neighbour's warm start.
+    pub warm_started: usize,
+}
+
+/// The sink every finished record is handed to, from the worker that finished it.
+pub type RecordSink<'a> =
+    dyn Fn(&PointRecord) -> Result<(), Box<dyn std::error::Error + Send + Sync>> + Sync + 'a;
+
+/// The progress callback.
+pub type ProgressSink<'a> = dyn Fn(&Progress) + Sync + 'a;
+
+/// Work units: runs of consecutive line positions, `(line, positions)`, in line-major order.
+#[must_use]
+pub fn work_units(grid: &Grid, points: &[PointId], threads: usize) -> Vec<Vec<PointId>> {
+    let mut by_line: BTreeMap<usize, Vec<(usize, PointId)>> = BTreeMap::new();
+    for &id in points {
+        let (line, position) = grid.line_of(id);
+        by_line.entry(line).or_default().push((position, id));
+    }
+    let target_units = 8 * threads.max(1);
+    let unit_len = points.len().div_ceil(target_units).max(2);
+    let mut units = Vec::new();
+    for (_, mut run) in by_line {
+        run.sort_unstable();
+        let mut current: Vec<PointId> = Vec::new();
+        let mut last_position = None;
+        for (position, id) in run {
+            let contiguous = last_position.is_some_and(|p: usize| p + 1 == position);
+            if !current.is_empty() && (!contiguous || current.len() >= unit_len) {
+                units.push(std::mem::take(&mut current));
+            }
+            current.push(id);
+            last_position = Some(position);
+        }
+        if !current.is_empty() {
+            units.push(current);
+        }
+    }
+    units
+}
+
+fn panic_message(payload: &(dyn Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "panic with a non-string payload".to_string()
+    }
+}
+
+/// Runs a sweep over `grid` (or `options.shard` of it), skipping the points in `prior` (records
+/// of an earlier run of the same sweep, whose warm starts are reused). Every finished point is
+/// passed to `sink` before it counts as done, and `progress` is called after each point.
+/// Setting `cancel` stops the run between points.
+pub fn run_sweep<E: PointEvaluator>(
+    evaluator: &E,
+    grid: &Grid,
+    options: &EngineOptions,
+    prior: &[PointRecord],
+    cancel: &AtomicBool,
+    sink: &RecordSink<'_>,
+    progress: &ProgressSink<'_>,
+) -> Result<SweepRun, EngineError> {
+    let start = Instant::now();
+    let threads = if options.threads == 0 {
+        std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
+    } else {
+        options.threads
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|i| format!("tiltsweep-worker-{i}"))
+        .build()
+        .map_err(|e| EngineError::ThreadPool {
+            threads,
+            reason: e.to_string(),
+        })?;
+
+    let n = grid.len();
+    let warm: Vec<OnceLock<WarmStart>> = (0..n).map(|_| OnceLock::new()).collect();
+    let results: Vec<OnceLock<PointRecord>> = (0..n).map(|_| OnceLock::new()).collect();
+    let shard_points = grid.shard_points(options.shard);
+    let in_shard: Vec<bool> = {
+        let mut v = vec![false; n];
+        for &id in &shard_points {
+            v[id] = true;
+        }
+        v
+    };
+    let mut prior_failures = 0;
+    let mut resumed = 0;
+    for record in prior {
+        let Some(id) = grid.id_of_named(&record.case, &record.index) else {
+            continue;
+        };
+        if let PointOutcome::Ok { warm_start, .. } = &record.outcome
+            && !warm_start.is_empty()
+        {
+            let _ = warm[id].set(WarmStart(warm_start.clone()));
+        }
+        if in_shard[id] && results[id].set(record.clone()).is_ok() {
+            resumed += 1;
+            prior_failures += usize::from(!record.is_ok());
+        }
+    }
+    let todo: Vec<PointId> = shard_points
+        .iter()
+        .copied()
+        .filter(|&id| results[id].get().is_none())
+        .collect();
+    let units = work_units(grid, &todo, threads);
+
+    let next_unit = AtomicUsize::new(0);
+    let done = AtomicUsize::new(resumed);
+    let evaluated = AtomicUsize::new(0);
+    let failed = AtomicUsize::new(0);
+    let warm_started = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
+    let sink_error: Mutex<Option<EngineError>> = Mutex::new(None);
+    let busy: Vec<Mutex<f64>> = (0..threads).map(|_| Mutex::new(0.0)).collect();
+    let total = shard_points.len();
+
+    let worker = |worker_index: usize| {
+        let mut scratch = evaluator.new_scratch();
+        let mut busy_s = 0.0;
+        'units: loop {
+            let u = next_unit.fetch_add(1, Ordering::Relaxed);
+            let Some(unit) = units.get(u) else { break };
+            for &id in unit {
+                if cancel.load(Ordering::Relaxed) || stop.load(Ordering::Relaxed) {
+                    break 'units;
+                }
+                let point = grid.point(id);
+                let warm_start = grid
+                    .neighbours(id)
+                    .into_iter()
+                    .find_map(|neighbour| warm[neighbour].get());
+                let t0 = Instant::now();
+                let outcome = catch_unwind(AssertUnwindSafe(|| {
+                    evaluator.evaluate(&point, warm_start, &mut scratch)
+                }));
+                let elapsed = t0.elapsed().as_secs_f64();
+                busy_s += elapsed;
+                let outcome = match outcome {
+                    Ok(Ok(solution)) => {
+                        let _ = warm[id].set(solution.warm.clone());
+                        let mut timings_s = solution.timings_s;
+                        timings_s.insert("total".into(), elapsed);
+                        PointOutcome::Ok {
+                            trim: solution.trim,
+                            modes: solution.modes,
+                            timings_s,
+                            warm_start: solution.warm.0,
+                        }
+                    }
+                    Ok(Err(failure)) => PointOutcome::Failed {
+                        stage: failure.stage,
+                        reason: failure.reason,
+                    },
+                    Err(payload) => {
+                        // The scratch may be half-written: start the next point afresh.
+                        scratch = evaluator.new_scratch();
+                        PointOutcome::Failed {
+                            stage: "panic".into(),
+                            reason: panic_message(payload.as_ref()),
+                        }
+                    }
+                };
+                let ok = matches!(outcome, PointOutcome::Ok { .. });
+                if ok && warm_start.is_some() {
+                    warm_started.fetch_add(1, Ordering::Relaxed);
+                }
+                let record = PointRecord {
+                    sweep_hash: options.sweep_hash.clone(),
+                    case: point.case_name.clone(),
+                    index: point.index.clone(),
+                    coords: point.coords(),
+                    outcome,
+                };
+                if let Err(source) = sink(&record) {
+                    stop.store(true, Ordering::Relaxed);
+                    if let Ok(mut slot) = sink_error.lock() {
+                        slot.get_or_insert(EngineError::Sink {
+                            case: record.case.clone(),
+                            index: record.index.clone(),
+                            source,
+                        });
+                    }
+                    break 'units;
+                }
+                evaluated.fetch_add(1, Ordering::Relaxed);
+                let failures = if ok {
+                    failed.load(Ordering::Relaxed)
+                } else {
+                    failed.fetch_add(1, Ordering::Relaxed) + 1
+                };
+                if options.keep_records {
+                    let _ = results[id].set(record);
+                }
+                let now_done = done.fetch_add(1, Ordering::Relaxed) + 1;
+                let elapsed_s = start.elapsed().as_secs_f64();
+                progress(&Progress {
+                    done: now_done,
+                    total,
+                    failures: failures + prior_failures,
+                    elapsed_s,
+                    rate_per_s: evaluated.load(Ordering::Relaxed) as f64 / elapsed_s.max(1e-9),
+                });
+            }
+        }
+        if let Some(slot) = busy.get(worker_index)
+            && let Ok(mut b) = slot.lock()
+        {
+            *b += busy_s;
+        }
+    };
+    pool.broadcast(|ctx| worker(ctx.index()));
+
+    if let Some(err) = sink_error.into_inner().ok().flatten() {
+        return Err(err);
+    }
+    let evaluated = evaluated.into_inner();
+    Ok(SweepRun {
+        records: results.into_iter().map(OnceLock::into_inner).collect(),
+        evaluated,
+        failed: failed.into_inner(),
+        resumed,
+        shard_points: total,
+        cancelled: resumed + evaluated < total,
+        wall_s: start.elapsed().as_secs_f64(),
+        threads,
+        worker_busy_s: busy
+            .into_iter()
+            .map(|b| b.into_inner().unwrap_or(0.0))
+            .collect(),
+        warm_started: warm_started.into_inner(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::grid::{Axis, SpeedUnit};
+
+    fn grid(nt: usize, ns: usize) -> Grid {
+        Grid {
+            cases: vec!["a".into(), "b".into()],
+            speed_unit: SpeedUnit::AdvanceRatio,
+            axes: vec![
+                Axis {
+                    name: "tilt_deg".into(),
+                    values: (0..nt).map(|i| 5.0 * i as f64).collect(),
+                },
+                Axis {
+                    name: "advance_ratio".into(),
+                    values: (0..ns).map(|i| 0.05 * i as f64).collect(),
+                },
+            ],
+        }
+    }
+
+    #[test]
+    fn work_units_cover_the_points_in_line_runs() {
+        let g = grid(19, 13);
+        let points = g.shard_points(None);
+        for threads in [1, 2, 3, 8] {
+            let units = work_units(&g, &points, threads);
+            let mut all: Vec<PointId> = units.iter().flatten().copied().collect();
+            all.sort_unstable();
+            assert_eq!(all, points);
+            for unit in &units {
+                let (line, p0) = g.line_of(unit[0]);
+                for (k, &id) in unit.iter().enumerate() {
+                    assert_eq!(g.line_of(id), (line, p0 + k), "a unit is a run along a line");
+                }
+            }
+            assert!(units.len() >= (8 * threads).min(points.len() / 2), "{threads}: {}", units.len());
+        }
+    }
+}
