@@ -39,7 +39,11 @@ pub struct LineCrossing {
 #[must_use]
 pub fn crossings_along(values: &[f64], damping: &[Option<f64>]) -> Vec<LineCrossing> {
     let mut out = Vec::new();
-    for k in 0..values.len().saturating_sub(1).min(damping.len().saturating_sub(1)) {
+    for k in 0..values
+        .len()
+        .saturating_sub(1)
+        .min(damping.len().saturating_sub(1))
+    {
         let (Some(d0), Some(d1)) = (damping[k], damping[k + 1]) else {
             continue;
         };
@@ -103,7 +107,13 @@ pub fn find_boundaries(
         let mut labels: Vec<String> = Vec::new();
         let per_case = grid.points_per_case();
         for id in case * per_case..(case + 1) * per_case {
-            for label in tracked.labels.get(id).and_then(Option::as_ref).into_iter().flatten() {
+            for label in tracked
+                .labels
+                .get(id)
+                .and_then(Option::as_ref)
+                .into_iter()
+                .flatten()
+            {
                 if !labels.contains(label) {
                     labels.push(label.clone());
                 }
@@ -111,7 +121,12 @@ pub fn find_boundaries(
         }
         let damping_of = |id: usize, label: &str| -> Option<f64> {
             let record = records.get(id)?.as_ref()?;
-            let k = tracked.labels.get(id)?.as_ref()?.iter().position(|l| l == label)?;
+            let k = tracked
+                .labels
+                .get(id)?
+                .as_ref()?
+                .iter()
+                .position(|l| l == label)?;
             record.modes().get(k).map(|m| m.damping_per_s)
         };
         for (axis, axis_spec) in grid.axes.iter().enumerate() {

@@ -433,10 +433,18 @@ mod tests {
             for unit in &units {
                 let (line, p0) = g.line_of(unit[0]);
                 for (k, &id) in unit.iter().enumerate() {
-                    assert_eq!(g.line_of(id), (line, p0 + k), "a unit is a run along a line");
+                    assert_eq!(
+                        g.line_of(id),
+                        (line, p0 + k),
+                        "a unit is a run along a line"
+                    );
                 }
             }
-            assert!(units.len() >= (8 * threads).min(points.len() / 2), "{threads}: {}", units.len());
+            assert!(
+                units.len() >= (8 * threads).min(points.len() / 2),
+                "{threads}: {}",
+                units.len()
+            );
         }
     }
 }

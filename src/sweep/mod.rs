@@ -12,5 +12,6 @@ pub mod boundaries;
 pub mod engine;
 pub mod grid;
 pub mod record;
+pub mod spec;
 pub mod store;
 pub mod tracked;

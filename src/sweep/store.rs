@@ -106,7 +106,9 @@ pub enum StoreError {
         expected: String,
     },
     /// The directory already holds results and resuming was not asked for.
-    #[error("{path}: already holds {count} results of this sweep; pass --resume to continue, or use another --out directory")]
+    #[error(
+        "{path}: already holds {count} results of this sweep; pass --resume to continue, or use another --out directory"
+    )]
     ExistingResults {
         /// The points file.
         path: PathBuf,
@@ -456,7 +458,11 @@ pub fn merge_shards(
             }
         }
         let points = read_points(&dir.join(POINTS_FILE))?;
-        if let Some(r) = points.records.iter().find(|r| r.sweep_hash != id.sweep_hash) {
+        if let Some(r) = points
+            .records
+            .iter()
+            .find(|r| r.sweep_hash != id.sweep_hash)
+        {
             return Err(StoreError::DifferentSweep {
                 path: dir.join(POINTS_FILE),
                 found: r.sweep_hash.clone(),
@@ -717,12 +723,11 @@ pub fn finalize(
 ) -> Result<Summary, StoreError> {
     let grid = &identity.grid;
     let t0 = std::time::Instant::now();
-    let tracked = super::tracked::track_sweep(grid, records, tracking).map_err(|e| {
-        StoreError::Encode {
+    let tracked =
+        super::tracked::track_sweep(grid, records, tracking).map_err(|e| StoreError::Encode {
             path: dir.join(MODES_FILE),
             reason: format!("mode tracking: {e}"),
-        }
-    })?;
+        })?;
     let tracking_s = t0.elapsed().as_secs_f64();
     let boundaries = super::boundaries::find_boundaries(grid, records, &tracked);
     write_modes_csv(&dir.join(MODES_FILE), grid, records, &tracked)?;
