@@ -1,0 +1,241 @@
+//! A synthetic point evaluator whose answers are known in closed form, shared by the sweep
+//! tests (engine, store, boundaries, kill-and-resume).
+#![allow(dead_code)]
+
+use std::collections::BTreeMap;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Duration;
+
+use tiltsweep::sweep::engine::{PointEvaluator, PointFailure, PointSolution, WarmStart};
+use tiltsweep::sweep::grid::{Axis, Grid, GridPoint, PointId, SpeedUnit};
+use tiltsweep::sweep::record::{ModeRecord, PointRecord, TrimRecord};
+
+/// A grid of `cases` x tilt (0..90 in `nt` steps) x advance ratio (0..0.6 in `ns` steps).
+pub fn grid(cases: usize, nt: usize, ns: usize) -> Grid {
+    Grid {
+        cases: (0..cases).map(|c| format!("case {c}")).collect(),
+        speed_unit: SpeedUnit::AdvanceRatio,
+        axes: vec![
+            Axis {
+                name: "tilt_deg".into(),
+                values: (0..nt)
+                    .map(|i| 90.0 * i as f64 / (nt - 1).max(1) as f64)
+                    .collect(),
+            },
+            Axis {
+                name: "advance_ratio".into(),
+                values: (0..ns)
+                    .map(|i| 0.6 * i as f64 / (ns - 1).max(1) as f64)
+                    .collect(),
+            },
+        ],
+    }
+}
+
+/// The "thrust" equation the synthetic trim solves: x^3 + x = c(point).
+pub fn thrust_parameter(point: &GridPoint) -> f64 {
+    1.0 + point.tilt_deg / 90.0 + 2.0 * point.speed.value + 0.5 * point.case as f64
+}
+
+/// Damping (1/s) of the synthetic flap-like mode: zero on mu = 0.4 - 0.002 tilt.
+pub fn damping_a(tilt_deg: f64, mu: f64) -> f64 {
+    0.4 - mu - 0.002 * tilt_deg
+}
+
+/// The synthetic evaluator.
+pub struct Synthetic {
+    /// Points that fail with an error.
+    pub fail_at: Vec<PointId>,
+    /// Points that panic.
+    pub panic_at: Vec<PointId>,
+    /// Set `cancel` after this many evaluations.
+    pub cancel_after: Option<usize>,
+    /// The flag the test passes to the engine.
+    pub cancel: AtomicBool,
+    /// Sleep per point (for the kill test).
+    pub delay: Duration,
+    /// Evaluate calls.
+    pub calls: AtomicUsize,
+    /// Scratches made.
+    pub scratches: AtomicUsize,
+    /// Points whose warm start was not from a same-case neighbour one index step away.
+    pub bad_warm: Mutex<Vec<PointId>>,
+    /// Points evaluated, in call order.
+    pub evaluated: Mutex<Vec<PointId>>,
+}
+
+impl Default for Synthetic {
+    fn default() -> Self {
+        Self {
+            fail_at: Vec::new(),
+            panic_at: Vec::new(),
+            cancel_after: None,
+            cancel: AtomicBool::new(false),
+            delay: Duration::ZERO,
+            calls: AtomicUsize::new(0),
+            scratches: AtomicUsize::new(0),
+            bad_warm: Mutex::new(Vec::new()),
+            evaluated: Mutex::new(Vec::new()),
+        }
+    }
+}
+
+/// Newton on x^3 + x - c = 0 from `x0`; returns (root, iterations).
+pub fn solve(c: f64, x0: f64) -> (f64, u32) {
+    let mut x = x0;
+    for k in 1..=100 {
+        let step = (x * x * x + x - c) / (3.0 * x * x + 1.0);
+        x -= step;
+        if step.abs() < 1e-14 * (1.0 + x.abs()) {
+            return (x, k);
+        }
+    }
+    panic!("synthetic trim did not converge for c = {c}");
+}
+
+fn shape(phase: f64, k: usize) -> Vec<[f64; 2]> {
+    (0..2)
+        .map(|s| {
+            if s == k {
+                [phase.cos(), phase.sin()]
+            } else {
+                [0.0, 0.0]
+            }
+        })
+        .collect()
+}
+
+impl PointEvaluator for Synthetic {
+    type Scratch = Vec<f64>;
+
+    fn new_scratch(&self) -> Vec<f64> {
+        self.scratches.fetch_add(1, Ordering::SeqCst);
+        Vec::with_capacity(16)
+    }
+
+    fn evaluate(
+        &self,
+        point: &GridPoint,
+        warm_start: Option<&WarmStart>,
+        scratch: &mut Vec<f64>,
+    ) -> Result<PointSolution, PointFailure> {
+        let calls = self.calls.fetch_add(1, Ordering::SeqCst) + 1;
+        if let Some(n) = self.cancel_after
+            && calls >= n
+        {
+            self.cancel.store(true, Ordering::SeqCst);
+        }
+        self.evaluated.lock().unwrap().push(point.id);
+        if !self.delay.is_zero() {
+            std::thread::sleep(self.delay);
+        }
+        scratch.clear();
+        scratch.push(point.tilt_deg);
+        if self.panic_at.contains(&point.id) {
+            panic!("synthetic panic at point {}", point.id);
+        }
+        if self.fail_at.contains(&point.id) {
+            return Err(PointFailure::new(
+                "trim",
+                format!("synthetic failure at {}", point.id),
+            ));
+        }
+        // Warm start layout: [root, case, index...] of the point that produced it.
+        let x0 = match warm_start {
+            None => 0.0,
+            Some(w) => {
+                let case = w.0[1] as usize;
+                let distance: usize = w.0[2..]
+                    .iter()
+                    .zip(&point.index)
+                    .map(|(a, &b)| (*a as usize).abs_diff(b))
+                    .sum();
+                if case != point.case || distance != 1 {
+                    self.bad_warm.lock().unwrap().push(point.id);
+                }
+                w.0[0]
+            }
+        };
+        let c = thrust_parameter(point);
+        let (root, iterations) = solve(c, x0);
+        let mut warm = vec![root, point.case as f64];
+        warm.extend(point.index.iter().map(|&i| i as f64));
+        let mu = point.speed.value;
+        let phase = 0.37 * point.id as f64;
+        let modes = vec![
+            ModeRecord {
+                label: "flap".into(),
+                frequency_hz: 3.0 + 0.01 * point.tilt_deg,
+                frequency_per_rev: (3.0 + 0.01 * point.tilt_deg) / 7.0,
+                damping_per_s: damping_a(point.tilt_deg, mu),
+                damping_ratio: damping_a(point.tilt_deg, mu) / 20.0,
+                dominant_states: vec![("beta_0".into(), 1.0)],
+                shape: shape(phase, 0),
+            },
+            ModeRecord {
+                label: "wing.q1".into(),
+                frequency_hz: 5.0,
+                frequency_per_rev: 5.0 / 7.0,
+                damping_per_s: 1.0,
+                damping_ratio: 0.03,
+                dominant_states: vec![("wing.q1".into(), 1.0)],
+                shape: shape(phase, 1),
+            },
+        ];
+        Ok(PointSolution {
+            trim: TrimRecord {
+                collective_deg: root,
+                cyclic_cos_deg: 0.0,
+                cyclic_sin_deg: 0.0,
+                thrust_coefficient: c,
+                flap_coning_deg: 0.0,
+                inflow_mean: 0.0,
+                iterations,
+                residual_norm: (root * root * root + root - c).abs(),
+                extras: BTreeMap::new(),
+            },
+            modes,
+            warm: WarmStart(warm),
+            timings_s: BTreeMap::from([("trim".to_string(), 0.0)]),
+        })
+    }
+}
+
+/// Checks a record against the closed form of its point.
+pub fn check_record(grid: &Grid, record: &PointRecord) {
+    let id = grid
+        .id_of_named(&record.case, &record.index)
+        .expect("on the grid");
+    let point = grid.point(id);
+    assert_eq!(record.coords, point.coords());
+    let trim = record.trim().expect("ok point");
+    let c = thrust_parameter(&point);
+    let x = trim.collective_deg;
+    // Newton stopped at a relative step of 1e-14: residual within a few ulps of c.
+    assert!((x * x * x + x - c).abs() < 1e-12 * c, "{record:?}");
+    assert_eq!(
+        record.modes()[0].damping_per_s,
+        damping_a(point.tilt_deg, point.speed.value)
+    );
+}
+
+/// A record without the parts that legitimately vary between runs (timings, warm-start
+/// vector and iteration counts depend on which neighbour warm-started the point).
+pub fn comparable(record: &PointRecord) -> PointRecord {
+    let mut r = record.clone();
+    if let tiltsweep::sweep::record::PointOutcome::Ok {
+        timings_s,
+        warm_start,
+        trim,
+        ..
+    } = &mut r.outcome
+    {
+        timings_s.clear();
+        warm_start.clear();
+        trim.iterations = 0;
+        trim.collective_deg = (trim.collective_deg * 1e10).round() / 1e10;
+        trim.residual_norm = 0.0;
+    }
+    r
+}
