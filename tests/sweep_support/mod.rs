@@ -208,15 +208,24 @@ pub fn check_record(grid: &Grid, record: &PointRecord) {
         .id_of_named(&record.case, &record.index)
         .expect("on the grid");
     let point = grid.point(id);
-    assert_eq!(record.coords, point.coords());
+    let coords = point.coords();
+    assert_eq!(record.coords.len(), coords.len());
+    for (name, value) in &coords {
+        // Exact in memory; within two ulps after a JSON read-back.
+        assert!(
+            (record.coords[name] - value).abs() <= 4.5e-16 * value.abs(),
+            "{name}"
+        );
+    }
     let trim = record.trim().expect("ok point");
     let c = thrust_parameter(&point);
     let x = trim.collective_deg;
     // Newton stopped at a relative step of 1e-14: residual within a few ulps of c.
     assert!((x * x * x + x - c).abs() < 1e-12 * c, "{record:?}");
-    assert_eq!(
-        record.modes()[0].damping_per_s,
-        damping_a(point.tilt_deg, point.speed.value)
+    let expected = damping_a(point.tilt_deg, point.speed.value);
+    assert!(
+        (record.modes()[0].damping_per_s - expected).abs() <= 1e-16,
+        "{record:?}"
     );
 }
 
@@ -238,4 +247,45 @@ pub fn comparable(record: &PointRecord) -> PointRecord {
         trim.residual_norm = 0.0;
     }
     r
+}
+
+fn close_values(a: &serde_json::Value, b: &serde_json::Value, path: &str) {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            // serde_json without its `float_roundtrip` feature may read a float back one ulp
+            // off; allow two ulps of relative difference.
+            assert!(
+                (x - y).abs() <= 4.5e-16 * x.abs().max(y.abs()),
+                "{path}: {x} vs {y}"
+            );
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{path}");
+            for (k, (p, q)) in x.iter().zip(y).enumerate() {
+                close_values(p, q, &format!("{path}[{k}]"));
+            }
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            assert_eq!(
+                x.keys().collect::<Vec<_>>(),
+                y.keys().collect::<Vec<_>>(),
+                "{path}"
+            );
+            for (k, p) in x {
+                close_values(p, &y[k], &format!("{path}.{k}"));
+            }
+        }
+        _ => assert_eq!(a, b, "{path}"),
+    }
+}
+
+/// Asserts two records are equal up to float read-back round-off (two ulps).
+pub fn assert_records_close(a: &PointRecord, b: &PointRecord) {
+    close_values(
+        &serde_json::to_value(a).unwrap(),
+        &serde_json::to_value(b).unwrap(),
+        "record",
+    );
 }

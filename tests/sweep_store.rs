@@ -1,0 +1,416 @@
+//! The results store: append and read back, torn last lines, refusing other sweeps' results,
+//! merging shards (missing and duplicated points with their shards), the derived modes.csv and
+//! summary.json, and a real SIGKILL of a child process in the middle of a run, resumed.
+
+mod sweep_support;
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+use sweep_support::{Synthetic, assert_records_close, check_record, comparable, damping_a, grid};
+use tiltsweep::stability::tracking::TrackingOptions;
+use tiltsweep::sweep::boundaries::CrossingDirection;
+use tiltsweep::sweep::engine::{EngineOptions, SweepRun, run_sweep};
+use tiltsweep::sweep::grid::{Grid, Shard};
+use tiltsweep::sweep::record::PointRecord;
+use tiltsweep::sweep::store::{
+    Durability, POINTS_FILE, ResultsStore, RunInfo, StoreError, StoreIdentity, finalize,
+    load_results, merge_shards, read_points,
+};
+
+fn identity(g: &Grid, hash: &str, shard: Option<Shard>) -> StoreIdentity {
+    StoreIdentity::new(hash, shard, g.clone(), serde_json::json!({ "test": true }))
+}
+
+/// Runs (or resumes) the synthetic sweep into `dir`.
+fn run_into(
+    dir: &Path,
+    g: &Grid,
+    shard: Option<Shard>,
+    threads: usize,
+    evaluator: &Synthetic,
+) -> SweepRun {
+    let (store, loaded) =
+        ResultsStore::open(dir, identity(g, "h1", shard), true, Durability::Sync).unwrap();
+    let options = EngineOptions {
+        threads,
+        shard,
+        sweep_hash: "h1".into(),
+        keep_records: true,
+    };
+    run_sweep(
+        evaluator,
+        g,
+        &options,
+        &loaded.records,
+        &evaluator.cancel,
+        &|r| store.append(r).map_err(Into::into),
+        &|_| {},
+    )
+    .unwrap()
+}
+
+#[test]
+fn appended_records_read_back_and_other_sweeps_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let g = grid(1, 5, 4);
+    let run = run_into(dir.path(), &g, None, 2, &Synthetic::default());
+    let loaded = read_points(&dir.path().join(POINTS_FILE)).unwrap();
+    assert_eq!(loaded.records.len(), g.len());
+    assert_eq!(loaded.duplicates, 0);
+    assert!(!loaded.torn_last_line);
+    for record in &loaded.records {
+        check_record(&g, record);
+        let id = g.id_of_named(&record.case, &record.index).unwrap();
+        assert_records_close(record, run.records[id].as_ref().unwrap());
+    }
+    // Another sweep's hash: refused, naming both hashes.
+    let err = ResultsStore::open(
+        dir.path(),
+        identity(&g, "other", None),
+        true,
+        Durability::Flush,
+    )
+    .unwrap_err();
+    assert!(matches!(err, StoreError::DifferentSweep { .. }));
+    assert!(
+        err.to_string()
+            .contains("holds results of sweep h1, not of this sweep (other)"),
+        "{err}"
+    );
+    // The same sweep without --resume: refused.
+    let err = ResultsStore::open(
+        dir.path(),
+        identity(&g, "h1", None),
+        false,
+        Durability::Flush,
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("pass --resume"), "{err}");
+    // Another shard of the same sweep: refused.
+    let shard = Some(Shard::new(0, 2).unwrap());
+    let err = ResultsStore::open(
+        dir.path(),
+        identity(&g, "h1", shard),
+        true,
+        Durability::Flush,
+    )
+    .unwrap_err();
+    assert!(matches!(err, StoreError::DifferentShard { .. }), "{err}");
+    // Points written by a different sweep without an identity file are caught too.
+    let bare = tempfile::tempdir().unwrap();
+    std::fs::copy(dir.path().join(POINTS_FILE), bare.path().join(POINTS_FILE)).unwrap();
+    let err = ResultsStore::open(
+        bare.path(),
+        identity(&g, "h2", None),
+        true,
+        Durability::Flush,
+    )
+    .unwrap_err();
+    assert!(matches!(err, StoreError::DifferentSweep { .. }), "{err}");
+}
+
+#[test]
+fn a_torn_last_line_is_dropped_and_a_corrupt_middle_line_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let g = grid(1, 4, 3);
+    run_into(dir.path(), &g, None, 1, &Synthetic::default());
+    let path = dir.path().join(POINTS_FILE);
+    let full = std::fs::read(&path).unwrap();
+    // Cut the file in the middle of its last record, as a kill during a write would.
+    let last_start = full[..full.len() - 1]
+        .iter()
+        .rposition(|&b| b == b'\n')
+        .unwrap()
+        + 1;
+    let cut = last_start + (full.len() - last_start) / 2;
+    std::fs::write(&path, &full[..cut]).unwrap();
+    let loaded = read_points(&path).unwrap();
+    assert!(loaded.torn_last_line);
+    assert_eq!(loaded.records.len(), g.len() - 1);
+    assert_eq!(loaded.valid_len, last_start as u64);
+    // Resuming truncates the torn tail and re-evaluates exactly the lost point.
+    let evaluator = Synthetic::default();
+    let run = run_into(dir.path(), &g, None, 2, &evaluator);
+    assert_eq!(run.evaluated, 1);
+    assert_eq!(run.resumed, g.len() - 1);
+    let loaded = read_points(&path).unwrap();
+    assert_eq!(
+        (
+            loaded.records.len(),
+            loaded.duplicates,
+            loaded.torn_last_line
+        ),
+        (g.len(), 0, false)
+    );
+
+    // Garbage in a line that is not the last is corruption, reported with its line number.
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    text.insert_str(0, "{\"not\": \"a record\"}\n");
+    std::fs::write(&path, text).unwrap();
+    let err = read_points(&path).unwrap_err();
+    assert!(
+        err.to_string().contains("points.jsonl:1: corrupt record"),
+        "{err}"
+    );
+}
+
+#[test]
+fn shards_merge_into_the_single_machine_result() {
+    let g = grid(2, 9, 6);
+    let root = tempfile::tempdir().unwrap();
+    let single = root.path().join("single");
+    let single_run = run_into(&single, &g, None, 2, &Synthetic::default());
+    let n = 3;
+    let shard_dirs: Vec<PathBuf> = (0..n)
+        .map(|k| root.path().join(format!("shard{k}")))
+        .collect();
+    for (k, dir) in shard_dirs.iter().enumerate() {
+        run_into(
+            dir,
+            &g,
+            Some(Shard::new(k, n).unwrap()),
+            2,
+            &Synthetic::default(),
+        );
+    }
+    let (report, merged, merged_identity) =
+        merge_shards(&shard_dirs, &root.path().join("merged")).unwrap();
+    assert!(report.is_complete(), "{report:?}");
+    assert_eq!(
+        (report.total, report.found, report.shard_count),
+        (g.len(), g.len(), Some(n))
+    );
+    assert_eq!(merged_identity.shard, None);
+    for (a, b) in merged.iter().zip(&single_run.records) {
+        assert_records_close(
+            &comparable(a.as_ref().unwrap()),
+            &comparable(b.as_ref().unwrap()),
+        );
+    }
+    let (_, reloaded) = load_results(&root.path().join("merged")).unwrap();
+    assert_eq!(reloaded, merged);
+
+    // Without shard 1 (and with shard 0 given twice): missing points name shard 1, duplicates
+    // name both copies.
+    let partial = vec![
+        shard_dirs[0].clone(),
+        shard_dirs[2].clone(),
+        shard_dirs[0].clone(),
+    ];
+    let (report, _, _) = merge_shards(&partial, &root.path().join("partial")).unwrap();
+    let shard1 = g.shard_points(Some(Shard::new(1, n).unwrap()));
+    assert_eq!(report.missing.len(), shard1.len());
+    assert!(report.missing.iter().all(|m| m.shard == 1));
+    assert_eq!(report.shards_to_rerun, [1]);
+    assert_eq!(
+        report.duplicates.len(),
+        g.shard_points(Some(Shard::new(0, n).unwrap())).len()
+    );
+    assert!(
+        report
+            .duplicates
+            .iter()
+            .all(|d| d.dirs == [shard_dirs[0].clone(), shard_dirs[0].clone()] && !d.differ)
+    );
+
+    // A shard of another sweep is refused.
+    let other = root.path().join("other");
+    ResultsStore::open(
+        &other,
+        identity(&g, "h2", Some(Shard::new(1, n).unwrap())),
+        true,
+        Durability::Flush,
+    )
+    .unwrap();
+    let err = merge_shards(&[shard_dirs[0].clone(), other], &root.path().join("bad")).unwrap_err();
+    assert!(matches!(err, StoreError::DifferentSweep { .. }), "{err}");
+}
+
+#[test]
+fn finalize_writes_the_mode_table_and_the_summary() {
+    let g = grid(1, 10, 7);
+    let dir = tempfile::tempdir().unwrap();
+    let evaluator = Synthetic {
+        fail_at: vec![5],
+        ..Synthetic::default()
+    };
+    let run = run_into(dir.path(), &g, None, 2, &evaluator);
+    let id = identity(&g, "h1", None);
+    let summary = finalize(
+        dir.path(),
+        &id,
+        &run.records,
+        Some(RunInfo::from_run(&run)),
+        &TrackingOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(
+        (
+            summary.counts.points,
+            summary.counts.ok,
+            summary.counts.failed,
+            summary.counts.missing
+        ),
+        (70, 69, 1, 0)
+    );
+    assert_eq!(summary.failures[0].reason, "synthetic failure at 5");
+    assert!(summary.timings.contains_key("total") && summary.timings.contains_key("tracking"));
+    assert!(summary.tracking[0].disagreements.is_empty());
+
+    // Crossings of the flap mode along the speed lines: zero damping on mu = 0.4 - 0.002 tilt,
+    // a linear field, so interpolation is exact up to round-off.
+    let along_speed: Vec<_> = summary
+        .boundaries
+        .iter()
+        .filter(|c| c.axis == "advance_ratio")
+        .collect();
+    assert_eq!(
+        along_speed.len(),
+        9,
+        "every tilt line but the failed point's"
+    );
+    for c in &along_speed {
+        assert_eq!(c.mode, "flap");
+        assert_eq!(c.direction, CrossingDirection::StableToUnstable);
+        let tilt = c.line["tilt_deg"];
+        assert!((c.coordinate - (0.4 - 0.002 * tilt)).abs() < 1e-14, "{c:?}");
+    }
+    let text = std::fs::read_to_string(dir.path().join("modes.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "case,tilt_deg,advance_ratio,mode,frequency_hz,frequency_per_rev,damping_per_s,damping_ratio"
+    );
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    assert_eq!(
+        rows.len(),
+        69 * 2,
+        "two modes per successful point, none for the failed one"
+    );
+    for row in &rows {
+        let (tilt, mu): (f64, f64) = (row[1].parse().unwrap(), row[2].parse().unwrap());
+        let damping: f64 = row[6].parse().unwrap();
+        match row[3].as_str() {
+            "flap" => assert!((damping - damping_a(tilt, mu)).abs() <= 1e-16),
+            "wing.q1" => assert_eq!(damping, 1.0),
+            other => panic!("label {other}"),
+        }
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["counts"]["failed"], 1);
+    assert_eq!(json["sweep_hash"], "h1");
+}
+
+const CHILD_DIR: &str = "TILTSWEEP_STORE_KILL_TEST_DIR";
+
+fn kill_grid() -> Grid {
+    grid(2, 15, 10)
+}
+
+/// Entry point of the child process of the kill test: when started with the environment
+/// variable set, it resumes the sweep in that directory at about 2 ms per point until killed.
+/// In a normal test run (variable unset) it has nothing to do.
+#[test]
+fn kill_test_child_entry() {
+    let Some(dir) = std::env::var_os(CHILD_DIR) else {
+        return;
+    };
+    let evaluator = Synthetic {
+        delay: Duration::from_millis(2),
+        ..Synthetic::default()
+    };
+    run_into(Path::new(&dir), &kill_grid(), None, 2, &evaluator);
+}
+
+fn line_count(path: &Path) -> usize {
+    std::fs::read(path).map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count())
+}
+
+#[test]
+fn sigkill_mid_run_then_resume_loses_and_duplicates_nothing() {
+    let g = kill_grid();
+    let dir = tempfile::tempdir().unwrap();
+    let points = dir.path().join(POINTS_FILE);
+    let exe = std::env::current_exe().unwrap();
+    let mut finished_before: Vec<PointRecord> = Vec::new();
+    for round in 0..3 {
+        let start_lines = line_count(&points);
+        let mut child = Command::new(&exe)
+            .args([
+                "--exact",
+                "kill_test_child_entry",
+                "--test-threads=1",
+                "--nocapture",
+            ])
+            .env(CHILD_DIR, dir.path())
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        // Let it write a few dozen records, then SIGKILL it (Child::kill sends SIGKILL).
+        let deadline = Instant::now() + Duration::from_secs(60);
+        while line_count(&points) < start_lines + 25 {
+            assert!(Instant::now() < deadline, "child made no progress");
+            assert!(
+                child.try_wait().unwrap().is_none(),
+                "child finished before the kill"
+            );
+            std::thread::sleep(Duration::from_millis(3));
+        }
+        child.kill().unwrap();
+        let status = child.wait().unwrap();
+        assert!(!status.success(), "round {round}: killed, not finished");
+        let loaded = read_points(&points).unwrap();
+        assert_eq!(loaded.duplicates, 0, "round {round}");
+        assert!(
+            loaded.records.len() < g.len(),
+            "round {round}: killed mid-run"
+        );
+        // Nothing finished before is lost.
+        for record in &finished_before {
+            assert!(
+                loaded.records.contains(record),
+                "round {round}: lost {:?}",
+                record.index
+            );
+        }
+        finished_before = loaded.records;
+    }
+    // Resume to the end in this process.
+    let evaluator = Synthetic::default();
+    let run = run_into(dir.path(), &g, None, 2, &evaluator);
+    assert_eq!(run.resumed, finished_before.len());
+    assert_eq!(run.resumed + run.evaluated, g.len());
+    let mut evaluated = evaluator.evaluated.into_inner().unwrap();
+    evaluated.sort_unstable();
+    for record in &finished_before {
+        let id = g.id_of_named(&record.case, &record.index).unwrap();
+        assert!(
+            evaluated.binary_search(&id).is_err(),
+            "finished point {id} evaluated again"
+        );
+    }
+    let loaded = read_points(&points).unwrap();
+    assert_eq!(
+        (
+            loaded.records.len(),
+            loaded.duplicates,
+            loaded.torn_last_line
+        ),
+        (g.len(), 0, false)
+    );
+    assert_eq!(line_count(&points), g.len(), "one line per point");
+    for record in &loaded.records {
+        check_record(&g, record);
+    }
+    let _ = std::io::stderr().flush();
+    let _ = AtomicBool::new(false);
+}
