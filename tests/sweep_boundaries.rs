@@ -1,4 +1,5 @@
 //! Stability boundaries on synthetic damping fields whose zero sets are known.
+#![allow(clippy::unwrap_used, clippy::missing_panics_doc)]
 
 use tiltsweep::sweep::boundaries::{
     CrossingDirection, RefineError, crossings_along, refine_crossing,

@@ -1,6 +1,7 @@
 //! The parallel engine with a synthetic evaluator whose answers are known: placement by grid
 //! index, thread-count independence, warm starts from neighbours, failures and panics,
 //! cancellation, shards, resume, sink errors and progress.
+#![allow(clippy::unwrap_used, clippy::missing_panics_doc)]
 
 mod sweep_support;
 
@@ -148,7 +149,7 @@ fn failures_and_panics_are_recorded_and_never_abort_the_sweep() {
                 assert!(![3, 17, 8, 30].contains(&id));
                 check_record(&g, record);
             }
-            other => panic!("point {id}: {other:?}"),
+            other @ PointOutcome::Failed { .. } => panic!("point {id}: {other:?}"),
         }
     }
     // A panic replaces the worker's scratch.

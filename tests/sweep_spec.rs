@@ -1,5 +1,6 @@
 //! The sweep file: parsing, validation messages (file, key, value), overrides by key path,
 //! grid expansion, trim schedules, the stable hash, and the point inputs handed to the model.
+#![allow(clippy::unwrap_used, clippy::missing_panics_doc)]
 
 use std::path::Path;
 
@@ -31,6 +32,7 @@ struct Aircraft {
     inflow: Inflow,
 }
 #[derive(Debug, Deserialize, PartialEq)]
+#[allow(clippy::struct_field_names)]
 struct Rotor {
     blades: i64,
     radius_m: f64,

@@ -1,6 +1,7 @@
 //! The results store: append and read back, torn last lines, refusing other sweeps' results,
 //! merging shards (missing and duplicated points with their shards), the derived modes.csv and
 //! summary.json, and a real SIGKILL of a child process in the middle of a run, resumed.
+#![allow(clippy::unwrap_used, clippy::missing_panics_doc)]
 
 mod sweep_support;
 
@@ -331,7 +332,7 @@ fn kill_test_child_entry() {
 }
 
 fn line_count(path: &Path) -> usize {
-    std::fs::read(path).map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count())
+    std::fs::read(path).map_or(0, |b| b.split(|&c| c == b'\n').count() - 1)
 }
 
 #[test]

@@ -5,6 +5,11 @@
 //! closed form. The evaluator-like order of the modes is ascending frequency (as a solver gives
 //! them), and every shape is multiplied by an arbitrary complex factor, so neither the order
 //! nor the phase can carry the identity: only the shapes can.
+#![allow(
+    clippy::unwrap_used,
+    clippy::missing_panics_doc,
+    clippy::needless_range_loop
+)]
 
 use std::f64::consts::PI;
 
@@ -77,7 +82,7 @@ fn track(shape: &[usize], line_axis: usize, grid: &[Vec<Mode>]) -> Tracked {
     track_grid(shape, line_axis, &points, &TrackingOptions::default()).unwrap()
 }
 
-fn label_of<'a>(tracked: &'a Tracked, point: usize, mode: usize) -> &'a str {
+fn label_of(tracked: &Tracked, point: usize, mode: usize) -> &str {
     &tracked.labels[point].as_ref().unwrap()[mode]
 }
 

@@ -527,6 +527,7 @@ pub fn track_grid(
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

@@ -400,6 +400,7 @@ pub fn run_sweep<E: PointEvaluator>(
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
     use crate::sweep::grid::{Axis, SpeedUnit};

@@ -1,6 +1,6 @@
 //! A synthetic point evaluator whose answers are known in closed form, shared by the sweep
 //! tests (engine, store, boundaries, kill-and-resume).
-#![allow(dead_code)]
+#![allow(dead_code, clippy::unwrap_used, clippy::missing_panics_doc)]
 
 use std::collections::BTreeMap;
 use std::sync::Mutex;
@@ -132,9 +132,11 @@ impl PointEvaluator for Synthetic {
         }
         scratch.clear();
         scratch.push(point.tilt_deg);
-        if self.panic_at.contains(&point.id) {
-            panic!("synthetic panic at point {}", point.id);
-        }
+        assert!(
+            !self.panic_at.contains(&point.id),
+            "synthetic panic at point {}",
+            point.id
+        );
         if self.fail_at.contains(&point.id) {
             return Err(PointFailure::new(
                 "trim",
