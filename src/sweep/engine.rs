@@ -422,6 +422,71 @@ mod tests {
         }
     }
 
+    /// Simulated schedule of the engine's work units on `workers` (the shared counter, point by
+    /// point, in time order): a point is warm when a neighbour finished before it started.
+    /// Cold points cost `cold`, warm ones 1, scaled by `weight(point)`. Returns the makespan.
+    fn simulated_makespan(
+        g: &Grid,
+        workers: usize,
+        cold: f64,
+        weight: impl Fn(PointId) -> f64,
+    ) -> f64 {
+        let units = work_units(g, &g.shard_points(None), workers);
+        let mut finish = vec![f64::INFINITY; g.len()];
+        let mut next_unit = 0;
+        // Per worker: (time, unit, position within unit).
+        let mut state: Vec<Option<(f64, usize, usize)>> = vec![None; workers];
+        let mut clock = vec![0.0_f64; workers];
+        loop {
+            // The worker that is free earliest acts next.
+            let w = (0..workers)
+                .min_by(|&a, &b| clock[a].total_cmp(&clock[b]))
+                .unwrap();
+            if state[w].is_none() {
+                if next_unit == units.len() {
+                    clock[w] = f64::INFINITY;
+                    if clock.iter().all(|c| c.is_infinite()) {
+                        break;
+                    }
+                    continue;
+                }
+                state[w] = Some((clock[w], next_unit, 0));
+                next_unit += 1;
+            }
+            let (t, u, k) = state[w].unwrap();
+            let id = units[u][k];
+            let warm = g.neighbours(id).iter().any(|&n| finish[n] <= t);
+            let cost = weight(id) * if warm { 1.0 } else { cold };
+            finish[id] = t + cost;
+            clock[w] = t + cost;
+            state[w] = if k + 1 < units[u].len() {
+                Some((t + cost, u, k + 1))
+            } else {
+                None
+            };
+        }
+        finish.iter().copied().fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn the_schedule_keeps_two_workers_busy_on_a_19_by_13_grid() {
+        // Cold trim 3x as costly as warm (the bound), cost rising with speed by 2x
+        // across the grid and doubled in a band of "hard" tilts: the efficiency of the schedule
+        // itself (no timing), T(1 worker) / (2 T(2 workers)), must stay at or above 0.95.
+        let g = grid(19, 13);
+        let weight = |id: PointId| {
+            let (_, index) = g.case_and_index(id);
+            (1.0 + index[1] as f64 / 12.0) * if (6..9).contains(&index[0]) { 2.0 } else { 1.0 }
+        };
+        let t1 = simulated_makespan(&g, 1, 3.0, weight);
+        let t2 = simulated_makespan(&g, 2, 3.0, weight);
+        let efficiency = t1 / (2.0 * t2);
+        assert!(
+            efficiency >= 0.95,
+            "efficiency {efficiency}: {t1} vs 2 x {t2}"
+        );
+    }
+
     #[test]
     fn work_units_cover_the_points_in_line_runs() {
         let g = grid(19, 13);
