@@ -419,6 +419,7 @@ pub fn track_grid(
             used.insert(label.to_string());
             return label.to_string();
         }
+        // Terminates: at most `used.len()` generic labels can be taken.
         loop {
             generic += 1;
             let label = format!("mode {generic}");

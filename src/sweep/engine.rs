@@ -170,7 +170,8 @@ pub type RecordSink<'a> =
 /// The progress callback.
 pub type ProgressSink<'a> = dyn Fn(&Progress) + Sync + 'a;
 
-/// Work units: runs of consecutive line positions, `(line, positions)`, in line-major order.
+/// Work units for `threads` workers: runs of consecutive positions along one grid line (point
+/// ids in line order), about eight per thread and at least two points long, in line-major order.
 #[must_use]
 pub fn work_units(grid: &Grid, points: &[PointId], threads: usize) -> Vec<Vec<PointId>> {
     let mut by_line: BTreeMap<usize, Vec<(usize, PointId)>> = BTreeMap::new();

@@ -5,8 +5,10 @@
 //! are formed) gives a [`grid::Grid`]; the [`engine`] evaluates its points in parallel through a
 //! [`engine::PointEvaluator`] the model implements, continuing the trim along grid lines; each
 //! finished [`record::PointRecord`] is appended to the [`store`] at once; afterwards modes are
-//! tracked across the grid ([`crate::stability::tracking`]) and [`boundaries`] of zero damping
-//! are located.
+//! tracked across the grid ([`tracked`], built on [`crate::stability::tracking`]), [`boundaries`]
+//! of zero damping are located, and [`store::finalize`] writes `modes.csv` and `summary.json`.
+//! Shards (`--shard K/N`) are a pure partition of the grid ([`grid::Grid::shard_of`]) and
+//! [`store::merge_shards`] joins their directories.
 
 pub mod boundaries;
 pub mod engine;

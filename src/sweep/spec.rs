@@ -965,7 +965,7 @@ impl SweepSpec {
             if let Err(reason) = set_by_path(&mut aircraft, path, value) {
                 issues.push(InputIssue::new(
                     &self.file,
-                    format!("case.{}.overrides.{path}", case.name),
+                    format!("case[{}].overrides.{path}", point.case),
                     show(value),
                     reason,
                 ));

@@ -133,9 +133,12 @@ pub enum StoreError {
         /// What failed.
         reason: String,
     },
-    /// Merge inputs that do not fit together.
+    /// Merge inputs that do not fit together, or a directory that is not a results directory.
     #[error("merge: {0}")]
     Merge(String),
+    /// Mode tracking failed on the stored records.
+    #[error("mode tracking: {0}")]
+    Tracking(#[from] crate::stability::tracking::TrackingError),
 }
 
 fn io_err(path: &Path) -> impl FnOnce(io::Error) -> StoreError + '_ {
@@ -723,11 +726,7 @@ pub fn finalize(
 ) -> Result<Summary, StoreError> {
     let grid = &identity.grid;
     let t0 = std::time::Instant::now();
-    let tracked =
-        super::tracked::track_sweep(grid, records, tracking).map_err(|e| StoreError::Encode {
-            path: dir.join(MODES_FILE),
-            reason: format!("mode tracking: {e}"),
-        })?;
+    let tracked = super::tracked::track_sweep(grid, records, tracking)?;
     let tracking_s = t0.elapsed().as_secs_f64();
     let boundaries = super::boundaries::find_boundaries(grid, records, &tracked);
     write_modes_csv(&dir.join(MODES_FILE), grid, records, &tracked)?;
