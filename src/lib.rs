@@ -11,7 +11,9 @@
 //! | [`model`] | aircraft and airfoil input, state layout, kinematics, loads, inflow: the residual |
 //! | [`analysis`] | trim, time simulation, linearization |
 //! | [`stability`] | multi-blade coordinates, Floquet theory, eigen-analysis, test systems |
+//! | [`sweep`] | sweep file, grid, parallel engine, mode tracking, boundaries, results store |
 //! | [`plot`] | SVG charts: line charts, stacked frequency and damping panels, heat maps with contours |
+//! | [`cli`] | the command line: one thin function per command |
 //!
 //! The reference paper is "Aeroelastic modelling and stability analysis of tiltrotor aircraft
 //! in conversion flight"; equation numbers in doc comments refer to it.
@@ -22,3 +24,4 @@ pub mod cli;
 pub mod model;
 pub mod plot;
 pub mod stability;
+pub mod sweep;

@@ -28,6 +28,7 @@ pub mod floquet;
 pub mod mbc;
 pub mod periodic;
 pub mod test_systems;
+pub mod tracking;
 
 pub use error::StabilityError;
 pub use expm::{ExpmInfo, ExpmWorkspace, expm};
