@@ -825,9 +825,15 @@ fn wrap_angle<T: Real>(a: T) -> T {
     }
 }
 
-/// The small-angle lift-curve slope of an airfoil: the central difference of C_l over +-1 deg
-/// at Mach 0.3 (exact for the analytic airfoil up to O(1e-4)).
+/// The small-angle lift-curve slope of an airfoil (1/rad): exact for the analytic airfoil, the
+/// central difference of C_l over +-1 deg at Mach 0.3 for a table.
 fn small_angle_lift_slope(airfoil: &Airfoil) -> f64 {
+    if let Airfoil::Analytic {
+        lift_slope_per_rad, ..
+    } = airfoil
+    {
+        return *lift_slope_per_rad;
+    }
     let h = 1f64.to_radians();
     let up = airfoil.coefficients(h, 0.3).lift;
     let down = airfoil.coefficients(-h, 0.3).lift;
