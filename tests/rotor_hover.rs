@@ -1,4 +1,5 @@
 //! Hover checks of the rotor model against closed forms (MODEL.md section 6, rotor).
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use tiltsweep::analysis::linearize::{
     JacobianScratch, central_difference_jacobians, jacobians, max_abs, max_abs_difference,

@@ -1,5 +1,6 @@
 //! The two trims agree: Fourier-collocation Newton trim and the paper's time-domain auto-pilot
 //! (eq. 31) integrated with the full nonlinear model.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use tiltsweep::analysis::simulate::{AutopilotGains, SimulationSettings, TiltSchedule, simulate};
 use tiltsweep::analysis::trim::{TrimSettings, trim};

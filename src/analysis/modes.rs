@@ -270,13 +270,8 @@ pub fn coordinate_participation(
     let n1 = layout.n_first();
     let mut p = vec![0.0; n2 + n1];
     for (i, share) in state_participation.iter().enumerate() {
-        let c = if i < n2 {
-            i
-        } else if i < 2 * n2 {
-            i - n2
-        } else {
-            i - n2
-        };
+        // Positions map to their coordinate, rates (n2..2 n2) to theirs, inflow states follow.
+        let c = if i < n2 { i } else { i - n2 };
         if c < p.len() {
             p[c] += share * weights.get(c).copied().unwrap_or(1.0);
         }

@@ -203,8 +203,8 @@ impl<'a> Dynamics<'a> {
             .model
             .residual(cond, controls, psi, x, &self.zero, &mut self.g)?;
         let u = controls.lift::<Dual>();
-        for i in 0..n {
-            self.xs[i] = Dual::new(x[i], 0.0);
+        for (xs, &xi) in self.xs.iter_mut().zip(x) {
+            *xs = Dual::new(xi, 0.0);
         }
         for j in 0..n {
             for (i, v) in self.xd.iter_mut().enumerate() {

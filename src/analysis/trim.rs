@@ -255,9 +255,7 @@ pub fn trim(
         let mut outputs = Vec::with_capacity(n_pts);
         let mut xdot = vec![0.0; n];
         for k in 0..n_pts {
-            for v in xdot.iter_mut() {
-                *v = 0.0;
-            }
+            xdot.fill(0.0);
             for (j, s) in states.iter().enumerate() {
                 let d = diff[k][j];
                 if d != 0.0 {
@@ -304,9 +302,7 @@ pub fn trim(
         let base = n * n_pts;
         let mut xdot = vec![0.0; n];
         for k in 0..n_pts {
-            for v in xdot.iter_mut() {
-                *v = 0.0;
-            }
+            xdot.fill(0.0);
             for (j, s) in states.iter().enumerate() {
                 let d = diff[k][j];
                 for i in 0..n {
@@ -429,8 +425,8 @@ mod tests {
             let x: Vec<f64> = (0..n)
                 .map(|k| (mf * w * period * k as f64 / n as f64 + 0.3).sin())
                 .collect();
-            for k in 0..n {
-                let dx: f64 = (0..n).map(|j| d[k][j] * x[j]).sum();
+            for (k, row) in d.iter().enumerate() {
+                let dx: f64 = row.iter().zip(&x).map(|(a, b)| a * b).sum();
                 let exact = mf * w * (mf * w * period * k as f64 / n as f64 + 0.3).cos();
                 assert!(
                     (dx - exact).abs() < 1e-12 * mf * w,

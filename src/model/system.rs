@@ -873,7 +873,7 @@ fn build_wing(spec: &AircraftSpec, radius: f64) -> Result<WingDynamics, InputErr
             let name = &structure.dof_names[k];
             // Rotations (slopes, twist, torsion modes) are in rad; translations are scaled by R.
             let rotation = name.ends_with('\'')
-                || name.ends_with(".phi")
+                || name.rsplit('.').next() == Some("phi")
                 || matches!(structure.dof_motion[k], WingMotion::Torsion);
             Coordinate {
                 name: name.clone(),
