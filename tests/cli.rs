@@ -1,0 +1,112 @@
+//! The command line as a user runs it: exit codes and messages.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use assert_cmd::Command;
+
+fn tiltsweep() -> Command {
+    Command::cargo_bin("tiltsweep").unwrap()
+}
+
+#[test]
+fn point_prints_trim_and_modes_as_json() {
+    let out = tiltsweep()
+        .args(["point", "--tilt", "60", "--speed", "0.3", "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["schema"], "tiltsweep.point.v1");
+    let modes = doc["modes"].as_array().unwrap();
+    // 3 flap + 3 lag + 3 wing second-order coordinates and 1 inflow state: 19 states, so
+    // between 10 (all oscillatory pairs but the inflow) and 19 modes.
+    assert!((10..=19).contains(&modes.len()), "{} modes", modes.len());
+    for label in ["wing.q1", "wing.q2", "wing.p", "beta_0", "xi_0"] {
+        assert!(
+            modes.iter().any(|m| m["label"] == label),
+            "no mode labelled {label}"
+        );
+    }
+    let ct = doc["trim"]["thrust_coefficient"].as_f64().unwrap();
+    assert!((ct - 0.08 * 0.089).abs() < 1e-8, "trimmed C_T {ct}");
+}
+
+#[test]
+fn bad_input_names_file_key_and_value_with_exit_code_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.toml");
+    let text = std::fs::read_to_string("assets/aircraft/baseline.toml")
+        .unwrap()
+        .replace("radius_m = 3.82", "radius_m = -3.82");
+    std::fs::write(&path, text).unwrap();
+    let out = tiltsweep().arg("check").arg(&path).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad.toml") && err.contains("rotor.radius_m") && err.contains("-3.82"),
+        "{err}"
+    );
+
+    let out = tiltsweep()
+        .args(["point", "--tilt", "30", "--speed", "-1"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--speed"));
+}
+
+#[test]
+fn unknown_key_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("typo.toml");
+    let text = std::fs::read_to_string("assets/aircraft/baseline.toml")
+        .unwrap()
+        .replace("twist_deg = -41.0", "twist_degrees = -41.0");
+    std::fs::write(&path, text).unwrap();
+    let out = tiltsweep().arg("check").arg(&path).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("twist_degrees"), "{err}");
+}
+
+#[test]
+fn linearize_exports_json_and_npy() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = dir.path().join("lin");
+    let out = tiltsweep()
+        .args([
+            "linearize",
+            "--tilt",
+            "30",
+            "--speed",
+            "0.4",
+            "--samples",
+            "6",
+            "--export",
+        ])
+        .arg(&base)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(base.with_extension("json")).unwrap())
+            .unwrap();
+    let n = doc["state_names"].as_array().unwrap().len();
+    let npy = std::fs::read(base.with_extension("npy")).unwrap();
+    assert_eq!(&npy[..6], b"\x93NUMPY");
+    let header_len = u16::from_le_bytes([npy[8], npy[9]]) as usize;
+    assert_eq!((10 + header_len) % 64, 0);
+    assert_eq!(npy.len() - 10 - header_len, 8 * 6 * n * n);
+    // The .npy data equal the JSON matrices.
+    let a0 = doc["A"][0][1][0].as_f64().unwrap();
+    let off = 10 + header_len + 8 * n;
+    let v = f64::from_le_bytes(npy[off..off + 8].try_into().unwrap());
+    assert_eq!(v, a0);
+}
