@@ -24,7 +24,7 @@ fn bench_monodromy(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(3));
     for dim in [33_usize, 87] {
         let system = RandomPeriodicSystem::new(dim, 11, 1.0);
-        // Steps that give a relative error of Phi(T) near 1e-8 on this system.
+        // Realistic step counts (not tuned to an accuracy target here).
         for (integrator, steps) in [
             (Integrator::Rk4, 256),
             (Integrator::Magnus4, 64),
