@@ -127,7 +127,7 @@ pub struct FloquetMode {
     pub exponent_per_s: ComplexValue,
     /// Damped frequency |Im(resolved exponent)| [rad/s].
     pub frequency_rad_s: f64,
-    /// Frequency [Hz].
+    /// Frequency (Hz).
     pub frequency_hz: f64,
     /// Frequency per rotor revolution (frequency_rad_s / Omega).
     pub frequency_per_rev: f64,
@@ -159,7 +159,7 @@ pub struct ConstantCoefficientMode {
     pub eigenvalue_per_s: ComplexValue,
     /// |Im| [rad/s].
     pub frequency_rad_s: f64,
-    /// Frequency [Hz].
+    /// Frequency (Hz).
     pub frequency_hz: f64,
     /// Frequency per rotor revolution.
     pub frequency_per_rev: f64,

@@ -8,7 +8,7 @@
 //! 2. [`periodic`]: the state matrix A(t) — a [`PeriodicSystem`], typically a
 //!    [`SampledPeriodicSystem`] interpolating the N_psi azimuth samples of the linearization —
 //!    is integrated over one period for all columns at once (RK4, Magnus 4 or Magnus 6, the
-//!    exponential by [`expm`]) into the monodromy matrix Phi(T), optionally recording
+//!    exponential by [`expm()`]) into the monodromy matrix Phi(T), optionally recording
 //!    Phi(t_k). Each worker owns a [`MonodromyWorkspace`].
 //! 3. [`floquet`]: faer's eigen-decomposition of Phi(T) gives multipliers, exponents,
 //!    damping (`damping_per_s = -Re(eta)`, positive = stable), frequency resolved from the

@@ -165,7 +165,7 @@ impl PeriodicSystem for Meissner {
 ///
 /// Rotating flap frequency nu_beta [per rev], Lock number gamma, root cut-out r0, uniform
 /// inflow lambda, advance ratio mu, collective theta0, pitch-flap coupling K_p
-/// (theta = theta0 - K_p beta). Time psi [rad], radius r over R. Quasi-steady linear lift valid
+/// (theta = theta0 - K_p beta). Time psi (rad), radius r over R. Quasi-steady linear lift valid
 /// in reversed flow: normal force per unit span ~ |u_T| (theta u_T - u_P), with
 /// u_T = r + mu sin psi, u_P = lambda + r beta' + mu beta cos psi. Dividing the flap moment by
 /// I_b Omega^2:
@@ -192,7 +192,7 @@ pub struct FlapBlade {
     pub inflow_ratio: f64,
     /// Advance ratio mu.
     pub advance_ratio: f64,
-    /// Collective pitch theta0 [rad].
+    /// Collective pitch theta0 (rad).
     pub collective_rad: f64,
     /// Pitch-flap coupling K_p = tan(delta_3).
     pub pitch_flap_coupling: f64,
@@ -436,7 +436,7 @@ impl PeriodicSystem for RotatingConjugation {
 pub struct GroundResonance {
     /// Number of blades N.
     pub n_blades: usize,
-    /// Hub mass including the blades M [kg].
+    /// Hub mass including the blades M (kg).
     pub hub_mass_kg: f64,
     /// Hub stiffness K_h [N/m].
     pub hub_stiffness_n_m: f64,
@@ -446,7 +446,7 @@ pub struct GroundResonance {
     pub blade_first_moment_kg_m: f64,
     /// Blade inertia about the lag hinge I [kg m^2].
     pub blade_inertia_kg_m2: f64,
-    /// Lag hinge offset e [m].
+    /// Lag hinge offset e (m).
     pub hinge_offset_m: f64,
     /// Lag spring K_zeta [N m/rad].
     pub lag_stiffness_n_m_rad: f64,
