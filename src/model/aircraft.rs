@@ -237,14 +237,7 @@ impl AircraftSpec {
     /// Reads and validates an aircraft file.
     pub fn load(path: &Path) -> Result<(Self, PathBuf), InputError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            InputError::single(InputIssue::new(
-                &file,
-                "<file>",
-                "",
-                format!("cannot read: {e}"),
-            ))
-        })?;
+        let text = crate::model::input::read_input_file(path, "aircraft")?;
         let spec = Self::parse(&text, &file)?;
         let base = path.parent().map_or_else(PathBuf::new, Path::to_path_buf);
         Ok((spec, base))

@@ -142,6 +142,19 @@ impl Validator {
     }
 }
 
+/// Reads an input file as text; failure is an [`InputError`] naming the file (`what` says
+/// what kind of file it is, e.g. `"aircraft"`, `"C81"`).
+pub fn read_input_file(path: &std::path::Path, what: &str) -> Result<String, InputError> {
+    std::fs::read_to_string(path).map_err(|e| {
+        InputError::single(InputIssue::new(
+            path.display().to_string(),
+            "<file>",
+            "",
+            format!("cannot read the {what} file: {e}"),
+        ))
+    })
+}
+
 /// Turns a TOML parse or schema error into an [`InputError`] naming file, key and value.
 #[must_use]
 pub fn from_toml_error(file: &str, source: &str, err: &toml::de::Error) -> InputError {

@@ -249,22 +249,22 @@ pub struct ColemanBasis {
 }
 
 impl ColemanBasis {
-    /// The basis for `blades` blades.
+    /// The basis for `blades` blades; coordinate names and order are those of
+    /// [`crate::stability::mbc::coordinate_names`].
     #[must_use]
     pub fn new(blades: usize) -> Self {
-        let mut suffixes = vec!["0".to_string()];
-        let mut kinds = vec![(0, 0)];
-        let max_harmonic = (blades - 1) / 2;
-        for n in 1..=max_harmonic {
-            suffixes.push(format!("{n}c"));
-            kinds.push((n as u32, 1));
-            suffixes.push(format!("{n}s"));
-            kinds.push((n as u32, 2));
-        }
-        if blades % 2 == 0 {
-            suffixes.push("d".into());
-            kinds.push((0, 3));
-        }
+        let suffixes = crate::stability::mbc::coordinate_names(blades);
+        let kinds = suffixes
+            .iter()
+            .map(|s| match s.as_str() {
+                "0" => (0, 0),
+                "d" => (0, 3),
+                other => {
+                    let (n, kind) = other.split_at(other.len() - 1);
+                    (n.parse().unwrap_or(0), if kind == "c" { 1 } else { 2 })
+                }
+            })
+            .collect();
         Self {
             blades,
             suffixes,
@@ -365,7 +365,15 @@ impl Model {
         let flap_inertia = s2 + 2.0 * hinge_gap * s1 + hinge_gap * hinge_gap * s0;
         let airfoil = r.airfoil.load(base_dir)?;
         let lift_slope = small_angle_lift_slope(&airfoil);
-        let (stations, weights) = gauss_legendre(r.quadrature_points, r.root_cutout, 1.0);
+        let (stations, weights) =
+            gauss_legendre(r.quadrature_points, r.root_cutout, 1.0).map_err(|e| {
+                InputError::single(super::input::InputIssue::new(
+                    "<aircraft>",
+                    "rotor.quadrature_points",
+                    r.quadrature_points,
+                    e.to_string(),
+                ))
+            })?;
         let density = spec.atmosphere.density_kg_m3;
         let lock_number = density * lift_slope * chord * radius.powi(4) / flap_inertia;
         let rotor = RotorModel {
@@ -440,15 +448,10 @@ impl Model {
         self.layout.n_states()
     }
 
-    /// Period of the multi-blade system in psi: 2 pi / N_b for odd N_b, 4 pi / N_b for even.
+    /// Period of the multi-blade system in psi ([`crate::stability::mbc::mbc_period`]).
     #[must_use]
     pub fn period(&self) -> f64 {
-        let nb = self.rotor.blades as f64;
-        if self.rotor.blades % 2 == 0 {
-            4.0 * PI / nb
-        } else {
-            2.0 * PI / nb
-        }
+        crate::stability::mbc::mbc_period(self.rotor.blades)
     }
 
     /// The residual `G(x, x', psi) = 0` of the first-order system `x = [q, q', lambda]`
@@ -901,4 +904,39 @@ fn build_wing(spec: &AircraftSpec, radius: f64) -> Result<WingDynamics, InputErr
         tip_map,
         structure: Some(structure),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ColemanBasis;
+    use crate::stability::mbc::MultiBlade;
+
+    /// The residual's allocation-free basis equals the stability layer's Coleman transform:
+    /// values against T(psi), derivatives against T D, projection weights against T^-1.
+    #[test]
+    fn coleman_basis_matches_the_mbc_transform() {
+        for blades in 2..=7 {
+            let basis = ColemanBasis::new(blades);
+            let mbc = MultiBlade::new(blades).expect("valid blade count");
+            let mut t = faer::Mat::<f64>::zeros(blades, blades);
+            let mut t_inv = faer::Mat::<f64>::zeros(blades, blades);
+            let mut d = faer::Mat::<f64>::zeros(blades, blades);
+            let psi = 0.37;
+            mbc.rotating_from_fixed_matrix(psi, t.as_mut());
+            mbc.fixed_from_rotating_matrix(psi, t_inv.as_mut());
+            mbc.derivative_matrix(d.as_mut());
+            let td = &t * &d;
+            for i in 0..blades {
+                for c in 0..blades {
+                    let (b, db, _) = basis.value(c, i, psi);
+                    assert!(
+                        (b - t[(i, c)]).abs() < 1e-14,
+                        "N={blades} blade {i} coord {c}"
+                    );
+                    assert!((db - td[(i, c)]).abs() < 1e-13);
+                    assert!((b * basis.row_weight(c) - t_inv[(c, i)]).abs() < 1e-14);
+                }
+            }
+        }
+    }
 }

@@ -559,14 +559,7 @@ impl SweepSpec {
     /// Reads and validates a sweep file.
     pub fn from_file(path: &Path) -> Result<Self, InputError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            InputError::single(InputIssue::new(
-                &file,
-                "<file>",
-                "",
-                format!("cannot read: {e}"),
-            ))
-        })?;
+        let text = crate::model::input::read_input_file(path, "sweep")?;
         let base = path.parent().unwrap_or_else(|| Path::new("."));
         Self::parse(&text, &file, base)
     }

@@ -869,14 +869,7 @@ impl C81Table {
     /// Reads, parses and validates a C81 file.
     pub fn read(path: &Path) -> Result<Self, InputError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            InputError::single(InputIssue::new(
-                file.clone(),
-                "<file>",
-                "",
-                format!("cannot read the C81 file: {e}"),
-            ))
-        })?;
+        let text = crate::model::input::read_input_file(path, "C81")?;
         Self::parse(&text, &file)
     }
 

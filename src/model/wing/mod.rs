@@ -20,11 +20,10 @@
 mod aero;
 mod beam;
 mod modal;
-mod quadrature;
 
+pub use crate::model::quadrature::gauss_legendre_unit as gauss_legendre;
 pub use aero::{SectionMotion, WingAeroLoads};
 pub use modal::{cantilever_first_mode, cantilever_first_root};
-pub use quadrature::gauss_legendre;
 
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
@@ -49,13 +48,8 @@ pub enum WingError {
     #[error("invalid wing spec: {0}")]
     Unvalidated(String),
     /// A Gauss-Legendre rule could not be computed.
-    #[error("Gauss-Legendre rule with {points} points: {reason}")]
-    Quadrature {
-        /// Number of points asked for.
-        points: usize,
-        /// Why it failed.
-        reason: String,
-    },
+    #[error(transparent)]
+    Quadrature(#[from] crate::model::quadrature::QuadratureError),
 }
 
 /// The `[wing]` table of the aircraft file: a modal wing or a finite-element beam wing.
