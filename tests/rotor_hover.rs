@@ -119,9 +119,11 @@ fn dual_jacobian_matches_central_differences_in_forward_flight() {
 
 #[test]
 fn hover_trim_thrust_matches_blade_element_momentum() {
-    // Uniform inflow, no twist, no cut-out, C_l = a alpha (small angles), no drag:
-    // C_T / sigma = (a / 6) (theta_0.75 ... ) with theta at 0.75R: C_T = sigma a / 2 (theta/3 - lambda/2).
-    let mut spec = isolated_rotor("");
+    // Momentum inflow lambda = sqrt(C_T / 2), and the blade-element thrust of a coned rigid
+    // blade computed independently here by composite Simpson quadrature:
+    //   C_T = (sigma / 2) int_0^1 U^2 C_l(theta - phi) (U_T cos beta / U) ds,
+    //   U_T = s cos beta, U_P = lambda cos beta, phi = atan(U_P / U_T), C_l = (a/2) sin 2 alpha.
+    let mut spec = isolated_rotor("quadrature_points = 64");
     spec.trim.thrust_coefficient = Some(0.006);
     let model = Model::new(&spec, std::path::Path::new(".")).unwrap();
     let cond = FlightCondition::steady(0.0, 0.0);
@@ -135,15 +137,26 @@ fn hover_trim_thrust_matches_blade_element_momentum() {
     .unwrap();
     let lam = sol.condition.uniform_inflow;
     assert!((lam - (0.006_f64 / 2.0).sqrt()).abs() < 1e-12);
+    assert!((sol.mean_thrust_coefficient() - 0.006).abs() < 1e-10);
     let sigma = spec.solidity();
     let a = 5.7;
     let theta = sol.controls.collective;
-    // The analytic airfoil is (a/2) sin 2 alpha and the exact inflow angle atan(lambda / r): the
-    // closed form holds to second order in the angles, O(alpha^3) ~ 1e-3 relative.
-    let ct_closed = sigma * a / 2.0 * (theta / 3.0 - lam / 2.0);
-    assert!(
-        ((ct_closed - 0.006) / 0.006).abs() < 0.02,
-        "{ct_closed} vs 0.006 at theta {theta}"
-    );
-    assert!(sol.mean_thrust_coefficient() - 0.006 < 1e-10);
+    let beta = sol.mean_state(model.layout.find("beta_0").unwrap());
+    let integrand = |s: f64| {
+        let (u_t, u_p) = (s * beta.cos(), lam * beta.cos());
+        let u = u_t.hypot(u_p);
+        let alpha = theta - u_p.atan2(u_t);
+        u * u * (0.5 * a * (2.0 * alpha).sin()) * (u_t * beta.cos() / u)
+    };
+    let panels = 20_000;
+    let h = 1.0 / f64::from(panels);
+    let mut sum = integrand(1.0) + integrand(0.0);
+    for k in 1..panels {
+        sum += integrand(f64::from(k) * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    let ct_bem = 0.5 * sigma * sum * h / 3.0;
+    // Simpson: h^4 max|f^(4)| / 180 with h = 5e-5 and |f^(4)| ~ 1/lambda^2 ~ 3e2 near the
+    // root: ~1e-17. Gauss-Legendre with 64 points on an integrand analytic inside the Bernstein
+    // ellipse through s = +-i lambda (rho ~ 1.47): rho^-128 ~ 1e-21. Both far below 1e-9.
+    assert!(((ct_bem - 0.006) / 0.006).abs() < 1e-9, "{ct_bem} vs 0.006");
 }
