@@ -55,25 +55,31 @@ pub enum PointError {
     Stability(#[from] StabilityError),
 }
 
-/// One mode of a point, as reported in tables and stored by sweeps.
+/// One mode of the linearized periodic system at one point, as reported in tables and stored
+/// by sweeps (`sweep::record::ModeRecord` is this type).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ModeReport {
-    /// Label from the dominant coordinate (`beta_1c`, `xi_1s`, `wing.q2`, `inflow.lambda_0`).
+    /// The mode's name: the dominant coordinate (`beta_1c`, `xi_1s`, `wing.q2`,
+    /// `inflow.lambda_0`). In a sweep's `points.jsonl` this is the point-local label; the
+    /// tracked label across the grid is in `modes.csv`.
     pub label: String,
-    /// Frequency (Hz), resolved from the periodic eigenvector's harmonic content.
+    /// Damped frequency in Hz (resolved from the periodic eigenvector's harmonic content).
     pub frequency_hz: f64,
-    /// Frequency per rev.
+    /// Damped frequency per rotor revolution.
     pub frequency_per_rev: f64,
-    /// Damping -Re(eta) (1/s), positive = stable.
+    /// Damping in 1/s, `-Re(eta)`: positive means stable.
     pub damping_per_s: f64,
-    /// Damping ratio.
+    /// Damping ratio `-Re(eta) / |eta|` (positive means stable).
     pub damping_ratio: f64,
-    /// The coordinates with the largest participation (name, share), largest first.
+    /// The coordinates with the largest kinetic-energy participation (name, share), largest
+    /// first.
     pub dominant_states: Vec<(String, f64)>,
-    /// Participation summed per coordinate over the layout's second-order and inflow
-    /// coordinates (position and rate of a coordinate counted together).
-    pub participation: Vec<f64>,
-    /// The eigenvector over the position states (complex, unit norm) for mode tracking.
+    /// The participation share of the group the label names (a coordinate, or a cyclic pair
+    /// `n c` + `n s`): how clean the mode is (the tracker seeds labels where it is dominant).
+    #[serde(default)]
+    pub label_share: f64,
+    /// The complex eigenvector `[re, im]` over the position and inflow states (unit norm), used
+    /// for the modal assurance criterion between neighbouring points.
     pub shape: Vec<[f64; 2]>,
 }
 
@@ -184,9 +190,7 @@ pub fn analyze_point(
                 .filter(|&&i| participation[i] > 0.02)
                 .map(|&i| (names[i].clone(), participation[i]))
                 .collect();
-            let label = order
-                .first()
-                .map_or_else(String::new, |&i| names[i].clone());
+            let (label, label_share) = mode_label(&names, &participation, m.frequency_per_rev);
             let n2 = model.layout.n_second();
             let n1 = model.layout.n_first();
             let shape = m
@@ -203,7 +207,7 @@ pub fn analyze_point(
                 damping_per_s: m.damping_per_s,
                 damping_ratio: m.damping_ratio,
                 dominant_states,
-                participation,
+                label_share,
                 shape,
             }
         })
@@ -217,6 +221,53 @@ pub fn analyze_point(
             floquet_s: (t3 - t2).as_secs_f64(),
         },
     })
+}
+
+/// The label of a mode from its coordinate participation: the coordinate group with the
+/// largest share, where the cosine and sine coordinates of one rotor harmonic (`beta_1c`,
+/// `beta_1s`) form one group. A cyclic pair in the fixed frame is a whirling mode: `beta_1reg`
+/// (regressive: below 1/rev) or `beta_1prog` (progressive: above 1/rev). Returns the label and
+/// the group's share.
+#[must_use]
+pub fn mode_label(
+    names: &[String],
+    participation: &[f64],
+    frequency_per_rev: f64,
+) -> (String, f64) {
+    let group_of = |name: &str| -> Option<String> {
+        let (stem, suffix) = name.rsplit_once('_')?;
+        let harmonic = suffix
+            .strip_suffix('c')
+            .or_else(|| suffix.strip_suffix('s'))?;
+        (!harmonic.is_empty() && harmonic.chars().all(|c| c.is_ascii_digit()))
+            .then(|| format!("{stem}_{harmonic}"))
+    };
+    let mut groups: Vec<(String, bool, f64)> = Vec::new();
+    for (name, share) in names.iter().zip(participation) {
+        let (key, pair) = group_of(name).map_or_else(|| (name.clone(), false), |g| (g, true));
+        match groups.iter_mut().find(|g| g.0 == key) {
+            Some(g) => g.2 += share,
+            None => groups.push((key, pair, *share)),
+        }
+    }
+    groups
+        .into_iter()
+        .max_by(|a, b| a.2.total_cmp(&b.2))
+        .map_or_else(
+            || (String::new(), 0.0),
+            |(key, pair, share)| {
+                if pair {
+                    let whirl = if frequency_per_rev < 1.0 {
+                        "reg"
+                    } else {
+                        "prog"
+                    };
+                    (format!("{key}{whirl}"), share)
+                } else {
+                    (key, share)
+                }
+            },
+        )
 }
 
 /// Names of the coordinates participation is summed over: second-order, then inflow.

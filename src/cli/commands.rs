@@ -47,6 +47,15 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Point(args) => point(&args),
         Command::Linearize(args) => linearize(&args),
         Command::Check { file } => check(&file),
+        Command::Run {
+            sweep,
+            out,
+            jobs,
+            shard,
+            resume,
+        } => super::sweep_cmd::run(&sweep, out.as_deref(), jobs, shard.as_deref(), resume),
+        Command::Plot { dir, to } => super::sweep_cmd::plot(&dir, to.as_deref()),
+        Command::Merge { dirs, out } => super::sweep_cmd::merge(&dirs, &out),
     }
 }
 

@@ -2,6 +2,7 @@
 //! calls the library.
 
 pub mod commands;
+pub mod sweep_cmd;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -18,6 +19,41 @@ pub struct Cli {
 /// The commands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Run a sweep headless: progress bar on a terminal, plain lines otherwise; writes
+    /// points.jsonl, modes.csv, summary.json and charts/*.svg.
+    Run {
+        /// The sweep file (TOML, docs/sweeps.md).
+        sweep: PathBuf,
+        /// Results directory (default results/<sweep name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: the sweep's [run] jobs, else one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Evaluate shard K of N (`K/N`, 0 <= K < N), or `slurm` to take it from
+        /// SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Continue an interrupted run in the same directory: finished points are kept.
+        #[arg(long)]
+        resume: bool,
+    },
+    /// Draw the charts again from stored results (no recomputation).
+    Plot {
+        /// Results directory.
+        dir: PathBuf,
+        /// Where to write the charts (default DIR/charts).
+        #[arg(long)]
+        to: Option<PathBuf>,
+    },
+    /// Join shard results into one result set; reports missing or duplicated points.
+    Merge {
+        /// Shard result directories.
+        dirs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// One flight condition: trim and the Floquet mode table.
     Point(PointArgs),
     /// Export the periodic linear system A(psi) (JSON and NumPy .npy).

@@ -11,7 +11,9 @@
 //! [`store::merge_shards`] joins their directories.
 
 pub mod boundaries;
+pub mod charts;
 pub mod engine;
+pub mod evaluator;
 pub mod grid;
 pub mod record;
 pub mod spec;

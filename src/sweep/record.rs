@@ -7,26 +7,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-/// One mode of the linearized periodic system at one grid point.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ModeRecord {
-    /// The mode's name. In `points.jsonl` this is the point-local label from participation
-    /// (what the evaluator calls it); the tracked label across the grid is in `modes.csv`.
-    pub label: String,
-    /// Damped frequency in Hz (resolved from the Floquet exponent's harmonic content).
-    pub frequency_hz: f64,
-    /// Damped frequency per rotor revolution (frequency / rotor frequency).
-    pub frequency_per_rev: f64,
-    /// Damping in 1/s, `-Re(eta)`: positive means stable.
-    pub damping_per_s: f64,
-    /// Damping ratio `-Re(eta) / |eta|` (positive means stable).
-    pub damping_ratio: f64,
-    /// Participation by state name, largest first (fractions summing to one over all states).
-    pub dominant_states: Vec<(String, f64)>,
-    /// The complex eigenvector `[re, im]` over a fixed list of states, normalized, used for the
-    /// modal assurance criterion between neighbouring points.
-    pub shape: Vec<[f64; 2]>,
-}
+pub use crate::analysis::modes::ModeReport as ModeRecord;
 
 /// The trim solution at one grid point.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -169,6 +150,7 @@ mod tests {
                     damping_per_s: -0.1,
                     damping_ratio: -0.005,
                     dominant_states: vec![("wing.q1".into(), 0.9)],
+                    label_share: 0.9,
                     shape: vec![[1.0, 0.0], [0.0, 0.1]],
                 }],
                 timings_s: BTreeMap::from([("total".into(), 0.01)]),

@@ -68,7 +68,7 @@ pub fn track_sweep(
                             frequency_hz: m.frequency_hz,
                             shape: &m.shape,
                             candidate_label: Some(m.label.as_str()),
-                            dominance: m.dominant_states.first().map_or(0.0, |s| s.1),
+                            dominance: m.label_share,
                         })
                         .collect(),
                 )

@@ -173,6 +173,7 @@ impl PointEvaluator for Synthetic {
                 damping_per_s: damping_a(point.tilt_deg, mu),
                 damping_ratio: damping_a(point.tilt_deg, mu) / 20.0,
                 dominant_states: vec![("beta_0".into(), 1.0)],
+                label_share: 1.0,
                 shape: shape(phase, 0),
             },
             ModeRecord {
@@ -182,6 +183,7 @@ impl PointEvaluator for Synthetic {
                 damping_per_s: 1.0,
                 damping_ratio: 0.03,
                 dominant_states: vec![("wing.q1".into(), 1.0)],
+                label_share: 1.0,
                 shape: shape(phase, 1),
             },
         ];

@@ -1,0 +1,202 @@
+//! The model's [`PointEvaluator`]: a grid point's aircraft from the sweep specification, then
+//! trim, linearization and Floquet analysis ([`crate::analysis::modes::analyze_point`]).
+
+use super::engine::{PointEvaluator, PointFailure, PointSolution, WarmStart};
+use super::grid::GridPoint;
+use super::record::{ModeRecord, TrimRecord};
+use super::spec::{SweepSpec, ThrustQuantity};
+use crate::analysis::modes::{PointSettings, PointWorkspace, analyze_point};
+use crate::analysis::trim::TrimSolution;
+use crate::model::aircraft::AircraftSpec;
+use crate::model::input::InputError;
+use crate::model::system::{Controls, FlightCondition, Model};
+use std::collections::BTreeMap;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+/// A distinct aircraft of a sweep: the case and the indices of the parameter axes.
+type ModelKey = (usize, Vec<usize>);
+
+/// Evaluates grid points of a sweep with the tiltrotor model.
+///
+/// Models are built once per distinct aircraft (case and parameter-axis values), not per
+/// point, and shared by the workers.
+pub struct ModelEvaluator<'a> {
+    spec: &'a SweepSpec,
+    base_dir: PathBuf,
+    models: Mutex<HashMap<ModelKey, Arc<Model>>>,
+}
+
+/// Per-worker buffers: one point workspace per model size.
+#[derive(Default)]
+pub struct EvaluatorScratch {
+    workspaces: HashMap<usize, PointWorkspace>,
+}
+
+impl<'a> ModelEvaluator<'a> {
+    /// An evaluator for `spec`; relative files of the aircraft resolve against `base_dir`.
+    #[must_use]
+    pub fn new(spec: &'a SweepSpec, base_dir: &Path) -> Self {
+        Self {
+            spec,
+            base_dir: base_dir.to_path_buf(),
+            models: Mutex::new(HashMap::new()),
+        }
+    }
+
+    /// Parses an aircraft value as the model needs it.
+    pub fn deserialize(value: &toml::Value) -> Result<AircraftSpec, InputError> {
+        AircraftSpec::from_value(value, "<inline>")
+    }
+
+    /// The model of a point (built on first use for its case and parameter values).
+    fn model_for(&self, point: &GridPoint) -> Result<Arc<Model>, PointFailure> {
+        let key = (point.case, point.index.get(2..).unwrap_or(&[]).to_vec());
+        if let Some(m) = self.models.lock().ok().and_then(|m| m.get(&key).cloned()) {
+            return Ok(m);
+        }
+        let inputs = self
+            .spec
+            .point_inputs(point, Self::deserialize)
+            .map_err(|e| PointFailure::new("input", e.to_string()))?;
+        let model = Arc::new(
+            Model::new(&inputs.aircraft, &self.base_dir)
+                .map_err(|e| PointFailure::new("input", e.to_string()))?,
+        );
+        if let Ok(mut m) = self.models.lock() {
+            m.insert(key, Arc::clone(&model));
+        }
+        Ok(model)
+    }
+}
+
+/// Encodes a trim solution as an opaque warm start: controls, count, dimension, states.
+fn encode_warm(sol: &TrimSolution) -> WarmStart {
+    let n_pts = sol.states.len();
+    let n = sol.states.first().map_or(0, Vec::len);
+    let mut v = vec![
+        sol.controls.collective,
+        sol.controls.cyclic_cos,
+        sol.controls.cyclic_sin,
+        n_pts as f64,
+        n as f64,
+    ];
+    for s in &sol.states {
+        v.extend_from_slice(s);
+    }
+    WarmStart(v)
+}
+
+/// Decodes a warm start for a model with `n` states and `n_pts` collocation points (None when
+/// it does not fit).
+fn decode_warm(
+    warm: &WarmStart,
+    n_pts: usize,
+    n: usize,
+    cond: &FlightCondition,
+    period: f64,
+) -> Option<TrimSolution> {
+    let v = &warm.0;
+    if v.len() != 5 + n_pts * n || v[3] as usize != n_pts || v[4] as usize != n {
+        return None;
+    }
+    let states = v[5..].chunks(n).map(<[f64]>::to_vec).collect();
+    Some(TrimSolution {
+        condition: *cond,
+        controls: Controls {
+            collective: v[0],
+            cyclic_cos: v[1],
+            cyclic_sin: v[2],
+        },
+        period,
+        states,
+        outputs: Vec::new(),
+        iterations: 0,
+        residual_norm: f64::NAN,
+        target_thrust_coefficient: f64::NAN,
+    })
+}
+
+impl PointEvaluator for ModelEvaluator<'_> {
+    type Scratch = EvaluatorScratch;
+
+    fn new_scratch(&self) -> Self::Scratch {
+        EvaluatorScratch::default()
+    }
+
+    fn evaluate(
+        &self,
+        point: &GridPoint,
+        warm_start: Option<&WarmStart>,
+        scratch: &mut Self::Scratch,
+    ) -> Result<PointSolution, PointFailure> {
+        let model = self.model_for(point)?;
+        let radius = model.rotor.radius_m;
+        let omega = model.rotor.omega_rad_s;
+        let cond =
+            FlightCondition::steady(point.tilt_deg, point.speed.advance_ratio(omega, radius));
+        let target = self.spec.trim.target_at(point.tilt_deg);
+        let target_ct = match target.quantity {
+            ThrustQuantity::ThrustCoefficient => target.value,
+            ThrustQuantity::ThrustOverSolidity => target.value * model.spec.solidity(),
+        };
+        let mut settings = PointSettings::for_model(&model);
+        if let Some(steps) = self.spec.run.integrator_steps {
+            settings.steps = steps;
+        }
+        let warm = warm_start.and_then(|w| {
+            decode_warm(
+                w,
+                settings.trim.points,
+                model.n_states(),
+                &cond,
+                model.period(),
+            )
+        });
+        let ws = scratch
+            .workspaces
+            .entry(model.n_states())
+            .or_insert_with(|| PointWorkspace::new(&model));
+        let result = analyze_point(&model, &cond, target_ct, &settings, warm.as_ref(), ws)
+            .map_err(|e| {
+                let stage = match e {
+                    crate::analysis::modes::PointError::Trim(_) => "trim",
+                    crate::analysis::modes::PointError::Model(_) => "linearization",
+                    crate::analysis::modes::PointError::Stability(_) => "floquet",
+                };
+                PointFailure::new(stage, e.to_string())
+            })?;
+        let t = &result.trim;
+        let coning = model
+            .layout
+            .find("beta_0")
+            .map_or(0.0, |i| t.mean_state(i).to_degrees());
+        let trim = TrimRecord {
+            collective_deg: t.controls.collective.to_degrees(),
+            cyclic_cos_deg: t.controls.cyclic_cos.to_degrees(),
+            cyclic_sin_deg: t.controls.cyclic_sin.to_degrees(),
+            thrust_coefficient: t.mean_thrust_coefficient(),
+            flap_coning_deg: coning,
+            inflow_mean: t.mean_inflow(),
+            iterations: u32::try_from(t.iterations).unwrap_or(u32::MAX),
+            residual_norm: t.residual_norm,
+            extras: BTreeMap::from([
+                ("advance_ratio".to_string(), cond.advance_ratio()),
+                ("axial_ratio".to_string(), cond.axial_ratio()),
+            ]),
+        };
+        let modes: Vec<ModeRecord> = result.modes;
+        let timings_s = BTreeMap::from([
+            ("trim".to_string(), result.timings.trim_s),
+            ("linearization".to_string(), result.timings.linearize_s),
+            ("floquet".to_string(), result.timings.floquet_s),
+        ]);
+        Ok(PointSolution {
+            trim,
+            modes,
+            warm: encode_warm(&result.trim),
+            timings_s,
+        })
+    }
+}
