@@ -386,3 +386,28 @@ fn aircraft_file_errors_name_the_aircraft_file() {
         "{msg}"
     );
 }
+
+#[test]
+fn key_paths_name_array_elements_by_name_or_index() {
+    let mut v: toml::Value = toml::from_str(
+        "[wing]\n[[wing.modes]]\nname = \"q1\"\nstiffness = 1.0\n[[wing.modes]]\nname = \"q2\"\nstiffness = 2.0\n",
+    )
+    .unwrap();
+    tiltsweep::sweep::spec::set_by_path(
+        &mut v,
+        "wing.modes.q2.stiffness",
+        &toml::Value::Float(5.0),
+    )
+    .unwrap();
+    tiltsweep::sweep::spec::set_by_path(&mut v, "wing.modes.0.stiffness", &toml::Value::Float(7.0))
+        .unwrap();
+    assert_eq!(v["wing"]["modes"][1]["stiffness"].as_float(), Some(5.0));
+    assert_eq!(v["wing"]["modes"][0]["stiffness"].as_float(), Some(7.0));
+    let err = tiltsweep::sweep::spec::set_by_path(
+        &mut v,
+        "wing.modes.p.stiffness",
+        &toml::Value::Float(1.0),
+    )
+    .unwrap_err();
+    assert!(err.contains("`p` is neither an index"), "{err}");
+}

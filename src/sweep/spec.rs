@@ -264,8 +264,23 @@ fn show(value: &toml::Value) -> String {
     }
 }
 
+/// The element of an array of tables that a path segment names: a numeric index, or the
+/// element whose `name` key equals the segment (`wing.modes.q2.stiffness`).
+fn array_element_index(items: &[toml::Value], segment: &str) -> Option<usize> {
+    segment
+        .parse::<usize>()
+        .ok()
+        .filter(|&i| i < items.len())
+        .or_else(|| {
+            items
+                .iter()
+                .position(|item| item.get("name").and_then(toml::Value::as_str) == Some(segment))
+        })
+}
+
 /// Sets the existing leaf at dotted `path` in `root` to `value`, creating nothing. Returns the
-/// reason on failure. Integers are accepted for floats; numeric segments index arrays.
+/// reason on failure. Integers are accepted for floats; a segment into an array of tables is an
+/// index or the `name` of an element.
 pub fn set_by_path(root: &mut toml::Value, path: &str, value: &toml::Value) -> Result<(), String> {
     let mut node = root;
     let segments: Vec<&str> = path.split('.').collect();
@@ -292,15 +307,13 @@ pub fn set_by_path(root: &mut toml::Value, path: &str, value: &toml::Value) -> R
             }
             toml::Value::Array(items) => {
                 let len = items.len();
-                segment
-                    .parse::<usize>()
-                    .ok()
-                    .and_then(|i| items.get_mut(i))
-                    .ok_or_else(|| {
-                        format!(
-                            "`{here}` is an array of {len}; `{segment}` is not an index into it"
-                        )
-                    })?
+                let index = array_element_index(items, segment).ok_or_else(|| {
+                    format!(
+                        "`{here}` is an array of {len}; `{segment}` is neither an index into it \
+                         nor the name of an element"
+                    )
+                })?;
+                &mut items[index]
             }
             _ => {
                 return Err(format!(
@@ -1096,8 +1109,8 @@ fn probe_int(aircraft: &toml::Value, path: &str) -> bool {
                 Some(n) => n,
                 None => return false,
             },
-            toml::Value::Array(a) => match segment.parse::<usize>().ok().and_then(|i| a.get(i)) {
-                Some(n) => n,
+            toml::Value::Array(a) => match array_element_index(a, segment) {
+                Some(i) => &a[i],
                 None => return false,
             },
             _ => return false,
