@@ -92,8 +92,10 @@ pub struct TrimSolution {
     pub states: Vec<Vec<f64>>,
     /// Rotor outputs at the collocation azimuths.
     pub outputs: Vec<RotorOutputs<f64>>,
-    /// Newton iterations used.
+    /// Newton (and chord) iterations used.
     pub iterations: usize,
+    /// Jacobians assembled and factored (the expensive part of an iteration).
+    pub jacobian_evaluations: usize,
     /// Final scaled residual norm.
     pub residual_norm: f64,
     /// Target thrust coefficient.
@@ -287,17 +289,12 @@ pub fn trim(
 
     let mut outputs = eval(&states, &controls, &mut residual)?;
     let mut res_norm = norm(&residual);
-    let mut iterations = 0;
-    while res_norm > settings.tolerance {
-        if iterations >= settings.max_iterations {
-            return Err(TrimError::NotConverged {
-                residual_norm: res_norm,
-                iterations,
-                tolerance: settings.tolerance,
-            });
-        }
-        iterations += 1;
-        // Assemble the Jacobian.
+    let base = n * n_pts;
+    // The exact Jacobian of the collocation equations at the current iterate.
+    let assemble = |states: &[Vec<f64>],
+                    controls: &Controls<f64>,
+                    scratch: &mut JacobianScratch|
+     -> Result<Mat<f64>, ModelError> {
         let mut jac = Mat::<f64>::zeros(n_unknowns, n_unknowns);
         let base = n * n_pts;
         let mut xdot = vec![0.0; n];
@@ -310,14 +307,7 @@ pub fn trim(
                 }
             }
             let pj = jacobians(
-                model,
-                &cond,
-                &controls,
-                psi[k],
-                &states[k],
-                &xdot,
-                true,
-                &mut scratch,
+                model, &cond, controls, psi[k], &states[k], &xdot, true, scratch,
             )?;
             for (j, drow) in diff[k].iter().enumerate() {
                 for c in 0..n {
@@ -349,22 +339,46 @@ pub fn trim(
                 jac[(base + 2, k * n + is)] = 1.0 / n_pts as f64;
             }
         }
+        Ok(jac)
+    };
+    // Chord-Newton: the factored Jacobian is kept while full steps contract the residual by at
+    // least `CHORD_CONTRACTION`; otherwise it is refreshed at the current iterate, and a fresh
+    // Jacobian's step is safeguarded by a backtracking line search. A warm start close to the
+    // solution then needs one Jacobian and a few cheap residual evaluations.
+    const CHORD_CONTRACTION: f64 = 0.25;
+    let mut iterations = 0;
+    let mut jacobian_evaluations = 0;
+    let mut lu: Option<faer::linalg::solvers::PartialPivLu<f64>> = None;
+    let mut trial_res = vec![0.0; n_unknowns];
+    while res_norm > settings.tolerance {
+        if iterations >= settings.max_iterations {
+            return Err(TrimError::NotConverged {
+                residual_norm: res_norm,
+                iterations,
+                tolerance: settings.tolerance,
+            });
+        }
+        iterations += 1;
+        let fresh = lu.is_none();
+        let factor = match lu.take() {
+            Some(f) => f,
+            None => {
+                jacobian_evaluations += 1;
+                assemble(&states, &controls, &mut scratch)?.partial_piv_lu()
+            }
+        };
         let mut step = Mat::<f64>::zeros(n_unknowns, 1);
         for i in 0..n_unknowns {
             step[(i, 0)] = -residual[i];
         }
-        jac.partial_piv_lu().solve_in_place(&mut step);
+        factor.solve_in_place(&mut step);
         if (0..n_unknowns).any(|i| !step[(i, 0)].is_finite()) {
             return Err(TrimError::Stalled {
                 residual_norm: res_norm,
                 iterations,
             });
         }
-        // Backtracking line search on the max norm.
-        let mut alpha = 1.0;
-        let mut accepted = false;
-        let mut trial_res = vec![0.0; n_unknowns];
-        for _ in 0..12 {
+        let apply = |alpha: f64| {
             let mut trial_states = states.clone();
             for (k, s) in trial_states.iter_mut().enumerate() {
                 for i in 0..n {
@@ -377,15 +391,45 @@ pub fn trim(
                 trial_controls.cyclic_cos += alpha * step[(base + 1, 0)];
                 trial_controls.cyclic_sin += alpha * step[(base + 2, 0)];
             }
+            (trial_states, trial_controls)
+        };
+        if !fresh {
+            // Chord step with the kept factorization: accept only a clear contraction.
+            let (trial_states, trial_controls) = apply(1.0);
+            if let Ok(o) = eval(&trial_states, &trial_controls, &mut trial_res) {
+                let r = norm(&trial_res);
+                if r <= CHORD_CONTRACTION * res_norm || r <= settings.tolerance {
+                    states = trial_states;
+                    controls = trial_controls;
+                    outputs = o;
+                    residual.clone_from(&trial_res);
+                    res_norm = r;
+                    lu = Some(factor);
+                    continue;
+                }
+            }
+            // Not contracting: refresh the Jacobian at the current iterate.
+            continue;
+        }
+        // Backtracking line search on the max norm.
+        let mut alpha = 1.0;
+        let mut accepted = false;
+        for _ in 0..12 {
+            let (trial_states, trial_controls) = apply(alpha);
             if let Ok(o) = eval(&trial_states, &trial_controls, &mut trial_res) {
                 let r = norm(&trial_res);
                 if r < res_norm * (1.0 - 1e-4 * alpha) || r <= settings.tolerance {
+                    let contracted = r <= CHORD_CONTRACTION * res_norm;
                     states = trial_states;
                     controls = trial_controls;
                     outputs = o;
                     residual.clone_from(&trial_res);
                     res_norm = r;
                     accepted = true;
+                    // Keep the factorization only where a full step contracted well.
+                    if alpha == 1.0 && contracted {
+                        lu = Some(factor);
+                    }
                     break;
                 }
             }
@@ -405,6 +449,7 @@ pub fn trim(
         states,
         outputs,
         iterations,
+        jacobian_evaluations,
         residual_norm: res_norm,
         target_thrust_coefficient: target_ct,
     })

@@ -113,6 +113,7 @@ fn decode_warm(
         states,
         outputs: Vec::new(),
         iterations: 0,
+        jacobian_evaluations: 0,
         residual_norm: f64::NAN,
         target_thrust_coefficient: f64::NAN,
     })
@@ -184,11 +185,22 @@ impl PointEvaluator for ModelEvaluator<'_> {
             extras: BTreeMap::from([
                 ("advance_ratio".to_string(), cond.advance_ratio()),
                 ("axial_ratio".to_string(), cond.axial_ratio()),
+                (
+                    "jacobian_evaluations".to_string(),
+                    t.jacobian_evaluations as f64,
+                ),
             ]),
         };
         let modes: Vec<ModeRecord> = result.modes;
+        // Cold and warm trims are also timed apart, so the summary shows what continuation saves.
+        let trim_kind = if warm.is_some() {
+            "trim_warm"
+        } else {
+            "trim_cold"
+        };
         let timings_s = BTreeMap::from([
             ("trim".to_string(), result.timings.trim_s),
+            (trim_kind.to_string(), result.timings.trim_s),
             ("linearization".to_string(), result.timings.linearize_s),
             ("floquet".to_string(), result.timings.floquet_s),
         ]);
