@@ -189,6 +189,9 @@ pub fn momentum_inflow(thrust_coefficient: f64, mu: f64, mu_z: f64) -> Result<f6
         })
 }
 
+/// Chord steps are kept while they shrink the residual by at least this factor.
+const CHORD_CONTRACTION: f64 = 0.25;
+
 /// Which trim targets apply: thrust always; first-harmonic flapping if the layout has it.
 fn cyclic_indices(model: &Model) -> Option<(usize, usize)> {
     let c = model.layout.find("beta_1c")?;
@@ -345,7 +348,6 @@ pub fn trim(
     // least `CHORD_CONTRACTION`; otherwise it is refreshed at the current iterate, and a fresh
     // Jacobian's step is safeguarded by a backtracking line search. A warm start close to the
     // solution then needs one Jacobian and a few cheap residual evaluations.
-    const CHORD_CONTRACTION: f64 = 0.25;
     let mut iterations = 0;
     let mut jacobian_evaluations = 0;
     let mut lu: Option<faer::linalg::solvers::PartialPivLu<f64>> = None;
@@ -360,12 +362,11 @@ pub fn trim(
         }
         iterations += 1;
         let fresh = lu.is_none();
-        let factor = match lu.take() {
-            Some(f) => f,
-            None => {
-                jacobian_evaluations += 1;
-                assemble(&states, &controls, &mut scratch)?.partial_piv_lu()
-            }
+        let factor = if let Some(f) = lu.take() {
+            f
+        } else {
+            jacobian_evaluations += 1;
+            assemble(&states, &controls, &mut scratch)?.partial_piv_lu()
         };
         let mut step = Mat::<f64>::zeros(n_unknowns, 1);
         for i in 0..n_unknowns {
