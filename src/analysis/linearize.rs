@@ -69,9 +69,16 @@ pub fn jacobians(
     scratch.xdot.resize(n, Dual::default());
     scratch.out.resize(n, Dual::default());
     let n_controls = if with_controls { 3 } else { 0 };
+    // The rates of the positions, x'[0..n2], enter only the kinematic rows q' - v = 0 (this is
+    // how `Model::residual` is built): their columns are the identity there and zero elsewhere,
+    // so they need no evaluation.
+    let n2 = model.layout.n_second();
+    for j in 0..n2 {
+        d_rate[(j, j)] = 1.0;
+    }
     let seeds = (0..n)
         .map(Seed::State)
-        .chain((0..n).map(Seed::Rate))
+        .chain((n2..n).map(Seed::Rate))
         .chain((0..n_controls).map(Seed::Control));
     for seed in seeds {
         for i in 0..n {
