@@ -53,7 +53,15 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             jobs,
             shard,
             resume,
-        } => super::sweep_cmd::run(&sweep, out.as_deref(), jobs, shard.as_deref(), resume),
+            refine,
+        } => super::sweep_cmd::run(
+            &sweep,
+            out.as_deref(),
+            jobs,
+            shard.as_deref(),
+            resume,
+            refine,
+        ),
         Command::Plot { dir, to } => super::sweep_cmd::plot(&dir, to.as_deref()),
         Command::Merge { dirs, out } => super::sweep_cmd::merge(&dirs, &out),
     }

@@ -37,6 +37,10 @@ pub enum Command {
         /// Continue an interrupted run in the same directory: finished points are kept.
         #[arg(long)]
         resume: bool,
+        /// Refine every zero-damping crossing along tilt or speed by bisection (new points
+        /// evaluated, mode followed by its shape) to 1/1000 of the grid spacing.
+        #[arg(long)]
+        refine: bool,
     },
     /// Draw the charts again from stored results (no recomputation).
     Plot {

@@ -8,9 +8,11 @@ use crate::sweep::engine::{EngineOptions, Progress, run_sweep};
 use crate::sweep::evaluator::ModelEvaluator;
 use crate::sweep::grid::Shard;
 use crate::sweep::record::PointRecord;
+use crate::sweep::refine::refine_boundaries;
 use crate::sweep::spec::SweepSpec;
 use crate::sweep::store::{
-    Durability, ResultsStore, RunInfo, finalize, load_results, merge_shards,
+    Durability, ResultsStore, RunInfo, SUMMARY_FILE, finalize, load_results, merge_shards,
+    write_atomic,
 };
 use crate::sweep::tracked::track_sweep;
 use std::io::IsTerminal;
@@ -69,6 +71,7 @@ pub fn run(
     jobs: Option<usize>,
     shard: Option<&str>,
     resume: bool,
+    refine: bool,
 ) -> Result<(), CliError> {
     let spec = SweepSpec::from_file(sweep)?;
     spec.check_aircraft(ModelEvaluator::deserialize)?;
@@ -160,7 +163,7 @@ pub fn run(
     if let Some(bar) = &bar {
         bar.finish();
     }
-    let summary = finalize(
+    let mut summary = finalize(
         &out_dir,
         &identity,
         &result.records,
@@ -170,6 +173,22 @@ pub fn run(
     .map_err(store_error)?;
     let tracked = track_sweep(&spec.grid, &result.records, &TrackingOptions::default())
         .map_err(store_error)?;
+    if refine && !summary.boundaries.is_empty() {
+        let n = refine_boundaries(
+            &evaluator,
+            &spec.grid,
+            &result.records,
+            &tracked,
+            &mut summary.boundaries,
+            &TrackingOptions::default(),
+        );
+        let text = serde_json::to_vec_pretty(&summary).map_err(store_error)?;
+        write_atomic(&out_dir.join(SUMMARY_FILE), &text).map_err(store_error)?;
+        eprintln!(
+            "refined {n} of {} boundaries by bisection",
+            summary.boundaries.len()
+        );
+    }
     let charts = render_sweep_charts(
         &out_dir.join("charts"),
         &spec.grid,

@@ -16,6 +16,7 @@ pub mod engine;
 pub mod evaluator;
 pub mod grid;
 pub mod record;
+pub mod refine;
 pub mod spec;
 pub mod store;
 pub mod tracked;
