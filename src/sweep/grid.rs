@@ -357,34 +357,36 @@ impl Grid {
         out
     }
 
-    /// Length of the pieces lines are cut into for a partition into `parts` shards: whole lines
-    /// unless there are fewer lines than shards, then the longest pieces that still give every
-    /// shard at least one piece.
-    #[must_use]
-    pub fn piece_len(&self, parts: usize) -> usize {
-        let lines = self.line_count().max(1);
-        let wanted_pieces = parts.div_ceil(lines).max(1);
-        (self.line_len() / wanted_pieces).max(1)
-    }
-
-    /// Number of pieces each line is cut into for a partition into `parts` shards.
+    /// Number of pieces each line is cut into for a partition into `parts` shards: one (whole
+    /// lines) unless there are fewer lines than shards, then just enough that every shard gets
+    /// at least one piece (at most one piece per point).
     #[must_use]
     pub fn pieces_per_line(&self, parts: usize) -> usize {
-        self.line_len().div_ceil(self.piece_len(parts)).max(1)
+        let lines = self.line_count().max(1);
+        parts.div_ceil(lines).clamp(1, self.line_len().max(1))
+    }
+
+    /// Length of the longest piece for a partition into `parts` shards; the pieces of a line
+    /// differ in length by at most one point.
+    #[must_use]
+    pub fn piece_len(&self, parts: usize) -> usize {
+        self.line_len().div_ceil(self.pieces_per_line(parts)).max(1)
     }
 
     /// The shard (of `count`) a point belongs to. Pure in the grid's shape and `count`, so
     /// independent of thread count and machine: lines (or, when there are fewer lines than
-    /// shards, equal pieces of lines) are dealt round-robin, so neighbouring lines, and with
-    /// them any expensive region of the grid, spread over all shards.
+    /// shards, near-equal pieces of lines, position `x` of a line of `L` points in piece
+    /// `floor(x p / L)` of `p`) are dealt round-robin, so neighbouring lines, and with them any
+    /// expensive region of the grid, spread over all shards.
     #[must_use]
     pub fn shard_of(&self, id: PointId, count: usize) -> usize {
         if count <= 1 {
             return 0;
         }
         let (line, position) = self.line_of(id);
-        let unit = line * self.pieces_per_line(count) + position / self.piece_len(count);
-        unit % count
+        let pieces = self.pieces_per_line(count);
+        let piece = position * pieces / self.line_len().max(1);
+        (line * pieces + piece) % count
     }
 
     /// The points of a shard in flat order (all points when `shard` is `None`).
@@ -501,6 +503,8 @@ mod tests {
             (vec![19, 13], 2, 3),
             (vec![19, 1], 1, 4),
             (vec![5, 2], 1, 7),
+            (vec![7, 2], 1, 4),
+            (vec![7, 1], 2, 4),
             (vec![3, 3, 3], 2, 1),
         ] {
             let g = grid(&shape, cases);
