@@ -20,7 +20,7 @@ use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
 /// Slurm's tools the test needs.
-const TOOLS: [&str; 9] = [
+const TOOLS: [&str; 8] = [
     "munged",
     "mungekey",
     "slurmctld",

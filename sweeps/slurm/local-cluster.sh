@@ -22,19 +22,25 @@ dir=$(realpath -m "$2")
 # The daemons and their pid files, in the order they are stopped.
 pidfiles=("$dir/slurmd.pid" "$dir/slurmctld.pid" "$dir/munge/munged.pid")
 
+# True while process $1 runs (a zombie left for its parent to reap has stopped).
+running() {
+    local state
+    kill -0 "$1" 2>/dev/null || return 1
+    state=$(ps -o stat= -p "$1" 2>/dev/null || echo unknown)
+    [[ -n $state && $state != Z* ]]
+}
+
 stop_one() {
-    local pidfile=$1 pid state i
+    local pidfile=$1 pid i
     [[ -f $pidfile ]] || return 0
     pid=$(<"$pidfile")
     if [[ $pid =~ ^[0-9]+$ ]] && kill -TERM "$pid" 2>/dev/null; then
-        # Wait (at most 10 s) until it is gone; a zombie left for its parent to reap is gone too.
+        # Wait (at most 10 s) until it has stopped, then insist.
         for ((i = 0; i < 100; i++)); do
-            state=$(ps -o stat= -p "$pid" 2>/dev/null || true)
-            [[ -z $state || $state == Z* ]] && break
+            running "$pid" || break
             sleep 0.1
         done
-        state=$(ps -o stat= -p "$pid" 2>/dev/null || true)
-        if [[ -n $state && $state != Z* ]]; then
+        if running "$pid"; then
             echo "$0: $pidfile: pid $pid ignored SIGTERM for 10 s; sending SIGKILL" >&2
             kill -KILL "$pid" 2>/dev/null || true
         fi
