@@ -28,7 +28,6 @@ const TOOLS: [&str; 8] = [
     "sbatch",
     "scontrol",
     "sinfo",
-    "squeue",
     "realpath",
 ];
 
@@ -138,7 +137,9 @@ impl Cluster {
         for name in ["slurmctld.log", "slurmd.log"] {
             let log = std::fs::read_to_string(self.dir.join("log").join(name)).unwrap_or_default();
             let tail: Vec<&str> = log.lines().rev().take(15).collect();
-            all += &format!("--- {name}\n");
+            all += "--- ";
+            all += name;
+            all.push('\n');
             for line in tail.iter().rev() {
                 all += line;
                 all.push('\n');
