@@ -24,14 +24,15 @@ pub enum Command {
     Run {
         /// The sweep file (TOML, docs/sweeps.md).
         sweep: PathBuf,
-        /// Results directory (default results/<sweep name>).
+        /// Results directory (default results/SWEEP_NAME, and results/SWEEP_NAME/shard-K-of-N for a
+        /// shard).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Worker threads (default: the sweep's [run] jobs, else one per core).
+        /// Worker threads (default: the sweep file's `run.jobs`, else one per core).
         #[arg(long)]
         jobs: Option<usize>,
-        /// Evaluate shard K of N (`K/N`, 0 <= K < N), or `slurm` to take it from
-        /// SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT.
+        /// Evaluate shard K of N (`K/N`, 0 <= K < N), or `slurm` to take it from the job array:
+        /// K = (SLURM_ARRAY_TASK_ID - MIN) / STEP, N = SLURM_ARRAY_TASK_COUNT (docs/cluster.md).
         #[arg(long)]
         shard: Option<String>,
         /// Continue an interrupted run in the same directory: finished points are kept.
