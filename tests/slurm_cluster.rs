@@ -40,8 +40,13 @@ fn skip_reason() -> Option<String> {
         .iter()
         .copied()
         .filter(|tool| {
+            // The daemons live in /usr/sbin, which a non-login PATH may lack;
+            // local-cluster.sh adds it too.
             !Command::new("sh")
-                .args(["-c", &format!("command -v {tool}")])
+                .args([
+                    "-c",
+                    &format!("PATH=\"$PATH:/usr/sbin:/sbin\" command -v {tool}"),
+                ])
                 .output()
                 .is_ok_and(|o| o.status.success())
         })
@@ -59,13 +64,14 @@ fn skip_reason() -> Option<String> {
     None
 }
 
-/// A free TCP port on this machine (bound once, then released).
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
+/// Two distinct free TCP ports on this machine (held together while chosen, then released).
+fn free_ports() -> (u16, u16) {
+    let bind = || std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let (a, b) = (bind(), bind());
+    (
+        a.local_addr().unwrap().port(),
+        b.local_addr().unwrap().port(),
+    )
 }
 
 /// The running cluster; stops its daemons by their pid files when dropped.
@@ -80,12 +86,13 @@ impl Cluster {
             dir: dir.to_path_buf(),
             conf: dir.join("slurm.conf"),
         };
+        let (slurmctld_port, slurmd_port) = free_ports();
         let out = Command::new("bash")
             .arg("sweeps/slurm/local-cluster.sh")
             .arg("start")
             .arg(dir)
-            .env("TILTSWEEP_SLURMCTLD_PORT", free_port().to_string())
-            .env("TILTSWEEP_SLURMD_PORT", free_port().to_string())
+            .env("TILTSWEEP_SLURMCTLD_PORT", slurmctld_port.to_string())
+            .env("TILTSWEEP_SLURMD_PORT", slurmd_port.to_string())
             .output()
             .unwrap();
         assert!(out.status.success(), "cluster start: {}", text(&out));

@@ -10,6 +10,8 @@
 # Ports: TILTSWEEP_SLURMCTLD_PORT (default 6817) and TILTSWEEP_SLURMD_PORT (default 6818).
 # Nothing outside DIR is written: a private munge key and socket, and SLURM_CONF for the clients.
 set -euo pipefail
+# The daemons are in /usr/sbin, which a non-login PATH may lack.
+export PATH="$PATH:/usr/sbin:/sbin"
 
 usage() {
     echo "usage: $0 start|stop DIR" >&2
