@@ -329,6 +329,24 @@ fn slurm_array_and_merge_equal_a_single_machine_run() {
 
     let cluster = Cluster::start(&tmp.path().join("cluster"));
 
+    // 0. submit.sh refuses more array tasks than the cluster's MaxArraySize (Slurm's default
+    //    1001 here: indices 0..=1000) before submitting anything.
+    let out = cluster
+        .client("bash")
+        .arg("sweeps/slurm/submit.sh")
+        .arg(&sweep)
+        .arg(tmp.path().join("too-many"))
+        .arg("1002")
+        .env("TILTSWEEP", &bin)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("exceed this cluster's MaxArraySize = 1001"),
+        "{}",
+        text(&out)
+    );
+
     // 1. The whole array, then the merge.
     let results = tmp.path().join("results");
     let (array, merge) = submit(&cluster, &bin, &sweep, &results);

@@ -27,7 +27,7 @@ if ! [[ $shards =~ ^[0-9]+$ ]] || [[ $shards -lt 1 ]]; then
     echo "$0: N = '$shards' must be a positive integer (the number of shards)" >&2
     exit 2
 fi
-max_array=$(scontrol show config 2>/dev/null | awk '$1 == "MaxArraySize" { print $3 }')
+max_array=$(scontrol show config 2>/dev/null | awk '$1 == "MaxArraySize" { print $3 }' || true)
 max_array=${max_array:-1001}
 if [[ $shards -gt $max_array ]]; then
     echo "$0: N = $shards array tasks exceed this cluster's MaxArraySize = $max_array;" \
