@@ -13,6 +13,7 @@
 //! | [`stability`] | multi-blade coordinates, Floquet theory, eigen-analysis, test systems |
 //! | [`sweep`] | sweep file, grid, parallel engine, mode tracking, boundaries, results store |
 //! | [`plot`] | SVG charts: line charts, stacked frequency and damping panels, heat maps with contours |
+//! | [`tui`] | the terminal workstation (ratatui): model, update, pure view, worker bridge |
 //! | [`cli`] | the command line: one thin function per command |
 //!
 //! The reference paper is "Aeroelastic modelling and stability analysis of tiltrotor aircraft
@@ -25,3 +26,4 @@ pub mod model;
 pub mod plot;
 pub mod stability;
 pub mod sweep;
+pub mod tui;

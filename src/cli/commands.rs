@@ -44,6 +44,25 @@ impl CliError {
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
+        None => tui(None),
+        Some(command) => run_command(command),
+    }
+}
+
+/// `tiltsweep` or `tiltsweep tui [SWEEP]`: the workstation.
+fn tui(sweep: Option<&Path>) -> Result<(), CliError> {
+    crate::tui::run(sweep).map_err(|e| match e {
+        crate::tui::TuiError::Input(e) => CliError::Input(e),
+        crate::tui::TuiError::Terminal(e) => CliError::Output {
+            path: "<terminal>".into(),
+            message: e.to_string(),
+        },
+    })
+}
+
+fn run_command(command: Command) -> Result<(), CliError> {
+    match command {
+        Command::Tui { sweep } => tui(sweep.as_deref()),
         Command::Point(args) => point(&args),
         Command::Linearize(args) => linearize(&args),
         Command::Check { file } => check(&file),

@@ -11,14 +11,19 @@ use std::path::PathBuf;
 #[derive(Debug, Parser)]
 #[command(name = "tiltsweep", version, about)]
 pub struct Cli {
-    /// The command.
+    /// The command; none opens the workstation on the built-in default study.
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
 }
 
 /// The commands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// The terminal workstation on a sweep file (default: the built-in default study).
+    Tui {
+        /// The sweep file (TOML, docs/sweeps.md).
+        sweep: Option<PathBuf>,
+    },
     /// Run a sweep headless: progress bar on a terminal, plain lines otherwise; writes
     /// points.jsonl, modes.csv, summary.json and charts/*.svg.
     Run {

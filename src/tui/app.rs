@@ -1,0 +1,587 @@
+//! The workstation's state, its messages and `update` (The Elm Architecture): `update` changes
+//! the model and returns the [`Effect`]s the runtime must carry out (start or cancel a run,
+//! export, save, quit); it never blocks and never touches the terminal.
+
+use super::setup::{Field, Setup};
+use super::worker::{Generational, RunRequest, WorkerEvent};
+use crate::stability::tracking::TrackingOptions;
+use crate::sweep::engine::Progress;
+use crate::sweep::record::PointRecord;
+use crate::sweep::tracked::{TrackedSweep, track_sweep};
+use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+use std::collections::{BTreeMap, HashMap};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// The panes, in Tab order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pane {
+    /// Study setup.
+    Setup,
+    /// Frequency and damping charts.
+    Charts,
+    /// The least-damping map.
+    Map,
+    /// The mode table of the cursor's point.
+    Modes,
+}
+
+impl Pane {
+    fn next(self) -> Self {
+        match self {
+            Pane::Setup => Pane::Charts,
+            Pane::Charts => Pane::Map,
+            Pane::Map => Pane::Modes,
+            Pane::Modes => Pane::Setup,
+        }
+    }
+    fn previous(self) -> Self {
+        match self {
+            Pane::Setup => Pane::Modes,
+            Pane::Charts => Pane::Setup,
+            Pane::Map => Pane::Charts,
+            Pane::Modes => Pane::Map,
+        }
+    }
+}
+
+/// The axis the charts run along.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ChartAxis {
+    /// Pylon tilt (grid axis 0).
+    Tilt,
+    /// Flight speed (grid axis 1).
+    Speed,
+}
+
+impl ChartAxis {
+    /// The grid axis index.
+    #[must_use]
+    pub fn index(self) -> usize {
+        match self {
+            ChartAxis::Tilt => 0,
+            ChartAxis::Speed => 1,
+        }
+    }
+}
+
+/// A point of the grid: case, tilt index, speed index (parameter axes at their first value).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct Cursor {
+    /// Case index.
+    pub case: usize,
+    /// Tilt index.
+    pub tilt: usize,
+    /// Speed index.
+    pub speed: usize,
+}
+
+/// What a text prompt is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PromptKind {
+    /// Editing a setup field.
+    Edit(Field),
+    /// The directory to export SVG charts to.
+    Export,
+    /// The file to save the study to.
+    Save,
+}
+
+/// A line of text being typed.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Prompt {
+    /// What it is for.
+    pub kind: PromptKind,
+    /// The text so far.
+    pub buffer: String,
+}
+
+/// The state of the run.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RunState {
+    /// Nothing run for this generation yet.
+    Idle,
+    /// Running.
+    Running {
+        /// Points in all.
+        total: usize,
+        /// Points reused from earlier runs.
+        reused: usize,
+        /// The engine's latest progress.
+        progress: Option<Progress>,
+    },
+    /// The run ended.
+    Finished {
+        /// Points evaluated.
+        evaluated: usize,
+        /// Failed points (evaluated or reused).
+        failed: usize,
+        /// Points reused.
+        reused: usize,
+        /// Wall-clock seconds.
+        wall_s: f64,
+        /// True when cancelled.
+        cancelled: bool,
+    },
+}
+
+/// A message to the user in the status line.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Notice {
+    /// Information.
+    Info(String),
+    /// An error.
+    Error(String),
+}
+
+/// What the runtime must do after an update.
+#[derive(Clone, Debug)]
+pub enum Effect {
+    /// Start a run (cancelling any running one).
+    Run(RunRequest),
+    /// Cancel the running run.
+    Cancel,
+    /// Export the SVG charts into a directory.
+    Export(PathBuf),
+    /// Write the study to a sweep file.
+    Save {
+        /// The file.
+        path: PathBuf,
+        /// The sweep text.
+        text: String,
+    },
+    /// Leave the workstation.
+    Quit,
+}
+
+/// Everything that can happen to the workstation.
+#[derive(Clone, Debug)]
+pub enum Message {
+    /// A key was pressed.
+    Key(KeyEvent),
+    /// The worker reported.
+    Worker(Generational<WorkerEvent>),
+    /// An export finished: the files written, or why not.
+    Exported(Result<Vec<PathBuf>, String>),
+    /// A save finished: the file, or why not.
+    Saved(Result<PathBuf, String>),
+    /// The terminal was resized: only draw again.
+    Redraw,
+}
+
+/// The workstation's state.
+#[derive(Debug)]
+pub struct App {
+    /// The study.
+    pub setup: Setup,
+    /// Generation of the study: bumped by every edit that changes it.
+    pub generation: u64,
+    /// Records of the current generation by flat point id.
+    pub records: Vec<Option<PointRecord>>,
+    /// Records of every run so far by input key (for reuse).
+    pub cache: HashMap<String, PointRecord>,
+    /// Modes tracked across the grid (after a run finished).
+    pub tracked: Option<TrackedSweep>,
+    /// The run.
+    pub run: RunState,
+    /// The grid cursor.
+    pub cursor: Cursor,
+    /// The charts' axis.
+    pub axis: ChartAxis,
+    /// The focused pane.
+    pub focus: Pane,
+    /// The selected setup field.
+    pub field: usize,
+    /// The selected row of the mode table.
+    pub mode_row: usize,
+    /// An open prompt.
+    pub prompt: Option<Prompt>,
+    /// Whether the key help is shown.
+    pub help: bool,
+    /// The latest notice.
+    pub notice: Option<Notice>,
+    /// Colour index of every mode label seen (stable for the session).
+    pub colours: BTreeMap<String, usize>,
+    /// Default export directory.
+    pub export_dir: String,
+}
+
+impl App {
+    /// A workstation on `setup`.
+    #[must_use]
+    pub fn new(setup: Setup) -> Self {
+        let n = setup.spec().grid.len();
+        Self {
+            setup,
+            generation: 0,
+            records: vec![None; n],
+            cache: HashMap::new(),
+            tracked: None,
+            run: RunState::Idle,
+            cursor: Cursor::default(),
+            axis: ChartAxis::Tilt,
+            focus: Pane::Setup,
+            field: 0,
+            mode_row: 0,
+            prompt: None,
+            help: false,
+            notice: None,
+            colours: BTreeMap::new(),
+            export_dir: "tiltsweep-charts".into(),
+        }
+    }
+
+    /// True while a run of the current generation is going.
+    #[must_use]
+    pub fn is_running(&self) -> bool {
+        matches!(self.run, RunState::Running { .. })
+    }
+
+    /// The flat id of the cursor's point.
+    #[must_use]
+    pub fn cursor_id(&self) -> Option<usize> {
+        let grid = &self.setup.spec().grid;
+        let mut index = vec![0; grid.axes.len()];
+        index[0] = self.cursor.tilt;
+        if index.len() > 1 {
+            index[1] = self.cursor.speed;
+        }
+        grid.id_of(self.cursor.case, &index)
+    }
+
+    /// The label of mode `mode` of point `id`: tracked across the grid when available, else
+    /// the point's own.
+    #[must_use]
+    pub fn mode_label(&self, id: usize, mode: usize) -> Option<&str> {
+        if let Some(label) = self.tracked.as_ref().and_then(|t| t.label(id, mode)) {
+            return Some(label);
+        }
+        self.records
+            .get(id)?
+            .as_ref()?
+            .modes()
+            .get(mode)
+            .map(|m| m.label.as_str())
+    }
+
+    /// Points done of the current generation, and how many of them failed.
+    #[must_use]
+    pub fn done_and_failed(&self) -> (usize, usize) {
+        let done = self.records.iter().flatten().count();
+        let failed = self.records.iter().flatten().filter(|r| !r.is_ok()).count();
+        (done, failed)
+    }
+
+    fn clamp_cursor(&mut self) {
+        let grid = &self.setup.spec().grid;
+        let shape = grid.shape();
+        self.cursor.case = self.cursor.case.min(grid.cases.len().saturating_sub(1));
+        self.cursor.tilt = self.cursor.tilt.min(shape[0].saturating_sub(1));
+        self.cursor.speed = self
+            .cursor
+            .speed
+            .min(shape.get(1).map_or(0, |n| n.saturating_sub(1)));
+    }
+
+    fn assign_colours(&mut self, id: usize) {
+        let labels: Vec<String> = (0..self.records[id].as_ref().map_or(0, |r| r.modes().len()))
+            .filter_map(|m| self.mode_label(id, m).map(str::to_string))
+            .collect();
+        for label in labels {
+            let next = self.colours.len();
+            self.colours.entry(label).or_insert(next);
+        }
+    }
+
+    fn retrack(&mut self) {
+        self.tracked = track_sweep(
+            &self.setup.spec().grid,
+            &self.records,
+            &TrackingOptions::default(),
+        )
+        .ok();
+        for id in 0..self.records.len() {
+            self.assign_colours(id);
+        }
+    }
+
+    /// Starts a new generation after the study changed: results in flight become stale.
+    fn new_generation(&mut self, effects: &mut Vec<Effect>) {
+        if self.is_running() {
+            effects.push(Effect::Cancel);
+        }
+        self.generation += 1;
+        self.records = vec![None; self.setup.spec().grid.len()];
+        self.tracked = None;
+        self.run = RunState::Idle;
+        self.clamp_cursor();
+    }
+
+    fn run_request(&self) -> RunRequest {
+        RunRequest {
+            generation: self.generation,
+            spec: Arc::new(self.setup.spec().clone()),
+            base_dir: self.setup.base_dir.clone(),
+            cache: Arc::new(self.cache.clone()),
+        }
+    }
+
+    /// Applies a message; returns what the runtime must do.
+    pub fn update(&mut self, message: Message) -> Vec<Effect> {
+        let mut effects = Vec::new();
+        match message {
+            Message::Key(key) => self.key(key, &mut effects),
+            Message::Worker(event) => self.worker(event),
+            Message::Exported(Ok(files)) => {
+                let dir = files
+                    .first()
+                    .and_then(|f| f.parent())
+                    .map_or_else(String::new, |d| d.display().to_string());
+                self.notice = Some(Notice::Info(format!(
+                    "exported {} SVG charts to {dir}",
+                    files.len()
+                )));
+            }
+            Message::Exported(Err(e)) => self.notice = Some(Notice::Error(e)),
+            Message::Saved(Ok(path)) => {
+                self.notice = Some(Notice::Info(format!(
+                    "saved the study to {}",
+                    path.display()
+                )));
+            }
+            Message::Saved(Err(e)) => self.notice = Some(Notice::Error(e)),
+            Message::Redraw => {}
+        }
+        effects
+    }
+
+    fn worker(&mut self, event: Generational<WorkerEvent>) {
+        if event.generation != self.generation {
+            return; // stale: the study changed since this run started
+        }
+        match event.value {
+            WorkerEvent::Started { total, reused } => {
+                self.run = RunState::Running {
+                    total,
+                    reused,
+                    progress: None,
+                };
+            }
+            WorkerEvent::Point { id, key, record } => {
+                if let Some(slot) = self.records.get_mut(id) {
+                    self.cache.insert(key, (*record).clone());
+                    *slot = Some(*record);
+                    self.assign_colours(id);
+                }
+            }
+            WorkerEvent::Progress(p) => {
+                if let RunState::Running { progress, .. } = &mut self.run {
+                    *progress = Some(p);
+                }
+            }
+            WorkerEvent::Finished {
+                evaluated,
+                failed: _,
+                wall_s,
+                cancelled,
+            } => {
+                let reused = match self.run {
+                    RunState::Running { reused, .. } => reused,
+                    _ => 0,
+                };
+                let (_, failed) = self.done_and_failed();
+                self.run = RunState::Finished {
+                    evaluated,
+                    failed,
+                    reused,
+                    wall_s,
+                    cancelled,
+                };
+                self.retrack();
+            }
+            WorkerEvent::Error(e) => {
+                self.notice = Some(Notice::Error(format!("run stopped: {e}")));
+                self.run = RunState::Idle;
+            }
+        }
+    }
+
+    fn key(&mut self, key: KeyEvent, effects: &mut Vec<Effect>) {
+        if key.kind == KeyEventKind::Release {
+            return;
+        }
+        if key.modifiers.contains(KeyModifiers::CONTROL) && key.code == KeyCode::Char('c') {
+            effects.push(Effect::Quit);
+            return;
+        }
+        if self.prompt.is_some() {
+            self.prompt_key(key, effects);
+            return;
+        }
+        if self.help {
+            // Any key closes the help; q still quits.
+            self.help = false;
+            if key.code == KeyCode::Char('q') {
+                effects.push(Effect::Quit);
+            }
+            return;
+        }
+        match key.code {
+            KeyCode::Char('q') => effects.push(Effect::Quit),
+            KeyCode::Char('?') => self.help = true,
+            KeyCode::Tab => self.focus = self.focus.next(),
+            KeyCode::BackTab => self.focus = self.focus.previous(),
+            KeyCode::Char('r') => {
+                self.notice = None;
+                // A rerun is a new generation (results of a run still going become stale);
+                // records already computed come back from the cache as reused.
+                self.generation += 1;
+                self.records = vec![None; self.setup.spec().grid.len()];
+                self.tracked = None;
+                effects.push(Effect::Run(self.run_request()));
+                self.run = RunState::Running {
+                    total: self.records.len(),
+                    reused: 0,
+                    progress: None,
+                };
+            }
+            KeyCode::Esc => {
+                if self.is_running() {
+                    effects.push(Effect::Cancel);
+                    self.notice = Some(Notice::Info("cancelling the run".into()));
+                } else {
+                    self.notice = None;
+                }
+            }
+            KeyCode::Char('a') => {
+                self.axis = match self.axis {
+                    ChartAxis::Tilt => ChartAxis::Speed,
+                    ChartAxis::Speed => ChartAxis::Tilt,
+                };
+            }
+            KeyCode::Char('c') => {
+                let cases = self.setup.spec().grid.cases.len().max(1);
+                self.cursor.case = (self.cursor.case + 1) % cases;
+            }
+            KeyCode::Char('e') => {
+                self.prompt = Some(Prompt {
+                    kind: PromptKind::Export,
+                    buffer: self.export_dir.clone(),
+                });
+            }
+            KeyCode::Char('s') => {
+                let default = if self.setup.file.ends_with(".toml") {
+                    self.setup.file.clone()
+                } else {
+                    "study.toml".into()
+                };
+                self.prompt = Some(Prompt {
+                    kind: PromptKind::Save,
+                    buffer: default,
+                });
+            }
+            KeyCode::Enter if self.focus == Pane::Setup => {
+                let field = Field::ALL[self.field];
+                self.prompt = Some(Prompt {
+                    kind: PromptKind::Edit(field),
+                    buffer: self.setup.text(field).to_string(),
+                });
+            }
+            code => self.navigate(code),
+        }
+    }
+
+    fn navigate(&mut self, code: KeyCode) {
+        let (dx, dy): (isize, isize) = match code {
+            KeyCode::Left | KeyCode::Char('h') => (-1, 0),
+            KeyCode::Right | KeyCode::Char('l') => (1, 0),
+            KeyCode::Up | KeyCode::Char('k') => (0, -1),
+            KeyCode::Down | KeyCode::Char('j') => (0, 1),
+            _ => return,
+        };
+        let step = |i: usize, d: isize, n: usize| -> usize {
+            i.saturating_add_signed(d).min(n.saturating_sub(1))
+        };
+        match self.focus {
+            Pane::Setup => self.field = step(self.field, dy, Field::ALL.len()),
+            Pane::Modes => {
+                let n = self
+                    .cursor_id()
+                    .and_then(|id| self.records[id].as_ref())
+                    .map_or(0, |r| r.modes().len());
+                self.mode_row = step(self.mode_row, dy, n);
+            }
+            Pane::Charts | Pane::Map => {
+                let shape = self.setup.spec().grid.shape();
+                self.cursor.tilt = step(self.cursor.tilt, dx, shape[0]);
+                // The map draws speed upwards: Up raises the speed.
+                self.cursor.speed =
+                    step(self.cursor.speed, -dy, shape.get(1).copied().unwrap_or(1));
+            }
+        }
+    }
+
+    fn prompt_key(&mut self, key: KeyEvent, effects: &mut Vec<Effect>) {
+        let Some(prompt) = self.prompt.as_mut() else {
+            return;
+        };
+        match key.code {
+            KeyCode::Esc => self.prompt = None,
+            KeyCode::Backspace => {
+                prompt.buffer.pop();
+            }
+            KeyCode::Char(c) => prompt.buffer.push(c),
+            KeyCode::Enter => {
+                let Some(prompt) = self.prompt.take() else {
+                    return;
+                };
+                match prompt.kind {
+                    PromptKind::Edit(field) => {
+                        let before = self.setup.spec().hash().to_string();
+                        match self.setup.set(field, &prompt.buffer) {
+                            Ok(()) => {
+                                self.notice = None;
+                                if self.setup.spec().hash() != before
+                                    || self.records.len() != self.setup.spec().grid.len()
+                                {
+                                    self.new_generation(effects);
+                                }
+                            }
+                            Err(e) => {
+                                self.notice = Some(Notice::Error(e.to_string()));
+                                self.prompt = Some(prompt);
+                            }
+                        }
+                    }
+                    PromptKind::Export => {
+                        self.export_dir.clone_from(&prompt.buffer);
+                        effects.push(Effect::Export(PathBuf::from(prompt.buffer)));
+                    }
+                    PromptKind::Save => match self.setup.to_sweep_text() {
+                        Ok(text) => effects.push(Effect::Save {
+                            path: PathBuf::from(prompt.buffer),
+                            text,
+                        }),
+                        Err(e) => self.notice = Some(Notice::Error(e.to_string())),
+                    },
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// Writes the SVG charts of the current results into `dir` (the headless charts).
+    pub fn export(&self, dir: &std::path::Path) -> Result<Vec<PathBuf>, String> {
+        let grid = &self.setup.spec().grid;
+        if self.records.iter().all(Option::is_none) {
+            return Err("nothing to export yet: press r to run the study".into());
+        }
+        let tracked = match &self.tracked {
+            Some(t) => t.clone(),
+            None => track_sweep(grid, &self.records, &TrackingOptions::default())
+                .map_err(|e| e.to_string())?,
+        };
+        crate::sweep::charts::render_sweep_charts(dir, grid, &self.records, &tracked)
+            .map_err(|e| e.to_string())
+    }
+}

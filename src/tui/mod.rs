@@ -1,0 +1,134 @@
+//! The terminal workstation (ratatui): set up a study, run it on all cores, watch it fill in,
+//! explore the grid and export charts.
+//!
+//! The Elm architecture: [`app::App`] is the model, [`app::Message`] the messages,
+//! [`app::App::update`] the update (returning [`app::Effect`]s) and [`view::view`] the pure
+//! view. This module is the runtime: an input thread and the study's worker thread send one
+//! event enum over one channel; the loop drains the channel, updates, carries out the effects
+//! and redraws at most about 30 times a second, and only when something happened. The sweep
+//! runs on the engine's rayon pool on its own thread ([`worker`]), so keys are answered while
+//! every core computes. The terminal is restored on quit, on error and on panic (ratatui's
+//! `init` installs a panic hook that restores it).
+
+pub mod app;
+pub mod setup;
+pub mod view;
+pub mod worker;
+
+use app::{App, Effect, Message};
+use std::path::Path;
+use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, channel};
+use std::time::{Duration, Instant};
+
+/// Shortest time between two redraws (about 30 frames per second).
+const FRAME_INTERVAL: Duration = Duration::from_millis(33);
+
+/// Why the workstation stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum TuiError {
+    /// The study could not be loaded.
+    #[error("{0}")]
+    Input(#[from] crate::model::input::InputError),
+    /// The terminal failed.
+    #[error("terminal: {0}")]
+    Terminal(#[from] std::io::Error),
+}
+
+/// Opens the workstation on a sweep file, or on the built-in default study.
+pub fn run(sweep: Option<&Path>) -> Result<(), TuiError> {
+    let setup = match sweep {
+        Some(path) => setup::Setup::from_file(path)?,
+        None => setup::Setup::default_study()?,
+    };
+    let mut app = App::new(setup);
+    let mut terminal = ratatui::try_init()?;
+    let result = event_loop(&mut app, &mut terminal);
+    ratatui::restore();
+    result
+}
+
+fn wrap_worker(event: worker::Generational<worker::WorkerEvent>) -> Message {
+    Message::Worker(event)
+}
+
+fn spawn_input(events: Sender<Message>) -> std::io::Result<()> {
+    std::thread::Builder::new()
+        .name("tiltsweep-input".into())
+        .spawn(move || {
+            loop {
+                match crossterm::event::read() {
+                    Ok(crossterm::event::Event::Key(key)) => {
+                        if events.send(Message::Key(key)).is_err() {
+                            return;
+                        }
+                    }
+                    Ok(_) => {
+                        // A resize (or anything else): draw again.
+                        if events.send(Message::Redraw).is_err() {
+                            return;
+                        }
+                    }
+                    Err(_) => return,
+                }
+            }
+        })?;
+    Ok(())
+}
+
+fn event_loop(app: &mut App, terminal: &mut ratatui::DefaultTerminal) -> Result<(), TuiError> {
+    let (events, inbox): (Sender<Message>, Receiver<Message>) = channel();
+    spawn_input(events.clone())?;
+    let mut running: Option<worker::RunHandle> = None;
+    let mut dirty = true;
+    let mut last_draw = Instant::now() - FRAME_INTERVAL;
+    loop {
+        if dirty && last_draw.elapsed() >= FRAME_INTERVAL {
+            terminal.draw(|frame| view::view(app, frame))?;
+            last_draw = Instant::now();
+            dirty = false;
+        }
+        let wait = if dirty {
+            FRAME_INTERVAL.saturating_sub(last_draw.elapsed())
+        } else {
+            Duration::from_millis(500)
+        };
+        let first = match inbox.recv_timeout(wait) {
+            Ok(m) => m,
+            Err(RecvTimeoutError::Timeout) => continue,
+            Err(RecvTimeoutError::Disconnected) => return Ok(()),
+        };
+        // Drain everything that arrived before drawing again.
+        for message in std::iter::once(first).chain(inbox.try_iter()) {
+            dirty = true;
+            for effect in app.update(message) {
+                match effect {
+                    Effect::Quit => return Ok(()),
+                    Effect::Cancel => {
+                        if let Some(handle) = &running {
+                            handle.cancel();
+                        }
+                    }
+                    Effect::Run(request) => {
+                        if let Some(old) = running.take() {
+                            old.cancel();
+                        }
+                        running = Some(worker::start(request, events.clone(), wrap_worker)?);
+                    }
+                    Effect::Export(dir) => {
+                        let result = app.export(&dir);
+                        let _ = events.send(Message::Exported(result));
+                    }
+                    Effect::Save { path, text } => {
+                        let result = std::fs::write(&path, text)
+                            .map(|()| path.clone())
+                            .map_err(|e| format!("{}: {e}", path.display()));
+                        let _ = events.send(Message::Saved(result));
+                    }
+                }
+            }
+        }
+        if running.as_ref().is_some_and(worker::RunHandle::is_finished) {
+            running = None;
+        }
+    }
+}

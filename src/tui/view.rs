@@ -1,0 +1,655 @@
+//! The pure view: draws an [`App`] into a frame and changes nothing.
+//!
+//! Layout: setup (left) and the frequency and damping charts (right) on top; the least-damping
+//! map (left) and the cursor's mode table (right) below; a status line with progress and key
+//! hints at the bottom. `?` lays the key help over it; a prompt appears above the status line.
+
+use super::app::{App, ChartAxis, Notice, Pane, PromptKind, RunState};
+use super::setup::{Field, format_number};
+use ratatui::Frame;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::{Color, Modifier, Style};
+use ratatui::symbols::Marker;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{
+    Axis, Block, Borders, Cell, Chart, Clear, Dataset, GraphType, Paragraph, Row, Table, Wrap,
+};
+
+/// The smallest terminal the workstation draws in.
+pub const MIN_WIDTH: u16 = 80;
+/// The smallest terminal height.
+pub const MIN_HEIGHT: u16 = 24;
+
+/// Mode colours, by the label's colour index (readable on dark and light backgrounds).
+const PALETTE: [Color; 10] = [
+    Color::Rgb(31, 119, 180),
+    Color::Rgb(255, 127, 14),
+    Color::Rgb(44, 160, 44),
+    Color::Rgb(214, 39, 40),
+    Color::Rgb(148, 103, 189),
+    Color::Rgb(140, 86, 75),
+    Color::Rgb(227, 119, 194),
+    Color::Rgb(127, 127, 127),
+    Color::Rgb(188, 189, 34),
+    Color::Rgb(23, 190, 207),
+];
+
+/// The key help.
+pub const KEYS: [(&str, &str); 17] = [
+    ("Tab / Shift-Tab", "next / previous pane"),
+    (
+        "arrows, h j k l",
+        "move: setup field, grid cursor, mode row",
+    ),
+    (
+        "Enter",
+        "edit the selected setup field (Enter applies, Esc cancels)",
+    ),
+    ("r", "run the study (rerun reuses unchanged points)"),
+    ("Esc", "cancel the run, a prompt or a message"),
+    ("a", "switch the chart axis: tilt or speed"),
+    ("c", "next case"),
+    ("e", "export the SVG charts to a directory"),
+    ("s", "save the study as a sweep file"),
+    ("?", "this help (any key closes it)"),
+    ("q, Ctrl-C", "quit"),
+    ("axes", "tilt 0 = helicopter, 90 = airplane mode"),
+    ("ranges", "start:stop:step or a comma list"),
+    ("cases", "names; an inflow model name makes a case"),
+    ("map", "least damping (1/s): red unstable, green stable"),
+    ("map marks", "[] cursor, . pending, x failed"),
+    ("threads", "a number or auto (one per core)"),
+];
+
+fn focused_block(title: String, focused: bool) -> Block<'static> {
+    let style = if focused {
+        Style::default().fg(Color::Yellow)
+    } else {
+        Style::default()
+    };
+    Block::default()
+        .borders(Borders::ALL)
+        .border_style(style)
+        .title(title)
+}
+
+/// Draws the workstation.
+pub fn view(app: &App, frame: &mut Frame<'_>) {
+    let area = frame.area();
+    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
+        let text = format!(
+            "The terminal is {}x{}; tiltsweep needs at least {MIN_WIDTH}x{MIN_HEIGHT}. \
+             Enlarge the window, or press q to quit.",
+            area.width, area.height
+        );
+        frame.render_widget(Paragraph::new(text).wrap(Wrap { trim: true }), area);
+        return;
+    }
+    let [main, prompt_area, status] = Layout::vertical([
+        Constraint::Min(10),
+        Constraint::Length(u16::from(app.prompt.is_some())),
+        Constraint::Length(2),
+    ])
+    .areas(area);
+    let [top, bottom] =
+        Layout::vertical([Constraint::Percentage(55), Constraint::Percentage(45)]).areas(main);
+    let [setup_area, charts_area] =
+        Layout::horizontal([Constraint::Length(44), Constraint::Min(30)]).areas(top);
+    let [map_area, modes_area] =
+        Layout::horizontal([Constraint::Percentage(40), Constraint::Percentage(60)]).areas(bottom);
+    setup_pane(app, frame, setup_area);
+    charts_pane(app, frame, charts_area);
+    map_pane(app, frame, map_area);
+    modes_pane(app, frame, modes_area);
+    if app.prompt.is_some() {
+        prompt_line(app, frame, prompt_area);
+    }
+    status_line(app, frame, status);
+    if app.help {
+        help_popup(frame, area);
+    }
+}
+
+fn setup_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
+    let focused = app.focus == Pane::Setup;
+    let spec = app.setup.spec();
+    let rows: Vec<Row> = Field::ALL
+        .iter()
+        .enumerate()
+        .map(|(i, field)| {
+            let style = if focused && i == app.field {
+                Style::default().add_modifier(Modifier::REVERSED)
+            } else {
+                Style::default()
+            };
+            Row::new(vec![
+                Cell::from(app.setup.label(*field)),
+                Cell::from(app.setup.text(*field).to_string()),
+            ])
+            .style(style)
+        })
+        .collect();
+    let shape = spec.grid.shape();
+    let title = format!(
+        " Setup: {} points ({} x {} x {} cases) ",
+        spec.grid.len(),
+        shape[0],
+        shape.get(1).copied().unwrap_or(1),
+        spec.grid.cases.len()
+    );
+    let table = Table::new(rows, [Constraint::Length(25), Constraint::Min(10)])
+        .block(focused_block(title, focused));
+    frame.render_widget(table, area);
+}
+
+/// One chart's series: (label, colour index, points).
+type Series = (String, usize, Vec<(f64, f64)>);
+
+/// Frequency and damping series along the cursor's grid line.
+fn line_series(app: &App) -> (Vec<Series>, Vec<Series>) {
+    let grid = &app.setup.spec().grid;
+    let along = app.axis.index();
+    let Some(axis) = grid.axes.get(along) else {
+        return (Vec::new(), Vec::new());
+    };
+    let mut index = vec![0; grid.axes.len()];
+    index[0] = app.cursor.tilt;
+    if index.len() > 1 {
+        index[1] = app.cursor.speed;
+    }
+    let mut frequency: Vec<Series> = Vec::new();
+    let mut damping: Vec<Series> = Vec::new();
+    for (position, x) in axis.values.iter().enumerate() {
+        index[along] = position;
+        let Some(id) = grid.id_of(app.cursor.case, &index) else {
+            continue;
+        };
+        let Some(record) = app.records.get(id).and_then(Option::as_ref) else {
+            continue;
+        };
+        for (m, mode) in record.modes().iter().enumerate() {
+            let label = app.mode_label(id, m).unwrap_or(&mode.label);
+            let colour = app.colours.get(label).copied().unwrap_or(0);
+            for (list, y) in [
+                (&mut frequency, mode.frequency_hz),
+                (&mut damping, mode.damping_per_s),
+            ] {
+                if !y.is_finite() {
+                    continue;
+                }
+                match list.iter_mut().find(|s| s.0 == label) {
+                    Some(series) => series.2.push((*x, y)),
+                    None => list.push((label.to_string(), colour, vec![(*x, y)])),
+                }
+            }
+        }
+    }
+    (frequency, damping)
+}
+
+fn bounds(series: &[Series], include_zero: bool) -> [f64; 2] {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for (_, _, points) in series {
+        for (_, y) in points {
+            lo = lo.min(*y);
+            hi = hi.max(*y);
+        }
+    }
+    if include_zero {
+        lo = lo.min(0.0);
+        hi = hi.max(0.0);
+    }
+    if !lo.is_finite() || !hi.is_finite() {
+        return [0.0, 1.0];
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-6);
+    [lo - pad, hi + pad]
+}
+
+fn line_chart<'a>(
+    title: String,
+    y_title: &'a str,
+    series: &'a [Series],
+    zero_line: &'a [(f64, f64)],
+    x_bounds: [f64; 2],
+    x_title: &'a str,
+    focused: bool,
+) -> Chart<'a> {
+    let y_bounds = bounds(series, !zero_line.is_empty());
+    let mut datasets: Vec<Dataset<'a>> = Vec::new();
+    if !zero_line.is_empty() {
+        datasets.push(
+            Dataset::default()
+                .marker(Marker::Braille)
+                .graph_type(GraphType::Line)
+                .style(Style::default().fg(Color::DarkGray))
+                .data(zero_line),
+        );
+    }
+    for (label, colour, points) in series {
+        datasets.push(
+            Dataset::default()
+                .name(label.as_str())
+                .marker(Marker::Braille)
+                .graph_type(GraphType::Line)
+                .style(Style::default().fg(PALETTE[colour % PALETTE.len()]))
+                .data(points),
+        );
+    }
+    let label = |x: f64| Span::raw(format_number((x * 100.0).round() / 100.0));
+    Chart::new(datasets)
+        .block(focused_block(title, focused))
+        .x_axis(
+            Axis::default()
+                .title(x_title)
+                .bounds(x_bounds)
+                .labels([label(x_bounds[0]), label(x_bounds[1])]),
+        )
+        .y_axis(
+            Axis::default()
+                .title(y_title)
+                .bounds(y_bounds)
+                .labels([label(y_bounds[0]), label(y_bounds[1])]),
+        )
+        .hidden_legend_constraints((Constraint::Percentage(40), Constraint::Percentage(60)))
+}
+
+fn charts_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
+    let focused = app.focus == Pane::Charts;
+    let spec = app.setup.spec();
+    let grid = &spec.grid;
+    let along = app.axis.index();
+    let axis = &grid.axes[along.min(grid.axes.len() - 1)];
+    let (lo, hi) = axis
+        .values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(*x), b.max(*x))
+        });
+    let x_bounds = if hi > lo {
+        [lo, hi]
+    } else {
+        [lo - 1.0, lo + 1.0]
+    };
+    let (frequency, damping) = line_series(app);
+    let fixed = match app.axis {
+        ChartAxis::Tilt => format!(
+            "{} = {}",
+            grid.axes.get(1).map_or("speed", |a| a.name.as_str()),
+            grid.axes
+                .get(1)
+                .and_then(|a| a.values.get(app.cursor.speed))
+                .map_or_else(String::new, |v| format_number(*v))
+        ),
+        ChartAxis::Speed => format!(
+            "tilt = {} deg",
+            grid.axes[0]
+                .values
+                .get(app.cursor.tilt)
+                .map_or_else(String::new, |v| format_number(*v))
+        ),
+    };
+    let case = grid.cases.get(app.cursor.case).map_or("", String::as_str);
+    let zero = [(x_bounds[0], 0.0), (x_bounds[1], 0.0)];
+    let [f_area, d_area] =
+        Layout::vertical([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(area);
+    let x_title = axis.name.as_str();
+    frame.render_widget(
+        line_chart(
+            format!(" Frequency (Hz) vs {x_title}, {case}, {fixed} "),
+            "Hz",
+            &frequency,
+            &[],
+            x_bounds,
+            x_title,
+            focused,
+        ),
+        f_area,
+    );
+    frame.render_widget(
+        line_chart(
+            format!(" Damping (1/s) vs {x_title} "),
+            "1/s",
+            &damping,
+            &zero,
+            x_bounds,
+            x_title,
+            focused,
+        ),
+        d_area,
+    );
+}
+
+/// The least damping (1/s) of a point's modes.
+fn least_damping(app: &App, id: usize) -> Option<f64> {
+    let record = app.records.get(id)?.as_ref()?;
+    record
+        .modes()
+        .iter()
+        .map(|m| m.damping_per_s)
+        .filter(|d| d.is_finite())
+        .reduce(f64::min)
+}
+
+fn damping_colour(d: f64, scale: f64) -> Color {
+    let t = (d.abs() / scale).clamp(0.0, 1.0);
+    let level = (80.0 + 175.0 * t) as u8;
+    if d < 0.0 {
+        Color::Rgb(level, 30, 30)
+    } else {
+        Color::Rgb(30, level, 60)
+    }
+}
+
+fn map_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
+    let focused = app.focus == Pane::Map;
+    let grid = &app.setup.spec().grid;
+    let shape = grid.shape();
+    let (n_tilt, n_speed) = (shape[0], shape.get(1).copied().unwrap_or(1));
+    let case = grid.cases.get(app.cursor.case).map_or("", String::as_str);
+    let block = focused_block(format!(" Least damping (1/s), {case} "), focused);
+    let inner = block.inner(area);
+    frame.render_widget(block, area);
+    if inner.width < 4 || inner.height < 3 || n_tilt == 0 || n_speed == 0 {
+        return;
+    }
+    let mut index = vec![0; grid.axes.len()];
+    let mut values = vec![None; n_tilt * n_speed];
+    let mut scale = 0.0_f64;
+    let mut failed = vec![false; n_tilt * n_speed];
+    for s in 0..n_speed {
+        for t in 0..n_tilt {
+            index[0] = t;
+            if index.len() > 1 {
+                index[1] = s;
+            }
+            if let Some(id) = grid.id_of(app.cursor.case, &index) {
+                let d = least_damping(app, id);
+                if let Some(d) = d {
+                    scale = scale.max(d.abs());
+                }
+                values[s * n_tilt + t] = d;
+                failed[s * n_tilt + t] = app
+                    .records
+                    .get(id)
+                    .and_then(Option::as_ref)
+                    .is_some_and(|r| !r.is_ok());
+            }
+        }
+    }
+    let label_width: u16 = 6;
+    let rows_available = inner.height.saturating_sub(2).max(1) as usize;
+    let cols_available = inner.width.saturating_sub(label_width) as usize;
+    let cell_width = (cols_available / n_tilt).clamp(1, 4);
+    let shown_cols = n_tilt.min(cols_available / cell_width).max(1);
+    let shown_rows = n_speed.min(rows_available);
+    let mut lines: Vec<Line> = Vec::new();
+    for row in 0..shown_rows {
+        // Highest speed at the top.
+        let s = n_speed - 1 - row * n_speed / shown_rows;
+        let speed = grid
+            .axes
+            .get(1)
+            .and_then(|a| a.values.get(s))
+            .copied()
+            .unwrap_or(0.0);
+        let mut spans = vec![Span::raw(format!("{:>5} ", format_number(speed)))];
+        for col in 0..shown_cols {
+            let t = col * n_tilt / shown_cols;
+            let at_cursor = t == app.cursor.tilt && s == app.cursor.speed;
+            let k = s * n_tilt + t;
+            let (text, style) = match values[k] {
+                Some(d) => ("█", Style::default().fg(damping_colour(d, scale.max(1e-9)))),
+                None if failed[k] => ("x", Style::default().fg(Color::Magenta)),
+                None => ("·", Style::default().fg(Color::DarkGray)),
+            };
+            let cell = if at_cursor {
+                let body = if cell_width >= 2 {
+                    format!("[{}]", text.repeat(cell_width.saturating_sub(2)))
+                } else {
+                    "+".into()
+                };
+                Span::styled(
+                    body,
+                    style.add_modifier(Modifier::REVERSED | Modifier::BOLD),
+                )
+            } else {
+                Span::styled(text.repeat(cell_width), style)
+            };
+            spans.push(cell);
+        }
+        lines.push(Line::from(spans));
+    }
+    let tilt = &grid.axes[0].values;
+    lines.push(Line::from(format!(
+        "{:>6}tilt {}..{} deg",
+        "",
+        tilt.first().map_or_else(String::new, |v| format_number(*v)),
+        tilt.last().map_or_else(String::new, |v| format_number(*v)),
+    )));
+    let cursor_text = app.cursor_id().map_or_else(String::new, |id| {
+        let tilt = tilt.get(app.cursor.tilt).copied().unwrap_or(0.0);
+        match least_damping(app, id) {
+            Some(d) => format!(
+                "cursor: tilt {} deg, least damping {:.3} 1/s",
+                format_number(tilt),
+                d
+            ),
+            None => format!("cursor: tilt {} deg, not computed", format_number(tilt)),
+        }
+    });
+    lines.push(Line::from(cursor_text));
+    frame.render_widget(Paragraph::new(lines), inner);
+}
+
+fn modes_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
+    let focused = app.focus == Pane::Modes;
+    let grid = &app.setup.spec().grid;
+    let id = app.cursor_id();
+    let point = id.map(|id| grid.point(id));
+    let title = point.as_ref().map_or_else(
+        || " Modes ".to_string(),
+        |p| {
+            format!(
+                " Modes at tilt {} deg, {} {}, {} ",
+                format_number(p.tilt_deg),
+                grid.speed_unit.axis_name(),
+                format_number(p.speed.value),
+                p.case_name
+            )
+        },
+    );
+    let block = focused_block(title, focused);
+    let record = id.and_then(|id| app.records.get(id).and_then(Option::as_ref));
+    let Some(record) = record else {
+        let text = if app.is_running() {
+            "waiting for this point"
+        } else {
+            "not computed: press r to run the study"
+        };
+        frame.render_widget(Paragraph::new(text).block(block), area);
+        return;
+    };
+    if let crate::sweep::record::PointOutcome::Failed { stage, reason } = &record.outcome {
+        frame.render_widget(
+            Paragraph::new(format!("failed at {stage}: {reason}"))
+                .wrap(Wrap { trim: true })
+                .style(Style::default().fg(Color::Magenta))
+                .block(block),
+            area,
+        );
+        return;
+    }
+    let id = id.unwrap_or(0);
+    let header = Row::new([
+        "label",
+        "Hz",
+        "/rev",
+        "damp 1/s",
+        "ratio",
+        "dominant states",
+    ])
+    .style(Style::default().add_modifier(Modifier::BOLD));
+    let rows: Vec<Row> = record
+        .modes()
+        .iter()
+        .enumerate()
+        .map(|(m, mode)| {
+            let label = app.mode_label(id, m).unwrap_or(&mode.label).to_string();
+            let colour = PALETTE[app.colours.get(&label).copied().unwrap_or(0) % PALETTE.len()];
+            let dominant = mode
+                .dominant_states
+                .iter()
+                .take(3)
+                .map(|(name, share)| format!("{name} {share:.2}"))
+                .collect::<Vec<_>>()
+                .join(", ");
+            let mut style = if mode.damping_per_s < 0.0 {
+                Style::default().fg(Color::Red)
+            } else {
+                Style::default()
+            };
+            if focused && m == app.mode_row {
+                style = style.add_modifier(Modifier::REVERSED);
+            }
+            Row::new(vec![
+                Cell::from(Span::styled(label, Style::default().fg(colour))),
+                Cell::from(format!("{:.3}", mode.frequency_hz)),
+                Cell::from(format!("{:.3}", mode.frequency_per_rev)),
+                Cell::from(format!("{:.3}", mode.damping_per_s)),
+                Cell::from(format!("{:.4}", mode.damping_ratio)),
+                Cell::from(dominant),
+            ])
+            .style(style)
+        })
+        .collect();
+    let table = Table::new(
+        rows,
+        [
+            Constraint::Length(12),
+            Constraint::Length(8),
+            Constraint::Length(7),
+            Constraint::Length(9),
+            Constraint::Length(8),
+            Constraint::Min(10),
+        ],
+    )
+    .header(header)
+    .block(block);
+    frame.render_widget(table, area);
+}
+
+fn prompt_line(app: &App, frame: &mut Frame<'_>, area: Rect) {
+    let Some(prompt) = &app.prompt else {
+        return;
+    };
+    let what = match prompt.kind {
+        PromptKind::Edit(field) => format!("{}: ", app.setup.label(field)),
+        PromptKind::Export => "export SVG charts to directory: ".into(),
+        PromptKind::Save => "save the study to: ".into(),
+    };
+    let line = Line::from(vec![
+        Span::styled(what, Style::default().fg(Color::Yellow)),
+        Span::raw(prompt.buffer.clone()),
+        Span::styled("_", Style::default().add_modifier(Modifier::SLOW_BLINK)),
+        Span::styled(
+            "  (Enter apply, Esc cancel)",
+            Style::default().fg(Color::DarkGray),
+        ),
+    ]);
+    frame.render_widget(Paragraph::new(line), area);
+}
+
+fn format_duration(seconds: f64) -> String {
+    if !seconds.is_finite() {
+        return "?".into();
+    }
+    let s = seconds.round() as u64;
+    if s >= 3600 {
+        format!("{}h{:02}m", s / 3600, (s % 3600) / 60)
+    } else if s >= 60 {
+        format!("{}m{:02}s", s / 60, s % 60)
+    } else {
+        format!("{s}s")
+    }
+}
+
+fn status_line(app: &App, frame: &mut Frame<'_>, area: Rect) {
+    let (done, failed) = app.done_and_failed();
+    let state = match &app.run {
+        RunState::Idle => Span::raw(format!("ready: {} points; r runs", app.records.len())),
+        RunState::Running {
+            total,
+            reused,
+            progress,
+        } => {
+            let (rate, eta) = match progress {
+                Some(p) if p.rate_per_s > 0.0 => (
+                    format!("{:.1} pt/s", p.rate_per_s),
+                    format_duration(p.total.saturating_sub(p.done) as f64 / p.rate_per_s),
+                ),
+                _ => ("- pt/s".into(), "?".into()),
+            };
+            Span::styled(
+                format!(
+                    "running {done}/{total}  {rate}  ETA {eta}  {failed} failed  {reused} reused"
+                ),
+                Style::default().fg(Color::Cyan),
+            )
+        }
+        RunState::Finished {
+            evaluated,
+            failed,
+            reused,
+            wall_s,
+            cancelled,
+        } => Span::styled(
+            format!(
+                "{} {done}/{}: {evaluated} evaluated, {reused} reused, {failed} failed in {}",
+                if *cancelled { "cancelled" } else { "finished" },
+                app.records.len(),
+                format_duration(*wall_s)
+            ),
+            Style::default().fg(if *cancelled {
+                Color::Yellow
+            } else {
+                Color::Green
+            }),
+        ),
+    };
+    let notice = match &app.notice {
+        Some(Notice::Info(text)) => Span::raw(text.clone()),
+        Some(Notice::Error(text)) => Span::styled(text.clone(), Style::default().fg(Color::Red)),
+        None => Span::raw(""),
+    };
+    let hints = Span::styled(
+        "  Tab pane  hjkl move  Enter edit  r run  Esc cancel  a axis  c case  e export  s save  ? help  q quit",
+        Style::default().fg(Color::DarkGray),
+    );
+    let [first, second] =
+        Layout::vertical([Constraint::Length(1), Constraint::Length(1)]).areas(area);
+    frame.render_widget(Paragraph::new(Line::from(vec![state, hints])), first);
+    frame.render_widget(Paragraph::new(Line::from(notice)), second);
+}
+
+fn help_popup(frame: &mut Frame<'_>, area: Rect) {
+    let width = 72.min(area.width);
+    let height = (KEYS.len() as u16 + 2).min(area.height);
+    let popup = Rect {
+        x: area.x + (area.width - width) / 2,
+        y: area.y + (area.height - height) / 2,
+        width,
+        height,
+    };
+    let rows: Vec<Row> = KEYS
+        .iter()
+        .map(|(key, what)| Row::new([Cell::from(*key), Cell::from(*what)]))
+        .collect();
+    frame.render_widget(Clear, popup);
+    frame.render_widget(
+        Table::new(rows, [Constraint::Length(17), Constraint::Min(20)])
+            .block(Block::default().borders(Borders::ALL).title(" Keys ")),
+        popup,
+    );
+}
