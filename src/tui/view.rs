@@ -94,7 +94,7 @@ pub fn view(app: &App, frame: &mut Frame<'_>) {
     let [top, bottom] =
         Layout::vertical([Constraint::Percentage(55), Constraint::Percentage(45)]).areas(main);
     let [setup_area, charts_area] =
-        Layout::horizontal([Constraint::Length(44), Constraint::Min(30)]).areas(top);
+        Layout::horizontal([Constraint::Length(48), Constraint::Min(30)]).areas(top);
     let [map_area, modes_area] =
         Layout::horizontal([Constraint::Percentage(40), Constraint::Percentage(60)]).areas(bottom);
     setup_pane(app, frame, setup_area);
@@ -384,8 +384,11 @@ fn map_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
     let cell_width = (cols_available / n_tilt).clamp(1, 4);
     let shown_cols = n_tilt.min(cols_available / cell_width).max(1);
     let shown_rows = n_speed.min(rows_available);
+    let row_height = (rows_available / shown_rows).clamp(1, 2);
     let mut lines: Vec<Line> = Vec::new();
-    for row in 0..shown_rows {
+    for row in 0..shown_rows * row_height {
+        let repeat = row % row_height;
+        let row = row / row_height;
         // Highest speed at the top.
         let s = n_speed - 1 - row * n_speed / shown_rows;
         let speed = grid
@@ -394,7 +397,11 @@ fn map_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
             .and_then(|a| a.values.get(s))
             .copied()
             .unwrap_or(0.0);
-        let mut spans = vec![Span::raw(format!("{:>5} ", format_number(speed)))];
+        let mut spans = vec![if repeat == 0 {
+            Span::raw(format!("{:>5} ", format_number(speed)))
+        } else {
+            Span::raw(" ".repeat(6))
+        }];
         for col in 0..shown_cols {
             let t = col * n_tilt / shown_cols;
             let at_cursor = t == app.cursor.tilt && s == app.cursor.speed;
@@ -624,17 +631,20 @@ fn status_line(app: &App, frame: &mut Frame<'_>, area: Rect) {
         None => Span::raw(""),
     };
     let hints = Span::styled(
-        "  Tab pane  hjkl move  Enter edit  r run  Esc cancel  a axis  c case  e export  s save  ? help  q quit",
+        "Tab pane  hjkl move  Enter edit  r run  Esc cancel  a axis  c case  e export  s save  ? help  q quit",
         Style::default().fg(Color::DarkGray),
     );
     let [first, second] =
         Layout::vertical([Constraint::Length(1), Constraint::Length(1)]).areas(area);
-    frame.render_widget(Paragraph::new(Line::from(vec![state, hints])), first);
-    frame.render_widget(Paragraph::new(Line::from(notice)), second);
+    frame.render_widget(
+        Paragraph::new(Line::from(vec![state, Span::raw("  "), notice])),
+        first,
+    );
+    frame.render_widget(Paragraph::new(Line::from(hints)), second);
 }
 
 fn help_popup(frame: &mut Frame<'_>, area: Rect) {
-    let width = 72.min(area.width);
+    let width = 80.min(area.width);
     let height = (KEYS.len() as u16 + 2).min(area.height);
     let popup = Rect {
         x: area.x + (area.width - width) / 2,

@@ -1,0 +1,277 @@
+//! Snapshot tests of the workstation: the app is driven with synthetic key events and synthetic
+//! worker results, and the screen (ratatui's TestBackend) is compared with reviewed snapshots.
+#![allow(clippy::unwrap_used)]
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+use std::collections::BTreeMap;
+use tiltsweep::sweep::engine::Progress;
+use tiltsweep::sweep::record::{ModeRecord, PointOutcome, PointRecord, TrimRecord};
+use tiltsweep::tui::app::{App, Effect, Message, RunState};
+use tiltsweep::tui::setup::Setup;
+use tiltsweep::tui::view::view;
+use tiltsweep::tui::worker::{Generational, WorkerEvent, point_keys};
+
+fn key(code: KeyCode) -> Message {
+    Message::Key(KeyEvent::new(code, KeyModifiers::NONE))
+}
+
+fn type_text(app: &mut App, text: &str) {
+    for c in text.chars() {
+        app.update(key(KeyCode::Char(c)));
+    }
+}
+
+/// Replaces the selected field's text by `text` (Enter, clear, type, Enter).
+fn edit_field(app: &mut App, text: &str) -> Vec<Effect> {
+    app.update(key(KeyCode::Enter));
+    let len = app.prompt.as_ref().unwrap().buffer.len();
+    for _ in 0..len {
+        app.update(key(KeyCode::Backspace));
+    }
+    type_text(app, text);
+    app.update(key(KeyCode::Enter))
+}
+
+/// The default study cut down to 4 tilts x 2 speeds x 2 cases by editing its setup fields.
+fn small_app() -> App {
+    let mut app = App::new(Setup::default_study().unwrap());
+    for _ in 0..6 {
+        app.update(key(KeyCode::Down)); // to "tilt (deg)"
+    }
+    edit_field(&mut app, "0:90:30");
+    app.update(key(KeyCode::Down)); // to "speed"
+    edit_field(&mut app, "0.2, 0.4");
+    app
+}
+
+fn draw(app: &App) -> Terminal<TestBackend> {
+    let mut terminal = Terminal::new(TestBackend::new(120, 36)).unwrap();
+    terminal.draw(|frame| view(app, frame)).unwrap();
+    terminal
+}
+
+/// A synthetic mode.
+fn mode(label: &str, frequency_hz: f64, damping_per_s: f64, share: f64) -> ModeRecord {
+    let omega = 2.0 * std::f64::consts::PI * frequency_hz;
+    ModeRecord {
+        label: label.into(),
+        frequency_hz,
+        frequency_per_rev: omega / 48.0,
+        damping_per_s,
+        damping_ratio: damping_per_s / damping_per_s.hypot(omega),
+        dominant_states: vec![(label.into(), share), ("beta_0".into(), 1.0 - share)],
+        label_share: share,
+        shape: vec![[1.0, 0.0]],
+    }
+}
+
+/// A synthetic record of point `id`: wing bending loses damping with tilt and speed and goes
+/// unstable at the highest tilt and speed.
+fn record(app: &App, id: usize) -> PointRecord {
+    let grid = &app.setup.spec().grid;
+    let point = grid.point(id);
+    let tilt = point.tilt_deg;
+    let mu = point.speed.value;
+    PointRecord {
+        sweep_hash: app.setup.spec().hash().into(),
+        case: point.case_name.clone(),
+        index: point.index.clone(),
+        coords: point.coords(),
+        outcome: PointOutcome::Ok {
+            trim: TrimRecord {
+                collective_deg: 10.0 + tilt / 10.0,
+                cyclic_cos_deg: 0.0,
+                cyclic_sin_deg: 0.0,
+                thrust_coefficient: 0.00712,
+                flap_coning_deg: 2.0,
+                inflow_mean: 0.05,
+                iterations: 4,
+                residual_norm: 1e-10,
+                extras: BTreeMap::new(),
+            },
+            modes: vec![
+                mode(
+                    "wing.q1",
+                    2.0 + tilt / 90.0,
+                    1.0 - tilt / 60.0 * mu * 2.0,
+                    0.8,
+                ),
+                mode("beta_1c", 6.0 - 2.0 * mu, 4.0 + tilt / 30.0, 0.9),
+            ],
+            timings_s: BTreeMap::new(),
+            warm_start: Vec::new(),
+        },
+    }
+}
+
+fn worker(app: &App, value: WorkerEvent) -> Message {
+    Message::Worker(Generational {
+        generation: app.generation,
+        value,
+    })
+}
+
+fn start_run(app: &mut App) {
+    let effects = app.update(key(KeyCode::Char('r')));
+    assert!(matches!(effects.as_slice(), [Effect::Run(_)]));
+    let total = app.records.len();
+    app.update(worker(app, WorkerEvent::Started { total, reused: 0 }));
+}
+
+fn deliver(app: &mut App, ids: impl Iterator<Item = usize>) {
+    let keys = point_keys(app.setup.spec());
+    for id in ids {
+        let message = worker(
+            app,
+            WorkerEvent::Point {
+                id,
+                key: keys[id].clone(),
+                record: Box::new(record(app, id)),
+            },
+        );
+        app.update(message);
+    }
+}
+
+#[test]
+fn setup_screen() {
+    let app = small_app();
+    assert_eq!(app.setup.spec().grid.len(), 16);
+    insta::assert_snapshot!("setup", draw(&app).backend());
+}
+
+#[test]
+fn running_screen() {
+    let mut app = small_app();
+    start_run(&mut app);
+    deliver(&mut app, 0..6);
+    let message = worker(
+        &app,
+        WorkerEvent::Progress(Progress {
+            done: 6,
+            total: 16,
+            failures: 0,
+            elapsed_s: 3.0,
+            rate_per_s: 2.0,
+        }),
+    );
+    app.update(message);
+    insta::assert_snapshot!("running", draw(&app).backend());
+}
+
+#[test]
+fn finished_and_cursor_moved() {
+    let mut app = small_app();
+    start_run(&mut app);
+    deliver(&mut app, 0..16);
+    let message = worker(
+        &app,
+        WorkerEvent::Finished {
+            evaluated: 16,
+            failed: 0,
+            wall_s: 8.0,
+            cancelled: false,
+        },
+    );
+    app.update(message);
+    assert!(matches!(app.run, RunState::Finished { .. }));
+    insta::assert_snapshot!("finished", draw(&app).backend());
+
+    // Tab to the charts, move the cursor to the highest tilt and speed: the unstable point.
+    app.update(key(KeyCode::Tab));
+    for _ in 0..3 {
+        app.update(key(KeyCode::Char('l')));
+    }
+    app.update(key(KeyCode::Char('k')));
+    assert_eq!((app.cursor.tilt, app.cursor.speed), (3, 1));
+    app.update(key(KeyCode::Char('a')));
+    insta::assert_snapshot!("cursor_moved", draw(&app).backend());
+}
+
+#[test]
+fn help_screen() {
+    let mut app = small_app();
+    app.update(key(KeyCode::Char('?')));
+    assert!(app.help);
+    insta::assert_snapshot!("help", draw(&app).backend());
+    app.update(key(KeyCode::Char('x')));
+    assert!(!app.help);
+}
+
+#[test]
+fn error_screen() {
+    let mut app = small_app();
+    app.update(key(KeyCode::Up)); // back to "tilt (deg)"
+    // Step 0 is refused with the file, key and value; the prompt stays open.
+    let effects = edit_field(&mut app, "0:90:0");
+    assert!(effects.is_empty());
+    assert!(app.prompt.is_some());
+    insta::assert_snapshot!("error", draw(&app).backend());
+}
+
+#[test]
+fn terminal_too_small() {
+    let app = small_app();
+    let mut terminal = Terminal::new(TestBackend::new(60, 20)).unwrap();
+    terminal.draw(|frame| view(&app, frame)).unwrap();
+    insta::assert_snapshot!("too_small", terminal.backend());
+}
+
+#[test]
+fn stale_results_are_dropped_after_an_edit() {
+    let mut app = small_app();
+    start_run(&mut app);
+    let old_generation = app.generation;
+    deliver(&mut app, 0..2);
+    // Edit the rotor speed while running: the run is cancelled, a new generation begins.
+    app.update(key(KeyCode::Up));
+    app.update(key(KeyCode::Up));
+    app.update(key(KeyCode::Up));
+    app.update(key(KeyCode::Up));
+    app.update(key(KeyCode::Up));
+    app.update(key(KeyCode::Up)); // rotor speed
+    let effects = edit_field(&mut app, "45");
+    assert!(
+        matches!(effects.as_slice(), [Effect::Cancel]),
+        "{effects:?}"
+    );
+    assert_eq!(app.generation, old_generation + 1);
+    assert!(app.records.iter().all(Option::is_none));
+    // A result of the old generation arrives late and is dropped.
+    let late = record(&app, 3);
+    app.update(Message::Worker(Generational {
+        generation: old_generation,
+        value: WorkerEvent::Point {
+            id: 3,
+            key: "old".into(),
+            record: Box::new(late),
+        },
+    }));
+    assert!(app.records.iter().all(Option::is_none));
+}
+
+#[test]
+fn prompts_produce_export_and_save_effects() {
+    let mut app = small_app();
+    app.update(key(KeyCode::Char('e')));
+    let effects = app.update(key(KeyCode::Enter));
+    assert!(
+        matches!(effects.as_slice(), [Effect::Export(dir)] if dir.as_os_str() == "tiltsweep-charts")
+    );
+    app.update(key(KeyCode::Char('s')));
+    let effects = app.update(key(KeyCode::Enter));
+    let [Effect::Save { path, text }] = effects.as_slice() else {
+        panic!("{effects:?}");
+    };
+    assert_eq!(path.as_os_str(), "study.toml");
+    let saved =
+        tiltsweep::sweep::spec::SweepSpec::parse(text, "study.toml", std::path::Path::new("."))
+            .unwrap();
+    assert_eq!(saved.hash(), app.setup.spec().hash());
+    assert!(matches!(
+        app.update(key(KeyCode::Char('q'))).as_slice(),
+        [Effect::Quit]
+    ));
+}
