@@ -342,14 +342,15 @@ impl App {
                     files.len()
                 )));
             }
-            Message::Exported(Err(e)) => self.notice = Some(Notice::Error(e)),
             Message::Saved(Ok(path)) => {
                 self.notice = Some(Notice::Info(format!(
                     "saved the study to {}",
                     path.display()
                 )));
             }
-            Message::Saved(Err(e)) => self.notice = Some(Notice::Error(e)),
+            Message::Exported(Err(e)) | Message::Saved(Err(e)) => {
+                self.notice = Some(Notice::Error(e));
+            }
             Message::Redraw => {}
         }
         effects
@@ -470,7 +471,10 @@ impl App {
                 });
             }
             KeyCode::Char('s') => {
-                let default = if self.setup.file.ends_with(".toml") {
+                let default = if std::path::Path::new(&self.setup.file)
+                    .extension()
+                    .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
+                {
                     self.setup.file.clone()
                 } else {
                     "study.toml".into()
@@ -557,13 +561,15 @@ impl App {
                         self.export_dir.clone_from(&prompt.buffer);
                         effects.push(Effect::Export(PathBuf::from(prompt.buffer)));
                     }
-                    PromptKind::Save => match self.setup.to_sweep_text() {
-                        Ok(text) => effects.push(Effect::Save {
-                            path: PathBuf::from(prompt.buffer),
-                            text,
-                        }),
-                        Err(e) => self.notice = Some(Notice::Error(e.to_string())),
-                    },
+                    PromptKind::Save => {
+                        match self.setup.to_sweep_text_at(&PathBuf::from(&prompt.buffer)) {
+                            Ok(text) => effects.push(Effect::Save {
+                                path: PathBuf::from(prompt.buffer),
+                                text,
+                            }),
+                            Err(e) => self.notice = Some(Notice::Error(e.to_string())),
+                        }
+                    }
                 }
             }
             _ => {}

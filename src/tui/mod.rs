@@ -80,15 +80,16 @@ fn event_loop(app: &mut App, terminal: &mut ratatui::DefaultTerminal) -> Result<
     spawn_input(events.clone())?;
     let mut running: Option<worker::RunHandle> = None;
     let mut dirty = true;
-    let mut last_draw = Instant::now() - FRAME_INTERVAL;
+    let mut last_draw: Option<Instant> = None;
     loop {
-        if dirty && last_draw.elapsed() >= FRAME_INTERVAL {
+        let since_draw = last_draw.map_or(FRAME_INTERVAL, |t| t.elapsed());
+        if dirty && since_draw >= FRAME_INTERVAL {
             terminal.draw(|frame| view::view(app, frame))?;
-            last_draw = Instant::now();
+            last_draw = Some(Instant::now());
             dirty = false;
         }
         let wait = if dirty {
-            FRAME_INTERVAL.saturating_sub(last_draw.elapsed())
+            FRAME_INTERVAL.saturating_sub(since_draw)
         } else {
             Duration::from_millis(500)
         };

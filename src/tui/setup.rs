@@ -467,6 +467,40 @@ impl Setup {
         toml::to_string(&self.document)
             .map_err(|e| issue(&self.file, "", "", &format!("cannot write the study: {e}")))
     }
+
+    /// The study as sweep-file text to be written at `path`: a relative aircraft path is
+    /// rewritten when the file goes to another directory, so that it still names the same
+    /// aircraft file.
+    pub fn to_sweep_text_at(&self, path: &Path) -> Result<String, InputError> {
+        let target_dir = path.parent().unwrap_or_else(|| Path::new(""));
+        let same_dir = |a: &Path, b: &Path| {
+            let canon = |p: &Path| {
+                let p = if p.as_os_str().is_empty() {
+                    Path::new(".")
+                } else {
+                    p
+                };
+                p.canonicalize().unwrap_or_else(|_| p.to_path_buf())
+            };
+            canon(a) == canon(b)
+        };
+        match self.document.get("aircraft") {
+            Some(toml::Value::String(rel))
+                if Path::new(rel).is_relative() && !same_dir(target_dir, &self.base_dir) =>
+            {
+                let joined = self.base_dir.join(rel);
+                let absolute = joined.canonicalize().unwrap_or(joined);
+                let mut document = self.document.clone();
+                document.insert(
+                    "aircraft".into(),
+                    toml::Value::String(absolute.display().to_string()),
+                );
+                toml::to_string(&document)
+                    .map_err(|e| issue(&self.file, "", "", &format!("cannot write the study: {e}")))
+            }
+            _ => self.to_sweep_text(),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -519,6 +553,18 @@ mod tests {
         assert!(e.to_string().contains("\"vortex\""), "{e}");
         assert_eq!(setup.spec().hash(), before);
         assert_eq!(setup.text(Field::Tilt), "0:90:5");
+    }
+
+    #[test]
+    fn saving_elsewhere_keeps_the_aircraft_file() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let setup = Setup::from_file(&root.join("sweeps/default.toml")).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("copy.toml");
+        std::fs::write(&path, setup.to_sweep_text_at(&path).unwrap()).unwrap();
+        let copy = SweepSpec::from_file(&path).unwrap();
+        assert_eq!(copy.aircraft, setup.spec().aircraft);
+        assert_eq!(copy.hash(), setup.spec().hash());
     }
 
     #[test]

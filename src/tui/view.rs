@@ -534,7 +534,7 @@ fn modes_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
     let table = Table::new(
         rows,
         [
-            Constraint::Length(12),
+            Constraint::Length(16),
             Constraint::Length(8),
             Constraint::Length(7),
             Constraint::Length(9),

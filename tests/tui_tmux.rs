@@ -1,0 +1,148 @@
+//! End to end: the real binary's workstation in a tmux session on a 2 x 2 grid. Starts it,
+//! presses `r`, waits for completion, moves the cursor, exports the SVG charts, quits, and
+//! checks that the charts exist, the exit code is 0 and the shell prompt is back.
+//!
+//! Needs tmux (`.ci/run` installs it when missing).
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+struct Tmux {
+    socket: String,
+}
+
+impl Tmux {
+    fn cmd(&self, args: &[&str]) -> std::process::Output {
+        Command::new("tmux")
+            .arg("-L")
+            .arg(&self.socket)
+            .args(args)
+            .output()
+            .expect("tmux runs")
+    }
+
+    fn screen(&self) -> String {
+        String::from_utf8_lossy(&self.cmd(&["capture-pane", "-p", "-t", "e2e"]).stdout).into_owned()
+    }
+
+    fn keys(&self, keys: &[&str]) {
+        for key in keys {
+            let out = self.cmd(&["send-keys", "-t", "e2e", key]);
+            assert!(out.status.success(), "send-keys {key}: {out:?}");
+            std::thread::sleep(Duration::from_millis(150));
+        }
+    }
+
+    fn wait_for(&self, what: &str, timeout: Duration) -> String {
+        let start = Instant::now();
+        loop {
+            let screen = self.screen();
+            if screen.contains(what) {
+                return screen;
+            }
+            assert!(
+                start.elapsed() < timeout,
+                "waited {timeout:?} for {what:?}; the screen:\n{screen}"
+            );
+            std::thread::sleep(Duration::from_millis(200));
+        }
+    }
+}
+
+impl Drop for Tmux {
+    fn drop(&mut self) {
+        let _ = self.cmd(&["kill-server"]);
+    }
+}
+
+#[test]
+fn workstation_runs_exports_and_restores_the_terminal() {
+    let dir = tempfile::tempdir().unwrap();
+    let aircraft = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/aircraft/baseline.toml");
+    let sweep = format!(
+        "aircraft = {:?}\n\
+         [grid]\n\
+         tilt_deg = {{ values = [0, 90] }}\n\
+         advance_ratio = {{ values = [0.2, 0.3] }}\n\
+         [trim]\n\
+         thrust_over_solidity = 0.08\n\
+         [run]\n\
+         jobs = 2\n",
+        aircraft.display().to_string()
+    );
+    std::fs::write(dir.path().join("small.toml"), sweep).unwrap();
+
+    let tmux = Tmux {
+        socket: format!("tiltsweep-e2e-{}", std::process::id()),
+    };
+    let shell =
+        "env -i PATH=/usr/bin:/bin TERM=xterm-256color PS1='e2e-prompt$ ' bash --norc --noprofile";
+    let out = tmux.cmd(&[
+        "new-session",
+        "-d",
+        "-s",
+        "e2e",
+        "-x",
+        "140",
+        "-y",
+        "45",
+        "-c",
+        dir.path().to_str().unwrap(),
+        shell,
+    ]);
+    assert!(out.status.success(), "tmux new-session: {out:?}");
+    tmux.wait_for("e2e-prompt$", Duration::from_secs(10));
+
+    let binary = env!("CARGO_BIN_EXE_tiltsweep");
+    tmux.keys(&[&format!("{binary} tui small.toml; echo EXIT=$?"), "Enter"]);
+    tmux.wait_for("Setup: 4 points (2 x 2 x 1 cases)", Duration::from_secs(20));
+
+    tmux.keys(&["r"]);
+    let screen = tmux.wait_for("finished 4/4", Duration::from_secs(300));
+    assert!(screen.contains("4 evaluated"), "{screen}");
+
+    // To the map, then the cursor to tilt 90 deg, advance ratio 0.3.
+    tmux.keys(&["Tab", "Tab", "l", "k"]);
+    let screen = tmux.wait_for(
+        "Modes at tilt 90 deg, advance_ratio 0.3",
+        Duration::from_secs(10),
+    );
+    assert!(screen.contains("dominant states"), "{screen}");
+
+    tmux.keys(&["e", "Enter"]);
+    tmux.wait_for("SVG charts to tiltsweep-charts", Duration::from_secs(60));
+
+    tmux.keys(&["q"]);
+    let screen = tmux.wait_for("EXIT=0", Duration::from_secs(10));
+    let last = screen
+        .lines()
+        .rev()
+        .find(|l| !l.trim().is_empty())
+        .unwrap_or("");
+    assert_eq!(
+        last.trim(),
+        "e2e-prompt$",
+        "the prompt is not back:\n{screen}"
+    );
+    assert!(
+        !screen.contains("Setup:"),
+        "the workstation is still on screen:\n{screen}"
+    );
+
+    let charts: Vec<_> = std::fs::read_dir(dir.path().join("tiltsweep-charts"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "svg"))
+        .collect();
+    assert!(!charts.is_empty(), "no SVG exported");
+    for chart in &charts {
+        let text = std::fs::read_to_string(chart).unwrap();
+        assert!(
+            text.starts_with("<svg") || text.contains("<svg"),
+            "{}",
+            chart.display()
+        );
+    }
+}
