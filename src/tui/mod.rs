@@ -41,10 +41,36 @@ pub fn run(sweep: Option<&Path>) -> Result<(), TuiError> {
         None => setup::Setup::default_study()?,
     };
     let mut app = App::new(setup);
-    let mut terminal = ratatui::try_init()?;
-    let result = event_loop(&mut app, &mut terminal);
+    install_panic_hook();
+    let result = init_terminal().and_then(|mut terminal| event_loop(&mut app, &mut terminal));
     ratatui::restore();
+    // Back to the default hook: the terminal is ours no longer.
+    drop(std::panic::take_hook());
     result
+}
+
+/// Raw mode and the alternate screen (undone by `ratatui::restore`, also when this fails
+/// half way).
+fn init_terminal() -> Result<ratatui::DefaultTerminal, TuiError> {
+    crossterm::terminal::enable_raw_mode()?;
+    crossterm::execute!(std::io::stdout(), crossterm::terminal::EnterAlternateScreen)?;
+    Ok(ratatui::Terminal::new(
+        ratatui::backend::CrosstermBackend::new(std::io::stdout()),
+    )?)
+}
+
+/// A panic on the UI thread restores the terminal before the message is printed. Panics on
+/// other threads leave the screen alone: a point's panic is caught by the engine and shown as
+/// a failed point, and the study thread reports its own panic as a run error.
+fn install_panic_hook() {
+    let ui_thread = std::thread::current().id();
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if std::thread::current().id() == ui_thread {
+            ratatui::restore();
+            previous(info);
+        }
+    }));
 }
 
 fn wrap_worker(event: worker::Generational<worker::WorkerEvent>) -> Message {

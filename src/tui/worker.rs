@@ -149,7 +149,22 @@ pub fn start<M: Send + 'static>(
     let flag = Arc::clone(&cancel);
     let thread = std::thread::Builder::new()
         .name("tiltsweep-study".into())
-        .spawn(move || run(&request, &flag, &events, wrap))?;
+        .spawn(move || {
+            let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                run(&request, &flag, &events, wrap);
+            }));
+            if let Err(payload) = outcome {
+                let reason = payload
+                    .downcast_ref::<&str>()
+                    .map(|s| (*s).to_string())
+                    .or_else(|| payload.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "panic".into());
+                let _ = events.send(wrap(Generational {
+                    generation: request.generation,
+                    value: WorkerEvent::Error(format!("the study thread panicked: {reason}")),
+                }));
+            }
+        })?;
     Ok(RunHandle {
         cancel,
         thread: Some(thread),
@@ -241,5 +256,113 @@ fn run<M: Send>(
         Err(e) => {
             send(WorkerEvent::Error(e.to_string()));
         }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::sweep::record::PointOutcome;
+    use crate::tui::setup::{Field, Setup};
+    use std::time::Duration;
+
+    #[test]
+    fn keys_follow_the_inputs() {
+        let mut setup = Setup::default_study().unwrap();
+        setup.set(Field::Tilt, "0:90:30").unwrap();
+        let before = point_keys(setup.spec());
+        let grid = &setup.spec().grid;
+        // Every point's inputs differ from every other's (tilt, speed or case).
+        let distinct: std::collections::HashSet<&String> = before.iter().collect();
+        assert_eq!(distinct.len(), grid.len());
+        // A coarser tilt axis keeps the keys of the tilts it still has (0 and 90 deg).
+        setup.set(Field::Tilt, "0, 90").unwrap();
+        let after = point_keys(setup.spec());
+        let old: std::collections::HashSet<&String> = before.iter().collect();
+        assert_eq!(
+            after.iter().filter(|k| old.contains(k)).count(),
+            after.len()
+        );
+        // Another rotor speed changes every key.
+        setup.set(Field::RotorSpeed, "45").unwrap();
+        let changed = point_keys(setup.spec());
+        assert!(changed.iter().all(|k| !old.contains(k)));
+    }
+
+    #[test]
+    fn unchanged_points_are_reused_without_evaluation() {
+        let mut setup = Setup::default_study().unwrap();
+        setup.set(Field::Tilt, "0, 90").unwrap();
+        setup.set(Field::Speed, "0.2").unwrap();
+        let spec = setup.spec().clone();
+        let keys = point_keys(&spec);
+        let cache: HashMap<String, PointRecord> = keys
+            .iter()
+            .map(|k| {
+                let record = PointRecord {
+                    sweep_hash: "an earlier study".into(),
+                    case: "old".into(),
+                    index: vec![9, 9],
+                    coords: std::collections::BTreeMap::new(),
+                    outcome: PointOutcome::Failed {
+                        stage: "trim".into(),
+                        reason: k.len().to_string(),
+                    },
+                };
+                (k.clone(), record)
+            })
+            .collect();
+        let (tx, rx) = std::sync::mpsc::channel();
+        let request = RunRequest {
+            generation: 7,
+            spec: Arc::new(spec.clone()),
+            base_dir: PathBuf::from("."),
+            cache: Arc::new(cache),
+        };
+        let _handle = start(request, tx, |e| e).unwrap();
+        let mut events = Vec::new();
+        loop {
+            let event = rx.recv_timeout(Duration::from_secs(60)).unwrap();
+            assert_eq!(event.generation, 7);
+            let last = matches!(
+                event.value,
+                WorkerEvent::Finished { .. } | WorkerEvent::Error(_)
+            );
+            events.push(event.value);
+            if last {
+                break;
+            }
+        }
+        assert_eq!(
+            events[0],
+            WorkerEvent::Started {
+                total: 4,
+                reused: 4
+            }
+        );
+        let points: Vec<_> = events
+            .iter()
+            .filter_map(|e| match e {
+                WorkerEvent::Point { id, record, .. } => Some((*id, record)),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(points.len(), 4);
+        for (id, record) in points {
+            // Reused records are re-addressed to the new grid.
+            let point = spec.grid.point(id);
+            assert_eq!(record.case, point.case_name);
+            assert_eq!(record.index, point.index);
+            assert_eq!(record.sweep_hash, spec.hash());
+        }
+        assert!(matches!(
+            events.last(),
+            Some(WorkerEvent::Finished {
+                evaluated: 0,
+                cancelled: false,
+                ..
+            })
+        ));
     }
 }
