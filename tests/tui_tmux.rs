@@ -75,7 +75,7 @@ fn workstation_runs_exports_and_restores_the_terminal() {
     std::fs::write(dir.path().join("small.toml"), sweep).unwrap();
 
     let tmux = Tmux {
-        socket: format!("tiltsweep-e2e-{}", std::process::id()),
+        socket: format!("tiltsweep-e2e-run-{}", std::process::id()),
     };
     let shell =
         "env -i PATH=/usr/bin:/bin TERM=xterm-256color PS1='e2e-prompt$ ' bash --norc --noprofile";
@@ -145,4 +145,51 @@ fn workstation_runs_exports_and_restores_the_terminal() {
             chart.display()
         );
     }
+}
+
+#[test]
+fn no_arguments_open_the_built_in_study_and_q_quits() {
+    let dir = tempfile::tempdir().unwrap();
+    let tmux = Tmux {
+        socket: format!("tiltsweep-e2e-default-{}", std::process::id()),
+    };
+    let shell =
+        "env -i PATH=/usr/bin:/bin TERM=xterm-256color PS1='e2e-prompt$ ' bash --norc --noprofile";
+    let out = tmux.cmd(&[
+        "new-session",
+        "-d",
+        "-s",
+        "e2e",
+        "-x",
+        "140",
+        "-y",
+        "45",
+        "-c",
+        dir.path().to_str().unwrap(),
+        shell,
+    ]);
+    assert!(out.status.success(), "tmux new-session: {out:?}");
+    tmux.wait_for("e2e-prompt$", Duration::from_secs(10));
+    let binary = env!("CARGO_BIN_EXE_tiltsweep");
+    tmux.keys(&[&format!("{binary}; echo EXIT=$?"), "Enter"]);
+    // The built-in default study: 19 tilts x 6 speeds x 2 cases, from a directory without
+    // the repository's files (its aircraft is built in).
+    tmux.wait_for(
+        "Setup: 228 points (19 x 6 x 2 cases)",
+        Duration::from_secs(20),
+    );
+    tmux.keys(&["?"]);
+    tmux.wait_for("this help (any key closes it)", Duration::from_secs(10));
+    tmux.keys(&["q"]);
+    let screen = tmux.wait_for("EXIT=0", Duration::from_secs(10));
+    let last = screen
+        .lines()
+        .rev()
+        .find(|l| !l.trim().is_empty())
+        .unwrap_or("");
+    assert_eq!(
+        last.trim(),
+        "e2e-prompt$",
+        "the prompt is not back:\n{screen}"
+    );
 }
