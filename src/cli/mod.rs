@@ -29,10 +29,10 @@ pub enum Command {
     Run {
         /// The sweep file (TOML, docs/sweeps.md).
         sweep: PathBuf,
-        /// Results directory (default results/<sweep name>).
+        /// Results directory (default results/SWEEP_NAME, the sweep file's stem).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Worker threads (default: the sweep's [run] jobs, else one per core).
+        /// Worker threads (default: the sweep's run.jobs, else one per core).
         #[arg(long)]
         jobs: Option<usize>,
         /// Evaluate shard K of N (`K/N`, 0 <= K < N), or `slurm` to take it from
