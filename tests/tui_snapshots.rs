@@ -250,6 +250,8 @@ fn stale_results_are_dropped_after_an_edit() {
         },
     }));
     assert!(app.records.iter().all(Option::is_none));
+    // ...but kept for reuse under its input key.
+    assert!(app.cache.contains_key("old"));
 }
 
 #[test]

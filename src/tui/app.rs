@@ -358,7 +358,13 @@ impl App {
 
     fn worker(&mut self, event: Generational<WorkerEvent>) {
         if event.generation != self.generation {
-            return; // stale: the study changed since this run started
+            // Stale: the study changed since this run started, and nothing of it is shown. A
+            // finished point is still a correct result for its input key, so it is kept for
+            // reuse (a later run with the same inputs for that point takes it).
+            if let WorkerEvent::Point { key, record, .. } = event.value {
+                self.cache.insert(key, *record);
+            }
+            return;
         }
         match event.value {
             WorkerEvent::Started { total, reused } => {

@@ -103,9 +103,22 @@ impl Drop for RunHandle {
     }
 }
 
-/// The input key of every point of `spec`: the aircraft value (after case overrides and
-/// parameter values), tilt, speed, trim target and integrator steps. Points with equal keys
-/// have equal inputs.
+/// A 128-bit fingerprint of `text` (two independently seeded 64-bit hashes), so that a key
+/// does not carry the whole aircraft; equal within one process, which is all the reuse needs.
+fn fingerprint(text: &str) -> String {
+    use std::hash::{Hash, Hasher};
+    let half = |seed: u8| {
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        seed.hash(&mut h);
+        text.hash(&mut h);
+        h.finish()
+    };
+    format!("{:016x}{:016x}", half(0), half(1))
+}
+
+/// The input key of every point of `spec`: a fingerprint of the aircraft value (after case
+/// overrides and parameter values), tilt, speed, trim target and integrator steps. Points with
+/// equal keys have equal inputs.
 #[must_use]
 pub fn point_keys(spec: &SweepSpec) -> Vec<String> {
     let grid = &spec.grid;
@@ -115,10 +128,11 @@ pub fn point_keys(spec: &SweepSpec) -> Vec<String> {
             let point = grid.point(id);
             let model_key = (point.case, point.index.get(2..).unwrap_or(&[]).to_vec());
             let aircraft = aircraft_text.entry(model_key).or_insert_with(|| {
-                match spec.point_aircraft_value(&point) {
+                let text = match spec.point_aircraft_value(&point) {
                     Ok(v) => v.to_string(),
                     Err(e) => format!("error: {e}"),
-                }
+                };
+                fingerprint(&text)
             });
             let target = spec.trim.target_at(point.tilt_deg);
             let mut key = String::with_capacity(aircraft.len() + 96);
