@@ -193,3 +193,27 @@ fn no_arguments_open_the_built_in_study_and_q_quits() {
         "the prompt is not back:\n{screen}"
     );
 }
+
+#[test]
+fn a_bad_sweep_file_is_reported_before_the_terminal_is_touched() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.toml");
+    std::fs::write(
+        &path,
+        "aircraft = \"nowhere.toml\"\n[grid]\ntilt_deg = { values = [0] }\nadvance_ratio = { values = [0.2] }\n[trim]\nthrust_over_solidity = 0.08\n",
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_tiltsweep"))
+        .arg("tui")
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("bad.toml: aircraft = \"nowhere.toml\""),
+        "{stderr}"
+    );
+    // No alternate-screen or raw-mode sequences were written.
+    assert!(!String::from_utf8_lossy(&out.stdout).contains("\u{1b}[?1049h"));
+}

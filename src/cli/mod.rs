@@ -103,3 +103,32 @@ pub struct LinearizeArgs {
     #[arg(long)]
     pub export: PathBuf,
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn command_line_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn no_arguments_mean_the_workstation() {
+        assert!(
+            Cli::try_parse_from(["tiltsweep"])
+                .unwrap()
+                .command
+                .is_none()
+        );
+        let cli = Cli::try_parse_from(["tiltsweep", "tui", "sweeps/default.toml"]).unwrap();
+        assert!(matches!(
+            cli.command,
+            Some(Command::Tui { sweep: Some(p) }) if p == std::path::Path::new("sweeps/default.toml")
+        ));
+        let cli = Cli::try_parse_from(["tiltsweep", "tui"]).unwrap();
+        assert!(matches!(cli.command, Some(Command::Tui { sweep: None })));
+    }
+}
