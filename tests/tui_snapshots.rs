@@ -277,3 +277,31 @@ fn prompts_produce_export_and_save_effects() {
         [Effect::Quit]
     ));
 }
+
+#[test]
+fn parameter_axes_are_reached_with_brackets() {
+    let aircraft =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/aircraft/baseline.toml");
+    let text = format!(
+        "aircraft = {:?}\n[grid]\ntilt_deg = {{ values = [0, 90] }}\nadvance_ratio = {{ values = [0.2] }}\n\
+         [[grid.parameter]]\nkey = \"rotor.rotor_speed_rad_s\"\nvalues = [44.0, 48.0, 52.0]\n\
+         [trim]\nthrust_over_solidity = 0.08\n",
+        aircraft.display().to_string()
+    );
+    let mut app =
+        App::new(Setup::from_text(&text, "param.toml", std::path::Path::new(".")).unwrap());
+    assert_eq!(app.parameter_combinations(), 3);
+    assert_eq!(app.cursor_index(), vec![0, 0, 0]);
+    app.update(key(KeyCode::Char(']')));
+    app.update(key(KeyCode::Char(']')));
+    assert_eq!(app.cursor_index(), vec![0, 0, 2]);
+    app.update(key(KeyCode::Char(']')));
+    assert_eq!(app.cursor_index(), vec![0, 0, 0]);
+    app.update(key(KeyCode::Char('[')));
+    let id = app.cursor_id().unwrap();
+    let point = app.setup.spec().grid.point(id);
+    assert_eq!(
+        point.parameters,
+        vec![("rotor.rotor_speed_rad_s".to_string(), 52.0)]
+    );
+}

@@ -65,7 +65,7 @@ impl ChartAxis {
     }
 }
 
-/// A point of the grid: case, tilt index, speed index (parameter axes at their first value).
+/// A point of the grid: case, tilt index, speed index and the values of the parameter axes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Cursor {
     /// Case index.
@@ -74,6 +74,9 @@ pub struct Cursor {
     pub tilt: usize,
     /// Speed index.
     pub speed: usize,
+    /// Combination of the parameter axes' values (axes 2.., the last one fastest), 0 when the
+    /// sweep has none.
+    pub parameters: usize,
 }
 
 /// What a text prompt is for.
@@ -237,16 +240,44 @@ impl App {
         matches!(self.run, RunState::Running { .. })
     }
 
-    /// The flat id of the cursor's point.
+    /// The grid index of the cursor's point (over all axes).
     #[must_use]
-    pub fn cursor_id(&self) -> Option<usize> {
+    pub fn cursor_index(&self) -> Vec<usize> {
         let grid = &self.setup.spec().grid;
         let mut index = vec![0; grid.axes.len()];
         index[0] = self.cursor.tilt;
         if index.len() > 1 {
             index[1] = self.cursor.speed;
         }
-        grid.id_of(self.cursor.case, &index)
+        let mut rest = self.cursor.parameters;
+        for (slot, axis) in index.iter_mut().zip(&grid.axes).skip(2).rev() {
+            let n = axis.values.len().max(1);
+            *slot = rest % n;
+            rest /= n;
+        }
+        index
+    }
+
+    /// Number of combinations of the parameter axes' values (1 when there are none).
+    #[must_use]
+    pub fn parameter_combinations(&self) -> usize {
+        self.setup
+            .spec()
+            .grid
+            .axes
+            .iter()
+            .skip(2)
+            .map(|a| a.values.len())
+            .product()
+    }
+
+    /// The flat id of the cursor's point.
+    #[must_use]
+    pub fn cursor_id(&self) -> Option<usize> {
+        self.setup
+            .spec()
+            .grid
+            .id_of(self.cursor.case, &self.cursor_index())
     }
 
     /// The label of mode `mode` of point `id`: tracked across the grid when available, else
@@ -281,6 +312,10 @@ impl App {
             .cursor
             .speed
             .min(shape.get(1).map_or(0, |n| n.saturating_sub(1)));
+        self.cursor.parameters = self
+            .cursor
+            .parameters
+            .min(self.parameter_combinations().saturating_sub(1));
     }
 
     fn assign_colours(&mut self, id: usize) {
@@ -465,6 +500,14 @@ impl App {
                     ChartAxis::Tilt => ChartAxis::Speed,
                     ChartAxis::Speed => ChartAxis::Tilt,
                 };
+            }
+            KeyCode::Char(']') => {
+                let n = self.parameter_combinations();
+                self.cursor.parameters = (self.cursor.parameters + 1) % n.max(1);
+            }
+            KeyCode::Char('[') => {
+                let n = self.parameter_combinations().max(1);
+                self.cursor.parameters = (self.cursor.parameters + n - 1) % n;
             }
             KeyCode::Char('c') => {
                 let cases = self.setup.spec().grid.cases.len().max(1);

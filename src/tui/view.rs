@@ -14,6 +14,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{
     Axis, Block, Borders, Cell, Chart, Clear, Dataset, GraphType, Paragraph, Row, Table, Wrap,
 };
+use std::fmt::Write as _;
 
 /// The smallest terminal the workstation draws in.
 pub const MIN_WIDTH: u16 = 80;
@@ -35,7 +36,7 @@ const PALETTE: [Color; 10] = [
 ];
 
 /// The key help.
-pub const KEYS: [(&str, &str); 17] = [
+pub const KEYS: [(&str, &str); 18] = [
     ("Tab / Shift-Tab", "next / previous pane"),
     (
         "arrows, h j k l",
@@ -49,6 +50,7 @@ pub const KEYS: [(&str, &str); 17] = [
     ("Esc", "cancel the run, a prompt or a message"),
     ("a", "switch the chart axis: tilt or speed"),
     ("c", "next case"),
+    ("[ ]", "previous / next value of the parameter axes"),
     ("e", "export the SVG charts to a directory"),
     ("s", "save the study as a sweep file"),
     ("?", "this help (any key closes it)"),
@@ -152,11 +154,7 @@ fn line_series(app: &App) -> (Vec<Series>, Vec<Series>) {
     let Some(axis) = grid.axes.get(along) else {
         return (Vec::new(), Vec::new());
     };
-    let mut index = vec![0; grid.axes.len()];
-    index[0] = app.cursor.tilt;
-    if index.len() > 1 {
-        index[1] = app.cursor.speed;
-    }
+    let mut index = app.cursor_index();
     let mut frequency: Vec<Series> = Vec::new();
     let mut damping: Vec<Series> = Vec::new();
     for (position, x) in axis.values.iter().enumerate() {
@@ -354,7 +352,7 @@ fn map_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
     if inner.width < 4 || inner.height < 3 || n_tilt == 0 || n_speed == 0 {
         return;
     }
-    let mut index = vec![0; grid.axes.len()];
+    let mut index = app.cursor_index();
     let mut values = vec![None; n_tilt * n_speed];
     let mut scale = 0.0_f64;
     let mut failed = vec![false; n_tilt * n_speed];
@@ -458,8 +456,12 @@ fn modes_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
     let title = point.as_ref().map_or_else(
         || " Modes ".to_string(),
         |p| {
+            let mut parameters = String::new();
+            for (key, value) in &p.parameters {
+                let _ = write!(parameters, ", {key} {}", format_number(*value));
+            }
             format!(
-                " Modes at tilt {} deg, {} {}, {} ",
+                " Modes at tilt {} deg, {} {}{parameters}, {} ",
                 format_number(p.tilt_deg),
                 grid.speed_unit.axis_name(),
                 format_number(p.speed.value),
@@ -631,7 +633,7 @@ fn status_line(app: &App, frame: &mut Frame<'_>, area: Rect) {
         None => Span::raw(""),
     };
     let hints = Span::styled(
-        "Tab pane  hjkl move  Enter edit  r run  Esc cancel  a axis  c case  e export  s save  ? help  q quit",
+        "Tab pane  hjkl move  Enter edit  r run  Esc cancel  a axis  c case  [] parameter  e export  s save  ? help  q quit",
         Style::default().fg(Color::DarkGray),
     );
     let [first, second] =
