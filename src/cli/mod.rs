@@ -11,14 +11,19 @@ use std::path::PathBuf;
 #[derive(Debug, Parser)]
 #[command(name = "tiltsweep", version, about)]
 pub struct Cli {
-    /// The command.
+    /// The command; none opens the workstation on the built-in default study.
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
 }
 
 /// The commands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// The terminal workstation on a sweep file (default: the built-in default study).
+    Tui {
+        /// The sweep file (TOML, docs/sweeps.md).
+        sweep: Option<PathBuf>,
+    },
     /// Run a sweep headless: progress bar on a terminal, plain lines otherwise; writes
     /// points.jsonl, modes.csv, summary.json and charts/*.svg.
     Run {
@@ -102,4 +107,33 @@ pub struct LinearizeArgs {
     /// Output file: FILE.json gets names and matrices, FILE.npy (same stem) the A(psi) array.
     #[arg(long)]
     pub export: PathBuf,
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn command_line_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn no_arguments_mean_the_workstation() {
+        assert!(
+            Cli::try_parse_from(["tiltsweep"])
+                .unwrap()
+                .command
+                .is_none()
+        );
+        let cli = Cli::try_parse_from(["tiltsweep", "tui", "sweeps/default.toml"]).unwrap();
+        assert!(matches!(
+            cli.command,
+            Some(Command::Tui { sweep: Some(p) }) if p == std::path::Path::new("sweeps/default.toml")
+        ));
+        let cli = Cli::try_parse_from(["tiltsweep", "tui"]).unwrap();
+        assert!(matches!(cli.command, Some(Command::Tui { sweep: None })));
+    }
 }
