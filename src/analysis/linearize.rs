@@ -2,7 +2,9 @@
 //! `x' = A(psi) x` about a trim orbit (paper eq. 33-36).
 
 use crate::model::scalar::Dual;
-use crate::model::system::{Controls, FlightCondition, Model, ModelError, RotorOutputs};
+use crate::model::system::{
+    Controls, FlightCondition, Model, ModelError, ResidualScratch, RotorOutputs,
+};
 use faer::Mat;
 use faer::linalg::solvers::Solve;
 
@@ -34,6 +36,8 @@ pub struct JacobianScratch {
     x: Vec<Dual>,
     xdot: Vec<Dual>,
     out: Vec<Dual>,
+    residual: Option<ResidualScratch<f64>>,
+    dual: Option<ResidualScratch<Dual>>,
 }
 
 /// Which variable a derivative is taken with respect to.
@@ -58,7 +62,33 @@ pub fn jacobians(
 ) -> Result<PointJacobians, ModelError> {
     let n = model.n_states();
     let mut residual = vec![0.0; n];
-    let outputs = model.residual(cond, controls, psi, x, xdot, &mut residual)?;
+    if !scratch
+        .residual
+        .as_ref()
+        .is_some_and(|s| model.scratch_fits(s))
+    {
+        scratch.residual = Some(model.residual_scratch());
+    }
+    if !scratch.dual.as_ref().is_some_and(|s| model.scratch_fits(s)) {
+        scratch.dual = Some(model.residual_scratch());
+    }
+    let (Some(residual_scratch), Some(dual_scratch)) =
+        (scratch.residual.as_mut(), scratch.dual.as_mut())
+    else {
+        return Err(ModelError::Dimension {
+            expected: n,
+            got: 0,
+        });
+    };
+    let outputs = model.residual_with(
+        cond,
+        controls,
+        psi,
+        x,
+        xdot,
+        &mut residual,
+        residual_scratch,
+    )?;
     let mut d_state = Mat::<f64>::zeros(n, n);
     let mut d_rate = Mat::<f64>::zeros(n, n);
     let mut d_controls = Mat::<f64>::zeros(n, 3);
@@ -86,7 +116,15 @@ pub fn jacobians(
             Seed::Control(1) => u.cyclic_cos.eps = 1.0,
             Seed::Control(_) => u.cyclic_sin.eps = 1.0,
         }
-        let o = model.residual(cond, &u, psi, &scratch.x, &scratch.xdot, &mut scratch.out)?;
+        let o = model.residual_with(
+            cond,
+            &u,
+            psi,
+            &scratch.x,
+            &scratch.xdot,
+            &mut scratch.out,
+            dual_scratch,
+        )?;
         let ct = o.thrust_coefficient.eps;
         match seed {
             Seed::State(j) => {

@@ -9,7 +9,7 @@
 use crate::analysis::trim::TrimError;
 use crate::analysis::trim::momentum_inflow;
 use crate::model::scalar::Dual;
-use crate::model::system::{Controls, FlightCondition, Model, ModelError};
+use crate::model::system::{Controls, FlightCondition, Model, ModelError, ResidualScratch};
 use faer::Mat;
 use faer::linalg::solvers::Solve;
 
@@ -163,14 +163,25 @@ pub enum SimulationError {
 
 /// The right-hand side `x' = f(x)` of the nonlinear model (derivatives in psi), with reusable
 /// buffers.
+///
+/// `E = dG/dx'` is assembled from `N_2 + 2` dual-number evaluations instead of one per state,
+/// exactly: the kinematic rows `q' - v` see only `q'` (identity), the inflow rows carry their
+/// apparent mass on the diagonal and no other row sees the inflow rates, so all `q'` columns
+/// are seeded at once, all inflow-rate columns at once, and each `v'` column alone (the mass
+/// matrix, which depends on `x`). If a seeded group reaches a row outside its diagonal, that
+/// group falls back to one evaluation per column. `tests/inflow_coupled.rs` compares with the
+/// full seeding.
 pub struct Dynamics<'a> {
     model: &'a Model,
     e: Mat<f64>,
+    rhs: Mat<f64>,
     g: Vec<f64>,
     xd: Vec<Dual>,
     xs: Vec<Dual>,
     out: Vec<Dual>,
     zero: Vec<f64>,
+    scratch: ResidualScratch<f64>,
+    dual_scratch: ResidualScratch<Dual>,
 }
 
 impl<'a> Dynamics<'a> {
@@ -181,12 +192,119 @@ impl<'a> Dynamics<'a> {
         Self {
             model,
             e: Mat::zeros(n, n),
+            rhs: Mat::zeros(n, 1),
             g: vec![0.0; n],
             xd: vec![Dual::default(); n],
             xs: vec![Dual::default(); n],
             out: vec![Dual::default(); n],
             zero: vec![0.0; n],
+            scratch: model.residual_scratch(),
+            dual_scratch: model.residual_scratch(),
         }
+    }
+
+    /// One dual evaluation with the rates in `seeded` carrying derivative 1; its derivative
+    /// column lands in `self.out`.
+    fn seed_rates(
+        &mut self,
+        cond: &FlightCondition,
+        controls: &Controls<Dual>,
+        psi: f64,
+        seeded: std::ops::Range<usize>,
+    ) -> Result<(), ModelError> {
+        for (i, v) in self.xd.iter_mut().enumerate() {
+            *v = Dual::new(0.0, if seeded.contains(&i) { 1.0 } else { 0.0 });
+        }
+        self.model.residual_with(
+            cond,
+            controls,
+            psi,
+            &self.xs,
+            &self.xd,
+            &mut self.out,
+            &mut self.dual_scratch,
+        )?;
+        Ok(())
+    }
+
+    /// `E = dG/dx'` at `x` (into `self.e`), by the compressed seeding described on the type.
+    fn rate_jacobian(
+        &mut self,
+        cond: &FlightCondition,
+        controls: &Controls<f64>,
+        psi: f64,
+        x: &[f64],
+    ) -> Result<(), ModelError> {
+        let n = x.len();
+        let n2 = self.model.layout.n_second();
+        let u = controls.lift::<Dual>();
+        for (xs, &xi) in self.xs.iter_mut().zip(x) {
+            *xs = Dual::new(xi, 0.0);
+        }
+        self.e.fill(0.0);
+        // Kinematic columns and inflow columns: each row sees at most one seeded column.
+        for group in [0..n2, 2 * n2..n] {
+            if group.is_empty() {
+                continue;
+            }
+            self.seed_rates(cond, &u, psi, group.clone())?;
+            let diagonal = (0..n).all(|i| group.contains(&i) || self.out[i].eps == 0.0);
+            if diagonal {
+                for i in group {
+                    self.e[(i, i)] = self.out[i].eps;
+                }
+            } else {
+                // Not the expected structure: one evaluation per column.
+                for j in group {
+                    self.seed_rates(cond, &u, psi, j..j + 1)?;
+                    for i in 0..n {
+                        self.e[(i, j)] = self.out[i].eps;
+                    }
+                }
+            }
+        }
+        for j in n2..2 * n2 {
+            self.seed_rates(cond, &u, psi, j..j + 1)?;
+            for i in 0..n {
+                self.e[(i, j)] = self.out[i].eps;
+            }
+        }
+        Ok(())
+    }
+
+    /// `E = dG/dx'` by one dual evaluation per state (the reference for the compressed form).
+    pub fn full_rate_jacobian(
+        &mut self,
+        cond: &FlightCondition,
+        controls: &Controls<f64>,
+        psi: f64,
+        x: &[f64],
+    ) -> Result<Mat<f64>, ModelError> {
+        let n = x.len();
+        let u = controls.lift::<Dual>();
+        for (xs, &xi) in self.xs.iter_mut().zip(x) {
+            *xs = Dual::new(xi, 0.0);
+        }
+        let mut e = Mat::zeros(n, n);
+        for j in 0..n {
+            self.seed_rates(cond, &u, psi, j..j + 1)?;
+            for i in 0..n {
+                e[(i, j)] = self.out[i].eps;
+            }
+        }
+        Ok(e)
+    }
+
+    /// `E = dG/dx'` as [`Self::rate`] assembles it.
+    pub fn compressed_rate_jacobian(
+        &mut self,
+        cond: &FlightCondition,
+        controls: &Controls<f64>,
+        psi: f64,
+        x: &[f64],
+    ) -> Result<Mat<f64>, ModelError> {
+        self.rate_jacobian(cond, controls, psi, x)?;
+        Ok(self.e.clone())
     }
 
     /// Writes `x'` into `rate`, returns the thrust coefficient and the mean inflow.
@@ -199,30 +317,22 @@ impl<'a> Dynamics<'a> {
         rate: &mut [f64],
     ) -> Result<(f64, f64), ModelError> {
         let n = x.len();
-        let o = self
-            .model
-            .residual(cond, controls, psi, x, &self.zero, &mut self.g)?;
-        let u = controls.lift::<Dual>();
-        for (xs, &xi) in self.xs.iter_mut().zip(x) {
-            *xs = Dual::new(xi, 0.0);
-        }
-        for j in 0..n {
-            for (i, v) in self.xd.iter_mut().enumerate() {
-                *v = Dual::new(0.0, if i == j { 1.0 } else { 0.0 });
-            }
-            self.model
-                .residual(cond, &u, psi, &self.xs, &self.xd, &mut self.out)?;
-            for i in 0..n {
-                self.e[(i, j)] = self.out[i].eps;
-            }
-        }
-        let mut rhs = Mat::<f64>::zeros(n, 1);
+        let o = self.model.residual_with(
+            cond,
+            controls,
+            psi,
+            x,
+            &self.zero,
+            &mut self.g,
+            &mut self.scratch,
+        )?;
+        self.rate_jacobian(cond, controls, psi, x)?;
         for i in 0..n {
-            rhs[(i, 0)] = -self.g[i];
+            self.rhs[(i, 0)] = -self.g[i];
         }
-        self.e.partial_piv_lu().solve_in_place(&mut rhs);
+        self.e.partial_piv_lu().solve_in_place(&mut self.rhs);
         for i in 0..n {
-            rate[i] = rhs[(i, 0)];
+            rate[i] = self.rhs[(i, 0)];
         }
         Ok((o.thrust_coefficient, o.inflow_mean))
     }
@@ -267,10 +377,13 @@ pub fn simulate(
     // Full state: x, then controls (3), then control rates (3) per second.
     let mut y = vec![0.0; n + 6];
     let lam0 = uniform_at(0.0)?;
-    if let crate::model::aircraft::InflowModelKind::Momentum = model.inflow {
-        y[model.layout.inflow_index(0)] = lam0;
-    }
     let c0 = cond_at(0.0, lam0);
+    model
+        .set_momentum_inflow_states(&c0, target, lam0, &mut y[..n])
+        .map_err(|source| SimulationError::Model {
+            time_s: 0.0,
+            source,
+        })?;
     y[n] = ((lam0 + c0.axial_ratio()) / model.rotor.collective_station).atan()
         + 6.0 * target / (sigma * a);
     let mut dyn_rhs = Dynamics::new(model);

@@ -238,10 +238,8 @@ pub fn trim(
                 cyclic_cos: 0.0,
                 cyclic_sin: 0.0,
             };
-            if let crate::model::aircraft::InflowModelKind::Momentum = model.inflow {
-                for s in &mut states {
-                    s[model.layout.inflow_index(0)] = lam_i;
-                }
+            for s in &mut states {
+                model.set_momentum_inflow_states(&cond, target_ct, lam_i, s)?;
             }
         }
     }

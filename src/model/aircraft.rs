@@ -163,6 +163,9 @@ pub enum InflowModelKind {
     Uniform,
     /// Dynamic uniform inflow: one state with momentum theory's mass flow.
     Momentum,
+    /// Peters-He generalized dynamic wake (paper eq. 19-24), optionally with wake bending
+    /// (paper eq. 25-27): `harmonics`, `shape_functions` and `wake_bending` of [`InflowSpec`].
+    PetersHe,
 }
 
 /// The inflow settings.
@@ -171,12 +174,49 @@ pub enum InflowModelKind {
 pub struct InflowSpec {
     /// Which model.
     pub model: InflowModelKind,
+    /// Peters-He: largest harmonic `M_max` (the paper: 2). Ignored by the other models.
+    #[serde(default = "default_harmonics")]
+    pub harmonics: usize,
+    /// Peters-He: radial shape functions per harmonic `S` (the paper: 3, so
+    /// `S (2 M_max + 1) = 15` states). Ignored by the other models.
+    #[serde(default = "default_shape_functions")]
+    pub shape_functions: usize,
+    /// Peters-He: wake-bending coefficient `K_R` (paper eq. 26-27, Keller's normalization:
+    /// first-harmonic inflow per unit shaft rate per rev in hover); 0 switches it off.
+    #[serde(default)]
+    pub wake_bending: f64,
 }
+
+fn default_harmonics() -> usize {
+    2
+}
+
+fn default_shape_functions() -> usize {
+    3
+}
+
+/// Largest Peters-He truncation (harmonics and shape functions) the coupled model accepts.
+pub const MAX_COUPLED_TRUNCATION: usize = 8;
 
 impl Default for InflowSpec {
     fn default() -> Self {
         Self {
             model: InflowModelKind::Momentum,
+            harmonics: default_harmonics(),
+            shape_functions: default_shape_functions(),
+            wake_bending: 0.0,
+        }
+    }
+}
+
+impl InflowSpec {
+    /// The wake-bending setting of the Peters-He model (off when `wake_bending` is 0).
+    #[must_use]
+    pub fn wake_bending_model(&self) -> crate::model::inflow::WakeBending {
+        if self.wake_bending == 0.0 {
+            crate::model::inflow::WakeBending::OFF
+        } else {
+            crate::model::inflow::WakeBending::with_coefficient(self.wake_bending)
         }
     }
 }
@@ -357,6 +397,29 @@ impl AircraftSpec {
                 "dofs",
                 "flap = false, lag = false",
                 "at least one blade DOF must be active",
+            );
+        }
+        let inflow = &self.inflow;
+        if inflow.harmonics > MAX_COUPLED_TRUNCATION {
+            v.issue(
+                "inflow.harmonics",
+                inflow.harmonics,
+                format!("must be between 0 and {MAX_COUPLED_TRUNCATION}"),
+            );
+        }
+        if inflow.shape_functions == 0 || inflow.shape_functions > MAX_COUPLED_TRUNCATION {
+            v.issue(
+                "inflow.shape_functions",
+                inflow.shape_functions,
+                format!("must be between 1 and {MAX_COUPLED_TRUNCATION}"),
+            );
+        }
+        v.in_range("inflow.wake_bending", inflow.wake_bending, -10.0, 10.0);
+        if inflow.wake_bending != 0.0 && inflow.model != InflowModelKind::PetersHe {
+            v.issue(
+                "inflow.wake_bending",
+                inflow.wake_bending,
+                "wake bending needs model = \"peters_he\"",
             );
         }
         let t = &self.trim;

@@ -32,6 +32,7 @@
 
 use super::aircraft::{AircraftSpec, InflowModelKind};
 use super::airfoil::Airfoil;
+use super::inflow::{FlowConditions, InflowError, InflowScratch, PetersHe, WakeBending};
 use super::input::InputError;
 use super::kinematics::{Frame, Motion, Vec3};
 use super::layout::{Coordinate, CoordinateKind, StateLayout};
@@ -52,6 +53,9 @@ pub enum ModelError {
         /// Where (blade, station, azimuth).
         location: String,
     },
+    /// The inflow model failed (mean-inflow iteration, singular gain matrix).
+    #[error("inflow model: {0}")]
+    Inflow(#[from] InflowError),
     /// Slice lengths do not match the state layout.
     #[error("state vector has length {got}, layout needs {expected}")]
     Dimension {
@@ -337,6 +341,21 @@ pub struct Model {
     pub speed_of_sound: f64,
     /// Inflow model.
     pub inflow: InflowModelKind,
+    /// The Peters-He model (shape functions at the rotor stations), when `inflow` is
+    /// [`InflowModelKind::PetersHe`].
+    pub peters_he: Option<PetersHe>,
+    /// Wake bending of the Peters-He model (paper eq. 25-27).
+    pub wake_bending: WakeBending,
+}
+
+/// Caller-owned scratch memory of [`Model::residual_with`] for one scalar type: the Peters-He
+/// gain matrices, load projections and state rates (empty for the other inflow models), so the
+/// residual does not allocate.
+#[derive(Clone, Debug)]
+pub struct ResidualScratch<T> {
+    inflow: Option<InflowScratch<T>>,
+    load_projections: Vec<T>,
+    inflow_rates: Vec<T>,
 }
 
 /// Pitt-Peters apparent mass of the uniform inflow state, 8 / (3 pi).
@@ -413,14 +432,37 @@ impl Model {
         };
         let wing = build_wing(spec, radius)?;
         let basis = ColemanBasis::new(r.blades);
-        let inflow_coords = match spec.inflow.model {
-            InflowModelKind::Uniform => vec![],
-            InflowModelKind::Momentum => vec![Coordinate {
-                name: "inflow.lambda_0".into(),
-                kind: CoordinateKind::Inflow,
-                si_per_unit: 1.0,
-                si_unit: "-".into(),
-            }],
+        let peters_he = match spec.inflow.model {
+            InflowModelKind::PetersHe => Some(
+                PetersHe::new(
+                    spec.inflow.harmonics,
+                    spec.inflow.shape_functions,
+                    &rotor.stations,
+                )
+                .map_err(|e| {
+                    InputError::single(super::input::InputIssue::new(
+                        "<aircraft>",
+                        "inflow",
+                        format!(
+                            "harmonics = {}, shape_functions = {}",
+                            spec.inflow.harmonics, spec.inflow.shape_functions
+                        ),
+                        e.to_string(),
+                    ))
+                })?,
+            ),
+            _ => None,
+        };
+        let inflow_coord = |name: String| Coordinate {
+            name,
+            kind: CoordinateKind::Inflow,
+            si_per_unit: 1.0,
+            si_unit: "-".into(),
+        };
+        let inflow_coords = match (spec.inflow.model, &peters_he) {
+            (InflowModelKind::Momentum, _) => vec![inflow_coord("inflow.lambda_0".into())],
+            (_, Some(ph)) => ph.state_names().into_iter().map(inflow_coord).collect(),
+            _ => vec![],
         };
         let layout = StateLayout::new(
             &basis.suffixes,
@@ -439,7 +481,56 @@ impl Model {
             density,
             speed_of_sound: spec.atmosphere.speed_of_sound_m_s,
             inflow: spec.inflow.model,
+            peters_he,
+            wake_bending: spec.inflow.wake_bending_model(),
         })
+    }
+
+    /// Writes the inflow states of a steady rotor with thrust `thrust_coefficient` and the
+    /// momentum-theory mean induced inflow `mean_induced_inflow` into `x` (the layout's
+    /// inflow part): the momentum value itself for `momentum`, and for Peters-He the steady
+    /// states `a = L V^-1 tau / 2` of the mean load alone (`tau_1^0 = sqrt(3) C_T / 2`, paper
+    /// eq. 21), whose mean inflow is `C_T / (2 V_T)`, the momentum value. Nothing for `uniform`.
+    /// Trim and time simulation start from this.
+    pub fn set_momentum_inflow_states(
+        &self,
+        cond: &FlightCondition,
+        thrust_coefficient: f64,
+        mean_induced_inflow: f64,
+        x: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let start = self.layout.inflow_index(0);
+        match (&self.peters_he, self.inflow) {
+            (Some(ph), _) => {
+                let mut tau = vec![0.0; ph.len()];
+                tau[0] = 3f64.sqrt() * thrust_coefficient / 2.0;
+                let flow = FlowConditions::new(cond.advance_ratio(), cond.axial_ratio())
+                    .flow_at(mean_induced_inflow);
+                let mut scratch = ph.scratch::<f64>();
+                ph.steady_states(&tau, &flow, &mut scratch, &mut x[start..start + ph.len()])?;
+            }
+            (None, InflowModelKind::Momentum) => x[start] = mean_induced_inflow,
+            (None, _) => {}
+        }
+        Ok(())
+    }
+
+    /// Whether `scratch` was sized for this model's inflow (reusable by [`Self::residual_with`]).
+    #[must_use]
+    pub fn scratch_fits<T>(&self, scratch: &ResidualScratch<T>) -> bool {
+        let n = self.peters_he.as_ref().map_or(0, PetersHe::len);
+        scratch.load_projections.len() == n && scratch.inflow.is_some() == self.peters_he.is_some()
+    }
+
+    /// Scratch memory for [`Self::residual_with`] (allocates only for the Peters-He model).
+    #[must_use]
+    pub fn residual_scratch<T: Real>(&self) -> ResidualScratch<T> {
+        let n = self.peters_he.as_ref().map_or(0, PetersHe::len);
+        ResidualScratch {
+            inflow: self.peters_he.as_ref().map(PetersHe::scratch),
+            load_projections: vec![T::zero(); n],
+            inflow_rates: vec![T::zero(); n],
+        }
     }
 
     /// Number of first-order states.
@@ -457,6 +548,9 @@ impl Model {
     /// The residual `G(x, x', psi) = 0` of the first-order system `x = [q, q', lambda]`
     /// (derivatives with respect to psi), with blade pitch `controls`, at flight condition
     /// `cond`. Writes `out` (length `n_states`) and returns the rotor loads.
+    ///
+    /// Allocates a fresh [`ResidualScratch`] for the Peters-He model; hot loops call
+    /// [`Self::residual_with`] with their own.
     pub fn residual<T: Real>(
         &self,
         cond: &FlightCondition,
@@ -465,6 +559,30 @@ impl Model {
         x: &[T],
         xdot: &[T],
         out: &mut [T],
+    ) -> Result<RotorOutputs<T>, ModelError> {
+        let mut scratch = self.residual_scratch();
+        self.residual_with(cond, controls, psi, x, xdot, out, &mut scratch)
+    }
+
+    /// [`Self::residual`] with caller-owned scratch memory (from [`Self::residual_scratch`]).
+    ///
+    /// Peters-He inflow (paper eq. 19-27): the induced velocity at every blade station is
+    /// `lambda_w(r, psi_q) Omega R` against the shaft axis; the load projections `tau` come from
+    /// the section forces along the shaft axis per unit span over `rho Omega^2 R^3`; the inflow
+    /// rows are `M (a' - a'_model)` with `a'_model = M^-1 (tau / 2 - V L'^-1 a)` (paper eq. 25);
+    /// wake bending takes the shaft pitch and roll rates (pylon tilting plus wing-tip rotation,
+    /// the hub frame's angular velocity resolved in shaft axes, per rev, with the sense of the
+    /// tip-path-plane tilts `beta_1c`, `beta_1s`) and the rates `beta_1c'`, `beta_1s'`
+    /// (paper eq. 27).
+    pub fn residual_with<T: Real>(
+        &self,
+        cond: &FlightCondition,
+        controls: &Controls<T>,
+        psi: f64,
+        x: &[T],
+        xdot: &[T],
+        out: &mut [T],
+        scratch: &mut ResidualScratch<T>,
     ) -> Result<RotorOutputs<T>, ModelError> {
         let layout = &self.layout;
         let n2 = layout.n_second();
@@ -532,10 +650,42 @@ impl Model {
         let shaft_y = hub.orientation.col(1);
 
         // --- inflow ---
-        let inflow_mean = match self.inflow {
-            InflowModelKind::Uniform => T::cst(cond.uniform_inflow),
-            InflowModelKind::Momentum => x[layout.inflow_index(0)],
+        let peters_he = match (&self.peters_he, scratch.inflow.as_mut()) {
+            (Some(ph), Some(inflow_scratch)) => {
+                let start = layout.inflow_index(0);
+                let states = &x[start..start + ph.len()];
+                // Shaft rates in the sense of the tip-path-plane tilts: beta_1c > 0 raises the
+                // aft (psi = 0, shaft x) edge, a rotation about -shaft_y; beta_1s > 0 raises the
+                // psi = 90 deg (shaft y) edge, a rotation about +shaft_x.
+                let shaft_rate = hub.angular_velocity;
+                let pitch_rate = -(shaft_rate.dot(shaft_y) / omega);
+                let roll_rate = shaft_rate.dot(shaft_x) / omega;
+                let rate_of = |name: &str| {
+                    layout
+                        .find(name)
+                        .map_or(T::zero(), |i| x[layout.rate_index(i)])
+                };
+                let conditions =
+                    FlowConditions::new(T::cst(cond.advance_ratio()), T::cst(cond.axial_ratio()))
+                        .with_wake_bending(
+                            self.wake_bending,
+                            pitch_rate,
+                            roll_rate,
+                            rate_of("beta_1c"),
+                            rate_of("beta_1s"),
+                        );
+                let flow = ph.flow_from_states(states, &conditions, inflow_scratch)?;
+                scratch.load_projections.fill(T::zero());
+                Some((ph, states, flow))
+            }
+            _ => None,
         };
+        let inflow_mean = match (&peters_he, self.inflow) {
+            (Some((_, _, flow)), _) => flow.mean_induced_inflow,
+            (None, InflowModelKind::Momentum) => x[layout.inflow_index(0)],
+            (None, _) => T::cst(cond.uniform_inflow),
+        };
+        let load_scale = 1.0 / (self.density * omega * omega * self.rotor.radius_m.powi(3));
         let omega_r = omega * self.rotor.radius_m;
         let free_stream = Vec3::cst(cond.speed_ratio * omega_r, 0.0, 0.0);
         let induced = shaft_z.scale(-(inflow_mean * omega_r));
@@ -606,7 +756,13 @@ impl Model {
                 let ds = wgt * rot.radius_m;
                 let arm = e_span.scale_f(s);
                 let vel = blade_frame.velocity + w.cross(arm);
-                let air = free_stream + induced;
+                let air = match &peters_he {
+                    Some((ph, states, _)) => {
+                        free_stream
+                            + shaft_z.scale(-(ph.inflow_at(states, k, T::cst(psi_i)) * omega_r))
+                    }
+                    None => free_stream + induced,
+                };
                 let rel = air - vel;
                 let u_t = -rel.dot(e_lead);
                 let u_p = -rel.dot(e_norm);
@@ -648,7 +804,15 @@ impl Model {
                         ),
                     });
                 }
-                let _ = k;
+                if let Some((ph, _, _)) = &peters_he {
+                    ph.accumulate_load(
+                        &mut scratch.load_projections,
+                        k,
+                        T::cst(psi_i),
+                        wgt,
+                        f.dot(shaft_z) * load_scale,
+                    );
+                }
                 blade_aero_force = blade_aero_force + f.scale_f(ds);
                 blade_aero_moment = blade_aero_moment + (arm.cross(f) + m_pitch).scale_f(ds);
             }
@@ -799,6 +963,26 @@ impl Model {
             let v_t = (lam_total * lam_total + mu * mu).sqrt();
             out[j] = xdot[j] * UNIFORM_INFLOW_APPARENT_MASS + v_t * inflow_mean * 2.0
                 - outputs.thrust_coefficient;
+        }
+        if let Some((ph, states, flow)) = &peters_he {
+            let start = layout.inflow_index(0);
+            if let Some(inflow_scratch) = scratch.inflow.as_mut() {
+                ph.state_derivative(
+                    states,
+                    &scratch.load_projections,
+                    flow,
+                    inflow_scratch,
+                    &mut scratch.inflow_rates,
+                )?;
+            }
+            for (i, (&rate, &mass)) in scratch
+                .inflow_rates
+                .iter()
+                .zip(ph.mass_diagonal())
+                .enumerate()
+            {
+                out[start + i] = (xdot[start + i] - rate) * mass;
+            }
         }
         for (i, o) in out.iter().enumerate() {
             if !o.is_finite() {
