@@ -1,0 +1,232 @@
+//! Peters-He dynamic inflow (with wake bending) coupled into the rotor residual: trim limits
+//! against momentum theory, wake bending's switch and normalization seen through the residual,
+//! and exact (dual-number) Jacobians against central differences.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use tiltsweep::analysis::linearize::{
+    JacobianScratch, central_difference_jacobians, jacobians, max_abs, max_abs_difference,
+};
+use tiltsweep::analysis::simulate::Dynamics;
+use tiltsweep::analysis::trim::{TrimSettings, momentum_inflow, trim};
+use tiltsweep::model::aircraft::{AircraftSpec, InflowModelKind};
+use tiltsweep::model::system::{Controls, FlightCondition, Model};
+
+fn spec(harmonics: usize, shapes: usize, wake_bending: f64) -> (AircraftSpec, std::path::PathBuf) {
+    let (mut spec, base) =
+        AircraftSpec::load(std::path::Path::new("assets/aircraft/baseline.toml")).unwrap();
+    spec.dofs.wing = false;
+    spec.inflow.model = InflowModelKind::PetersHe;
+    spec.inflow.harmonics = harmonics;
+    spec.inflow.shape_functions = shapes;
+    spec.inflow.wake_bending = wake_bending;
+    (spec, base)
+}
+
+fn model(harmonics: usize, shapes: usize, wake_bending: f64) -> Model {
+    let (spec, base) = spec(harmonics, shapes, wake_bending);
+    Model::new(&spec, &base).unwrap()
+}
+
+/// The layout carries the module's state names; 2 x 3 gives the paper's 15 states.
+#[test]
+fn layout_has_the_named_inflow_states() {
+    let m = model(2, 3, 0.0);
+    assert_eq!(m.layout.n_first(), 15);
+    let names = m.layout.state_names();
+    let first = m.layout.inflow_index(0);
+    assert_eq!(names[first], "inflow.alpha_1^0");
+    assert!(names.iter().any(|n| n == "inflow.beta_2^1"));
+    assert_eq!(names.len(), m.n_states());
+}
+
+/// Trim in hover and in axial flow (isotropic rotor: the multi-blade state is constant, so C_T
+/// and lambda_0 are too): the mean inflow is Glauert's `C_T / (2 V_T)` for every truncation.
+/// Tolerance: trim tolerance 1e-9 on the inflow rows, divided by `2 V_T ~ 0.1`, plus the
+/// collocation's exactness for the constant orbit.
+#[test]
+fn trimmed_mean_inflow_is_momentum_theory_in_axial_flow() {
+    for (harmonics, shapes) in [(1, 1), (2, 3)] {
+        let m = model(harmonics, shapes, 0.0);
+        let ct = m.spec.target_thrust_coefficient();
+        for (tilt, speed) in [(0.0, 0.0), (90.0, 0.3)] {
+            let cond = FlightCondition::steady(tilt, speed);
+            let sol = trim(&m, &cond, ct, &TrimSettings::from_model(&m), None).unwrap();
+            for o in &sol.outputs {
+                let lam = momentum_inflow(
+                    o.thrust_coefficient,
+                    cond.advance_ratio(),
+                    cond.axial_ratio(),
+                )
+                .unwrap();
+                assert!(
+                    (o.inflow_mean - lam).abs() < 2e-8,
+                    "{harmonics}x{shapes} tilt {tilt} speed {speed}: {} vs momentum {lam}",
+                    o.inflow_mean
+                );
+            }
+            let mean_ct = sol
+                .outputs
+                .iter()
+                .map(|o| o.thrust_coefficient)
+                .sum::<f64>()
+                / sol.outputs.len() as f64;
+            assert!((mean_ct - ct).abs() < 1e-8 * m.spec.solidity());
+        }
+    }
+}
+
+/// Edgewise flight (tilt 0, V/(Omega R) = 0.2): the 1 x 1 model's period-mean `2 V_T lambda_0`
+/// equals the period-mean C_T (the (0,1) row averaged over the orbit), the steady momentum
+/// balance; the momentum model trims to the momentum value of its own C_T.
+#[test]
+fn one_by_one_edgewise_trim_satisfies_the_momentum_balance() {
+    let m = model(1, 1, 0.0);
+    let ct = m.spec.target_thrust_coefficient();
+    let cond = FlightCondition::steady(0.0, 0.2);
+    let sol = trim(&m, &cond, ct, &TrimSettings::from_model(&m), None).unwrap();
+    let mu = cond.advance_ratio();
+    let n = sol.outputs.len() as f64;
+    let balance = sol
+        .outputs
+        .iter()
+        .map(|o| {
+            let lam = o.inflow_mean + cond.axial_ratio();
+            2.0 * o.inflow_mean * (mu * mu + lam * lam).sqrt() - o.thrust_coefficient
+        })
+        .sum::<f64>()
+        / n;
+    assert!(
+        balance.abs() < 1e-9,
+        "period-mean momentum balance {balance}"
+    );
+    let lam_momentum = momentum_inflow(ct, mu, 0.0).unwrap();
+    let mean_lam = sol.outputs.iter().map(|o| o.inflow_mean).sum::<f64>() / n;
+    // The 3/rev ripple of lambda_0 shifts the mean only at second order in its amplitude.
+    assert!(
+        ((mean_lam - lam_momentum) / lam_momentum).abs() < 1e-3,
+        "{mean_lam} vs {lam_momentum}"
+    );
+}
+
+fn sample_state(m: &Model, seed: f64) -> (Vec<f64>, Vec<f64>) {
+    let n = m.n_states();
+    let cond = FlightCondition::steady(30.0, 0.3);
+    let ct = m.spec.target_thrust_coefficient();
+    let lam = momentum_inflow(ct, cond.advance_ratio(), cond.axial_ratio()).unwrap();
+    let mut x = vec![0.0; n];
+    m.set_momentum_inflow_states(&cond, ct, lam, &mut x)
+        .unwrap();
+    let mut xdot = vec![0.0; n];
+    for i in 0..n {
+        let s = ((i as f64 + 1.0) * seed).sin();
+        x[i] += 0.01 * s;
+        xdot[i] = 0.003 * ((i as f64 + 2.0) * seed).cos();
+    }
+    (x, xdot)
+}
+
+fn tilting(speed: f64) -> FlightCondition {
+    FlightCondition {
+        tilt_rad: 30f64.to_radians(),
+        tilt_rate_rad_s: 18f64.to_radians(),
+        tilt_accel_rad_s2: 0.0,
+        speed_ratio: speed,
+        uniform_inflow: 0.0,
+    }
+}
+
+/// Wake bending with zero curvature (no shaft rate, tip-path plane at rest) is bit-for-bit the
+/// model without it; with a tilt rate the inflow rows differ.
+#[test]
+fn wake_bending_off_reproduces_the_no_bending_residual() {
+    let off = model(2, 3, 0.0);
+    let on = model(2, 3, 1.5);
+    let (mut x, xdot) = sample_state(&off, 0.7);
+    let controls = Controls {
+        collective: 0.2,
+        cyclic_cos: 0.01,
+        cyclic_sin: -0.02,
+    };
+    let n = off.n_states();
+    let (mut r_off, mut r_on) = (vec![0.0; n], vec![0.0; n]);
+    // Curvature zero: no tilt rate, no wing, beta_1c' = beta_1s' = 0.
+    for name in ["beta_1c", "beta_1s"] {
+        let i = off.layout.find(name).unwrap();
+        x[off.layout.rate_index(i)] = 0.0;
+    }
+    let still = FlightCondition::steady(30.0, 0.3);
+    off.residual(&still, &controls, 0.4, &x, &xdot, &mut r_off)
+        .unwrap();
+    on.residual(&still, &controls, 0.4, &x, &xdot, &mut r_on)
+        .unwrap();
+    assert_eq!(r_off, r_on);
+    // Tilting: only the inflow rows change.
+    let cond = tilting(0.3);
+    off.residual(&cond, &controls, 0.4, &x, &xdot, &mut r_off)
+        .unwrap();
+    on.residual(&cond, &controls, 0.4, &x, &xdot, &mut r_on)
+        .unwrap();
+    let first = off.layout.inflow_index(0);
+    assert_eq!(r_off[..first], r_on[..first]);
+    assert!(
+        r_off[first..]
+            .iter()
+            .zip(&r_on[first..])
+            .any(|(a, b)| (a - b).abs() > 1e-6)
+    );
+}
+
+/// Exact Jacobians (dual numbers) of the coupled Peters-He residual with wake bending, skewed
+/// flow and a tilt rate, against central differences (step 1e-6: truncation ~1e-12, round-off
+/// ~1e-10 relative; the mean-inflow implicit step's own central difference ~1e-9 relative).
+#[test]
+fn peters_he_jacobian_matches_central_differences() {
+    let m = model(2, 3, 1.5);
+    let (x, xdot) = sample_state(&m, 1.3);
+    let controls = Controls {
+        collective: 0.25,
+        cyclic_cos: 0.02,
+        cyclic_sin: -0.01,
+    };
+    let cond = tilting(0.3);
+    let mut scratch = JacobianScratch::default();
+    let exact = jacobians(&m, &cond, &controls, 0.9, &x, &xdot, false, &mut scratch).unwrap();
+    let (d_state, d_rate) =
+        central_difference_jacobians(&m, &cond, &controls, 0.9, &x, &xdot, 1e-6).unwrap();
+    let err_state = max_abs_difference(&exact.d_state, &d_state);
+    let err_rate = max_abs_difference(&exact.d_rate, &d_rate);
+    assert!(
+        err_state < 1e-6 * max_abs(&d_state),
+        "dG/dx: {err_state} vs scale {}",
+        max_abs(&d_state)
+    );
+    assert!(
+        err_rate < 1e-6 * max_abs(&d_rate),
+        "dG/dx': {err_rate} vs scale {}",
+        max_abs(&d_rate)
+    );
+}
+
+/// The compressed assembly of `E = dG/dx'` in the time simulation equals one dual evaluation
+/// per column, exactly, for the Peters-He and the momentum model.
+#[test]
+fn compressed_rate_jacobian_equals_the_full_one() {
+    let (mut momentum_spec, base) = spec(2, 3, 0.0);
+    momentum_spec.inflow.model = InflowModelKind::Momentum;
+    let models = [model(2, 3, 1.5), Model::new(&momentum_spec, &base).unwrap()];
+    for m in &models {
+        let (x, _) = sample_state(m, 0.3);
+        let controls = Controls {
+            collective: 0.25,
+            cyclic_cos: 0.02,
+            cyclic_sin: -0.01,
+        };
+        let cond = tilting(0.3);
+        let mut d = Dynamics::new(m);
+        let full = d.full_rate_jacobian(&cond, &controls, 0.2, &x).unwrap();
+        let compressed = d
+            .compressed_rate_jacobian(&cond, &controls, 0.2, &x)
+            .unwrap();
+        assert_eq!(max_abs_difference(&full, &compressed), 0.0);
+    }
+}
