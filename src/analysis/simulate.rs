@@ -344,6 +344,17 @@ pub fn simulate(
     model: &Model,
     settings: &SimulationSettings,
 ) -> Result<Vec<Sample>, SimulationError> {
+    simulate_from(model, settings, None)
+}
+
+/// [`simulate`] from a given start: the state `x` at `t = 0`, `psi = 0` and the controls (e.g.
+/// a trimmed orbit's first collocation point, so the conversion starts in trim instead of from
+/// rest); `None` starts from rest.
+pub fn simulate_from(
+    model: &Model,
+    settings: &SimulationSettings,
+    start: Option<(&[f64], Controls<f64>)>,
+) -> Result<Vec<Sample>, SimulationError> {
     let n = model.n_states();
     let omega = model.rotor.omega_rad_s;
     let h = 2.0 * std::f64::consts::PI / settings.steps_per_rev as f64;
@@ -386,6 +397,21 @@ pub fn simulate(
         })?;
     y[n] = ((lam0 + c0.axial_ratio()) / model.rotor.collective_station).atan()
         + 6.0 * target / (sigma * a);
+    if let Some((x0, controls)) = start {
+        if x0.len() != n {
+            return Err(SimulationError::Model {
+                time_s: 0.0,
+                source: ModelError::Dimension {
+                    expected: n,
+                    got: x0.len(),
+                },
+            });
+        }
+        y[..n].copy_from_slice(x0);
+        y[n] = controls.collective;
+        y[n + 1] = controls.cyclic_cos;
+        y[n + 2] = controls.cyclic_sin;
+    }
     let mut dyn_rhs = Dynamics::new(model);
     let mut history = Vec::new();
     let rhs = |t: f64,

@@ -47,6 +47,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Point(args) => point(&args),
         Command::Linearize(args) => linearize(&args),
         Command::Check { file } => check(&file),
+        Command::Convert(args) => super::convert::convert(&args),
     }
 }
 

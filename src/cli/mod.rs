@@ -2,6 +2,7 @@
 //! calls the library.
 
 pub mod commands;
+pub mod convert;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -22,6 +23,8 @@ pub enum Command {
     Point(PointArgs),
     /// Export the periodic linear system A(psi) (JSON and NumPy .npy).
     Linearize(LinearizeArgs),
+    /// Conversion time history with the auto-pilot, per inflow model (CSV, JSON, SVG).
+    Convert(convert::ConvertArgs),
     /// Validate an aircraft or C81 airfoil file and explain every problem.
     Check {
         /// The file to check.

@@ -1,0 +1,340 @@
+//! `tiltsweep convert`: the conversion time history (paper Fig. 4-10). The full nonlinear model
+//! is integrated with the auto-pilot (paper eq. 31) while the pylon tilts on a schedule, once
+//! per inflow model (default: uniform inflow and Peters-He dynamic inflow with wake bending);
+//! writes CSV and JSON of the histories and SVG charts with every inflow model on one chart.
+
+use super::commands::CliError;
+use crate::analysis::simulate::{
+    AutopilotGains, Sample, SimulationSettings, TiltSchedule, simulate_from,
+};
+use crate::analysis::trim::{TrimSettings, trim};
+use crate::model::aircraft::{AircraftSpec, InflowModelKind};
+use crate::model::input::{InputError, InputIssue};
+use crate::model::system::{FlightCondition, Model};
+use crate::plot::{
+    ColourKey, LineChart, LineStyle, RenderOptions, Series, render_line_chart, write_svg,
+};
+use std::path::{Path, PathBuf};
+
+/// Arguments of `convert`.
+#[derive(Debug, clap::Args)]
+pub struct ConvertArgs {
+    /// Aircraft file (TOML).
+    #[arg(long, default_value = "assets/aircraft/baseline.toml")]
+    pub aircraft: PathBuf,
+    /// Flight speed V / (Omega R).
+    #[arg(long)]
+    pub speed: f64,
+    /// Inflow models to compare, comma separated: uniform, momentum, peters_he.
+    #[arg(long, value_delimiter = ',', default_value = "uniform,peters_he")]
+    pub inflow: Vec<String>,
+    /// Wake-bending coefficient K_R of the peters_he case (0: off).
+    #[arg(long, default_value_t = 1.5)]
+    pub wake_bending: f64,
+    /// Peters-He harmonics (M_max).
+    #[arg(long, default_value_t = 2)]
+    pub harmonics: usize,
+    /// Peters-He shape functions per harmonic.
+    #[arg(long, default_value_t = 3)]
+    pub shape_functions: usize,
+    /// Tilt before the conversion (deg).
+    #[arg(long, default_value_t = 0.0)]
+    pub start_deg: f64,
+    /// Tilt after the conversion (deg).
+    #[arg(long, default_value_t = 90.0)]
+    pub end_deg: f64,
+    /// Time the conversion starts (s).
+    #[arg(long, default_value_t = 2.0)]
+    pub start_time: f64,
+    /// Tilt rate (deg/s).
+    #[arg(long, default_value_t = 18.0)]
+    pub rate: f64,
+    /// Simulated time (s); default: the end of the conversion plus 3 s.
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Trim target C_T (default: the aircraft file's).
+    #[arg(long)]
+    pub thrust_coefficient: Option<f64>,
+    /// RK4 steps per rotor revolution.
+    #[arg(long, default_value_t = 36)]
+    pub steps_per_rev: usize,
+    /// Print the histories as JSON (schema `tiltsweep.convert.v1`) on standard output.
+    #[arg(long)]
+    pub json: bool,
+    /// Directory for `convert.json`, `convert_<inflow>.csv` and the SVG charts.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+fn issue(key: &str, value: impl std::fmt::Display, message: &str) -> CliError {
+    CliError::Input(InputError::single(InputIssue::new(
+        "<command line>",
+        key,
+        value,
+        message,
+    )))
+}
+
+/// One simulated case.
+struct Case {
+    label: String,
+    history: Vec<Sample>,
+}
+
+/// Checks the arguments, returning the schedule, duration and steps.
+fn schedule_of(args: &ConvertArgs) -> Result<(TiltSchedule, f64), CliError> {
+    if !(args.speed.is_finite() && (0.0..=2.0).contains(&args.speed)) {
+        return Err(issue(
+            "--speed",
+            args.speed,
+            "V/(Omega R) must lie in [0, 2]",
+        ));
+    }
+    for (key, deg) in [("--start-deg", args.start_deg), ("--end-deg", args.end_deg)] {
+        if !(deg.is_finite() && (-10.0..=100.0).contains(&deg)) {
+            return Err(issue(key, deg, "must lie in [-10, 100] deg"));
+        }
+    }
+    if !(args.rate.is_finite() && args.rate > 0.0 && args.rate <= 360.0) {
+        return Err(issue("--rate", args.rate, "must lie in (0, 360] deg/s"));
+    }
+    if !(args.start_time.is_finite() && (0.0..=600.0).contains(&args.start_time)) {
+        return Err(issue(
+            "--start-time",
+            args.start_time,
+            "must lie in [0, 600] s",
+        ));
+    }
+    if !(12..=720).contains(&args.steps_per_rev) {
+        return Err(issue(
+            "--steps-per-rev",
+            args.steps_per_rev,
+            "must lie in [12, 720]",
+        ));
+    }
+    let schedule = TiltSchedule {
+        start_deg: args.start_deg,
+        end_deg: args.end_deg,
+        start_time_s: args.start_time,
+        rate_deg_s: args.rate,
+    };
+    let duration = args.duration.unwrap_or(schedule.end_time_s() + 3.0);
+    if !(duration.is_finite() && duration > 0.0 && duration <= 600.0) {
+        return Err(issue("--duration", duration, "must lie in (0, 600] s"));
+    }
+    Ok((schedule, duration))
+}
+
+/// The aircraft with the inflow of one case.
+fn case_spec(
+    spec: &AircraftSpec,
+    inflow: &str,
+    args: &ConvertArgs,
+) -> Result<(AircraftSpec, String), CliError> {
+    let mut spec = spec.clone();
+    let label = match inflow {
+        "uniform" => {
+            spec.inflow.model = InflowModelKind::Uniform;
+            spec.inflow.wake_bending = 0.0;
+            "uniform".to_owned()
+        }
+        "momentum" => {
+            spec.inflow.model = InflowModelKind::Momentum;
+            spec.inflow.wake_bending = 0.0;
+            "momentum".to_owned()
+        }
+        "peters_he" => {
+            spec.inflow.model = InflowModelKind::PetersHe;
+            spec.inflow.harmonics = args.harmonics;
+            spec.inflow.shape_functions = args.shape_functions;
+            spec.inflow.wake_bending = args.wake_bending;
+            if args.wake_bending == 0.0 {
+                format!("peters_he {}x{}", args.harmonics, args.shape_functions)
+            } else {
+                format!(
+                    "peters_he {}x{} K_R={}",
+                    args.harmonics, args.shape_functions, args.wake_bending
+                )
+            }
+        }
+        other => {
+            return Err(issue(
+                "--inflow",
+                other,
+                "must be a comma-separated list of: uniform, momentum, peters_he",
+            ));
+        }
+    };
+    Ok((spec, label))
+}
+
+/// Runs `convert`.
+pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
+    let (schedule, duration) = schedule_of(args)?;
+    let (spec, base) = AircraftSpec::load(&args.aircraft)?;
+    let file = args.aircraft.display().to_string();
+    let target = args
+        .thrust_coefficient
+        .unwrap_or_else(|| spec.target_thrust_coefficient());
+    if !(target.is_finite() && (-0.05..=0.05).contains(&target)) {
+        return Err(issue(
+            "--thrust-coefficient",
+            target,
+            "must lie in [-0.05, 0.05]",
+        ));
+    }
+    let mut cases = Vec::new();
+    for inflow in &args.inflow {
+        let (case_spec, label) = case_spec(&spec, inflow, args)?;
+        let model = Model::new(&case_spec, &base).map_err(|mut e| {
+            for issue in &mut e.issues {
+                issue.file.clone_from(&file);
+            }
+            CliError::Input(e)
+        })?;
+        let settings = SimulationSettings {
+            speed_ratio: args.speed,
+            schedule,
+            target_thrust_coefficient: target,
+            gains: AutopilotGains::default(),
+            steps_per_rev: args.steps_per_rev,
+            duration_s: duration,
+            record_every: (args.steps_per_rev / 6).max(1),
+        };
+        // Start from the trimmed orbit at the initial tilt (the paper's helicopter-mode trim),
+        // not from rest: a start from rest flaps hard and its wake curvature is far outside
+        // the small-curvature wake-bending model.
+        let start = FlightCondition::steady(schedule.start_deg, args.speed);
+        let trimmed = trim(
+            &model,
+            &start,
+            target,
+            &TrimSettings::from_model(&model),
+            None,
+        )
+        .map_err(|e| CliError::Analysis(format!("{label}: initial trim: {e}")))?;
+        let x0 = trimmed
+            .states
+            .first()
+            .ok_or_else(|| CliError::Analysis(format!("{label}: empty trim orbit")))?;
+        let history = simulate_from(&model, &settings, Some((x0, trimmed.controls)))
+            .map_err(|e| CliError::Analysis(format!("{label}: {e}")))?;
+        cases.push(Case { label, history });
+    }
+    let document = serde_json::json!({
+        "schema": "tiltsweep.convert.v1",
+        "aircraft": file,
+        "speed_ratio": args.speed,
+        "thrust_coefficient_target": target,
+        "schedule": {
+            "start_deg": schedule.start_deg,
+            "end_deg": schedule.end_deg,
+            "start_time_s": schedule.start_time_s,
+            "rate_deg_s": schedule.rate_deg_s,
+        },
+        "cases": cases.iter().map(|c| serde_json::json!({
+            "inflow": c.label,
+            "samples": c.history,
+        })).collect::<Vec<_>>(),
+    });
+    if args.json {
+        println!("{document}");
+    }
+    if let Some(dir) = &args.out {
+        write_outputs(dir, &document, &cases, args.speed)?;
+    }
+    if !args.json {
+        for c in &cases {
+            if let Some(last) = c.history.last() {
+                println!(
+                    "{:<28} t = {:5.2} s  tilt {:5.1} deg  theta_0 {:6.2}  theta_1s {:6.2}  \
+                     theta_1c {:6.2} deg  lambda_0 {:.4}",
+                    c.label,
+                    last.time_s,
+                    last.tilt_deg,
+                    last.collective_deg,
+                    last.cyclic_sin_deg,
+                    last.cyclic_cos_deg,
+                    last.inflow_mean
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+fn output_error(path: &Path, e: impl std::fmt::Display) -> CliError {
+    CliError::Output {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// The quantities charted, as (file stem, y label, accessor).
+type Quantity = (&'static str, &'static str, fn(&Sample) -> f64);
+
+const QUANTITIES: [Quantity; 6] = [
+    ("collective", "collective theta_0 (deg)", |s| {
+        s.collective_deg
+    }),
+    ("theta_1s", "longitudinal cyclic theta_1s (deg)", |s| {
+        s.cyclic_sin_deg
+    }),
+    ("theta_1c", "lateral cyclic theta_1c (deg)", |s| {
+        s.cyclic_cos_deg
+    }),
+    ("beta_1c", "flapping beta_1c (deg)", |s| s.flap_cos_deg),
+    ("beta_1s", "flapping beta_1s (deg)", |s| s.flap_sin_deg),
+    ("inflow", "mean induced inflow lambda_0 (-)", |s| {
+        s.inflow_mean
+    }),
+];
+
+fn write_outputs(
+    dir: &Path,
+    document: &serde_json::Value,
+    cases: &[Case],
+    speed: f64,
+) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
+    let json_path = dir.join("convert.json");
+    std::fs::write(&json_path, document.to_string()).map_err(|e| output_error(&json_path, e))?;
+    for c in cases {
+        let stem: String = c
+            .label
+            .chars()
+            .map(|ch| if ch.is_ascii_alphanumeric() { ch } else { '_' })
+            .collect();
+        let path = dir.join(format!("convert_{stem}.csv"));
+        let mut writer = csv::Writer::from_path(&path).map_err(|e| output_error(&path, e))?;
+        for s in &c.history {
+            writer.serialize(s).map_err(|e| output_error(&path, e))?;
+        }
+        writer.flush().map_err(|e| output_error(&path, e))?;
+    }
+    let styles = [LineStyle::Solid, LineStyle::Dashed, LineStyle::Dotted];
+    for (stem, y_label, value) in QUANTITIES {
+        let mut chart = LineChart::new(
+            format!("conversion at V/(Omega R) = {speed}: {stem}"),
+            "time (s)",
+            y_label,
+        );
+        chart.zero_line = true;
+        for (k, c) in cases.iter().enumerate() {
+            let points = c
+                .history
+                .iter()
+                .map(|s| (s.time_s, Some(value(s))))
+                .collect();
+            chart.series.push(
+                Series::new(c.label.clone(), ColourKey(k), points)
+                    .with_line(styles[k % styles.len()]),
+            );
+        }
+        let svg = render_line_chart(&chart, &RenderOptions::default())
+            .map_err(|e| CliError::Analysis(e.to_string()))?;
+        let path = dir.join(format!("convert_{stem}.svg"));
+        write_svg(&path, &svg).map_err(|e| output_error(&path, e))?;
+    }
+    Ok(())
+}
