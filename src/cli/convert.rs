@@ -55,6 +55,12 @@ pub struct ConvertArgs {
     /// Trim target C_T (default: the aircraft file's).
     #[arg(long)]
     pub thrust_coefficient: Option<f64>,
+    /// Auto-pilot gain of the collective loop K_0 (1/s, paper eq. 31).
+    #[arg(long, default_value_t = AutopilotGains::default().collective_gain_per_s)]
+    pub collective_gain: f64,
+    /// Auto-pilot gain of the cyclic loops K_1 (1/s, paper eq. 31).
+    #[arg(long, default_value_t = AutopilotGains::default().cyclic_gain_per_s)]
+    pub cyclic_gain: f64,
     /// RK4 steps per rotor revolution.
     #[arg(long, default_value_t = 36)]
     pub steps_per_rev: usize,
@@ -111,6 +117,14 @@ fn schedule_of(args: &ConvertArgs) -> Result<(TiltSchedule, f64), CliError> {
             args.steps_per_rev,
             "must lie in [12, 720]",
         ));
+    }
+    for (key, gain) in [
+        ("--collective-gain", args.collective_gain),
+        ("--cyclic-gain", args.cyclic_gain),
+    ] {
+        if !(gain.is_finite() && gain > 0.0 && gain <= 100.0) {
+            return Err(issue(key, gain, "must lie in (0, 100] 1/s"));
+        }
     }
     let schedule = TiltSchedule {
         start_deg: args.start_deg,
@@ -196,7 +210,11 @@ pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
             speed_ratio: args.speed,
             schedule,
             target_thrust_coefficient: target,
-            gains: AutopilotGains::default(),
+            gains: AutopilotGains {
+                collective_gain_per_s: args.collective_gain,
+                cyclic_gain_per_s: args.cyclic_gain,
+                ..AutopilotGains::default()
+            },
             steps_per_rev: args.steps_per_rev,
             duration_s: duration,
             record_every: (args.steps_per_rev / 6).max(1),
