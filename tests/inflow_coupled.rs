@@ -230,3 +230,115 @@ fn compressed_rate_jacobian_equals_the_full_one() {
         assert_eq!(max_abs_difference(&full, &compressed), 0.0);
     }
 }
+
+/// Keller's normalization seen through the coupled model: in hover with a steady shaft pitch
+/// rate `q` (a frozen pylon tilt rate), trimmed to the same thrust and to a tip-path plane
+/// fixed to the shaft (so `beta_1c' = 0` and `kappa_c = (q/Omega) / lambda_0`), wake bending
+/// changes the first-harmonic inflow (the coefficient of `rbar cos psi`,
+/// `sqrt(15/2) alpha_2^1`) by `K_R q / Omega`.
+///
+/// The trim also moves the cyclic to keep the tip-path plane on the shaft, but the flap
+/// equation of the gimballed rotor fixes the first-harmonic flap moment, so the first-harmonic
+/// loads barely change (measured: 7e-7 relative). Tolerance 1e-5 relative: the trim tolerance
+/// 1e-9 on the inflow rows over their mass flow `2 lambda_0 ~ 0.1` is 1e-8 in `alpha`, 2.5e-6
+/// of `K_R q / Omega = 4.2e-3`.
+#[test]
+fn wake_bending_normalization_in_hover_through_the_residual() {
+    let tilt_rate_rad_s = 0.2;
+    let mut results = Vec::new();
+    for k_r in [0.0, 1.0] {
+        let (mut s, base) = spec(1, 1, k_r);
+        s.dofs.lag = false;
+        let m = Model::new(&s, &base).unwrap();
+        let cond = FlightCondition {
+            tilt_rad: 0.0,
+            tilt_rate_rad_s,
+            tilt_accel_rad_s2: 0.0,
+            speed_ratio: 0.0,
+            uniform_inflow: 0.0,
+        };
+        let ct = m.spec.target_thrust_coefficient();
+        let sol = trim(&m, &cond, ct, &TrimSettings::from_model(&m), None).unwrap();
+        let names = m.layout.state_names();
+        let cosine = names.iter().position(|n| n == "inflow.alpha_2^1").unwrap();
+        let sine = names.iter().position(|n| n == "inflow.beta_2^1").unwrap();
+        let n = sol.states.len() as f64;
+        let mean = |i: usize| sol.states.iter().map(|x| x[i]).sum::<f64>() / n;
+        results.push((
+            mean(cosine) * 7.5f64.sqrt(),
+            mean(sine) * 7.5f64.sqrt(),
+            m.rotor.omega_rad_s,
+        ));
+    }
+    let q_per_rev = tilt_rate_rad_s / results[0].2;
+    let change_c = results[1].0 - results[0].0;
+    let change_s = results[1].1 - results[0].1;
+    println!(
+        "lambda_1c change {change_c:e}, K_R q/Omega {q_per_rev:e}, lambda_1s change {change_s:e}"
+    );
+    assert!(
+        (change_c - q_per_rev).abs() < 1e-5 * q_per_rev,
+        "lambda_1c change {change_c} vs K_R q/Omega = {q_per_rev}"
+    );
+    assert!(
+        change_s.abs() < 1e-5 * q_per_rev,
+        "lambda_1s change {change_s}"
+    );
+}
+
+/// Axial flow (tilt 90 deg): the isotropic three-bladed rotor's multi-blade system is time
+/// invariant, so `A(psi)` is constant and the Floquet modes (inflow modes included, labelled
+/// `inflow.*`) are its eigenvalues: damping `-Re(lambda) Omega` (1/s) for every eigenvalue.
+/// Harmonics 0 and 1 only: with three blades the second inflow harmonic meets the first blade
+/// harmonic at `1 + 2 = N_b` and makes `A(psi)` 3/rev periodic even in axial flow (the sum
+/// `sum_i cos(psi_i) cos(2 psi_i) = (3/2) cos(3 psi)`), so the 2 x 3 system is not constant.
+/// Tolerances: `A(psi)` varies only by the trim's collocation residual (1e-9); the Magnus
+/// integrator is exact for a constant system, so the exponents agree to round-off in `log`
+/// of the multipliers (1e-9 relative to the largest damping).
+#[test]
+fn axial_flow_floquet_modes_are_the_constant_coefficient_eigenvalues() {
+    use tiltsweep::analysis::modes::sample_state_matrices;
+    use tiltsweep::analysis::modes::{PointSettings, PointWorkspace, analyze_point};
+    use tiltsweep::stability::floquet::FloquetWorkspace;
+    // Rigid wing: with the elastic wing A(psi) varies by ~2.5e-5 of its scale even with
+    // momentum inflow (a property of the wing coupling, not of the inflow).
+    let m = model(1, 3, 1.5);
+    let ct = m.spec.target_thrust_coefficient();
+    let cond = FlightCondition::steady(90.0, 0.3);
+    let settings = PointSettings::for_model(&m);
+    let mut ws = PointWorkspace::new(&m);
+    let point = analyze_point(&m, &cond, ct, &settings, None, &mut ws).unwrap();
+    let samples =
+        sample_state_matrices(&m, &point.trim, 6, &mut JacobianScratch::default()).unwrap();
+    let scale = max_abs(&samples[0]);
+    for a in &samples[1..] {
+        assert!(max_abs_difference(a, &samples[0]) < 1e-7 * scale);
+    }
+    let mut eig = FloquetWorkspace::new(m.n_states());
+    eig.eigen(samples[0].as_ref()).unwrap();
+    let omega = m.rotor.omega_rad_s;
+    let mut expected: Vec<f64> = eig
+        .eigenvalues()
+        .iter()
+        .filter(|l| l.im >= 0.0)
+        .map(|l| -l.re * omega)
+        .collect();
+    let mut got: Vec<f64> = point.modes.iter().map(|mode| mode.damping_per_s).collect();
+    expected.sort_by(f64::total_cmp);
+    got.sort_by(f64::total_cmp);
+    assert_eq!(expected.len(), got.len());
+    let largest = expected.iter().fold(0.0_f64, |acc, d| acc.max(d.abs()));
+    for (e, g) in expected.iter().zip(&got) {
+        assert!(
+            (e - g).abs() < 1e-9 * largest,
+            "damping {g} vs eigenvalue {e}"
+        );
+    }
+    assert!(
+        point
+            .modes
+            .iter()
+            .any(|mode| mode.label.starts_with("inflow.")),
+        "some modes are labelled as inflow modes"
+    );
+}
