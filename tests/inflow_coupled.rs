@@ -342,3 +342,48 @@ fn axial_flow_floquet_modes_are_the_constant_coefficient_eigenvalues() {
         "some modes are labelled as inflow modes"
     );
 }
+
+/// `[inflow]` keys are validated with file, key path and value.
+#[test]
+fn inflow_keys_are_validated() {
+    let text = std::fs::read_to_string("assets/aircraft/baseline.toml").unwrap();
+    let with = |inflow: &str| text.replace("[inflow]\nmodel = \"momentum\"", inflow);
+    let cases = [
+        (
+            "[inflow]\nmodel = \"peters_he\"\nharmonics = 20",
+            "inflow.harmonics",
+            "20",
+        ),
+        (
+            "[inflow]\nmodel = \"peters_he\"\nshape_functions = 0",
+            "inflow.shape_functions",
+            "0",
+        ),
+        (
+            "[inflow]\nmodel = \"momentum\"\nwake_bending = 1.5",
+            "inflow.wake_bending",
+            "1.5",
+        ),
+        (
+            "[inflow]\nmodel = \"peters_he\"\nwake_bending = 40.0",
+            "inflow.wake_bending",
+            "40",
+        ),
+    ];
+    for (inflow, key, value) in cases {
+        let err = AircraftSpec::parse(&with(inflow), "plane.toml").unwrap_err();
+        let issue = err.issues.iter().find(|i| i.key == key).expect(key);
+        assert_eq!(issue.file, "plane.toml");
+        assert!(issue.value.starts_with(value), "{key}: {}", issue.value);
+    }
+    let ok = AircraftSpec::parse(
+        &with("[inflow]\nmodel = \"peters_he\"\nharmonics = 4\nshape_functions = 4\nwake_bending = 1.5"),
+        "plane.toml",
+    )
+    .unwrap();
+    assert_eq!(ok.inflow.model, InflowModelKind::PetersHe);
+    assert_eq!(
+        ok.inflow.wake_bending_model().coupling(),
+        2.0 * 10f64.sqrt() / 15.0 * 1.5
+    );
+}
