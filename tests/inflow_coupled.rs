@@ -232,10 +232,11 @@ fn compressed_rate_jacobian_equals_the_full_one() {
 }
 
 /// Keller's normalization seen through the coupled model: in hover with a steady shaft pitch
-/// rate `q` (a frozen pylon tilt rate), trimmed to the same thrust and to a tip-path plane
-/// fixed to the shaft (so `beta_1c' = 0` and `kappa_c = (q/Omega) / lambda_0`), wake bending
-/// changes the first-harmonic inflow (the coefficient of `rbar cos psi`,
-/// `sqrt(15/2) alpha_2^1`) by `K_R q / Omega`.
+/// rate `q` (a frozen pylon tilt rate: tilting forward at `alpha_p'` pitches the shaft nose
+/// down, `q = -alpha_p'`), trimmed to the same thrust and to a tip-path plane fixed to the
+/// shaft (so `beta_1c' = 0` and `kappa_c = (q/Omega) / lambda_0`), wake bending changes the
+/// first-harmonic inflow (the coefficient of `rbar cos psi`, `sqrt(15/2) alpha_2^1`) by
+/// `K_R q / Omega`, and the lateral one not at all.
 ///
 /// The trim also moves the cyclic to keep the tip-path plane on the shaft, but the flap
 /// equation of the gimballed rotor fixes the first-harmonic flap moment, so the first-harmonic
@@ -270,18 +271,18 @@ fn wake_bending_normalization_in_hover_through_the_residual() {
             m.rotor.omega_rad_s,
         ));
     }
-    let q_per_rev = tilt_rate_rad_s / results[0].2;
+    let q_per_rev = -tilt_rate_rad_s / results[0].2;
     let change_c = results[1].0 - results[0].0;
     let change_s = results[1].1 - results[0].1;
     println!(
         "lambda_1c change {change_c:e}, K_R q/Omega {q_per_rev:e}, lambda_1s change {change_s:e}"
     );
     assert!(
-        (change_c - q_per_rev).abs() < 1e-5 * q_per_rev,
+        (change_c - q_per_rev).abs() < 1e-5 * q_per_rev.abs(),
         "lambda_1c change {change_c} vs K_R q/Omega = {q_per_rev}"
     );
     assert!(
-        change_s.abs() < 1e-5 * q_per_rev,
+        change_s.abs() < 1e-5 * q_per_rev.abs(),
         "lambda_1s change {change_s}"
     );
 }

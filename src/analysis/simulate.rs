@@ -327,12 +327,12 @@ impl<'a> Dynamics<'a> {
             &mut self.scratch,
         )?;
         self.rate_jacobian(cond, controls, psi, x)?;
-        for i in 0..n {
-            self.rhs[(i, 0)] = -self.g[i];
+        for (i, g) in self.g.iter().enumerate() {
+            self.rhs[(i, 0)] = -g;
         }
         self.e.partial_piv_lu().solve_in_place(&mut self.rhs);
-        for i in 0..n {
-            rate[i] = self.rhs[(i, 0)];
+        for (i, r) in rate.iter_mut().enumerate().take(n) {
+            *r = self.rhs[(i, 0)];
         }
         Ok((o.thrust_coefficient, o.inflow_mean))
     }

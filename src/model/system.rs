@@ -571,9 +571,11 @@ impl Model {
     /// the section forces along the shaft axis per unit span over `rho Omega^2 R^3`; the inflow
     /// rows are `M (a' - a'_model)` with `a'_model = M^-1 (tau / 2 - V L'^-1 a)` (paper eq. 25);
     /// wake bending takes the shaft pitch and roll rates (pylon tilting plus wing-tip rotation,
-    /// the hub frame's angular velocity resolved in shaft axes, per rev, with the sense of the
-    /// tip-path-plane tilts `beta_1c`, `beta_1s`) and the rates `beta_1c'`, `beta_1s'`
-    /// (paper eq. 27).
+    /// the hub frame's angular velocity resolved in shaft axes, per rev) and the rates
+    /// `beta_1c'`, `beta_1s'` (paper eq. 27), with signs such that `q_h - beta_1c'` and
+    /// `p_h - beta_1s'` are the tip-path plane's rotation rates in space: `q_h` nose up (the
+    /// aft, `psi = 0` edge going down; the forward pylon tilt is nose down), `p_h` raising the
+    /// `psi = 270 deg` edge.
     pub fn residual_with<T: Real>(
         &self,
         cond: &FlightCondition,
@@ -654,12 +656,15 @@ impl Model {
             (Some(ph), Some(inflow_scratch)) => {
                 let start = layout.inflow_index(0);
                 let states = &x[start..start + ph.len()];
-                // Shaft rates in the sense of the tip-path-plane tilts: beta_1c > 0 raises the
-                // aft (psi = 0, shaft x) edge, a rotation about -shaft_y; beta_1s > 0 raises the
-                // psi = 90 deg (shaft y) edge, a rotation about +shaft_x.
+                // Paper eq. 27 needs q_h - beta_1c' and p_h - beta_1s' to be the tip-path
+                // plane's rates in space. beta_1c > 0 raises the aft (psi = 0, shaft x) edge,
+                // a rotation about -shaft_y, and beta_1s > 0 the psi = 90 deg (shaft y) edge,
+                // a rotation about +shaft_x, so the disk's rates in space are -(q_h - beta_1c')
+                // and -(p_h - beta_1s') in those senses with q_h = w . shaft_y (nose up: the
+                // aft edge down) and p_h = -w . shaft_x, per rev.
                 let shaft_rate = hub.angular_velocity;
-                let pitch_rate = -(shaft_rate.dot(shaft_y) / omega);
-                let roll_rate = shaft_rate.dot(shaft_x) / omega;
+                let pitch_rate = shaft_rate.dot(shaft_y) / omega;
+                let roll_rate = -(shaft_rate.dot(shaft_x) / omega);
                 let rate_of = |name: &str| {
                     layout
                         .find(name)
