@@ -246,9 +246,10 @@ pub fn trim(
 
     let mut scratch = JacobianScratch::default();
     let mut residual = vec![0.0; n_unknowns];
-    let eval = |states: &[Vec<f64>],
-                controls: &Controls<f64>,
-                residual: &mut [f64]|
+    let mut residual_scratch = model.residual_scratch::<f64>();
+    let mut eval = |states: &[Vec<f64>],
+                    controls: &Controls<f64>,
+                    residual: &mut [f64]|
      -> Result<Vec<RotorOutputs<f64>>, ModelError> {
         let mut outputs = Vec::with_capacity(n_pts);
         let mut xdot = vec![0.0; n];
@@ -262,13 +263,14 @@ pub fn trim(
                     }
                 }
             }
-            let o = model.residual(
+            let o = model.residual_with(
                 &cond,
                 controls,
                 psi[k],
                 &states[k],
                 &xdot,
                 &mut residual[k * n..(k + 1) * n],
+                &mut residual_scratch,
             )?;
             outputs.push(o);
         }
