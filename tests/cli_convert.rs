@@ -7,9 +7,8 @@ fn tiltsweep() -> Command {
     Command::cargo_bin("tiltsweep").unwrap()
 }
 
-/// A short conversion (hold 0.2 s, 90 deg/s to 90 deg) writes JSON, one CSV per inflow model
-/// and the charts; the tilt follows the schedule and both cases start from the same trim
-/// target.
+/// A short conversion (hold 0.2 s, the paper's 18 deg/s to 27 deg, hold to 2 s) writes JSON,
+/// one CSV per inflow model and the charts; the tilt follows the schedule.
 #[test]
 fn convert_writes_histories_and_charts() {
     let dir = tempfile::tempdir().unwrap();
@@ -21,9 +20,11 @@ fn convert_writes_histories_and_charts() {
             "--start-time",
             "0.2",
             "--rate",
-            "90",
+            "18",
+            "--end-deg",
+            "27",
             "--duration",
-            "1.5",
+            "2.0",
         ])
         .arg("--out")
         .arg(dir.path())
@@ -38,10 +39,16 @@ fn convert_writes_histories_and_charts() {
     for case in cases {
         let samples = case["samples"].as_array().unwrap();
         let last = samples.last().unwrap();
-        assert!((last["tilt_deg"].as_f64().unwrap() - 90.0).abs() < 1e-9);
+        assert!((last["tilt_deg"].as_f64().unwrap() - 27.0).abs() < 1e-9);
         assert_eq!(samples[0]["tilt_deg"].as_f64().unwrap(), 0.0);
-        // 0.5 s after reaching 90 deg at t = 1.2 s.
-        assert!((last["time_s"].as_f64().unwrap() - 1.5).abs() < 0.01);
+        // 0.3 s after reaching 27 deg at t = 1.7 s.
+        assert!((last["time_s"].as_f64().unwrap() - 2.0).abs() < 0.01);
+        let mid = samples
+            .iter()
+            .find(|s| s["time_s"].as_f64().unwrap() >= 0.95)
+            .unwrap();
+        let expected = 18.0 * (mid["time_s"].as_f64().unwrap() - 0.2);
+        assert!((mid["tilt_deg"].as_f64().unwrap() - expected).abs() < 1e-9);
     }
     for stem in [
         "collective",
