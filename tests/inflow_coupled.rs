@@ -45,6 +45,7 @@ fn layout_has_the_named_inflow_states() {
 /// collocation's exactness for the constant orbit.
 #[test]
 fn trimmed_mean_inflow_is_momentum_theory_in_axial_flow() {
+    let mut worst: f64 = 0.0;
     for (harmonics, shapes) in [(1, 1), (2, 3)] {
         let m = model(harmonics, shapes, 0.0);
         let ct = m.spec.target_thrust_coefficient();
@@ -58,6 +59,7 @@ fn trimmed_mean_inflow_is_momentum_theory_in_axial_flow() {
                     cond.axial_ratio(),
                 )
                 .unwrap();
+                worst = worst.max((o.inflow_mean - lam).abs());
                 assert!(
                     (o.inflow_mean - lam).abs() < 2e-8,
                     "{harmonics}x{shapes} tilt {tilt} speed {speed}: {} vs momentum {lam}",
@@ -73,6 +75,7 @@ fn trimmed_mean_inflow_is_momentum_theory_in_axial_flow() {
             assert!((mean_ct - ct).abs() < 1e-8 * m.spec.solidity());
         }
     }
+    println!("trimmed lambda_0 vs momentum theory: worst {worst:e}");
 }
 
 /// Edgewise flight (tilt 0, V/(Omega R) = 0.2): the 1 x 1 model's period-mean `2 V_T lambda_0`
@@ -195,6 +198,13 @@ fn peters_he_jacobian_matches_central_differences() {
         central_difference_jacobians(&m, &cond, &controls, 0.9, &x, &xdot, 1e-6).unwrap();
     let err_state = max_abs_difference(&exact.d_state, &d_state);
     let err_rate = max_abs_difference(&exact.d_rate, &d_rate);
+    println!(
+        "dG/dx error {:e} of {:e}, dG/dx' error {:e} of {:e}",
+        err_state,
+        max_abs(&d_state),
+        err_rate,
+        max_abs(&d_rate)
+    );
     assert!(
         err_state < 1e-6 * max_abs(&d_state),
         "dG/dx: {err_state} vs scale {}",
@@ -329,6 +339,11 @@ fn axial_flow_floquet_modes_are_the_constant_coefficient_eigenvalues() {
     got.sort_by(f64::total_cmp);
     assert_eq!(expected.len(), got.len());
     let largest = expected.iter().fold(0.0_f64, |acc, d| acc.max(d.abs()));
+    let worst = expected
+        .iter()
+        .zip(&got)
+        .fold(0.0_f64, |acc, (e, g)| acc.max((e - g).abs()));
+    println!("axial Floquet: worst damping difference {worst:e} of {largest:e} 1/s");
     for (e, g) in expected.iter().zip(&got) {
         assert!(
             (e - g).abs() < 1e-9 * largest,
