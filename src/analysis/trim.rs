@@ -243,19 +243,18 @@ pub fn trim(
                 cyclic_cos: 0.0,
                 cyclic_sin: 0.0,
             };
-            if let crate::model::aircraft::InflowModelKind::Momentum = model.inflow {
-                for s in &mut states {
-                    s[model.layout.inflow_index(0)] = lam_i;
-                }
+            for s in &mut states {
+                model.set_momentum_inflow_states(&cond, target_ct, lam_i, s)?;
             }
         }
     }
 
     let mut scratch = JacobianScratch::default();
     let mut residual = vec![0.0; n_unknowns];
-    let eval = |states: &[Vec<f64>],
-                controls: &Controls<f64>,
-                residual: &mut [f64]|
+    let mut residual_scratch = model.residual_scratch::<f64>();
+    let mut eval = |states: &[Vec<f64>],
+                    controls: &Controls<f64>,
+                    residual: &mut [f64]|
      -> Result<Vec<RotorOutputs<f64>>, ModelError> {
         let mut outputs = Vec::with_capacity(n_pts);
         let mut xdot = vec![0.0; n];
@@ -269,13 +268,14 @@ pub fn trim(
                     }
                 }
             }
-            let o = model.residual(
+            let o = model.residual_with(
                 &cond,
                 controls,
                 psi[k],
                 &states[k],
                 &xdot,
                 &mut residual[k * n..(k + 1) * n],
+                &mut residual_scratch,
             )?;
             outputs.push(o);
         }

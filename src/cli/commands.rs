@@ -83,6 +83,7 @@ fn run_command(command: Command) -> Result<(), CliError> {
         ),
         Command::Plot { dir, to } => super::sweep_cmd::plot(&dir, to.as_deref()),
         Command::Merge { dirs, out } => super::sweep_cmd::merge(&dirs, &out),
+        Command::Convert(args) => super::convert::convert(&args),
     }
 }
 
@@ -116,11 +117,12 @@ fn load_point(args: &PointArgs) -> Result<(Model, FlightCondition, f64), CliErro
         spec.inflow.model = match inflow.as_str() {
             "uniform" => InflowModelKind::Uniform,
             "momentum" => InflowModelKind::Momentum,
+            "peters_he" => InflowModelKind::PetersHe,
             other => {
                 return Err(command_line_issue(
                     "--inflow",
                     other,
-                    "must be one of: uniform, momentum",
+                    "must be one of: uniform, momentum, peters_he",
                 ));
             }
         };

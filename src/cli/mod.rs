@@ -3,6 +3,7 @@
 
 pub mod commands;
 pub mod sweep_cmd;
+pub mod convert;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -68,6 +69,8 @@ pub enum Command {
     Point(PointArgs),
     /// Export the periodic linear system A(psi) (JSON and NumPy .npy).
     Linearize(LinearizeArgs),
+    /// Conversion time history with the auto-pilot, per inflow model (CSV, JSON, SVG).
+    Convert(convert::ConvertArgs),
     /// Validate an aircraft or C81 airfoil file and explain every problem.
     Check {
         /// The file to check.
@@ -87,7 +90,8 @@ pub struct PointArgs {
     /// Flight speed V / (Omega R).
     #[arg(long)]
     pub speed: f64,
-    /// Inflow model, overriding the aircraft file: uniform or momentum.
+    /// Inflow model, overriding the aircraft file: uniform, momentum or peters_he (the
+    /// aircraft's `[inflow]` harmonics, shape functions and wake bending apply).
     #[arg(long)]
     pub inflow: Option<String>,
     /// Print JSON (schema `tiltsweep.point.v1`, docs/cli.md) instead of a table.
