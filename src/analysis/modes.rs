@@ -226,8 +226,8 @@ pub fn analyze_point(
 /// The label of a mode from its coordinate participation: the coordinate group with the
 /// largest share, where the cosine and sine coordinates of one rotor harmonic (`beta_1c`,
 /// `beta_1s`) form one group. A cyclic pair in the fixed frame is a whirling mode: `beta_1reg`
-/// (regressive: below 1/rev) or `beta_1prog` (progressive: above 1/rev). Returns the label and
-/// the group's share.
+/// (regressive: below 1/rev) or `beta_1prog` (progressive: above 1/rev). The inflow states form
+/// one group, named by its largest state. Returns the label and the group's share.
 #[must_use]
 pub fn mode_label(
     names: &[String],
@@ -244,7 +244,12 @@ pub fn mode_label(
     };
     let mut groups: Vec<(String, bool, f64)> = Vec::new();
     for (name, share) in names.iter().zip(participation) {
-        let (key, pair) = group_of(name).map_or_else(|| (name.clone(), false), |g| (g, true));
+        // All inflow states form one group (a dynamic-wake mode spreads over many of them).
+        let (key, pair) = if name.starts_with("inflow.") {
+            ("inflow".to_string(), false)
+        } else {
+            group_of(name).map_or_else(|| (name.clone(), false), |g| (g, true))
+        };
         match groups.iter_mut().find(|g| g.0 == key) {
             Some(g) => g.2 += share,
             None => groups.push((key, pair, *share)),
@@ -256,7 +261,16 @@ pub fn mode_label(
         .map_or_else(
             || (String::new(), 0.0),
             |(key, pair, share)| {
-                if pair {
+                if key == "inflow" {
+                    // Named by its largest inflow state.
+                    let top = names
+                        .iter()
+                        .zip(participation)
+                        .filter(|(n, _)| n.starts_with("inflow."))
+                        .max_by(|a, b| a.1.total_cmp(b.1))
+                        .map_or_else(|| key.clone(), |(n, _)| n.clone());
+                    (top, share)
+                } else if pair {
                     let whirl = if frequency_per_rev < 1.0 {
                         "reg"
                     } else {

@@ -2,8 +2,8 @@
 //! calls the library.
 
 pub mod commands;
-pub mod sweep_cmd;
 pub mod convert;
+pub mod sweep_cmd;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
