@@ -310,9 +310,35 @@ fn check(file: &Path) -> Result<(), CliError> {
         );
         return Ok(());
     }
+    let is_c81 = file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("c81"));
+    if is_c81 {
+        // Reads, parses and validates (alpha over -180..180 deg, increasing grids, finite
+        // values); every problem names the file, the table entry and its value.
+        let table = crate::model::airfoil::C81Table::read(file)?;
+        let data = table.to_data();
+        let describe = |grid: &crate::model::airfoil::CoefficientGrid| {
+            format!(
+                "{} alpha x {} Mach, Mach {}..{}",
+                grid.alpha_deg.len(),
+                grid.mach.len(),
+                grid.mach.first().copied().unwrap_or(f64::NAN),
+                grid.mach.last().copied().unwrap_or(f64::NAN)
+            )
+        };
+        println!(
+            "{name}: C81 airfoil '{}' OK (lift {}; drag {}; moment {})",
+            table.name().trim(),
+            describe(&data.lift),
+            describe(&data.drag),
+            describe(&data.moment)
+        );
+        return Ok(());
+    }
     Err(command_line_issue(
         "FILE",
         name,
-        "unknown file type: expected an aircraft .toml",
+        "unknown file type: expected an aircraft .toml or a C81 airfoil table .c81",
     ))
 }
