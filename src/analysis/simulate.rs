@@ -228,6 +228,99 @@ impl<'a> Dynamics<'a> {
     }
 }
 
+/// One recorded instant of a free response: azimuth and full state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateSample {
+    /// Azimuth psi (rad) from the start of the response.
+    pub psi: f64,
+    /// The state `x = [q, q', lambda]` at `psi`.
+    pub state: Vec<f64>,
+}
+
+/// Integrates the nonlinear model with the controls held fixed (auto-pilot off) at a steady
+/// flight condition `cond` (its `uniform_inflow` as the trim set it), from `initial_state` at
+/// azimuth `psi_start`, by classical RK4 in azimuth with `steps_per_rev` steps per revolution,
+/// for `steps` steps. Records the state every `record_every` steps (and the first and last).
+/// This is the free response about a trim orbit used to check the linearization: a small
+/// disturbance of the orbit grows or decays at the rate of the least damped Floquet mode.
+pub fn simulate_fixed_controls(
+    model: &Model,
+    cond: &FlightCondition,
+    controls: &Controls<f64>,
+    initial_state: &[f64],
+    psi_start: f64,
+    steps_per_rev: usize,
+    steps: usize,
+    record_every: usize,
+) -> Result<Vec<StateSample>, SimulationError> {
+    let n = model.n_states();
+    if initial_state.len() != n {
+        return Err(SimulationError::Model {
+            time_s: 0.0,
+            source: ModelError::Dimension {
+                expected: n,
+                got: initial_state.len(),
+            },
+        });
+    }
+    let omega = model.rotor.omega_rad_s;
+    let h = 2.0 * std::f64::consts::PI / steps_per_rev.max(1) as f64;
+    let mut dyn_rhs = Dynamics::new(model);
+    let mut y = initial_state.to_vec();
+    let mut k1 = vec![0.0; n];
+    let mut k2 = vec![0.0; n];
+    let mut k3 = vec![0.0; n];
+    let mut k4 = vec![0.0; n];
+    let mut tmp = vec![0.0; n];
+    let mut history = vec![StateSample {
+        psi: 0.0,
+        state: y.clone(),
+    }];
+    let fail = |step: usize, source: ModelError| SimulationError::Model {
+        time_s: step as f64 * h / omega,
+        source,
+    };
+    for step in 0..steps {
+        let psi = psi_start + step as f64 * h;
+        dyn_rhs
+            .rate(cond, controls, psi, &y, &mut k1)
+            .map_err(|e| fail(step, e))?;
+        for i in 0..n {
+            tmp[i] = y[i] + 0.5 * h * k1[i];
+        }
+        dyn_rhs
+            .rate(cond, controls, psi + 0.5 * h, &tmp, &mut k2)
+            .map_err(|e| fail(step, e))?;
+        for i in 0..n {
+            tmp[i] = y[i] + 0.5 * h * k2[i];
+        }
+        dyn_rhs
+            .rate(cond, controls, psi + 0.5 * h, &tmp, &mut k3)
+            .map_err(|e| fail(step, e))?;
+        for i in 0..n {
+            tmp[i] = y[i] + h * k3[i];
+        }
+        dyn_rhs
+            .rate(cond, controls, psi + h, &tmp, &mut k4)
+            .map_err(|e| fail(step, e))?;
+        for i in 0..n {
+            y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        if y.iter().any(|v| !v.is_finite() || v.abs() > 1e6) {
+            return Err(SimulationError::Diverged {
+                time_s: (step + 1) as f64 * h / omega,
+            });
+        }
+        if (step + 1) % record_every.max(1) == 0 || step + 1 == steps {
+            history.push(StateSample {
+                psi: (step + 1) as f64 * h,
+                state: y.clone(),
+            });
+        }
+    }
+    Ok(history)
+}
+
 /// Integrates the model with the auto-pilot from rest (zero state, momentum inflow, controls
 /// from a blade-element estimate) and returns the recorded history.
 pub fn simulate(

@@ -1,0 +1,146 @@
+//! Jacobian check against a time simulation of small perturbations (MODEL.md section 6): the
+//! nonlinear model, controls fixed at trim and auto-pilot off, started from the trim orbit plus a
+//! small disturbance, must let the disturbance grow or decay at the least damped Floquet mode's
+//! rate. (Dual-number against central-difference Jacobians: `tests/rotor_hover.rs`.)
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use faer::c64;
+use tiltsweep::analysis::linearize::JacobianScratch;
+use tiltsweep::analysis::modes::sample_state_matrices;
+use tiltsweep::analysis::simulate::simulate_fixed_controls;
+use tiltsweep::analysis::trim::{TrimSettings, trim};
+use tiltsweep::model::aircraft::AircraftSpec;
+use tiltsweep::model::system::{FlightCondition, Model};
+use tiltsweep::stability::{
+    FloquetWorkspace, Integrator, MonodromyOptions, MonodromyWorkspace, SampledPeriodicSystem,
+    StepControl, monodromy,
+};
+
+/// Least damped Floquet multiplier and its left/right eigenvectors from `samples` A(psi) samples
+/// over the period and `steps` Magnus-6 steps.
+fn least_damped(
+    model: &Model,
+    sol: &tiltsweep::analysis::trim::TrimSolution,
+    samples: usize,
+    steps: usize,
+) -> (c64, Vec<c64>, Vec<c64>) {
+    let mut scratch = JacobianScratch::default();
+    let a = sample_state_matrices(model, sol, samples, &mut scratch).unwrap();
+    let system = SampledPeriodicSystem::from_samples(sol.period, &a).unwrap();
+    let n = model.n_states();
+    let mut mono = MonodromyWorkspace::new(n);
+    monodromy(
+        &system,
+        &MonodromyOptions {
+            integrator: Integrator::Magnus6,
+            steps: StepControl::Fixed(steps),
+            record_trajectory: false,
+            ..MonodromyOptions::default()
+        },
+        &mut mono,
+    )
+    .unwrap();
+    let mut ws = FloquetWorkspace::new(n);
+    ws.eigen(mono.monodromy()).unwrap();
+    let values = ws.eigenvalues();
+    let j = (0..n)
+        .filter(|&j| values[j].im >= 0.0)
+        .max_by(|&a, &b| values[a].norm().total_cmp(&values[b].norm()))
+        .unwrap();
+    let left = ws.left_eigenvectors().col(j).iter().copied().collect();
+    let right = ws.right_eigenvectors().col(j).iter().copied().collect();
+    (values[j], left, right)
+}
+
+/// Baseline (modal wing, momentum inflow, full coupling) at tilt 75 deg, V/(Omega R) = 0.5:
+/// mu = 0.13 < root cut-out 0.15, so no reversed flow reaches the aerodynamic blade and A(psi)
+/// and the orbit are analytic in psi (trigonometric interpolation converges spectrally).
+///
+/// Method: two simulations from x_trim(0) +- eps Re(v) (v the least damped mode's right
+/// eigenvector of the monodromy), K = 40 periods of 2 pi / 3. The half difference removes the
+/// trim orbit's own collocation error and all even-order nonlinear terms; its projection on the
+/// left eigenvector w (w^H v = 1) isolates the mode: p_k = w^H d(k T) = mu^k p_0 for the linear
+/// system. The measured rate ln|p_K / p_0| / (K T) (1/s) and phase arg(p_K / p_0) / K must equal
+/// ln|mu| / T and arg(mu).
+///
+/// Tolerance, from the errors of both sides: (a) cubic nonlinearity, relative eps^2 = 1e-10 per
+/// period; (b) RK4 with 72 steps/rev: a global relative error O(h^4) on the slow mode, measured
+/// by halving the step (difference between 72 and 144 steps/rev, times 16/15 by Richardson);
+/// (c) the Floquet side: 48 samples and 96 Magnus steps, measured against 24 samples and 48
+/// steps (spectral convergence: the coarser result bounds the error of the finer one). The
+/// assertion is |rate_sim - rate_floquet| < 2 ((b) + (c)) + 1e-6 1/s.
+#[test]
+fn disturbance_grows_at_the_least_damped_floquet_rate() {
+    let (spec, base) =
+        AircraftSpec::load(std::path::Path::new("assets/aircraft/baseline.toml")).unwrap();
+    let model = Model::new(&spec, &base).unwrap();
+    let cond = FlightCondition::steady(75.0, 0.5);
+    let mut settings = TrimSettings::from_model(&model);
+    settings.points = 15;
+    let sol = trim(
+        &model,
+        &cond,
+        spec.target_thrust_coefficient(),
+        &settings,
+        None,
+    )
+    .unwrap();
+    let period_s = sol.period / model.rotor.omega_rad_s;
+    let (mu, w, v) = least_damped(&model, &sol, 48, 96);
+    let (mu_coarse, _, _) = least_damped(&model, &sol, 24, 48);
+    let rate_floquet = mu.norm().ln() / period_s;
+    let floquet_error = (mu_coarse.norm().ln() / period_s - rate_floquet).abs();
+
+    let n = model.n_states();
+    let (x0, _) = sol.state_at(0.0);
+    let scale = v.iter().fold(0.0_f64, |m, z| m.max(z.norm()));
+    let eps = 1e-5 / scale;
+    let periods = 40;
+    let measure = |steps_per_rev: usize| -> (f64, f64) {
+        let per_period = steps_per_rev / 3;
+        let run = |sign: f64| {
+            let start: Vec<f64> = (0..n).map(|i| x0[i] + sign * eps * v[i].re).collect();
+            simulate_fixed_controls(
+                &model,
+                &sol.condition,
+                &sol.controls,
+                &start,
+                0.0,
+                steps_per_rev,
+                per_period * periods,
+                per_period * periods,
+            )
+            .unwrap()
+        };
+        let (plus, minus) = (run(1.0), run(-1.0));
+        let project = |k: usize| -> c64 {
+            (0..n)
+                .map(|i| w[i].conj() * (0.5 * (plus[k].state[i] - minus[k].state[i])))
+                .sum()
+        };
+        let (p0, p1) = (project(0), project(plus.len() - 1));
+        let ratio = p1 / p0;
+        let rate = ratio.norm().ln() / (periods as f64 * period_s);
+        (rate, ratio.arg())
+    };
+    let (rate_72, phase_72) = measure(72);
+    let (rate_144, _) = measure(144);
+    let rk4_error = (rate_72 - rate_144).abs() * 16.0 / 15.0;
+    let tol = 2.0 * (rk4_error + floquet_error) + 1e-6;
+    eprintln!(
+        "least damped multiplier {mu:?}: Floquet rate {rate_floquet:.6e} 1/s (coarse differs by \
+         {floquet_error:.2e}); simulated {rate_72:.6e} (72/rev), {rate_144:.6e} (144/rev); tol {tol:.2e}"
+    );
+    assert!(
+        (rate_72 - rate_floquet).abs() < tol,
+        "simulated rate {rate_72} vs Floquet {rate_floquet} (tol {tol:e})"
+    );
+    // The phase advance over K periods is K arg(mu), modulo 2 pi.
+    let expected_phase = (periods as f64 * mu.arg()).rem_euclid(std::f64::consts::TAU);
+    let diff = (phase_72.rem_euclid(std::f64::consts::TAU) - expected_phase).abs();
+    let diff = diff.min(std::f64::consts::TAU - diff);
+    assert!(
+        diff < tol * periods as f64 * period_s + 1e-6,
+        "phase {phase_72} vs {expected_phase}"
+    );
+}
