@@ -1,0 +1,130 @@
+//! Wing checks at system level (MODEL.md section 6, wing). Cantilever frequencies with and
+//! without tip mass against the closed forms are `tests/wing_beam.rs`
+//! (`cantilever_bending_frequencies_in_both_planes`, `torsion_frequencies_and_second_order_convergence`,
+//! `cantilever_with_tip_mass_frequency_equation`) and the modal shapes `tests/wing_modal.rs`.
+//! Here: `assets/aircraft/baseline_beam.toml` has the modal baseline's tip stiffnesses, and a
+//! beam wing reduced to its first modes and a modal wing built from those modes give the same
+//! coupled Floquet modes of the whole aircraft.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use nalgebra::DMatrix;
+use tiltsweep::analysis::modes::{PointAnalysis, PointSettings, PointWorkspace, analyze_point};
+use tiltsweep::model::aircraft::AircraftSpec;
+use tiltsweep::model::system::{FlightCondition, Model};
+use tiltsweep::model::wing::{ModalWingSpec, WingModeSpec, WingSpec};
+
+fn load(path: &str) -> (AircraftSpec, std::path::PathBuf) {
+    AircraftSpec::load(std::path::Path::new(path)).unwrap()
+}
+
+/// The 6-node beam's static tip stiffnesses equal Table 1's K_q1, K_q2, K_p (the modal
+/// baseline's stiffnesses): 1 / (T K^-1 T^T)_ii for a tip force along z, x and a tip moment about
+/// y. Hermite/linear elements represent the static cantilever solutions exactly: round-off.
+#[test]
+fn beam_baseline_has_the_modal_baseline_tip_stiffnesses() {
+    let (beam, _) = load("assets/aircraft/baseline_beam.toml");
+    let (modal, _) = load("assets/aircraft/baseline.toml");
+    let structure = beam.wing.as_ref().unwrap().build().unwrap();
+    assert_eq!(
+        structure.n_dofs(),
+        30,
+        "6 nodes, root clamped: 5 x 6 coordinates"
+    );
+    let k_inv = structure.stiffness.clone().cholesky().unwrap().inverse();
+    let c: DMatrix<f64> =
+        &structure.tip_motion_matrix * k_inv * structure.tip_motion_matrix.transpose();
+    let Some(WingSpec::Modal(m)) = modal.wing.as_ref() else {
+        panic!("modal baseline")
+    };
+    for (index, mode) in [(2, "q1"), (0, "q2"), (4, "p")] {
+        let k_modal = m.modes.iter().find(|x| x.name == mode).unwrap().stiffness;
+        let k_beam = 1.0 / c[(index, index)];
+        assert!(
+            (k_beam / k_modal - 1.0).abs() < 1e-10,
+            "{mode}: beam {k_beam} vs modal {k_modal}"
+        );
+    }
+}
+
+fn analyze(spec: &AircraftSpec, base: &std::path::Path, cond: &FlightCondition) -> PointAnalysis {
+    let model = Model::new(spec, base).unwrap();
+    let settings = PointSettings::for_model(&model);
+    let mut ws = PointWorkspace::new(&model);
+    analyze_point(
+        &model,
+        cond,
+        spec.target_thrust_coefficient(),
+        &settings,
+        None,
+        &mut ws,
+    )
+    .unwrap()
+}
+
+/// The baseline with the 6-node beam wing reduced to its first 5 modes, against a modal wing
+/// whose modes are those 5 (generalized mass 1, stiffness omega^2, damping 2 zeta omega, tip
+/// shape the columns of T Phi): the residual sees the same wing matrices and tip map, so trim and
+/// every coupled Floquet mode must agree to the trim tolerance (1e-9 residual) and round-off.
+/// Wing strip aerodynamics is off in both: a modal wing distributes its sections along the
+/// cantilever's first mode, not along the beam's modes, so only the structure is compared.
+#[test]
+fn reduced_beam_wing_and_its_modal_equivalent_give_the_same_coupled_modes() {
+    let (mut beam, base) = load("assets/aircraft/baseline_beam.toml");
+    let Some(WingSpec::Beam(b)) = beam.wing.as_mut() else {
+        panic!("beam baseline")
+    };
+    b.reduce_to_modes = Some(5);
+    b.aerodynamics = false;
+    let structure = beam.wing.as_ref().unwrap().build().unwrap();
+    let n = structure.n_dofs();
+    let modes: Vec<WingModeSpec> = (0..n)
+        .map(|k| {
+            let mut tip = [0.0; 6];
+            for (j, t) in tip.iter_mut().enumerate() {
+                *t = structure.tip_motion_matrix[(j, k)];
+            }
+            for l in 0..n {
+                if l != k {
+                    assert!(structure.mass[(k, l)].abs() < 1e-12);
+                    assert!(structure.stiffness[(k, l)].abs() < 1e-6);
+                    assert!(structure.damping[(k, l)].abs() < 1e-9);
+                }
+            }
+            WingModeSpec {
+                name: structure.dof_names[k]
+                    .trim_start_matches("wing.")
+                    .to_string(),
+                mass: structure.mass[(k, k)],
+                stiffness: structure.stiffness[(k, k)],
+                damping: structure.damping[(k, k)],
+                shape: None,
+                tip_shape: Some(tip),
+            }
+        })
+        .collect();
+    let mut modal = beam.clone();
+    modal.wing = Some(WingSpec::Modal(ModalWingSpec {
+        span_m: structure.span_m,
+        modes,
+        aerodynamics: false,
+        aero: None,
+    }));
+    let cond = FlightCondition::steady(30.0, 0.4);
+    let a = analyze(&beam, &base, &cond);
+    let b = analyze(&modal, &base, &cond);
+    assert_eq!(a.modes.len(), b.modes.len());
+    assert!((a.trim.controls.collective - b.trim.controls.collective).abs() < 1e-9);
+    for (x, y) in a.modes.iter().zip(&b.modes) {
+        assert!(
+            (x.frequency_hz - y.frequency_hz).abs() < 1e-7
+                && (x.damping_per_s - y.damping_per_s).abs() < 1e-7,
+            "beam {} {:.6} Hz {:.6}/s vs modal {} {:.6} Hz {:.6}/s",
+            x.label,
+            x.frequency_hz,
+            x.damping_per_s,
+            y.label,
+            y.frequency_hz,
+            y.damping_per_s
+        );
+    }
+}
