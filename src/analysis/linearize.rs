@@ -45,7 +45,8 @@ enum Seed {
 }
 
 /// Exact Jacobians of the residual at `(x, x', psi)` by forward-mode AD: one dual evaluation per
-/// state, rate and (if `with_controls`) control.
+/// state, per rate of a velocity or inflow state (the position rates' columns are the identity
+/// of the kinematic rows) and (if `with_controls`) per control.
 pub fn jacobians(
     model: &Model,
     cond: &FlightCondition,
@@ -69,9 +70,16 @@ pub fn jacobians(
     scratch.xdot.resize(n, Dual::default());
     scratch.out.resize(n, Dual::default());
     let n_controls = if with_controls { 3 } else { 0 };
+    // The position rates x'[..n2] enter only the kinematic rows `q' - v = 0` (see
+    // `Model::residual`): their columns of dG/dx' are the unit vectors and dC_T/dx' is zero
+    // there, so they are written directly instead of costing n2 dual evaluations.
+    let n2 = model.layout.n_second();
+    for j in 0..n2 {
+        d_rate[(j, j)] = 1.0;
+    }
     let seeds = (0..n)
         .map(Seed::State)
-        .chain((0..n).map(Seed::Rate))
+        .chain((n2..n).map(Seed::Rate))
         .chain((0..n_controls).map(Seed::Control));
     for seed in seeds {
         for i in 0..n {

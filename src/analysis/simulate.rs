@@ -206,7 +206,14 @@ impl<'a> Dynamics<'a> {
         for (xs, &xi) in self.xs.iter_mut().zip(x) {
             *xs = Dual::new(xi, 0.0);
         }
-        for j in 0..n {
+        // Position rates enter only the kinematic rows q' - v = 0: unit columns of E.
+        let n2 = self.model.layout.n_second();
+        for j in 0..n2 {
+            for i in 0..n {
+                self.e[(i, j)] = if i == j { 1.0 } else { 0.0 };
+            }
+        }
+        for j in n2..n {
             for (i, v) in self.xd.iter_mut().enumerate() {
                 *v = Dual::new(0.0, if i == j { 1.0 } else { 0.0 });
             }

@@ -1,0 +1,133 @@
+//! One flight point of the baseline end to end (alpha_p = 30 deg, V/(Omega R) = 0.4), for the
+//! modal wing (`assets/aircraft/baseline.toml`, 19 states) and the 6-node beam wing
+//! (`assets/aircraft/baseline_beam.toml`, 30 wing coordinates: 73 states): trim cold and warm
+//! (from the neighbouring speed 0.39, as a sweep would), linearization (the A(psi) samples and
+//! their interpolant), monodromy alone, Floquet (monodromy plus eigen-analysis and frequency
+//! resolution) and the whole warm-started point (`analyze_point`). The goal: the whole point,
+//! warm-started, within 3x of the monodromy alone.
+
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use tiltsweep::analysis::linearize::JacobianScratch;
+use tiltsweep::analysis::modes::{
+    PointSettings, PointWorkspace, analyze_point, sample_state_matrices,
+};
+use tiltsweep::analysis::trim::trim;
+use tiltsweep::model::aircraft::AircraftSpec;
+use tiltsweep::model::system::{FlightCondition, Model};
+use tiltsweep::stability::floquet::{FloquetOptions, FloquetWorkspace, analyze};
+use tiltsweep::stability::{
+    MonodromyOptions, MonodromyWorkspace, SampledPeriodicSystem, StepControl, monodromy,
+};
+
+fn bench_point(c: &mut Criterion) {
+    let mut group = c.benchmark_group("point");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(3));
+    for (name, file) in [
+        ("modal", "assets/aircraft/baseline.toml"),
+        ("beam6", "assets/aircraft/baseline_beam.toml"),
+    ] {
+        let (spec, base) = AircraftSpec::load(Path::new(file)).expect("aircraft");
+        let model = Model::new(&spec, &base).expect("model");
+        let ct = spec.target_thrust_coefficient();
+        let settings = PointSettings::for_model(&model);
+        let cond = FlightCondition::steady(30.0, 0.4);
+        let neighbour = trim(
+            &model,
+            &FlightCondition::steady(30.0, 0.39),
+            ct,
+            &settings.trim,
+            None,
+        )
+        .expect("neighbour trim");
+        let sol = trim(&model, &cond, ct, &settings.trim, None).expect("trim");
+        let mut scratch = JacobianScratch::default();
+        let samples = sample_state_matrices(&model, &sol, settings.azimuth_samples, &mut scratch)
+            .expect("samples");
+        let system = SampledPeriodicSystem::from_samples(sol.period, &samples).expect("system");
+        let n = model.n_states();
+        let mono_opts = MonodromyOptions {
+            integrator: settings.integrator,
+            steps: StepControl::Fixed(settings.steps),
+            record_trajectory: true,
+            parallelism: faer::Par::Seq,
+        };
+        let floquet_opts = FloquetOptions::azimuth(model.rotor.omega_rad_s);
+        let mut mono = MonodromyWorkspace::new(n);
+        let mut fws = FloquetWorkspace::new(n);
+        let mut ws = PointWorkspace::new(&model);
+        let warm_iterations = trim(&model, &cond, ct, &settings.trim, Some(&neighbour))
+            .expect("warm trim")
+            .iterations;
+        println!(
+            "point {name}: {n} states, trim iterations cold {} warm {warm_iterations}",
+            sol.iterations
+        );
+
+        group.bench_function(format!("{name}/trim_cold"), |b| {
+            b.iter(|| trim(&model, black_box(&cond), ct, &settings.trim, None).expect("trim"));
+        });
+        group.bench_function(format!("{name}/trim_warm"), |b| {
+            b.iter(|| {
+                trim(
+                    &model,
+                    black_box(&cond),
+                    ct,
+                    &settings.trim,
+                    Some(&neighbour),
+                )
+                .expect("trim")
+            });
+        });
+        group.bench_function(format!("{name}/linearize"), |b| {
+            b.iter(|| {
+                let a = sample_state_matrices(
+                    &model,
+                    black_box(&sol),
+                    settings.azimuth_samples,
+                    &mut scratch,
+                )
+                .expect("samples");
+                SampledPeriodicSystem::from_samples(sol.period, &a).expect("system")
+            });
+        });
+        group.bench_function(format!("{name}/monodromy"), |b| {
+            b.iter(|| monodromy(black_box(&system), &mono_opts, &mut mono).expect("monodromy"));
+        });
+        group.bench_function(format!("{name}/floquet"), |b| {
+            b.iter(|| {
+                analyze(
+                    black_box(&system),
+                    &mono_opts,
+                    &floquet_opts,
+                    &mut mono,
+                    &mut fws,
+                )
+                .expect("floquet")
+            });
+        });
+        group.bench_function(format!("{name}/point_warm"), |b| {
+            b.iter(|| {
+                analyze_point(
+                    &model,
+                    black_box(&cond),
+                    ct,
+                    &settings,
+                    Some(&neighbour),
+                    &mut ws,
+                )
+                .expect("point")
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_point);
+criterion_main!(benches);
