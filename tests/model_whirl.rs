@@ -1,0 +1,238 @@
+//! Coupled rotor-pylon-wing check in closed form: a rigid propeller (lag locked, flap made very
+//! stiff: the model needs one blade DOF) on a pylon with pitch and yaw springs (two rotational wing coordinates), in airplane mode. In
+//! vacuum the rotor acts on the pylon only through its inertia: its mass at the hub, its
+//! diametral inertia J/2 (N_b >= 3 blades: isotropic) and its angular momentum J Omega along the
+//! shaft, which couples pitch and yaw gyroscopically (the mechanism of whirl):
+//!
+//!   I_theta theta'' + C_theta theta' + K_theta theta - J Omega psi' = 0,
+//!   I_psi   psi''   + C_psi   psi'   + K_psi   psi   + J Omega theta' = 0,
+//!
+//! theta about the wing-root y axis (pylon pitch), psi about z (pylon yaw), the shaft along -x;
+//! I = wing generalized inertia + pylon inertia about the pivot + rotor diametral inertia J/2 +
+//! rotor mass h^2. Without damping and with K_theta = K_psi, I_theta = I_psi = I the whirl
+//! frequencies are omega = (sqrt(J^2 Omega^2 + 4 I K) +- J Omega) / (2 I) (forward and backward).
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use faer::Mat;
+use tiltsweep::analysis::linearize::{JacobianScratch, jacobians, state_matrix};
+use tiltsweep::model::aircraft::AircraftSpec;
+use tiltsweep::model::system::{Controls, FlightCondition, Model};
+
+const OMEGA: f64 = 48.0;
+
+fn propeller_on_pylon(
+    flap_frequency_per_rev: f64,
+    k_pitch: f64,
+    k_yaw: f64,
+    c_pitch: f64,
+    c_yaw: f64,
+    roll_inertia: f64,
+) -> Model {
+    // nu_beta^2 = 1 + 3 e / (2 (1 - e)) + K_beta / (I_b Omega^2), e = 0.05.
+    let k_flap = (flap_frequency_per_rev.powi(2) - 1.0 - 1.5 * 0.05 / 0.95) * 142.0 * OMEGA * OMEGA;
+    let text = format!(
+        r#"
+[rotor]
+flap_spring_n_m_per_rad = {k_flap}
+blades = 3
+radius_m = 3.82
+chord_m = 0.356
+rotor_speed_rad_s = {OMEGA}
+flap_inertia_kg_m2 = 142.0
+lag_hinge_offset = 0.05
+flap_hinge_offset = 0.05
+root_cutout = 0.15
+airfoil = {{ model = "analytic", lift_slope_per_rad = 5.7, drag_coefficient = 0.0 }}
+unsteady_terms = false
+[pylon]
+length_m = 1.31
+mass_kg = 700.0
+cg_from_pivot_m = 0.5
+pitch_inertia_kg_m2 = 16205.0
+roll_inertia_kg_m2 = {roll_inertia}
+yaw_inertia_kg_m2 = 500.0
+[wing]
+model = "modal"
+span_m = 5.09
+aerodynamics = false
+[[wing.modes]]
+name = "pitch"
+mass = 200.0
+stiffness = {k_pitch}
+damping = {c_pitch}
+tip_shape = [0.0, 0.0, 0.0, 0.0, 1.0, 0.0]
+[[wing.modes]]
+name = "yaw"
+mass = 300.0
+stiffness = {k_yaw}
+damping = {c_yaw}
+tip_shape = [0.0, 0.0, 0.0, 0.0, 0.0, 1.0]
+[atmosphere]
+density_kg_m3 = 1e-9
+speed_of_sound_m_s = 340.0
+[inflow]
+model = "uniform"
+[dofs]
+flap = true
+lag = false
+wing = true
+[trim]
+thrust_coefficient = 0.0
+collocation_points = 9
+max_iterations = 20
+tolerance = 1e-11
+"#
+    );
+    let spec = AircraftSpec::parse(&text, "<test>").unwrap();
+    Model::new(&spec, std::path::Path::new(".")).unwrap()
+}
+
+/// The closed-form 4 x 4 state matrix (per second) of the gyroscopic pylon, states
+/// (theta, psi, theta', psi'), from the model's input values (not from its matrices).
+fn closed_form(model: &Model) -> (Mat<f64>, f64, f64, f64) {
+    let spec = &model.spec;
+    let r = &spec.rotor;
+    let p = &spec.pylon;
+    let radius = r.radius_m;
+    let e = r.lag_hinge_offset * radius;
+    let length = radius - e;
+    // Uniform blade from the lag hinge to the tip with I_b = 142 kg m^2 about the flap hinge
+    // (at the same offset): m = 3 I_b / L^3 per unit length.
+    let m = 3.0 * r.flap_inertia_kg_m2.unwrap() / length.powi(3);
+    let blade_mass = m * length;
+    // Polar inertia about the shaft: int m (e + s)^2 ds over the blade, times N_b.
+    let polar = f64::from(r.blades as u32) * m * ((e + length).powi(3) - e.powi(3)) / 3.0;
+    let rotor_mass = f64::from(r.blades as u32) * blade_mass;
+    let h = p.length_m;
+    let pylon_about_pivot = p.mass_kg * p.cg_from_pivot_m.powi(2);
+    let Some(tiltsweep::model::wing::WingSpec::Modal(w)) = spec.wing.as_ref() else {
+        panic!("modal wing")
+    };
+    let (pitch, yaw) = (&w.modes[0], &w.modes[1]);
+    // Airplane mode: the pylon's pitch axis is the root y axis (shaft y), its yaw axis the root
+    // z axis, which is the shaft x axis (roll inertia in shaft axes).
+    let i_theta =
+        pitch.mass + p.pitch_inertia_kg_m2 + pylon_about_pivot + polar / 2.0 + rotor_mass * h * h;
+    let i_psi =
+        yaw.mass + p.roll_inertia_kg_m2 + pylon_about_pivot + polar / 2.0 + rotor_mass * h * h;
+    let g = polar * OMEGA;
+    let mut a = Mat::<f64>::zeros(4, 4);
+    a[(0, 2)] = 1.0;
+    a[(1, 3)] = 1.0;
+    a[(2, 0)] = -pitch.stiffness / i_theta;
+    a[(2, 2)] = -pitch.damping / i_theta;
+    a[(2, 3)] = g / i_theta;
+    a[(3, 1)] = -yaw.stiffness / i_psi;
+    a[(3, 3)] = -yaw.damping / i_psi;
+    a[(3, 2)] = -g / i_psi;
+    (a, i_theta, i_psi, polar)
+}
+
+fn sorted_eigenvalues(a: &Mat<f64>, scale: f64) -> Vec<(f64, f64)> {
+    let mut v: Vec<(f64, f64)> = a
+        .eigenvalues()
+        .unwrap()
+        .iter()
+        .map(|z| (z.re * scale, z.im * scale))
+        .collect();
+    v.sort_by(|x, y| x.1.total_cmp(&y.1).then(x.0.total_cmp(&y.0)));
+    v
+}
+
+fn model_state_matrix(model: &Model, psi: f64) -> Mat<f64> {
+    let x = vec![0.0; model.n_states()];
+    let mut scratch = JacobianScratch::default();
+    let jac = jacobians(
+        model,
+        &FlightCondition::steady(90.0, 0.0),
+        &Controls::default(),
+        psi,
+        &x,
+        &x,
+        false,
+        &mut scratch,
+    )
+    .unwrap();
+    state_matrix(&jac).unwrap()
+}
+
+/// The model's pylon eigenvalues (per rev times Omega: 1/s) equal the closed form's, for isotropic
+/// and anisotropic supports, with and without damping; and A(psi) is constant (the three blades'
+/// inertia is isotropic). Tolerance: the blades are not rigid but flap at nu_beta = 1000/rev; a
+/// stiff coordinate coupled to a slow one by inertia shifts the slow eigenvalue by the relative
+/// amount kappa (omega / omega_beta)^2 with kappa = m_c^2 / (m_1 m_2) <= 1 (the mass matrix is
+/// positive definite), here (0.25/1000)^2 ~ 6e-8; round-off and the 1e-9 kg/m^3 air are below.
+/// Asserted: relative 2 (omega_max / omega_beta)^2, and the error falls by ~(1000/300)^2 = 11
+/// from nu_beta = 300/rev (checked > 5: the limit is approached as derived).
+#[test]
+fn gyroscopic_whirl_of_a_rigid_propeller_on_pitch_and_yaw_springs() {
+    // (K_pitch, K_yaw, C_pitch, C_yaw, roll inertia): isotropic case first (equal inertias).
+    let isotropic_roll = 16205.0 + 200.0 - 300.0;
+    for (kp, ky, cp, cy, roll) in [
+        (1.8e6, 1.8e6, 0.0, 0.0, isotropic_roll),
+        (1.8e6, 4.0e6, 955.0, 3000.0, 9000.0),
+        (5.0e5, 2.0e6, 0.0, 2.0e4, 16205.0),
+    ] {
+        let mut errors = Vec::new();
+        let mut got = Vec::new();
+        let mut tol = 0.0;
+        let (mut i_theta, mut i_psi, mut polar) = (0.0, 0.0, 0.0);
+        for nu_beta in [300.0, 1000.0] {
+            let model = propeller_on_pylon(nu_beta, kp, ky, cp, cy, roll);
+            // Wing pitch and yaw, three MBC flap coordinates.
+            assert_eq!(model.n_states(), 10);
+            let a0 = model_state_matrix(&model, 0.0);
+            for psi in [0.3, 1.1, 2.0] {
+                let d = (&model_state_matrix(&model, psi) - &a0).norm_max();
+                assert!(d < 1e-9 * a0.norm_max(), "A(psi) varies by {d:e}");
+            }
+            // The four pylon eigenvalues: those far below the flap frequency.
+            got = sorted_eigenvalues(&a0, OMEGA)
+                .into_iter()
+                .filter(|z| z.0.hypot(z.1) < 0.1 * nu_beta * OMEGA)
+                .collect();
+            let exact;
+            (exact, i_theta, i_psi, polar) = closed_form(&model);
+            let want = sorted_eigenvalues(&exact, 1.0);
+            assert_eq!(got.len(), want.len(), "{got:?}");
+            let scale = want.iter().fold(0.0_f64, |m, z| m.max(z.0.hypot(z.1)));
+            tol = 2.0 * (scale / (nu_beta * OMEGA)).powi(2);
+            let err = got
+                .iter()
+                .zip(&want)
+                .map(|(g, w)| (g.0 - w.0).hypot(g.1 - w.1) / scale)
+                .fold(0.0_f64, f64::max);
+            assert!(
+                err < tol,
+                "K = ({kp}, {ky}), nu_beta = {nu_beta}: {got:?} vs closed form {want:?}"
+            );
+            errors.push(err);
+        }
+        eprintln!(
+            "K = ({kp}, {ky}): relative errors at nu_beta 300, 1000: {errors:?} (tol {tol:e})"
+        );
+        assert!(
+            errors[0] > 5.0 * errors[1],
+            "no (omega/omega_beta)^2 trend: {errors:?}"
+        );
+        if cp == 0.0 && cy == 0.0 && kp == ky {
+            assert!((i_theta - i_psi).abs() < 1e-9);
+            let (i, k, jw) = (i_theta, kp, polar * OMEGA);
+            let root = (jw * jw + 4.0 * i * k).sqrt();
+            let forward = (root + jw) / (2.0 * i);
+            let backward = (root - jw) / (2.0 * i);
+            for f in [forward, backward] {
+                assert!(
+                    got.iter().any(|z| (z.1.abs() - f).abs() < tol * forward),
+                    "whirl frequency {f} rad/s missing from {got:?}"
+                );
+            }
+            // The gyroscopic split is real: forward and backward differ by J Omega / I.
+            assert!((forward - backward - jw / i).abs() < 1e-12 * forward);
+            assert!(
+                jw / i > 0.05 * forward,
+                "the test must see the gyroscopic split"
+            );
+        }
+    }
+}
