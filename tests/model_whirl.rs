@@ -28,6 +28,26 @@ fn propeller_on_pylon(
     c_yaw: f64,
     roll_inertia: f64,
 ) -> Model {
+    propeller_in_air(
+        flap_frequency_per_rev,
+        k_pitch,
+        k_yaw,
+        c_pitch,
+        c_yaw,
+        roll_inertia,
+        1e-9,
+    )
+}
+
+fn propeller_in_air(
+    flap_frequency_per_rev: f64,
+    k_pitch: f64,
+    k_yaw: f64,
+    c_pitch: f64,
+    c_yaw: f64,
+    roll_inertia: f64,
+    density: f64,
+) -> Model {
     // nu_beta^2 = 1 + 3 e / (2 (1 - e)) + K_beta / (I_b Omega^2), e = 0.05.
     let k_flap = (flap_frequency_per_rev.powi(2) - 1.0 - 1.5 * 0.05 / 0.95) * 142.0 * OMEGA * OMEGA;
     let text = format!(
@@ -68,8 +88,8 @@ stiffness = {k_yaw}
 damping = {c_yaw}
 tip_shape = [0.0, 0.0, 0.0, 0.0, 0.0, 1.0]
 [atmosphere]
-density_kg_m3 = 1e-9
-speed_of_sound_m_s = 340.0
+density_kg_m3 = {density}
+speed_of_sound_m_s = 1.0e9
 [inflow]
 model = "uniform"
 [dofs]
@@ -235,4 +255,191 @@ fn gyroscopic_whirl_of_a_rigid_propeller_on_pitch_and_yaw_springs() {
             );
         }
     }
+}
+
+/// Blade-section loads of the model's aerodynamics, written independently: normal force F_n
+/// (along the shaft) and in-plane force F_t (along the direction of rotation) per unit span for
+/// tangential and perpendicular velocities (u_T, u_P): lift (rho c / 2) U^2 C_l normal to the
+/// section-plane wind, C_l = (a/2) sin 2 alpha, alpha = theta - atan2(u_P, u_T), no drag.
+fn section_loads(u_t: f64, u_p: f64, theta: f64, rho: f64, chord: f64, a: f64) -> (f64, f64) {
+    let u = u_t.hypot(u_p);
+    let cl = 0.5 * a * (2.0 * (theta - u_p.atan2(u_t))).sin();
+    let q = 0.5 * rho * chord * u * cl;
+    (q * u_t, -q * u_p)
+}
+
+/// Quasi-steady whirl flutter of the rigid propeller in axial flow V (closed form, derived
+/// here). Pylon pitch theta (about root y) and yaw phi (about root z), shaft s along -x, hub at h:
+/// the hub moves by (h theta', -h phi') in the disk axes (X up, Y span), the shaft turns the free
+/// stream into an in-plane wind V (theta, -phi), and the pylon rates add r (phi' sin psi -
+/// theta' cos psi) to the blade's normal velocity. So, per blade at azimuth psi,
+/// du_T = a sin psi - b cos psi with a = V theta - h theta', b = -V phi + h phi', and
+/// du_P = r (phi' sin psi - theta' cos psi). Summing over three blades (sum sin^2 = sum cos^2 =
+/// 3/2, sum sin cos = 0) the moments about the pivot are
+///   Q_theta = A1 b + A2 theta' - h A3 a - h A4 phi' - M_s phi,
+///   Q_phi   = A1 a + A2 phi'   + h A3 b + h A4 theta',
+/// A1 = (3/2) int r dF_n/du_T, A2 = (3/2) int r^2 dF_n/du_P, A3 = (3/2) int dF_t/du_T,
+/// A4 = (3/2) int r dF_t/du_P over the aerodynamic span, and M_s = 3 int r F_t the steady
+/// aerodynamic torque about the shaft, a follower moment that turns with the pylon (the thrust
+/// passes through the pivot and gives none). The wing's tip rotations are Euler angles in the
+/// sequence x, y, z (the model's tip chain), so the virtual rotation of the yaw coordinate is
+/// about z'' = z + theta x, not z: the steady torque's projection on that turned axis,
+/// -M_s theta, cancels the follower term +M_s theta in the yaw equation, while the pitch axis
+/// (y' = y, no roll) keeps -M_s phi. (A first draft of this closed form projected on the fixed
+/// axes; its damping differed from the model's by +-0.015 1/s, exactly the torque terms.) With
+/// the gyroscopic pylon of the vacuum test, the 4 x 4 state matrix. Integrals by composite Simpson (smooth integrands, u_T = Omega r > 0),
+/// section derivatives by central differences (relative error ~1e-10).
+fn reed_state_matrix(model: &Model, speed_m_s: f64, collective: f64) -> Mat<f64> {
+    let (mut a_mat, i_theta, i_phi, _) = closed_form(model);
+    let spec = &model.spec;
+    let r_spec = &spec.rotor;
+    let radius = r_spec.radius_m;
+    let rho = spec.atmosphere.density_kg_m3;
+    let chord = r_spec.chord_m.unwrap();
+    let tiltsweep::model::airfoil::AirfoilSpec::Analytic {
+        lift_slope_per_rad, ..
+    } = &r_spec.airfoil
+    else {
+        panic!("analytic airfoil")
+    };
+    let lift = *lift_slope_per_rad;
+    let h = spec.pylon.length_m;
+    let (r0, r1) = (r_spec.root_cutout * radius, radius);
+    let panels = 2000;
+    let dr = (r1 - r0) / f64::from(panels);
+    let (mut a1, mut a2, mut a3, mut a4, mut torque) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for k in 0..=panels {
+        let r = r0 + f64::from(k) * dr;
+        let w = if k == 0 || k == panels {
+            1.0
+        } else if k % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        } * dr
+            / 3.0;
+        let (u_t, u_p) = (OMEGA * r, speed_m_s);
+        let d = 1e-6 * OMEGA * radius;
+        let f = |ut: f64, up: f64| section_loads(ut, up, collective, rho, chord, lift);
+        let (fn_tp, ft_tp) = f(u_t + d, u_p);
+        let (fn_tm, ft_tm) = f(u_t - d, u_p);
+        let (fn_pp, ft_pp) = f(u_t, u_p + d);
+        let (fn_pm, ft_pm) = f(u_t, u_p - d);
+        let (_, ft0) = f(u_t, u_p);
+        a1 += w * 1.5 * r * (fn_tp - fn_tm) / (2.0 * d);
+        a2 += w * 1.5 * r * r * (fn_pp - fn_pm) / (2.0 * d);
+        a3 += w * 1.5 * (ft_tp - ft_tm) / (2.0 * d);
+        a4 += w * 1.5 * r * (ft_pp - ft_pm) / (2.0 * d);
+        torque += w * 3.0 * r * ft0;
+    }
+    let v = speed_m_s;
+    // Rows of theta'' and phi'': add the aerodynamic terms divided by the inertias.
+    let q_theta = [
+        -h * a3 * v,
+        -a1 * v - torque,
+        a2 + h * h * a3,
+        a1 * h - h * a4,
+    ];
+    // The yaw joint axis is turned by the pitch angle (Euler sequence x, y, z of the tip chain):
+    // z'' = z + theta x; the projection -M_s theta on it cancels the follower term +M_s theta.
+    let q_phi = [a1 * v, -h * a3 * v, -a1 * h + h * a4, a2 + h * h * a3];
+    for j in 0..4 {
+        a_mat[(2, j)] += q_theta[j] / i_theta;
+        a_mat[(3, j)] += q_phi[j] / i_phi;
+    }
+    a_mat
+}
+
+fn model_state_matrix_at(model: &Model, speed_ratio: f64, collective: f64) -> Mat<f64> {
+    let x = vec![0.0; model.n_states()];
+    let mut scratch = JacobianScratch::default();
+    let jac = jacobians(
+        model,
+        &FlightCondition::steady(90.0, speed_ratio),
+        &Controls {
+            collective,
+            ..Controls::default()
+        },
+        0.0,
+        &x,
+        &x,
+        false,
+        &mut scratch,
+    )
+    .unwrap();
+    state_matrix(&jac).unwrap()
+}
+
+/// Least damped pylon eigenvalue's real part (1/s) of the model and of the closed form.
+/// Eigenvalues (re, im) in 1/s.
+type Spectrum = Vec<(f64, f64)>;
+
+fn max_real_parts(model: &Model, speed_ratio: f64) -> (f64, f64, Spectrum, Spectrum) {
+    let v = speed_ratio * OMEGA * model.rotor.radius_m;
+    // Collective for zero lift at 3/4 radius (a windmilling propeller): the blades stay at
+    // small angles of attack over the speed range.
+    let collective = (v / (0.75 * OMEGA * model.rotor.radius_m)).atan();
+    let got: Vec<(f64, f64)> = sorted_eigenvalues(
+        &model_state_matrix_at(model, speed_ratio, collective),
+        OMEGA,
+    )
+    .into_iter()
+    .filter(|z| z.0.hypot(z.1) < 100.0 * OMEGA)
+    .collect();
+    let want = sorted_eigenvalues(&reed_state_matrix(model, v, collective), 1.0);
+    let max_re = |z: &[(f64, f64)]| z.iter().map(|e| e.0).fold(f64::NEG_INFINITY, f64::max);
+    (max_re(&got), max_re(&want), got, want)
+}
+
+/// Whirl flutter of the rigid propeller on a soft isotropic pylon in axial flow: the model's
+/// pylon eigenvalues equal the closed form's at several speeds (relative 1e-6: the flap at
+/// 1000/rev, ~6e-8 as in the vacuum test, plus the coning under load, beta_0 ~ 1e-7, about
+/// which the model is linearized at beta = 0), and the flutter speed (the damping of the backward
+/// whirl mode crossing zero), found by bisection on each, agrees to 1e-5.
+#[test]
+fn reed_whirl_flutter_boundary_of_a_rigid_propeller() {
+    let (k, c) = (1.5e5, 2000.0);
+    let model = propeller_in_air(1000.0, k, k, c, c, 16105.0, 1.2586);
+    for speed_ratio in [0.2, 0.6, 1.0] {
+        let (_, _, got, want) = max_real_parts(&model, speed_ratio);
+        assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
+        let scale = want.iter().fold(0.0_f64, |m, z| m.max(z.0.hypot(z.1)));
+        for (g, w) in got.iter().zip(&want) {
+            assert!(
+                (g.0 - w.0).hypot(g.1 - w.1) < 1e-6 * scale,
+                "V/(Omega R) = {speed_ratio}: model {got:?} vs closed form {want:?}"
+            );
+        }
+    }
+    // Bracket the boundary on the closed form, then bisect both.
+    let speeds = (0.1, 3.0);
+    assert!(
+        max_real_parts(&model, speeds.0).1 < 0.0,
+        "stable at low speed"
+    );
+    assert!(
+        max_real_parts(&model, speeds.1).1 > 0.0,
+        "whirl flutter within V/(Omega R) = 3"
+    );
+    let bisect = |pick: &dyn Fn(f64) -> f64| {
+        let (mut lo, mut hi) = speeds;
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if pick(mid) > 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let boundary_model = bisect(&|s| max_real_parts(&model, s).0);
+    let boundary_exact = bisect(&|s| max_real_parts(&model, s).1);
+    eprintln!(
+        "whirl flutter at V/(Omega R) = {boundary_model} (model), {boundary_exact} (closed form)"
+    );
+    assert!(
+        (boundary_model - boundary_exact).abs() < 1e-5 * boundary_exact,
+        "flutter speed {boundary_model} vs {boundary_exact}"
+    );
 }
