@@ -144,3 +144,65 @@ fn disturbance_grows_at_the_least_damped_floquet_rate() {
         "phase {phase_72} vs {expected_phase}"
     );
 }
+
+/// The multi-direction Jacobian (8 directions per residual evaluation) equals exactly the
+/// columns of single-direction dual evaluations of the residual, for the baseline (modal wing)
+/// and the 6-node beam wing at an arbitrary state off the orbit, controls included.
+#[test]
+fn multi_direction_jacobian_equals_single_direction_duals_exactly() {
+    use tiltsweep::analysis::linearize::jacobians;
+    use tiltsweep::model::scalar::Dual;
+    use tiltsweep::model::system::Controls;
+    for file in [
+        "assets/aircraft/baseline.toml",
+        "assets/aircraft/baseline_beam.toml",
+    ] {
+        let (spec, base) = AircraftSpec::load(std::path::Path::new(file)).unwrap();
+        let model = Model::new(&spec, &base).unwrap();
+        let n = model.n_states();
+        let cond = FlightCondition {
+            uniform_inflow: 0.03,
+            ..FlightCondition::steady(30.0, 0.4)
+        };
+        let x: Vec<f64> = (0..n).map(|i| 0.01 * ((i as f64) * 1.7).sin()).collect();
+        let xd: Vec<f64> = (0..n).map(|i| 0.02 * ((i as f64) * 0.9).cos()).collect();
+        let u = Controls {
+            collective: 0.2,
+            cyclic_cos: 0.01,
+            cyclic_sin: -0.02,
+        };
+        let mut scratch = JacobianScratch::default();
+        let jac = jacobians(&model, &cond, &u, 0.7, &x, &xd, true, &mut scratch).unwrap();
+        let mut out = vec![Dual::default(); n];
+        for j in 0..2 * n + 3 {
+            let mut xs: Vec<Dual> = x.iter().map(|&v| Dual::new(v, 0.0)).collect();
+            let mut xds: Vec<Dual> = xd.iter().map(|&v| Dual::new(v, 0.0)).collect();
+            let mut ud: Controls<Dual> = u.lift();
+            match j {
+                j if j < n => xs[j].eps = 1.0,
+                j if j < 2 * n => xds[j - n].eps = 1.0,
+                j if j == 2 * n => ud.collective.eps = 1.0,
+                j if j == 2 * n + 1 => ud.cyclic_cos.eps = 1.0,
+                _ => ud.cyclic_sin.eps = 1.0,
+            }
+            let o = model
+                .residual(&cond, &ud, 0.7, &xs, &xds, &mut out)
+                .unwrap();
+            for i in 0..n {
+                let got = match j {
+                    j if j < n => jac.d_state[(i, j)],
+                    j if j < 2 * n => jac.d_rate[(i, j - n)],
+                    j => jac.d_controls[(i, j - 2 * n)],
+                };
+                // Exact equality (0.0 == -0.0: the identity columns are written, not computed).
+                assert_eq!(got, out[i].eps, "{file}: ({i}, {j})");
+            }
+            let ct = match j {
+                j if j < n => jac.thrust_d_state[j],
+                j if j < 2 * n => jac.thrust_d_rate[j - n],
+                j => jac.thrust_d_controls[j - 2 * n],
+            };
+            assert_eq!(ct, o.thrust_coefficient.eps);
+        }
+    }
+}

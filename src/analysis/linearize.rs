@@ -1,7 +1,7 @@
 //! Exact Jacobians of the residual (forward-mode dual numbers) and the periodic linear system
 //! `x' = A(psi) x` about a trim orbit (paper eq. 33-36).
 
-use crate::model::scalar::Dual;
+use crate::model::multidual::DualVec;
 use crate::model::system::{Controls, FlightCondition, Model, ModelError, RotorOutputs};
 use faer::Mat;
 use faer::linalg::solvers::Solve;
@@ -28,12 +28,18 @@ pub struct PointJacobians {
     pub thrust_d_controls: [f64; 3],
 }
 
+/// Directions carried by one residual evaluation of the Jacobian ([`DualVec`] width).
+pub const JACOBIAN_LANES: usize = 8;
+
+/// The dual number type of the Jacobian evaluation.
+type Lanes = DualVec<JACOBIAN_LANES>;
+
 /// Reusable buffers of dual numbers for Jacobian evaluation (one per worker).
 #[derive(Clone, Debug, Default)]
 pub struct JacobianScratch {
-    x: Vec<Dual>,
-    xdot: Vec<Dual>,
-    out: Vec<Dual>,
+    x: Vec<Lanes>,
+    xdot: Vec<Lanes>,
+    out: Vec<Lanes>,
 }
 
 /// Which variable a derivative is taken with respect to.
@@ -44,9 +50,11 @@ enum Seed {
     Control(usize),
 }
 
-/// Exact Jacobians of the residual at `(x, x', psi)` by forward-mode AD: one dual evaluation per
-/// state, per rate of a velocity or inflow state (the position rates' columns are the identity
-/// of the kinematic rows) and (if `with_controls`) per control.
+/// Exact Jacobians of the residual at `(x, x', psi)` by forward-mode AD: a multi-direction dual
+/// ([`DualVec`], [`JACOBIAN_LANES`] directions per residual evaluation) seeded with every state,
+/// every rate of a velocity or inflow state (the position rates' columns are the identity of
+/// the kinematic rows) and (if `with_controls`) every control. Each column equals exactly what a
+/// single-direction [`crate::model::scalar::Dual`] evaluation gives.
 pub fn jacobians(
     model: &Model,
     cond: &FlightCondition,
@@ -66,54 +74,65 @@ pub fn jacobians(
     let mut thrust_d_state = vec![0.0; n];
     let mut thrust_d_rate = vec![0.0; n];
     let mut thrust_d_controls = [0.0; 3];
-    scratch.x.resize(n, Dual::default());
-    scratch.xdot.resize(n, Dual::default());
-    scratch.out.resize(n, Dual::default());
+    scratch.x.resize(n, Lanes::default());
+    scratch.xdot.resize(n, Lanes::default());
+    scratch.out.resize(n, Lanes::default());
     let n_controls = if with_controls { 3 } else { 0 };
     // The position rates x'[..n2] enter only the kinematic rows `q' - v = 0` (see
     // `Model::residual`): their columns of dG/dx' are the unit vectors and dC_T/dx' is zero
-    // there, so they are written directly instead of costing n2 dual evaluations.
+    // there, so they are written directly instead of costing dual directions.
     let n2 = model.layout.n_second();
     for j in 0..n2 {
         d_rate[(j, j)] = 1.0;
     }
-    let seeds = (0..n)
+    let mut seeds = (0..n)
         .map(Seed::State)
         .chain((n2..n).map(Seed::Rate))
-        .chain((0..n_controls).map(Seed::Control));
-    for seed in seeds {
-        for i in 0..n {
-            scratch.x[i] = Dual::new(x[i], 0.0);
-            scratch.xdot[i] = Dual::new(xdot[i], 0.0);
+        .chain((0..n_controls).map(Seed::Control))
+        .peekable();
+    while seeds.peek().is_some() {
+        let mut chunk = [Seed::State(0); JACOBIAN_LANES];
+        let mut lanes = 0;
+        for (slot, seed) in chunk.iter_mut().zip(seeds.by_ref()) {
+            *slot = seed;
+            lanes += 1;
         }
-        let mut u: Controls<Dual> = controls.lift();
-        match seed {
-            Seed::State(j) => scratch.x[j].eps = 1.0,
-            Seed::Rate(j) => scratch.xdot[j].eps = 1.0,
-            Seed::Control(0) => u.collective.eps = 1.0,
-            Seed::Control(1) => u.cyclic_cos.eps = 1.0,
-            Seed::Control(_) => u.cyclic_sin.eps = 1.0,
+        for i in 0..n {
+            scratch.x[i] = Lanes::constant(x[i]);
+            scratch.xdot[i] = Lanes::constant(xdot[i]);
+        }
+        let mut u: Controls<Lanes> = controls.lift();
+        for (k, seed) in chunk[..lanes].iter().enumerate() {
+            match *seed {
+                Seed::State(j) => scratch.x[j].eps[k] = 1.0,
+                Seed::Rate(j) => scratch.xdot[j].eps[k] = 1.0,
+                Seed::Control(0) => u.collective.eps[k] = 1.0,
+                Seed::Control(1) => u.cyclic_cos.eps[k] = 1.0,
+                Seed::Control(_) => u.cyclic_sin.eps[k] = 1.0,
+            }
         }
         let o = model.residual(cond, &u, psi, &scratch.x, &scratch.xdot, &mut scratch.out)?;
-        let ct = o.thrust_coefficient.eps;
-        match seed {
-            Seed::State(j) => {
-                for i in 0..n {
-                    d_state[(i, j)] = scratch.out[i].eps;
+        for (k, seed) in chunk[..lanes].iter().enumerate() {
+            let ct = o.thrust_coefficient.eps[k];
+            match *seed {
+                Seed::State(j) => {
+                    for i in 0..n {
+                        d_state[(i, j)] = scratch.out[i].eps[k];
+                    }
+                    thrust_d_state[j] = ct;
                 }
-                thrust_d_state[j] = ct;
-            }
-            Seed::Rate(j) => {
-                for i in 0..n {
-                    d_rate[(i, j)] = scratch.out[i].eps;
+                Seed::Rate(j) => {
+                    for i in 0..n {
+                        d_rate[(i, j)] = scratch.out[i].eps[k];
+                    }
+                    thrust_d_rate[j] = ct;
                 }
-                thrust_d_rate[j] = ct;
-            }
-            Seed::Control(j) => {
-                for i in 0..n {
-                    d_controls[(i, j)] = scratch.out[i].eps;
+                Seed::Control(j) => {
+                    for i in 0..n {
+                        d_controls[(i, j)] = scratch.out[i].eps[k];
+                    }
+                    thrust_d_controls[j] = ct;
                 }
-                thrust_d_controls[j] = ct;
             }
         }
     }

@@ -9,6 +9,7 @@ pub mod inflow;
 pub mod input;
 pub mod kinematics;
 pub mod layout;
+pub mod multidual;
 pub mod quadrature;
 pub mod scalar;
 pub mod system;
