@@ -188,14 +188,14 @@ fn multi_direction_jacobian_equals_single_direction_duals_exactly() {
             let o = model
                 .residual(&cond, &ud, 0.7, &xs, &xds, &mut out)
                 .unwrap();
-            for i in 0..n {
+            for (i, o_i) in out.iter().enumerate() {
                 let got = match j {
                     j if j < n => jac.d_state[(i, j)],
                     j if j < 2 * n => jac.d_rate[(i, j - n)],
                     j => jac.d_controls[(i, j - 2 * n)],
                 };
                 // Exact equality (0.0 == -0.0: the identity columns are written, not computed).
-                assert_eq!(got, out[i].eps, "{file}: ({i}, {j})");
+                assert_eq!(got, o_i.eps, "{file}: ({i}, {j})");
             }
             let ct = match j {
                 j if j < n => jac.thrust_d_state[j],
