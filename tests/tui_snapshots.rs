@@ -115,7 +115,11 @@ fn worker(app: &App, value: WorkerEvent) -> Message {
 
 fn start_run(app: &mut App) {
     let effects = app.update(key(KeyCode::Char('r')));
-    assert!(matches!(effects.as_slice(), [Effect::Run(_)]));
+    assert!(
+        matches!(effects.as_slice(), [Effect::Run(_)]),
+        "{effects:?} {:?}",
+        app.notice
+    );
     let total = app.records.len();
     app.update(worker(app, WorkerEvent::Started { total, reused: 0 }));
 }

@@ -22,7 +22,9 @@ const WING_BENDING_KEY: &str = "wing.modes.0.stiffness";
 /// Override key of the third wing mode's (torsion) stiffness.
 const WING_TORSION_KEY: &str = "wing.modes.2.stiffness";
 /// Inflow models a case may be named after (the case then sets `inflow.model`).
-const INFLOW_MODELS: [&str; 2] = ["momentum", "uniform"];
+const INFLOW_MODELS: [&str; 3] = ["momentum", "uniform", "peters_he"];
+/// The wake-bending coefficient key in a case's overrides.
+const WAKE_BENDING_KEY: &str = "inflow.wake_bending";
 
 /// An editable field of the setup pane.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -35,6 +37,8 @@ pub enum Field {
     ThrustTarget,
     /// The cases by name; a name that is an inflow model makes a case with that model.
     Cases,
+    /// The wake-bending coefficient K_R of every Peters-He case.
+    WakeBending,
     /// Wing vertical bending stiffness (N/m), modal wing mode 0.
     WingBendingStiffness,
     /// Wing torsion stiffness (N m/rad), modal wing mode 2.
@@ -49,7 +53,7 @@ pub enum Field {
 
 impl Field {
     /// All fields, in display order.
-    pub const ALL: [Field; 9] = [
+    pub const ALL: [Field; 10] = [
         Field::Aircraft,
         Field::RotorSpeed,
         Field::ThrustTarget,
@@ -59,6 +63,7 @@ impl Field {
         Field::Tilt,
         Field::Speed,
         Field::Threads,
+        Field::WakeBending,
     ];
 
     /// The sweep-file key the field writes (used in messages).
@@ -69,12 +74,29 @@ impl Field {
             Field::RotorSpeed => "overrides.rotor.rotor_speed_rad_s",
             Field::ThrustTarget => "trim",
             Field::Cases => "case",
+            Field::WakeBending => "case.overrides.inflow.wake_bending",
             Field::WingBendingStiffness => "overrides.wing.modes.0.stiffness",
             Field::WingTorsionStiffness => "overrides.wing.modes.2.stiffness",
             Field::Tilt => "grid.tilt_deg",
             Field::Speed => "grid.<speed axis>",
             Field::Threads => "run.jobs",
         }
+    }
+}
+
+/// The cases of a sweep document whose overrides select the Peters-He inflow.
+fn peters_he_cases(document: &toml::Table) -> Vec<&toml::Value> {
+    match document.get("case") {
+        Some(toml::Value::Array(cases)) => cases
+            .iter()
+            .filter(|c| {
+                c.get("overrides")
+                    .and_then(|o| o.get("inflow.model"))
+                    .and_then(toml::Value::as_str)
+                    == Some("peters_he")
+            })
+            .collect(),
+        _ => Vec::new(),
     }
 }
 
@@ -295,6 +317,7 @@ impl Setup {
                 crate::sweep::spec::ThrustQuantity::ThrustOverSolidity => "thrust C_T/sigma".into(),
             },
             Field::Cases => "cases".into(),
+            Field::WakeBending => "wake bending K_R".into(),
             Field::WingBendingStiffness => "wing bending K (N/m)".into(),
             Field::WingTorsionStiffness => "wing torsion K (N m/rad)".into(),
             Field::Tilt => "tilt (deg)".into(),
@@ -325,6 +348,14 @@ impl Setup {
                 .map(|c| c.name.as_str())
                 .collect::<Vec<_>>()
                 .join(", "),
+            Field::WakeBending => peters_he_cases(&self.document)
+                .iter()
+                .find_map(|case| {
+                    case.get("overrides")?
+                        .get(WAKE_BENDING_KEY)
+                        .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+                })
+                .map_or_else(na, format_number),
             Field::WingBendingStiffness => {
                 number_at(&spec.aircraft, WING_BENDING_KEY).map_or_else(na, format_number)
             }
@@ -369,6 +400,38 @@ impl Setup {
                 document.insert("aircraft".into(), toml::Value::String(text.into()));
             }
             Field::RotorSpeed => set_override(&mut document, ROTOR_SPEED_KEY, number(text)?),
+            Field::WakeBending => {
+                let value = number(text)?;
+                let Some(toml::Value::Array(cases)) = document.get_mut("case") else {
+                    return Err(issue(&file, key, text, "the study has no cases"));
+                };
+                let mut applied = 0;
+                for case in cases.iter_mut() {
+                    let Some(table) = case.as_table_mut() else {
+                        continue;
+                    };
+                    let overrides = table
+                        .entry("overrides")
+                        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+                    let Some(overrides) = overrides.as_table_mut() else {
+                        continue;
+                    };
+                    if overrides.get("inflow.model").and_then(toml::Value::as_str)
+                        == Some("peters_he")
+                    {
+                        overrides.insert(WAKE_BENDING_KEY.into(), toml::Value::Float(value));
+                        applied += 1;
+                    }
+                }
+                if applied == 0 {
+                    return Err(issue(
+                        &file,
+                        key,
+                        text,
+                        "no case uses the Peters-He inflow (add a case named peters_he)",
+                    ));
+                }
+            }
             Field::WingBendingStiffness => {
                 set_override(&mut document, WING_BENDING_KEY, number(text)?);
             }
@@ -411,7 +474,7 @@ impl Setup {
                             &file,
                             key,
                             format!("{name:?}"),
-                            "not a case of the study nor an inflow model (momentum, uniform)",
+                            "not a case of the study nor an inflow model (momentum, uniform, peters_he)",
                         ));
                     }
                 }
@@ -515,7 +578,8 @@ mod tests {
         assert_eq!(setup.text(Field::Speed), "0.1:0.6:0.1");
         assert_eq!(setup.text(Field::RotorSpeed), "48");
         assert_eq!(setup.text(Field::ThrustTarget), "0.08");
-        assert_eq!(setup.text(Field::Cases), "momentum, uniform");
+        assert_eq!(setup.text(Field::Cases), "wake bending, uniform");
+        assert_eq!(setup.text(Field::WakeBending), "1");
         assert_eq!(setup.text(Field::WingBendingStiffness), "9200000");
         assert_eq!(setup.text(Field::Threads), "auto");
         assert_eq!(setup.spec().grid.len(), 19 * 6 * 2);
@@ -574,5 +638,20 @@ mod tests {
         assert_eq!(format_axis(&[0.0, 10.0, 30.0]), "0, 10, 30");
         assert_eq!(format_number(0.1 + 0.2), "0.3");
         assert_eq!(format_number(2.5e7), "25000000");
+    }
+
+    #[test]
+    fn wake_bending_edits_every_peters_he_case_and_needs_one() {
+        let mut setup = Setup::default_study().unwrap();
+        setup.set(Field::WakeBending, "1.5").unwrap();
+        assert_eq!(setup.text(Field::WakeBending), "1.5");
+        setup.set(Field::Cases, "uniform").unwrap();
+        let err = setup.set(Field::WakeBending, "2").unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("case.overrides.inflow.wake_bending"),
+            "{err}"
+        );
+        assert_eq!(setup.text(Field::WakeBending), "n/a");
     }
 }
