@@ -15,7 +15,7 @@ use tiltsweep::analysis::linearize::JacobianScratch;
 use tiltsweep::analysis::modes::{
     PointSettings, PointWorkspace, analyze_point, sample_state_matrices,
 };
-use tiltsweep::analysis::trim::trim;
+use tiltsweep::analysis::trim::{TrimCache, trim, trim_with_cache};
 use tiltsweep::model::aircraft::AircraftSpec;
 use tiltsweep::model::system::{FlightCondition, Model};
 use tiltsweep::stability::floquet::{FloquetOptions, FloquetWorkspace, analyze};
@@ -84,6 +84,37 @@ fn bench_point(c: &mut Criterion) {
                 )
                 .expect("trim")
             });
+        });
+        // The sweep's case: a worker that has just trimmed the neighbour keeps its factored
+        // Jacobian (`TrimCache`); the cache is restored to that state before every run.
+        group.bench_function(format!("{name}/trim_warm_cached"), |b| {
+            b.iter_batched(
+                || {
+                    let mut cache = TrimCache::default();
+                    trim_with_cache(
+                        &model,
+                        &neighbour.condition,
+                        ct,
+                        &settings.trim,
+                        None,
+                        &mut cache,
+                    )
+                    .expect("neighbour");
+                    cache
+                },
+                |mut cache| {
+                    trim_with_cache(
+                        &model,
+                        black_box(&cond),
+                        ct,
+                        &settings.trim,
+                        Some(&neighbour),
+                        &mut cache,
+                    )
+                    .expect("trim")
+                },
+                criterion::BatchSize::LargeInput,
+            );
         });
         group.bench_function(format!("{name}/linearize"), |b| {
             b.iter(|| {

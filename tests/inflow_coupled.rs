@@ -363,7 +363,14 @@ fn axial_flow_floquet_modes_are_the_constant_coefficient_eigenvalues() {
 #[test]
 fn inflow_keys_are_validated() {
     let text = std::fs::read_to_string("assets/aircraft/baseline.toml").unwrap();
-    let with = |inflow: &str| text.replace("[inflow]\nmodel = \"momentum\"", inflow);
+    // Replace the whole `[inflow]` table of the baseline, whatever keys it has.
+    let with = |inflow: &str| {
+        let start = text.find("[inflow]").expect("baseline has [inflow]");
+        let end = text[start + 1..]
+            .find("\n[")
+            .map_or(text.len(), |i| start + 1 + i);
+        format!("{}{inflow}\n{}", &text[..start], &text[end..])
+    };
     let cases = [
         (
             "[inflow]\nmodel = \"peters_he\"\nharmonics = 20",

@@ -2,7 +2,7 @@
 //! and mode labels from the participation of the named states.
 
 use super::linearize::{JacobianScratch, jacobians, state_matrix};
-use super::trim::{TrimError, TrimSettings, TrimSolution, trim};
+use super::trim::{TrimCache, TrimError, TrimSettings, TrimSolution, trim_with_cache};
 use crate::model::layout::StateLayout;
 use crate::model::system::{FlightCondition, Model, ModelError};
 use crate::stability::floquet::{FloquetOptions, FloquetWorkspace, analyze};
@@ -107,6 +107,7 @@ pub struct PointAnalysis {
 
 /// Per-worker buffers of a point analysis.
 pub struct PointWorkspace {
+    trim: TrimCache,
     jac: JacobianScratch,
     mono: MonodromyWorkspace,
     floquet: FloquetWorkspace,
@@ -118,6 +119,7 @@ impl PointWorkspace {
     pub fn new(model: &Model) -> Self {
         let n = model.n_states();
         Self {
+            trim: TrimCache::default(),
             jac: JacobianScratch::default(),
             mono: MonodromyWorkspace::new(n),
             floquet: FloquetWorkspace::new(n),
@@ -161,7 +163,7 @@ pub fn analyze_point(
     ws: &mut PointWorkspace,
 ) -> Result<PointAnalysis, PointError> {
     let t0 = Instant::now();
-    let sol = trim(model, cond, target_ct, &settings.trim, warm)?;
+    let sol = trim_with_cache(model, cond, target_ct, &settings.trim, warm, &mut ws.trim)?;
     let t1 = Instant::now();
     let samples = sample_state_matrices(model, &sol, settings.azimuth_samples, &mut ws.jac)?;
     let weights = energy_weights(model, &sol, &mut ws.jac)?;

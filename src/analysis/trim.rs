@@ -208,6 +208,36 @@ pub fn trim(
     settings: &TrimSettings,
     warm: Option<&TrimSolution>,
 ) -> Result<TrimSolution, TrimError> {
+    trim_with_cache(
+        model,
+        cond,
+        target_ct,
+        settings,
+        warm,
+        &mut TrimCache::default(),
+    )
+}
+
+/// What a worker keeps from one trim to the next along a grid line: the factored collocation
+/// Jacobian of the last point (the chord iteration of a warm-started neighbour starts from it,
+/// so a warm start usually needs no new Jacobian) and the dual-number buffers.
+#[derive(Default)]
+pub struct TrimCache {
+    factor: Option<(usize, faer::linalg::solvers::PartialPivLu<f64>)>,
+    scratch: JacobianScratch,
+}
+
+/// [`trim`] with a per-worker [`TrimCache`]. With a warm start, the cached Jacobian (if it has
+/// the right size) is used for chord steps and refreshed only when they stop contracting; the
+/// converged solution is the same to the trim tolerance.
+pub fn trim_with_cache(
+    model: &Model,
+    cond: &FlightCondition,
+    target_ct: f64,
+    settings: &TrimSettings,
+    warm: Option<&TrimSolution>,
+    cache: &mut TrimCache,
+) -> Result<TrimSolution, TrimError> {
     let n = model.n_states();
     let n_pts = settings.points;
     let period = model.period();
@@ -249,7 +279,7 @@ pub fn trim(
         }
     }
 
-    let mut scratch = JacobianScratch::default();
+    let scratch = &mut cache.scratch;
     let mut residual = vec![0.0; n_unknowns];
     let mut residual_scratch = model.residual_scratch::<f64>();
     let mut eval = |states: &[Vec<f64>],
@@ -350,7 +380,11 @@ pub fn trim(
     // solution then needs one Jacobian and a few cheap residual evaluations.
     let mut iterations = 0;
     let mut jacobian_evaluations = 0;
-    let mut lu: Option<faer::linalg::solvers::PartialPivLu<f64>> = None;
+    let cached = cache.factor.take();
+    let mut lu: Option<faer::linalg::solvers::PartialPivLu<f64>> = match cached {
+        Some((size, f)) if warm.is_some() && size == n_unknowns => Some(f),
+        _ => None,
+    };
     let mut trial_res = vec![0.0; n_unknowns];
     while res_norm > settings.tolerance {
         if iterations >= settings.max_iterations {
@@ -366,7 +400,7 @@ pub fn trim(
             f
         } else {
             jacobian_evaluations += 1;
-            assemble(&states, &controls, &mut scratch)?.partial_piv_lu()
+            assemble(&states, &controls, scratch)?.partial_piv_lu()
         };
         let mut step = Mat::<f64>::zeros(n_unknowns, 1);
         for i in 0..n_unknowns {
@@ -443,6 +477,7 @@ pub fn trim(
             });
         }
     }
+    cache.factor = lu.map(|f| (n_unknowns, f));
     Ok(TrimSolution {
         condition: cond,
         controls,
