@@ -150,7 +150,22 @@ pub fn render_sweep_charts(
                     }
                 }
                 for label in &labels {
-                    let Some(panel) = panel_of(label) else {
+                    // The panel follows what the mode is at its points (their own labels):
+                    // inflow-dominated modes are left out, as in the paper's figures.
+                    let panels: Vec<Option<usize>> = ids
+                        .iter()
+                        .flatten()
+                        .filter_map(|&id| {
+                            let rec = records[id].as_ref()?;
+                            let k = (0..rec.modes().len())
+                                .find(|&k| tracked.label(id, k) == Some(label.as_str()))?;
+                            Some(panel_of(&rec.modes()[k].label))
+                        })
+                        .collect();
+                    if panels.iter().any(Option::is_none) {
+                        continue;
+                    }
+                    let Some(panel) = panels.first().copied().flatten() else {
                         continue;
                     };
                     let value =
