@@ -166,6 +166,11 @@ fn line_series(app: &App) -> (Vec<Series>, Vec<Series>) {
             continue;
         };
         for (m, mode) in record.modes().iter().enumerate() {
+            // Inflow-dominated modes (damping of tens to hundreds per second) are left out, as
+            // in the SVG charts; they stay in the mode table.
+            if mode.label.starts_with("inflow") {
+                continue;
+            }
             let label = app.mode_label(id, m).unwrap_or(&mode.label);
             let colour = app.colours.get(label).copied().unwrap_or(0);
             for (list, y) in [
