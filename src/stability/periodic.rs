@@ -46,6 +46,47 @@ pub trait PeriodicSystem: Sync {
     fn is_continuous(&self) -> bool {
         true
     }
+    /// Writes A(t_j) for every `times[j]` into `out[j n^2 .. (j + 1) n^2]` (column-major), the
+    /// batch the Magnus integrators ask for (all Gauss points of a run of steps at once). The
+    /// default calls [`PeriodicSystem::state_matrix`] per time; a system that is a linear map
+    /// of stored data overrides it with one matrix product.
+    fn state_matrices(&self, times: &[f64], out: &mut [f64]) {
+        let n = self.dim();
+        let n2 = n * n;
+        for (&t, a) in times.iter().zip(out.chunks_exact_mut(n2.max(1))) {
+            self.state_matrix(t, MatMut::from_column_major_slice_mut(a, n, n));
+        }
+    }
+    /// Writes the period average A_0 = (1/T) int_0^T A dt into `out` (the state matrix of the
+    /// constant-coefficient approximation). The default is the mean of
+    /// [`AVERAGE_POINTS`] equally spaced values (exact for trigonometric polynomials of lower
+    /// degree).
+    fn period_average(&self, out: MatMut<'_, f64>) {
+        average_of(self, out, false);
+    }
+    /// Writes the period average of |A| (entry by entry) into `out`: what the balancing of the
+    /// Magnus exponentials is computed from. Default as [`PeriodicSystem::period_average`].
+    fn period_average_magnitude(&self, out: MatMut<'_, f64>) {
+        average_of(self, out, true);
+    }
+}
+
+/// Number of equally spaced values the default period averages take.
+pub const AVERAGE_POINTS: usize = 128;
+
+/// Mean of A (or |A|) over [`AVERAGE_POINTS`] equally spaced times.
+fn average_of<S: PeriodicSystem + ?Sized>(system: &S, mut out: MatMut<'_, f64>, magnitude: bool) {
+    let n = system.dim();
+    let period = system.period();
+    let mut a = Mat::<f64>::zeros(n, n);
+    out.fill(0.0);
+    let weight = 1.0 / AVERAGE_POINTS as f64;
+    for k in 0..AVERAGE_POINTS {
+        system.state_matrix(period * k as f64 * weight, a.as_mut());
+        faer::zip!(out.rb_mut(), a.as_ref()).for_each(|faer::unzip!(o, a)| {
+            *o += weight * if magnitude { a.abs() } else { *a };
+        });
+    }
 }
 
 /// A constant state matrix viewed as a periodic system of a chosen period (useful for tests
@@ -99,15 +140,21 @@ impl PeriodicSystem for ConstantSystem {
 /// with A_0 = (1/N) sum_k A_k, C_h = (2/N) sum_k A_k cos(h w t_k), S_h = (2/N) sum_k A_k
 /// sin(h w t_k), D = (1/N) sum_k (-1)^k A_k. The interpolant passes through every sample and
 /// is exact for A with harmonics below N/2.
+///
+/// The interpolant is linear in the samples: A(t) = sum_k w_k(t) A_k with the interpolation
+/// weights w_k(t) = (1/N) [1 + 2 sum_{h=1}^{H} cos(h w (t - t_k)) (+ cos(N/2 w (t - t_k)), N
+/// even)]. The samples are stored as the columns of one n^2 x N matrix, so the values at any
+/// set of times (all Gauss points of a run of Magnus steps) are ONE matrix product with the
+/// N x (times) weight matrix ([`PeriodicSystem::state_matrices`]); nothing per harmonic is
+/// stored or formed.
 #[derive(Debug, Clone)]
 pub struct SampledPeriodicSystem {
     dim: usize,
     period: f64,
-    samples: usize,
+    /// Column k is A_k, column-major (n^2 x N).
+    stacked: Mat<f64>,
     mean: Mat<f64>,
-    cosine: Vec<Mat<f64>>,
-    sine: Vec<Mat<f64>>,
-    nyquist: Option<Mat<f64>>,
+    mean_magnitude: Mat<f64>,
 }
 
 impl SampledPeriodicSystem {
@@ -141,41 +188,26 @@ impl SampledPeriodicSystem {
         }
         let count = samples.len();
         let inv = 1.0 / count as f64;
-        let mut mean = Mat::zeros(n, n);
-        for s in samples {
-            mean += s * faer::Scale(inv);
-        }
-        let harmonics = (count - 1) / 2;
-        let mut cosine = Vec::with_capacity(harmonics);
-        let mut sine = Vec::with_capacity(harmonics);
-        for h in 1..=harmonics {
-            let mut c = Mat::zeros(n, n);
-            let mut s_h = Mat::zeros(n, n);
-            for (k, s) in samples.iter().enumerate() {
-                let angle = std::f64::consts::TAU * ((h * k) % count) as f64 * inv;
-                let (sn, cs) = angle.sin_cos();
-                c += s * faer::Scale(2.0 * inv * cs);
-                s_h += s * faer::Scale(2.0 * inv * sn);
+        let mut stacked = Mat::<f64>::zeros(n * n, count);
+        let mut mean = Mat::<f64>::zeros(n, n);
+        let mut mean_magnitude = Mat::<f64>::zeros(n, n);
+        for (k, s) in samples.iter().enumerate() {
+            let col = stacked.col_as_slice_mut(k);
+            for j in 0..n {
+                for i in 0..n {
+                    let v = s[(i, j)];
+                    col[j * n + i] = v;
+                    mean[(i, j)] += inv * v;
+                    mean_magnitude[(i, j)] += inv * v.abs();
+                }
             }
-            cosine.push(c);
-            sine.push(s_h);
         }
-        let nyquist = (count % 2 == 0 && count >= 2).then(|| {
-            let mut d = Mat::zeros(n, n);
-            for (k, s) in samples.iter().enumerate() {
-                let sign = if k % 2 == 0 { inv } else { -inv };
-                d += s * faer::Scale(sign);
-            }
-            d
-        });
         Ok(Self {
             dim: n,
             period,
-            samples: count,
+            stacked,
             mean,
-            cosine,
-            sine,
-            nyquist,
+            mean_magnitude,
         })
     }
 
@@ -202,7 +234,7 @@ impl SampledPeriodicSystem {
     /// Number of samples N.
     #[must_use]
     pub fn sample_count(&self) -> usize {
-        self.samples
+        self.stacked.ncols()
     }
 
     /// The period average A_0 = (1/T) int_0^T A dt (exact for the interpolant): the state matrix
@@ -210,6 +242,30 @@ impl SampledPeriodicSystem {
     #[must_use]
     pub fn average(&self) -> MatRef<'_, f64> {
         self.mean.as_ref()
+    }
+
+    /// Writes the interpolation weights w_k(t), k = 0..N, into `w`.
+    fn weights(&self, t: f64, w: &mut [f64]) {
+        let count = self.stacked.ncols();
+        let inv = 1.0 / count as f64;
+        let harmonics = (count - 1) / 2;
+        let theta = std::f64::consts::TAU * t / self.period;
+        for (k, wk) in w.iter_mut().enumerate() {
+            // x = w (t - t_k); cos(h x) from the powers of exp(i x).
+            let x = theta - std::f64::consts::TAU * k as f64 * inv;
+            let (s1, c1) = x.sin_cos();
+            let (mut c, mut s) = (1.0, 0.0);
+            let mut sum = 0.5;
+            for _ in 0..harmonics {
+                (c, s) = (c * c1 - s * s1, s * c1 + c * s1);
+                sum += c;
+            }
+            if count % 2 == 0 {
+                // cos(N/2 x): one more power.
+                sum += 0.5 * (c * c1 - s * s1);
+            }
+            *wk = 2.0 * inv * sum;
+        }
     }
 }
 
@@ -220,18 +276,40 @@ impl PeriodicSystem for SampledPeriodicSystem {
     fn period(&self) -> f64 {
         self.period
     }
-    fn state_matrix(&self, t: f64, mut a: MatMut<'_, f64>) {
-        let w = std::f64::consts::TAU / self.period;
-        a.copy_from(self.mean.as_ref());
-        for (h, (c, s)) in self.cosine.iter().zip(&self.sine).enumerate() {
-            let (sn, cs) = ((h + 1) as f64 * w * t).sin_cos();
-            faer::zip!(a.rb_mut(), c.as_ref(), s.as_ref())
-                .for_each(|faer::unzip!(a, c, s)| *a += cs * *c + sn * *s);
+    fn state_matrix(&self, t: f64, a: MatMut<'_, f64>) {
+        let n = self.dim;
+        let mut w = vec![0.0; self.stacked.ncols()];
+        self.weights(t, &mut w);
+        let mut a = a;
+        a.fill(0.0);
+        for (k, &wk) in w.iter().enumerate() {
+            let sample = MatRef::from_column_major_slice(self.stacked.col_as_slice(k), n, n);
+            faer::zip!(a.rb_mut(), sample).for_each(|faer::unzip!(a, s)| *a += wk * *s);
         }
-        if let Some(d) = &self.nyquist {
-            let cs = (self.samples as f64 * 0.5 * w * t).cos();
-            faer::zip!(a.rb_mut(), d.as_ref()).for_each(|faer::unzip!(a, d)| *a += cs * *d);
+    }
+    fn state_matrices(&self, times: &[f64], out: &mut [f64]) {
+        let n2 = self.dim * self.dim;
+        let count = self.stacked.ncols();
+        let mut weights = Mat::<f64>::zeros(count, times.len());
+        for (j, &t) in times.iter().enumerate() {
+            self.weights(t, weights.col_as_slice_mut(j));
         }
+        let out =
+            MatMut::from_column_major_slice_mut(&mut out[..n2 * times.len()], n2, times.len());
+        matmul(
+            out,
+            Accum::Replace,
+            self.stacked.as_ref(),
+            weights.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+    }
+    fn period_average(&self, mut out: MatMut<'_, f64>) {
+        out.copy_from(self.mean.as_ref());
+    }
+    fn period_average_magnitude(&self, mut out: MatMut<'_, f64>) {
+        out.copy_from(self.mean_magnitude.as_ref());
     }
 }
 
@@ -299,6 +377,23 @@ pub enum StepControl {
         /// Cap on the steps of any integration.
         max_steps: usize,
     },
+    /// Step doubling from `initial_steps` until the least-damped characteristic exponents of two
+    /// successive integrations (N and 2N steps) agree: for every multiplier Lambda of Phi_2N
+    /// with damping -ln|Lambda| / T at most `least_damped_below` (and always the least-damped
+    /// one), the nearest multiplier Lambda' of Phi_N has |ln(Lambda' / Lambda)| / T <=
+    /// `exponent_tolerance` (both in 1 / the system's time unit). The finer result is kept;
+    /// its error is then about the tolerance / (2^p - 1). Fails with
+    /// [`StabilityError::AccuracyNotMet`] rather than exceed `max_steps`.
+    Exponents {
+        /// Largest accepted change of a least-damped exponent between N and 2N steps.
+        exponent_tolerance: f64,
+        /// Exponents with damping at most this are compared.
+        least_damped_below: f64,
+        /// Steps of the first (coarse) integration.
+        initial_steps: usize,
+        /// Cap on the steps of any integration.
+        max_steps: usize,
+    },
 }
 
 /// Options of [`monodromy`].
@@ -331,7 +426,9 @@ impl Default for MonodromyOptions {
 pub struct MonodromyReport {
     /// Steps of the accepted integration.
     pub steps: usize,
-    /// Richardson estimate of the relative error (step doubling only).
+    /// Step doubling only: the Richardson estimate of the relative error of Phi
+    /// ([`StepControl::Tolerance`]), or the largest change of a least-damped exponent between
+    /// the last two integrations, in 1 / the system's time unit ([`StepControl::Exponents`]).
     pub error_estimate: Option<f64>,
     /// n x n x n matrix products over all integrations (exponentials included).
     pub matrix_products: u64,
@@ -349,7 +446,6 @@ pub struct MonodromyReport {
 }
 
 /// Every buffer a worker needs for [`monodromy`], reused across calls.
-#[derive(Debug)]
 pub struct MonodromyWorkspace {
     dim: usize,
     phi: Mat<f64>,
@@ -368,6 +464,34 @@ pub struct MonodromyWorkspace {
     trajectory: Vec<Mat<f64>>,
     recorded: usize,
     period: f64,
+    /// Gauss-point values A(t_g) of a run of steps, column-major n x n blocks.
+    gauss_values: Vec<f64>,
+    gauss_times: Vec<f64>,
+    /// Balancing D = diag(d) (powers of two); ratio(i, j) = d_j / d_i, so that the balanced
+    /// matrix is D^-1 A D = ratio .* A.
+    balance: Vec<f64>,
+    ratio: Mat<f64>,
+    magnitude: Mat<f64>,
+    eigen: Option<EigenvalueBuffers>,
+}
+
+/// Buffers of the eigenvalue-only decomposition of the exponent step control.
+struct EigenvalueBuffers {
+    re: faer::diag::Diag<f64>,
+    im: faer::diag::Diag<f64>,
+    stack: faer::dyn_stack::MemBuffer,
+    coarse: Vec<faer::c64>,
+    fine: Vec<faer::c64>,
+}
+
+impl std::fmt::Debug for MonodromyWorkspace {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MonodromyWorkspace")
+            .field("dim", &self.dim)
+            .field("recorded", &self.recorded)
+            .field("period", &self.period)
+            .finish_non_exhaustive()
+    }
 }
 
 impl MonodromyWorkspace {
@@ -394,6 +518,12 @@ impl MonodromyWorkspace {
             trajectory: Vec::new(),
             recorded: 0,
             period: 0.0,
+            gauss_values: Vec::new(),
+            gauss_times: Vec::new(),
+            balance: vec![1.0; dim],
+            ratio: Mat::from_fn(dim, dim, |_, _| 1.0),
+            magnitude: z(),
+            eigen: None,
         }
     }
 
@@ -420,10 +550,68 @@ impl MonodromyWorkspace {
     pub fn trajectory(&self) -> &[Mat<f64>] {
         &self.trajectory[..self.recorded]
     }
+
+    /// The diagonal similarity D (powers of two) of the last Magnus integration: the
+    /// exponentials were taken of D^-1 Omega D (all ones for RK4).
+    #[must_use]
+    pub fn balance(&self) -> &[f64] {
+        &self.balance
+    }
+}
+
+/// The diagonal similarity D = diag(d), d_i powers of two, that balances the nonnegative
+/// matrix `m` (Parlett and Reinsch's iteration, as LAPACK's dgebal without permutations): the
+/// off-diagonal 1-norms of row i and column i of D^-1 m D are made comparable, which lowers
+/// the norm of D^-1 m D. Capped at 100 sweeps. Writes d into `d`.
+pub fn balancing_scale(m: MatRef<'_, f64>, d: &mut [f64]) {
+    const RADIX: f64 = 2.0;
+    let n = m.nrows();
+    d.fill(1.0);
+    for _sweep in 0..100 {
+        let mut changed = false;
+        for i in 0..n {
+            let mut c = 0.0;
+            let mut r = 0.0;
+            for j in 0..n {
+                if j != i {
+                    c += m[(j, i)].abs() * d[i] / d[j];
+                    r += m[(i, j)].abs() * d[j] / d[i];
+                }
+            }
+            if c == 0.0 || r == 0.0 || !(c.is_finite() && r.is_finite()) {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            let mut g = r / RADIX;
+            // c f^2 compared with r: multiplying column i by f and row i by 1/f.
+            while c < g && f < 1e150 {
+                f *= RADIX;
+                c *= RADIX * RADIX;
+            }
+            g = r * RADIX;
+            while c >= g && f > 1e-150 {
+                f /= RADIX;
+                c /= RADIX * RADIX;
+            }
+            if (c + r) / f < 0.95 * s {
+                d[i] *= f;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
 }
 
 /// Computes the monodromy matrix Phi(T) of `system` into `ws` (read it with
 /// [`MonodromyWorkspace::monodromy`]).
+///
+/// The Magnus integrators work in balanced coordinates: D from [`balancing_scale`] of the
+/// period average of |A| ([`PeriodicSystem::period_average_magnitude`]), fixed over the
+/// period, so every exponential is of D^-1 Omega D, whose norm (and so the number of
+/// squarings) is smaller; Phi = D Phi_balanced D^-1 is exact, D being powers of two.
 ///
 /// # Errors
 /// Dimension mismatch between system and workspace, invalid step counts, a non-finite
@@ -444,6 +632,7 @@ pub fn monodromy<S: PeriodicSystem + ?Sized>(
     check_period(system.period())?;
     ws.period = system.period();
     ws.recorded = 0;
+    prepare_balance(system, options.integrator, ws);
     let mut report = MonodromyReport::default();
     match options.steps {
         StepControl::Fixed(steps) => {
@@ -456,21 +645,7 @@ pub fn monodromy<S: PeriodicSystem + ?Sized>(
             initial_steps,
             max_steps,
         } => {
-            if !(relative_tolerance.is_finite() && relative_tolerance > 0.0) {
-                return Err(StabilityError::InvalidParameter {
-                    name: "relative_tolerance",
-                    value: relative_tolerance,
-                    reason: "must be positive and finite",
-                });
-            }
-            check_steps(initial_steps)?;
-            if max_steps < 2 * initial_steps {
-                return Err(StabilityError::InvalidParameter {
-                    name: "max_steps",
-                    value: max_steps as f64,
-                    reason: "must be at least twice initial_steps",
-                });
-            }
+            check_doubling(relative_tolerance, initial_steps, max_steps)?;
             let richardson = f64::from(2_u32.pow(options.integrator.order()) - 1);
             let mut steps = initial_steps;
             integrate(system, options, steps, ws, &mut report)?;
@@ -501,8 +676,182 @@ pub fn monodromy<S: PeriodicSystem + ?Sized>(
                 }
             }
         }
+        StepControl::Exponents {
+            exponent_tolerance,
+            least_damped_below,
+            initial_steps,
+            max_steps,
+        } => {
+            check_doubling(exponent_tolerance, initial_steps, max_steps)?;
+            if least_damped_below.is_nan() {
+                return Err(StabilityError::InvalidParameter {
+                    name: "least_damped_below",
+                    value: least_damped_below,
+                    reason: "must be a number",
+                });
+            }
+            let mut steps = initial_steps;
+            integrate(system, options, steps, ws, &mut report)?;
+            eigenvalues_into(ws, false)?;
+            loop {
+                steps *= 2;
+                integrate(system, options, steps, ws, &mut report)?;
+                eigenvalues_into(ws, true)?;
+                let change = exponent_change(ws, least_damped_below);
+                report.error_estimate = Some(change);
+                report.steps = steps;
+                if change <= exponent_tolerance {
+                    break;
+                }
+                if 2 * steps > max_steps {
+                    return Err(StabilityError::AccuracyNotMet {
+                        target: exponent_tolerance,
+                        achieved: change,
+                        steps,
+                        max_steps,
+                    });
+                }
+                if let Some(e) = ws.eigen.as_mut() {
+                    std::mem::swap(&mut e.coarse, &mut e.fine);
+                }
+            }
+        }
     }
     Ok(report)
+}
+
+fn check_doubling(
+    tolerance: f64,
+    initial_steps: usize,
+    max_steps: usize,
+) -> Result<(), StabilityError> {
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err(StabilityError::InvalidParameter {
+            name: "tolerance",
+            value: tolerance,
+            reason: "must be positive and finite",
+        });
+    }
+    check_steps(initial_steps)?;
+    if max_steps < 2 * initial_steps {
+        return Err(StabilityError::InvalidParameter {
+            name: "max_steps",
+            value: max_steps as f64,
+            reason: "must be at least twice initial_steps",
+        });
+    }
+    Ok(())
+}
+
+/// Eigenvalues of `ws.phi` into the coarse (`fine == false`) or fine list.
+fn eigenvalues_into(ws: &mut MonodromyWorkspace, fine: bool) -> Result<(), StabilityError> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::evd::{ComputeEigenvectors, evd_real, evd_scratch};
+    let n = ws.dim;
+    let buffers = ws.eigen.get_or_insert_with(|| EigenvalueBuffers {
+        re: faer::diag::Diag::zeros(n),
+        im: faer::diag::Diag::zeros(n),
+        stack: MemBuffer::new(evd_scratch::<f64>(
+            n,
+            ComputeEigenvectors::No,
+            ComputeEigenvectors::No,
+            Par::Seq,
+            faer::Spec::default(),
+        )),
+        coarse: Vec::with_capacity(n),
+        fine: Vec::with_capacity(n),
+    });
+    evd_real(
+        ws.phi.as_ref(),
+        buffers.re.as_mut(),
+        buffers.im.as_mut(),
+        None,
+        None,
+        Par::Seq,
+        MemStack::new(&mut buffers.stack),
+        faer::Spec::default(),
+    )
+    .map_err(|_| StabilityError::EigenNoConvergence)?;
+    let list = if fine {
+        &mut buffers.fine
+    } else {
+        &mut buffers.coarse
+    };
+    list.clear();
+    for i in 0..n {
+        list.push(faer::c64::new(
+            buffers.re.column_vector()[i],
+            buffers.im.column_vector()[i],
+        ));
+    }
+    Ok(())
+}
+
+/// The largest |ln(Lambda_coarse / Lambda_fine)| / T over the least-damped fine multipliers
+/// (damping at most `least_damped_below`, and always the least-damped one), Lambda_coarse the
+/// nearest coarse multiplier.
+fn exponent_change(ws: &MonodromyWorkspace, least_damped_below: f64) -> f64 {
+    let Some(e) = ws.eigen.as_ref() else {
+        return f64::INFINITY;
+    };
+    let period = ws.period;
+    let damping = |z: faer::c64| -z.norm().max(f64::MIN_POSITIVE).ln() / period;
+    let least = e
+        .fine
+        .iter()
+        .map(|&z| damping(z))
+        .fold(f64::INFINITY, f64::min);
+    let mut worst = 0.0_f64;
+    for &lambda in &e.fine {
+        let d = damping(lambda);
+        if d > least_damped_below && d > least {
+            continue;
+        }
+        let nearest = e
+            .coarse
+            .iter()
+            .copied()
+            .min_by(|a, b| (a - lambda).norm().total_cmp(&(b - lambda).norm()));
+        let Some(nearest) = nearest else {
+            return f64::INFINITY;
+        };
+        let ratio = nearest / lambda;
+        let change = c64_ln(ratio).norm() / period;
+        worst = worst.max(if change.is_finite() {
+            change
+        } else {
+            f64::INFINITY
+        });
+    }
+    worst
+}
+
+fn c64_ln(z: faer::c64) -> faer::c64 {
+    faer::c64::new(z.norm().ln(), z.im.atan2(z.re))
+}
+
+/// Sets the balancing of the Magnus exponentials from the period average of |A|.
+fn prepare_balance<S: PeriodicSystem + ?Sized>(
+    system: &S,
+    integrator: Integrator,
+    ws: &mut MonodromyWorkspace,
+) {
+    let n = ws.dim;
+    if integrator == Integrator::Rk4 {
+        ws.balance.fill(1.0);
+    } else {
+        system.period_average_magnitude(ws.magnitude.as_mut());
+        if ws.magnitude.as_ref().is_all_finite() {
+            balancing_scale(ws.magnitude.as_ref(), &mut ws.balance);
+        } else {
+            ws.balance.fill(1.0);
+        }
+    }
+    for j in 0..n {
+        for i in 0..n {
+            ws.ratio[(i, j)] = ws.balance[j] / ws.balance[i];
+        }
+    }
 }
 
 fn check_steps(steps: usize) -> Result<(), StabilityError> {
@@ -516,6 +865,14 @@ fn check_steps(steps: usize) -> Result<(), StabilityError> {
         Ok(())
     }
 }
+
+/// Writes D x D^-1 (x balanced) into `dst`: entry (i, j) times d_i / d_j = 1 / ratio(i, j).
+fn unbalance(dst: MatMut<'_, f64>, x: MatRef<'_, f64>, ratio: MatRef<'_, f64>) {
+    faer::zip!(dst, x, ratio).for_each(|faer::unzip!(d, x, r)| *d = *x / *r);
+}
+
+/// Largest number of f64 values of Gauss-point matrices held at once (4 MB).
+const GAUSS_BATCH_VALUES: usize = 1 << 19;
 
 /// One integration over the period with `steps` equal steps, Phi into `ws.phi`.
 fn integrate<S: PeriodicSystem + ?Sized>(
@@ -543,39 +900,107 @@ fn integrate<S: PeriodicSystem + ?Sized>(
     }
     report.integrations += 1;
     let continuous = system.is_continuous();
-    if options.integrator == Integrator::Rk4 && continuous {
-        system.state_matrix(0.0, ws.a1.as_mut());
-        report.state_matrix_evaluations += 1;
-    }
-    for k in 0..steps {
-        let t = period * k as f64 / steps as f64;
-        match options.integrator {
-            Integrator::Rk4 => {
-                rk4_step(system, t, h, continuous, ws, par);
-                report.state_matrix_evaluations += if continuous { 2 } else { 3 };
-                report.matrix_products += 4;
-                report.flops += 8.0 * n3;
-            }
-            Integrator::Magnus4 => {
-                let info = magnus4_step(system, t, h, ws, par)?;
-                record_exp(report, info, n, 3);
-                report.state_matrix_evaluations += 2;
-            }
-            Integrator::Magnus6 => {
-                let info = magnus6_step(system, t, h, ws, par)?;
-                record_exp(report, info, n, 7);
-                report.state_matrix_evaluations += 3;
+    if options.integrator == Integrator::Rk4 {
+        if continuous {
+            system.state_matrix(0.0, ws.a1.as_mut());
+            report.state_matrix_evaluations += 1;
+        }
+        for k in 0..steps {
+            let t = period * k as f64 / steps as f64;
+            rk4_step(system, t, h, continuous, ws, par);
+            report.state_matrix_evaluations += if continuous { 2 } else { 3 };
+            report.matrix_products += 4;
+            report.flops += 8.0 * n3;
+            if options.record_trajectory {
+                ws.trajectory[k + 1].as_mut().copy_from(ws.phi.as_ref());
             }
         }
-        if options.record_trajectory {
-            ws.trajectory[k + 1].as_mut().copy_from(ws.phi.as_ref());
-        }
+    } else {
+        let points = if options.integrator == Integrator::Magnus4 {
+            2
+        } else {
+            3
+        };
+        let mut gauss = std::mem::take(&mut ws.gauss_values);
+        let result = magnus_run(system, options, steps, points, &mut gauss, ws, report);
+        ws.gauss_values = gauss;
+        result?;
+        ws.next.as_mut().copy_from(ws.phi.as_ref());
+        unbalance(ws.phi.as_mut(), ws.next.as_ref(), ws.ratio.as_ref());
     }
     if !ws.phi.as_ref().is_all_finite() {
         return Err(StabilityError::NonFinite("monodromy matrix"));
     }
     Ok(())
 }
+
+/// The Magnus steps of one integration, the Gauss-point values fetched in batches of steps
+/// into `gauss` (one [`PeriodicSystem::state_matrices`] call per batch).
+fn magnus_run<S: PeriodicSystem + ?Sized>(
+    system: &S,
+    options: &MonodromyOptions,
+    steps: usize,
+    points: usize,
+    gauss: &mut Vec<f64>,
+    ws: &mut MonodromyWorkspace,
+    report: &mut MonodromyReport,
+) -> Result<(), StabilityError> {
+    let n = ws.dim;
+    let period = system.period();
+    let h = period / steps as f64;
+    let par = options.parallelism;
+    let n2 = n * n;
+    let batch = (GAUSS_BATCH_VALUES / (points * n2).max(1)).clamp(1, steps);
+    if gauss.len() < batch * points * n2 {
+        gauss.resize(batch * points * n2, 0.0);
+    }
+    let nodes: &[f64] = if points == 2 {
+        &MAGNUS4_NODES
+    } else {
+        &MAGNUS6_NODES
+    };
+    let mut first = 0;
+    while first < steps {
+        let count = batch.min(steps - first);
+        ws.gauss_times.clear();
+        for k in first..first + count {
+            let t = period * k as f64 / steps as f64;
+            ws.gauss_times.extend(nodes.iter().map(|c| t + c * h));
+        }
+        system.state_matrices(&ws.gauss_times, &mut gauss[..count * points * n2]);
+        report.state_matrix_evaluations += (count * points) as u64;
+        for s in 0..count {
+            let k = first + s;
+            let block = &gauss[s * points * n2..(s + 1) * points * n2];
+            let info = if points == 2 {
+                magnus4_step(block, h, ws, par)?
+            } else {
+                magnus6_step(block, h, ws, par)?
+            };
+            record_exp(report, info, n, if points == 2 { 3 } else { 7 });
+            if options.record_trajectory {
+                unbalance(
+                    ws.trajectory[k + 1].as_mut(),
+                    ws.phi.as_ref(),
+                    ws.ratio.as_ref(),
+                );
+            }
+        }
+        first += count;
+    }
+    Ok(())
+}
+
+/// Gauss-Legendre nodes on [0, 1]: two points (Magnus 4), three points (Magnus 6).
+const MAGNUS4_NODES: [f64; 2] = [
+    0.5 - 0.288_675_134_594_812_9, // sqrt(3) / 6
+    0.5 + 0.288_675_134_594_812_9,
+];
+const MAGNUS6_NODES: [f64; 3] = [
+    0.5 - 0.387_298_334_620_741_7, // sqrt(15) / 10
+    0.5,
+    0.5 + 0.387_298_334_620_741_7,
+];
 
 fn record_exp(report: &mut MonodromyReport, info: ExpmInfo, n: usize, other_products: u64) {
     let n3 = (n as f64).powi(3);
@@ -686,18 +1111,25 @@ fn apply_exponential(ws: &mut MonodromyWorkspace, par: Par) -> Result<ExpmInfo, 
     Ok(info)
 }
 
-/// Fourth-order Magnus step: Gauss points c = 1/2 -+ sqrt(3)/6,
+/// Fourth-order Magnus step: with A1, A2 (balanced) at the Gauss points
+/// c = 1/2 -+ sqrt(3)/6 (the column-major blocks of `gauss`),
 /// Omega = h/2 (A1 + A2) + (sqrt 3 / 12) h^2 (A2 A1 - A1 A2).
-fn magnus4_step<S: PeriodicSystem + ?Sized>(
-    system: &S,
-    t: f64,
+fn magnus4_step(
+    gauss: &[f64],
     h: f64,
     ws: &mut MonodromyWorkspace,
     par: Par,
 ) -> Result<ExpmInfo, StabilityError> {
-    let offset = 3.0_f64.sqrt() / 6.0;
-    system.state_matrix(t + (0.5 - offset) * h, ws.a1.as_mut());
-    system.state_matrix(t + (0.5 + offset) * h, ws.a2.as_mut());
+    let n = ws.dim;
+    let n2 = n * n;
+    let g1 = MatRef::from_column_major_slice(&gauss[..n2], n, n);
+    let g2 = MatRef::from_column_major_slice(&gauss[n2..2 * n2], n, n);
+    faer::zip!(ws.a1.as_mut(), ws.a2.as_mut(), g1, g2, ws.ratio.as_ref()).for_each(
+        |faer::unzip!(x1, x2, v1, v2, r)| {
+            *x1 = *r * *v1;
+            *x2 = *r * *v2;
+        },
+    );
     commutator(
         ws.omega.as_mut(),
         ws.a2.as_ref(),
@@ -711,33 +1143,41 @@ fn magnus4_step<S: PeriodicSystem + ?Sized>(
     apply_exponential(ws, par)
 }
 
-/// Sixth-order Magnus step (Blanes, Casas and Ros 2000): with A1, A2, A3 at the Gauss points
-/// c = 1/2 - sqrt(15)/10, 1/2, 1/2 + sqrt(15)/10,
+/// Sixth-order Magnus step (Blanes, Casas and Ros 2000): with A1, A2, A3 (balanced) at the
+/// Gauss points c = 1/2 - sqrt(15)/10, 1/2, 1/2 + sqrt(15)/10 (the column-major blocks of
+/// `gauss`),
 /// a1 = h A2, a2 = (sqrt 15 / 3) h (A3 - A1), a3 = (10/3) h (A3 - 2 A2 + A1),
 /// C1 = [a1, a2], C2 = -(1/60) [a1, 2 a3 + C1],
 /// Omega = a1 + a3 / 12 + (1/240) [-20 a1 - a3 + C1, a2 + C2].
-fn magnus6_step<S: PeriodicSystem + ?Sized>(
-    system: &S,
-    t: f64,
+fn magnus6_step(
+    gauss: &[f64],
     h: f64,
     ws: &mut MonodromyWorkspace,
     par: Par,
 ) -> Result<ExpmInfo, StabilityError> {
-    let offset = 15.0_f64.sqrt() / 10.0;
-    system.state_matrix(t + (0.5 - offset) * h, ws.a1.as_mut());
-    system.state_matrix(t + 0.5 * h, ws.a2.as_mut());
-    system.state_matrix(t + (0.5 + offset) * h, ws.a3.as_mut());
+    let n = ws.dim;
+    let n2 = n * n;
+    let g1 = MatRef::from_column_major_slice(&gauss[..n2], n, n);
+    let g2 = MatRef::from_column_major_slice(&gauss[n2..2 * n2], n, n);
+    let g3 = MatRef::from_column_major_slice(&gauss[2 * n2..3 * n2], n, n);
     let c2 = 15.0_f64.sqrt() / 3.0 * h;
     let c3 = 10.0 / 3.0 * h;
-    // In place: a1 <- alpha2 (uses A1, A3), a3 <- alpha3 (uses A1, A2, A3), a2 <- alpha1.
-    faer::zip!(ws.a1.as_mut(), ws.a2.as_mut(), ws.a3.as_mut()).for_each(
-        |faer::unzip!(x1, x2, x3)| {
-            let (v1, v2, v3) = (*x1, *x2, *x3);
-            *x1 = c2 * (v3 - v1);
-            *x3 = c3 * (v3 - 2.0 * v2 + v1);
-            *x2 = h * v2;
-        },
-    );
+    // a1 <- alpha2 (uses A1, A3), a3 <- alpha3 (uses A1, A2, A3), a2 <- alpha1, balanced.
+    faer::zip!(
+        ws.a1.as_mut(),
+        ws.a2.as_mut(),
+        ws.a3.as_mut(),
+        g1,
+        g2,
+        g3,
+        ws.ratio.as_ref()
+    )
+    .for_each(|faer::unzip!(x1, x2, x3, v1, v2, v3, r)| {
+        let (v1, v2, v3) = (*r * *v1, *r * *v2, *r * *v3);
+        *x1 = c2 * (v3 - v1);
+        *x3 = c3 * (v3 - 2.0 * v2 + v1);
+        *x2 = h * v2;
+    });
     let (alpha1, alpha2, alpha3) = (&ws.a2, &ws.a1, &ws.a3);
     // comm = C1 = [alpha1, alpha2]
     commutator(ws.comm.as_mut(), alpha1.as_ref(), alpha2.as_ref(), 1.0, par);
