@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::StabilityError;
 use super::periodic::{
-    MonodromyOptions, MonodromyReport, MonodromyWorkspace, PeriodicSystem, monodromy,
+    MonodromyOptions, MonodromyReport, MonodromyWorkspace, PeriodicSystem, StepControl, monodromy,
 };
 
 /// The time variable of a periodic system.
@@ -37,6 +37,37 @@ pub enum TimeUnit {
     Azimuth,
 }
 
+/// Default cap on the resolved harmonic (far above any step count in use).
+pub const DEFAULT_MAX_HARMONIC: usize = 100_000;
+
+/// A multiplier with |Lambda| at most this times machine epsilon times the largest |Lambda| is
+/// at round-off: Phi(T) does not determine it (nor its eigenvector) beyond noise.
+pub const ROUNDOFF_MULTIPLIER_FACTOR: f64 = 1e3;
+
+/// Modes of the averaged system whose multiplier exp(lambda T) is at least this fraction of
+/// the largest set the recorded steps (see [`analyze`]).
+pub const WIDENING_MODULUS: f64 = 1e-2;
+
+/// How a mode's frequency (the harmonic m added to the principal exponent) was decided.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrequencyResolution {
+    /// The harmonic of the periodic eigenvector carrying the most energy, above round-off, in
+    /// a window of recorded steps wide enough for the spectrum (N/2 above the averaged
+    /// system's fastest mode that is not at round-off), and consistent with the averaged
+    /// system where that has a matching mode.
+    #[default]
+    HarmonicContent,
+    /// The harmonic predicted by the matching mode of the period-averaged system A_0, where the
+    /// harmonic content aliases (same bin modulo the recorded steps) or is at round-off while
+    /// the exponent agrees with A_0's to 1e-3 of the harmonic spacing.
+    AveragedSystem,
+    /// Not resolved: the frequency is the principal value |Im ln(Lambda)| / T (below half the
+    /// harmonic spacing pi / T), reported rather than guessed. Always so for a multiplier at
+    /// round-off, or without a recorded trajectory.
+    Unresolved,
+}
+
 /// Options of the Floquet analysis.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FloquetOptions {
@@ -44,9 +75,10 @@ pub struct FloquetOptions {
     pub rotor_speed_rad_s: f64,
     /// The time unit of the periodic system.
     pub time_unit: TimeUnit,
-    /// Harmonics |m| <= `max_harmonic` of the periodic eigenvector are examined (also limited to
-    /// |m| < N/2 for N recorded steps). Cost per recorded step: (2 M + 1) n^2 complex
-    /// multiply-adds.
+    /// Largest harmonic |m| a frequency may be resolved to. The harmonic content is the full
+    /// discrete Fourier transform of the periodic eigenvectors over the recorded steps (every
+    /// bin, by an FFT across the steps), de-aliased by the averaged system; this only caps the
+    /// answer (default: no cap in practice).
     pub max_harmonic: usize,
 }
 
@@ -57,7 +89,7 @@ impl FloquetOptions {
         Self {
             rotor_speed_rad_s,
             time_unit: TimeUnit::Azimuth,
-            max_harmonic: 12,
+            max_harmonic: DEFAULT_MAX_HARMONIC,
         }
     }
 
@@ -67,7 +99,7 @@ impl FloquetOptions {
         Self {
             rotor_speed_rad_s,
             time_unit: TimeUnit::Seconds,
-            max_harmonic: 12,
+            max_harmonic: DEFAULT_MAX_HARMONIC,
         }
     }
 
@@ -150,6 +182,12 @@ pub struct FloquetMode {
     /// Eigenvalue condition number ||w|| ||v|| / |w^H v| (1 for a normal matrix); the
     /// multiplier's absolute error is about condition * eps * ||Phi||.
     pub eigenvalue_condition: f64,
+    /// How the frequency was resolved (`unresolved`: the principal value is reported).
+    pub frequency_resolution: FrequencyResolution,
+    /// The multiplier is at round-off (|Lambda| <= [`ROUNDOFF_MULTIPLIER_FACTOR`] eps
+    /// max|Lambda|): a heavily damped mode whose damping is only a lower bound and whose
+    /// frequency and shape are noise. Keep it out of physical modes.
+    pub multiplier_at_roundoff: bool,
 }
 
 /// One mode of the constant-coefficient approximation x' = A_0 x (A_0 the period average).
@@ -198,13 +236,26 @@ pub struct FloquetWorkspace {
     right: Mat<c64>,
     left: Mat<c64>,
     condition: Vec<f64>,
-    v_re: Mat<f64>,
-    v_im: Mat<f64>,
-    y_re: Mat<f64>,
-    y_im: Mat<f64>,
+    /// Real and imaginary parts of the selected eigenvectors, side by side (n x 2 modes).
+    vectors: Mat<f64>,
+    /// Phi(t_k) times `vectors`.
+    products: Mat<f64>,
     power: Mat<f64>,
-    dft_re: Vec<Mat<f64>>,
-    dft_im: Vec<Mat<f64>>,
+    /// Periodic eigenvectors p(t_k) of all modes, step after step (re, im), and their FFT.
+    series_re: Vec<f64>,
+    series_im: Vec<f64>,
+    spectrum_re: Vec<f64>,
+    spectrum_im: Vec<f64>,
+    butterfly_re: Vec<f64>,
+    butterfly_im: Vec<f64>,
+    /// exp(-2 pi i j / N), j = 0..N, for the N of the last transform.
+    twiddle: Vec<c64>,
+    trajectory_norms: Vec<f64>,
+    /// The period-averaged state matrix and its modes (the seeds of the resolution).
+    average: Mat<f64>,
+    seed_values: Vec<c64>,
+    seed_vectors: Mat<c64>,
+    has_seeds: bool,
 }
 
 impl std::fmt::Debug for FloquetWorkspace {
@@ -237,13 +288,21 @@ impl FloquetWorkspace {
             right: Mat::zeros(dim, dim),
             left: Mat::zeros(dim, dim),
             condition: vec![0.0; dim],
-            v_re: Mat::zeros(dim, dim),
-            v_im: Mat::zeros(dim, dim),
-            y_re: Mat::zeros(dim, dim),
-            y_im: Mat::zeros(dim, dim),
+            vectors: Mat::zeros(dim, 2 * dim),
+            products: Mat::zeros(dim, 2 * dim),
             power: Mat::zeros(dim, dim),
-            dft_re: Vec::new(),
-            dft_im: Vec::new(),
+            series_re: Vec::new(),
+            series_im: Vec::new(),
+            spectrum_re: Vec::new(),
+            spectrum_im: Vec::new(),
+            butterfly_re: Vec::new(),
+            butterfly_im: Vec::new(),
+            twiddle: Vec::new(),
+            trajectory_norms: Vec::new(),
+            average: Mat::zeros(dim, dim),
+            seed_values: Vec::new(),
+            seed_vectors: Mat::zeros(dim, dim),
+            has_seeds: false,
         }
     }
 
@@ -251,6 +310,40 @@ impl FloquetWorkspace {
     #[must_use]
     pub fn dim(&self) -> usize {
         self.dim
+    }
+
+    /// Takes the modes of the period-averaged state matrix A_0 as the seeds of the next
+    /// frequency resolution ([`floquet_modes_seeded`]).
+    fn set_seeds(&mut self, average: MatRef<'_, f64>) -> Result<(), StabilityError> {
+        self.has_seeds = false;
+        self.eigen(average)?;
+        self.seed_values.clear();
+        self.seed_values.extend_from_slice(&self.values);
+        self.seed_vectors.copy_from(self.right.as_ref());
+        self.has_seeds = true;
+        Ok(())
+    }
+
+    /// The largest harmonic |Im lambda| T / (2 pi) among the seeds whose multiplier
+    /// exp(lambda T) is at least [`WIDENING_MODULUS`] of the largest (0 without seeds): the
+    /// modes the recorded steps resolve without aliasing. More heavily damped modes are
+    /// de-aliased by their seed or reported unresolved.
+    fn seed_harmonic_bound(&self, period: f64) -> usize {
+        if !self.has_seeds {
+            return 0;
+        }
+        let top = self
+            .seed_values
+            .iter()
+            .map(|z| z.re)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let floor = WIDENING_MODULUS.ln() / period;
+        self.seed_values
+            .iter()
+            .filter(|z| z.re - top >= floor)
+            .map(|z| (z.im.abs() * period / std::f64::consts::TAU).ceil() as usize)
+            .max()
+            .unwrap_or(0)
     }
 
     /// Eigen-decomposition of a general real matrix: afterwards [`Self::eigenvalues`],
@@ -437,11 +530,47 @@ fn sort_modes_by_frequency<M>(modes: &mut [M], key: impl Fn(&M) -> (f64, f64)) {
 }
 
 /// Floquet modes from the monodromy in `mono` (and its recorded trajectory, if any, for the
-/// frequency resolution and the participation).
+/// frequency resolution and the participation), without seeds from the averaged system (see
+/// [`floquet_modes_seeded`]).
 ///
 /// # Errors
 /// Invalid options, size mismatch, or eigen-decomposition failure.
 pub fn floquet_modes(
+    mono: &MonodromyWorkspace,
+    options: &FloquetOptions,
+    ws: &mut FloquetWorkspace,
+) -> Result<Vec<FloquetMode>, StabilityError> {
+    ws.has_seeds = false;
+    modes_from(mono, options, ws)
+}
+
+/// Floquet modes as [`floquet_modes`], the harmonics seeded from the modes of the
+/// period-averaged state matrix `average` (A_0, in the system's time unit): a mode of A_0
+/// whose exponent matches a Floquet exponent modulo the harmonic spacing 2 pi / T (within a
+/// quarter spacing) and whose eigenvector matches (|u^H v|^2 >= 1/2) predicts its harmonic,
+/// which de-aliases the harmonic content of the recorded trajectory.
+///
+/// # Errors
+/// Invalid options, size mismatch, or eigen-decomposition failure.
+pub fn floquet_modes_seeded(
+    mono: &MonodromyWorkspace,
+    average: MatRef<'_, f64>,
+    options: &FloquetOptions,
+    ws: &mut FloquetWorkspace,
+) -> Result<Vec<FloquetMode>, StabilityError> {
+    options.validate()?;
+    if average.nrows() != ws.dim || average.ncols() != ws.dim {
+        return Err(StabilityError::DimensionMismatch {
+            what: "averaged state matrix",
+            expected: ws.dim,
+            found: average.nrows(),
+        });
+    }
+    ws.set_seeds(average)?;
+    modes_from(mono, options, ws)
+}
+
+fn modes_from(
     mono: &MonodromyWorkspace,
     options: &FloquetOptions,
     ws: &mut FloquetWorkspace,
@@ -469,11 +598,23 @@ pub fn floquet_modes(
             c64::new(modulus.ln() / period, lambda.im.atan2(lambda.re) / period)
         })
         .collect();
+    let largest = ws.values.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let roundoff: Vec<bool> = selected
+        .iter()
+        .map(|&j| ws.values[j].norm() <= ROUNDOFF_MULTIPLIER_FACTOR * f64::EPSILON * largest)
+        .collect();
+    let seeds = if ws.has_seeds {
+        match_seeds(ws, &selected, &exponents, period)
+    } else {
+        vec![None; selected.len()]
+    };
     let resolution = resolve_harmonics(
         mono.trajectory(),
         period,
         &selected,
         &exponents,
+        &seeds,
+        &roundoff,
         options,
         ws,
     );
@@ -481,13 +622,19 @@ pub fn floquet_modes(
     let mut modes = Vec::with_capacity(selected.len());
     for (c, &j) in selected.iter().enumerate() {
         let eta = exponents[c];
-        let (harmonic, share, participation) = match &resolution {
+        let (harmonic, share, how, participation) = match &resolution {
             Some(r) => (
                 r.harmonic[c],
                 r.share[c],
+                r.how[c],
                 (0..n).map(|i| r.participation[(i, c)]).collect(),
             ),
-            None => (None, None, participation_of(ws.right.col(j))),
+            None => (
+                None,
+                None,
+                FrequencyResolution::Unresolved,
+                participation_of(ws.right.col(j)),
+            ),
         };
         let mut eta = eta;
         let mut multiplier = ws.values[j];
@@ -531,26 +678,113 @@ pub fn floquet_modes(
             participation,
             eigenvector,
             eigenvalue_condition: ws.condition[j],
+            frequency_resolution: how,
+            multiplier_at_roundoff: roundoff[c],
         });
     }
     sort_modes_by_frequency(&mut modes, |m| (m.frequency_rad_s, m.damping_per_s));
     Ok(modes)
 }
 
+/// A mode of the averaged system matched to a Floquet mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SeedMatch {
+    /// Predicted harmonic: round((Im lambda_0 - Im eta) T / (2 pi)).
+    harmonic: i64,
+    /// |lambda_0 - (eta + i m 2 pi / T)| in units of the harmonic spacing 2 pi / T.
+    distance: f64,
+    /// |u^H v|^2 of the unit eigenvectors.
+    mac: f64,
+}
+
+/// Largest distance (in harmonic spacings) of an accepted seed.
+const SEED_DISTANCE: f64 = 0.25;
+/// Smallest eigenvector correlation of an accepted seed.
+const SEED_MAC: f64 = 0.5;
+
+/// One-to-one matching of the selected Floquet modes with the averaged system's modes, best
+/// (distance + 1 - MAC) first.
+fn match_seeds(
+    ws: &FloquetWorkspace,
+    selected: &[usize],
+    exponents: &[c64],
+    period: f64,
+) -> Vec<Option<SeedMatch>> {
+    let n = ws.dim;
+    let spacing = std::f64::consts::TAU / period;
+    let mut candidates: Vec<(f64, usize, usize, SeedMatch)> = Vec::new();
+    for (c, (&j, eta)) in selected.iter().zip(exponents).enumerate() {
+        for (i, lambda) in ws.seed_values.iter().enumerate() {
+            let m = ((lambda.im - eta.im) / spacing).round();
+            let distance = (lambda - c64::new(eta.re, eta.im + m * spacing)).norm() / spacing;
+            if !(distance <= SEED_DISTANCE) {
+                continue;
+            }
+            let mut dot = c64::new(0.0, 0.0);
+            for r in 0..n {
+                dot += ws.seed_vectors[(r, i)].conj() * ws.right[(r, j)];
+            }
+            let mac = dot.norm_sqr();
+            if mac < SEED_MAC {
+                continue;
+            }
+            candidates.push((
+                distance + (1.0 - mac),
+                c,
+                i,
+                SeedMatch {
+                    harmonic: m as i64,
+                    distance,
+                    mac,
+                },
+            ));
+        }
+    }
+    candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut out = vec![None; selected.len()];
+    let mut used = vec![false; ws.seed_values.len()];
+    for (_, c, i, seed) in candidates {
+        if out[c].is_none() && !used[i] {
+            out[c] = Some(seed);
+            used[i] = true;
+        }
+    }
+    out
+}
+
 struct Resolution {
     harmonic: Vec<Option<i64>>,
     share: Vec<Option<f64>>,
+    how: Vec<FrequencyResolution>,
     participation: Mat<f64>,
 }
 
+/// Recorded steps the harmonic content needs: N/2 above the largest harmonic `bound` of the
+/// averaged system's modes, with a margin of two, and at least 48.
+#[must_use]
+pub fn resolution_steps(bound: usize) -> usize {
+    (2 * (bound + 2)).max(48)
+}
+
+/// Largest step count the frequency resolution asks the integration for.
+pub const MAX_RESOLUTION_STEPS: usize = 1536;
+
+/// Relative amplitude of round-off in a periodic eigenvector sample, per unit ||Phi(t_k)||_F.
+const NOISE_PER_SAMPLE: f64 = 64.0 * f64::EPSILON;
+
 /// Harmonic content of the periodic eigenvectors p_j(t_k) = exp(-eta_j t_k) Phi(t_k) v_j over
-/// the recorded steps: the DFT P_m = sum_k p(t_k) exp(-i m 2 pi k / N) for |m| <= M, the
-/// energy sum_i |P_m,i|^2 of each harmonic, and the time-averaged power per state.
+/// the recorded steps: the full DFT P_b = sum_k p(t_k) exp(-2 pi i b k / N) over every bin b (an
+/// FFT across the steps, all modes and states at once, with a table of the N distinct
+/// angles), the energy sum_i |P_b,i|^2 of each bin, and the time-averaged power per state.
+/// Bin b holds every harmonic m = b (mod N); the averaged system's seed picks the member, and
+/// the choice is recorded in [`FrequencyResolution`].
 fn resolve_harmonics(
     trajectory: &[Mat<f64>],
     period: f64,
     selected: &[usize],
     exponents: &[c64],
+    seeds: &[Option<SeedMatch>],
+    roundoff: &[bool],
     options: &FloquetOptions,
     ws: &mut FloquetWorkspace,
 ) -> Option<Resolution> {
@@ -559,125 +793,305 @@ fn resolve_harmonics(
     }
     let n = ws.dim;
     let steps = trajectory.len() - 1;
-    let max_m = options.max_harmonic.min((steps - 1) / 2);
-    let harmonics = 2 * max_m + 1;
-    let modes = selected.len();
-    if ws.dft_re.len() < harmonics {
-        ws.dft_re.resize_with(harmonics, || Mat::zeros(n, n));
-        ws.dft_im.resize_with(harmonics, || Mat::zeros(n, n));
+    // Use every stride-th recorded step when more are recorded than the spectrum needs.
+    let want = if ws.has_seeds {
+        resolution_steps(ws.seed_harmonic_bound(period))
+    } else {
+        steps
+    };
+    let mut stride = 1;
+    while steps % (2 * stride) == 0 && steps / (2 * stride) >= want {
+        stride *= 2;
     }
+    let count = steps / stride;
+    let modes = selected.len();
+    let lanes = n * modes;
     for (c, &j) in selected.iter().enumerate() {
         for i in 0..n {
-            ws.v_re[(i, c)] = ws.right[(i, j)].re;
-            ws.v_im[(i, c)] = ws.right[(i, j)].im;
+            ws.vectors[(i, c)] = ws.right[(i, j)].re;
+            ws.vectors[(i, modes + c)] = ws.right[(i, j)].im;
         }
     }
-    for m in 0..harmonics {
-        ws.dft_re[m].as_mut().fill(0.0);
-        ws.dft_im[m].as_mut().fill(0.0);
+    for buffer in [
+        &mut ws.series_re,
+        &mut ws.series_im,
+        &mut ws.spectrum_re,
+        &mut ws.spectrum_im,
+    ] {
+        buffer.resize(count * lanes, 0.0);
     }
+    ws.trajectory_norms.resize(count, 0.0);
     ws.power.as_mut().fill(0.0);
-    let v_re = ws.v_re.as_ref().subcols(0, modes);
-    let v_im = ws.v_im.as_ref().subcols(0, modes);
-    for (k, phi) in trajectory[..steps].iter().enumerate() {
-        let t = period * k as f64 / steps as f64;
-        let mut y_re = ws.y_re.as_mut().subcols_mut(0, modes);
+    for k in 0..count {
+        let phi = trajectory[k * stride].as_ref();
+        let t = period * k as f64 / count as f64;
         matmul(
-            y_re.as_mut(),
+            ws.products.as_mut().subcols_mut(0, 2 * modes),
             Accum::Replace,
-            phi.as_ref(),
-            v_re,
+            phi,
+            ws.vectors.as_ref().subcols(0, 2 * modes),
             1.0,
             Par::Seq,
         );
-        let mut y_im = ws.y_im.as_mut().subcols_mut(0, modes);
-        matmul(
-            y_im.as_mut(),
-            Accum::Replace,
-            phi.as_ref(),
-            v_im,
-            1.0,
-            Par::Seq,
-        );
+        ws.trajectory_norms[k] = phi.norm_l2();
+        let block = k * lanes;
         for (c, eta) in exponents.iter().enumerate() {
             // p = exp(-eta t) y
             let decay = (-eta.re * t).exp();
             let (sn, cs) = (eta.im * t).sin_cos();
             let (fr, fi) = (decay * cs, -decay * sn);
-            let yr = ws.y_re.col_as_slice_mut(c);
-            let yi = ws.y_im.col_as_slice_mut(c);
+            let yr = ws.products.col_as_slice(c);
+            let yi = ws.products.col_as_slice(modes + c);
+            let pr = &mut ws.series_re[block + c * n..block + (c + 1) * n];
+            let pi = &mut ws.series_im[block + c * n..block + (c + 1) * n];
             let pw = ws.power.col_as_slice_mut(c);
             for i in 0..n {
                 let (a, b) = (yr[i], yi[i]);
-                yr[i] = fr * a - fi * b;
-                yi[i] = fr * b + fi * a;
-                pw[i] += yr[i] * yr[i] + yi[i] * yi[i];
-            }
-            for h in 0..harmonics {
-                let m = h as i64 - max_m as i64;
-                let phase = (m * k as i64).rem_euclid(steps as i64) as f64;
-                let (s_th, c_th) = (std::f64::consts::TAU * phase / steps as f64).sin_cos();
-                let pr = ws.dft_re[h].col_as_slice_mut(c);
-                for i in 0..n {
-                    pr[i] += c_th * yr[i] + s_th * yi[i];
-                }
-                let pi = ws.dft_im[h].col_as_slice_mut(c);
-                for i in 0..n {
-                    pi[i] += c_th * yi[i] - s_th * yr[i];
-                }
+                pr[i] = fr * a - fi * b;
+                pi[i] = fr * b + fi * a;
+                pw[i] += pr[i] * pr[i] + pi[i] * pi[i];
             }
         }
     }
+    if ws.twiddle.len() != count {
+        ws.twiddle = (0..count)
+            .map(|j| {
+                let (s, c) = (std::f64::consts::TAU * j as f64 / count as f64).sin_cos();
+                c64::new(c, -s)
+            })
+            .collect();
+    }
+    fft_lanes(
+        (&ws.series_re, &ws.series_im),
+        0,
+        1,
+        count,
+        lanes,
+        (&mut ws.spectrum_re, &mut ws.spectrum_im),
+        &ws.twiddle,
+        1,
+        (&mut ws.butterfly_re, &mut ws.butterfly_im),
+    );
+    let spacing = std::f64::consts::TAU / period;
+    let half = count as i64 / 2;
+    let final_norm = trajectory[steps].norm_l2();
     let mut harmonic = Vec::with_capacity(modes);
     let mut share = Vec::with_capacity(modes);
+    let mut how = Vec::with_capacity(modes);
     let mut participation = Mat::zeros(n, modes);
+    let mut energy = vec![0.0; count];
     for (c, eta) in exponents.iter().enumerate() {
-        let total: f64 = ws.power.col_as_slice(c).iter().sum();
-        if !(total.is_finite() && total > 0.0) {
-            harmonic.push(None);
-            share.push(None);
+        let total_power: f64 = ws.power.col_as_slice(c).iter().sum();
+        if total_power.is_finite() && total_power > 0.0 {
+            for i in 0..n {
+                participation[(i, c)] = ws.power[(i, c)] / total_power;
+            }
+        } else {
             let v = ws.right.col(selected[c]);
             for (i, p) in participation_of(v).into_iter().enumerate() {
                 participation[(i, c)] = p;
             }
+        }
+        if roundoff[c] || !(total_power.is_finite() && total_power > 0.0) {
+            harmonic.push(None);
+            share.push(None);
+            how.push(FrequencyResolution::Unresolved);
             continue;
         }
-        for i in 0..n {
-            participation[(i, c)] = ws.power[(i, c)] / total;
+        for (b, e) in energy.iter_mut().enumerate() {
+            let at = b * lanes + c * n;
+            let re = &ws.spectrum_re[at..at + n];
+            let im = &ws.spectrum_im[at..at + n];
+            *e = re.iter().zip(im).map(|(a, b)| a * a + b * b).sum();
         }
-        let mut best: Option<(i64, f64)> = None;
-        for h in 0..harmonics {
-            let m = h as i64 - max_m as i64;
-            let re = ws.dft_re[h].col_as_slice(c);
-            let im = ws.dft_im[h].col_as_slice(c);
-            let energy: f64 = re.iter().zip(im).map(|(a, b)| a * a + b * b).sum();
-            let freq = |m: i64| (eta.im + m as f64 * std::f64::consts::TAU / period).abs();
-            best = match best {
-                None => Some((m, energy)),
-                Some((bm, be)) => {
-                    // Ties (within round-off) go to the lower frequency.
-                    let tie = (energy - be).abs() <= 1e-9 * be.max(energy);
-                    if (!tie && energy > be) || (tie && freq(m) < freq(bm)) {
-                        Some((m, energy.max(be)))
-                    } else {
-                        Some((bm, be))
-                    }
+        let total: f64 = energy.iter().sum();
+        // The window of the DFT: m in [-N/2, N/2]; ties (within round-off) to the lower
+        // frequency.
+        let freq = |m: i64| (eta.im + m as f64 * spacing).abs();
+        let windowed = |b: usize| {
+            let b = b as i64;
+            if b > half {
+                b - count as i64
+            } else if b == half && count % 2 == 0 && freq(-half) < freq(half) {
+                -half
+            } else {
+                b
+            }
+        };
+        let mut best = 0_usize;
+        let mut tie: Option<usize> = None;
+        for b in 1..count {
+            let (e, be) = (energy[b], energy[best]);
+            let is_tie = (e - be).abs() <= 1e-9 * be.max(e);
+            if is_tie {
+                if freq(windowed(b)) < freq(windowed(best)) {
+                    tie = Some(best);
+                    best = b;
+                } else {
+                    tie = Some(b);
                 }
-            };
+            } else if e > be {
+                best = b;
+                tie = None;
+            }
         }
-        let (m, energy) = best.unwrap_or((0, 0.0));
-        harmonic.push(Some(m));
-        // Parseval: mean |p|^2 = sum_m |P_m / N|^2, and `total` = N mean |p|^2.
-        share.push(Some(energy / (steps as f64 * total)));
+        // Round-off in p(t_k): that of Phi(t_k) v, plus the eigenvector's own error (about
+        // eps ||Phi(T)|| / |Lambda|, carried along by Phi(t_k)), both amplified by
+        // exp(-Re(eta) t_k).
+        let vector_error = 1.0 + final_norm / ws.values[selected[c]].norm().max(f64::MIN_POSITIVE);
+        let noise: f64 = ws
+            .trajectory_norms
+            .iter()
+            .enumerate()
+            .map(|(k, norm)| {
+                let t = period * k as f64 / count as f64;
+                let amplitude = NOISE_PER_SAMPLE * norm * vector_error * (-eta.re * t).exp();
+                amplitude * amplitude
+            })
+            .sum();
+        let above_noise = energy[best] >= 100.0 * noise;
+        let m_dft = windowed(best);
+        let congruent = |m: i64, b: usize| (m - b as i64).rem_euclid(count as i64) == 0;
+        let inside = |m: i64| m.abs() < half;
+        let (choice, kind) = match (above_noise, seeds[c]) {
+            (true, Some(seed)) => {
+                let m0 = seed.harmonic;
+                if congruent(m0, best) || tie.is_some_and(|b| congruent(m0, b)) {
+                    let kind = if inside(m0) {
+                        FrequencyResolution::HarmonicContent
+                    } else {
+                        FrequencyResolution::AveragedSystem
+                    };
+                    (Some(m0), kind)
+                } else if inside(m0) && inside(m_dft) {
+                    // Both inside the unaliased window: the harmonic content decides (a
+                    // strongly periodic system moves energy away from A_0's prediction).
+                    (Some(m_dft), FrequencyResolution::HarmonicContent)
+                } else {
+                    (None, FrequencyResolution::Unresolved)
+                }
+            }
+            (true, None) => {
+                if 8 * m_dft.abs() <= 3 * count as i64 {
+                    (Some(m_dft), FrequencyResolution::HarmonicContent)
+                } else {
+                    (None, FrequencyResolution::Unresolved)
+                }
+            }
+            (false, Some(seed)) if seed.distance <= 1e-3 && seed.mac >= 0.9 => {
+                (Some(seed.harmonic), FrequencyResolution::AveragedSystem)
+            }
+            (false, _) => (None, FrequencyResolution::Unresolved),
+        };
+        let choice = choice.filter(|m| m.unsigned_abs() as usize <= options.max_harmonic);
+        match choice {
+            Some(m) => {
+                let bin = m.rem_euclid(count as i64) as usize;
+                harmonic.push(Some(m));
+                share.push(Some(energy[bin] / total));
+                how.push(kind);
+            }
+            None => {
+                harmonic.push(None);
+                share.push(None);
+                how.push(FrequencyResolution::Unresolved);
+            }
+        }
     }
     Some(Resolution {
         harmonic,
         share,
+        how,
         participation,
     })
 }
 
+/// DFT across steps of `count` blocks of `lanes` complex values (block k at
+/// `offset + k stride` of `src`), into `dst` (block b = sum_k x_k exp(-2 pi i b k / count)):
+/// recursive mixed-radix Cooley-Tukey (radix = the smallest prime factor), each butterfly a
+/// vector operation over the lanes. `twiddle` holds exp(-2 pi i j / N) of the outermost N,
+/// of which this transform uses every `twiddle_stride`-th.
+fn fft_lanes(
+    src: (&[f64], &[f64]),
+    offset: usize,
+    stride: usize,
+    count: usize,
+    lanes: usize,
+    dst: (&mut [f64], &mut [f64]),
+    twiddle: &[c64],
+    twiddle_stride: usize,
+    scratch: (&mut Vec<f64>, &mut Vec<f64>),
+) {
+    let (dst_re, dst_im) = dst;
+    if count == 1 {
+        let at = offset * lanes;
+        dst_re[..lanes].copy_from_slice(&src.0[at..at + lanes]);
+        dst_im[..lanes].copy_from_slice(&src.1[at..at + lanes]);
+        return;
+    }
+    let radix = (2..=count).find(|r| count % r == 0).unwrap_or(count);
+    let sub = count / radix;
+    let (scratch_re, scratch_im) = scratch;
+    for r in 0..radix {
+        let range = r * sub * lanes..(r + 1) * sub * lanes;
+        fft_lanes(
+            src,
+            offset + r * stride,
+            stride * radix,
+            sub,
+            lanes,
+            (&mut dst_re[range.clone()], &mut dst_im[range]),
+            twiddle,
+            twiddle_stride * radix,
+            (&mut *scratch_re, &mut *scratch_im),
+        );
+    }
+    // X[b + q sub] = sum_r W^(r (b + q sub)) Y_r[b], W = exp(-2 pi i / count).
+    scratch_re.resize(radix * lanes, 0.0);
+    scratch_im.resize(radix * lanes, 0.0);
+    let full = twiddle.len();
+    for b in 0..sub {
+        scratch_re.fill(0.0);
+        scratch_im.fill(0.0);
+        for q in 0..radix {
+            let out_re = &mut scratch_re[q * lanes..(q + 1) * lanes];
+            let out_im = &mut scratch_im[q * lanes..(q + 1) * lanes];
+            for r in 0..radix {
+                let w = twiddle[(r * (b + q * sub) * twiddle_stride) % full];
+                let at = (r * sub + b) * lanes;
+                let y_re = &dst_re[at..at + lanes];
+                let y_im = &dst_im[at..at + lanes];
+                for l in 0..lanes {
+                    out_re[l] += w.re * y_re[l] - w.im * y_im[l];
+                    out_im[l] += w.re * y_im[l] + w.im * y_re[l];
+                }
+            }
+        }
+        for q in 0..radix {
+            let at = (b + q * sub) * lanes;
+            dst_re[at..at + lanes].copy_from_slice(&scratch_re[q * lanes..(q + 1) * lanes]);
+            dst_im[at..at + lanes].copy_from_slice(&scratch_im[q * lanes..(q + 1) * lanes]);
+        }
+    }
+}
+
+/// The smallest count n 2^k >= `minimum` (n itself if already enough, or if `minimum` exceeds
+/// [`MAX_RESOLUTION_STEPS`] by the doubling).
+fn widened(n: usize, minimum: usize) -> usize {
+    let mut steps = n.max(1);
+    while steps < minimum && 2 * steps <= MAX_RESOLUTION_STEPS {
+        steps *= 2;
+    }
+    steps
+}
+
 /// Integrates the monodromy of `system` and analyses it: the whole Floquet step of one point.
+///
+/// The period average A_0 ([`PeriodicSystem::period_average`]) seeds the frequency
+/// resolution ([`floquet_modes_seeded`]), and its spectrum sets the recorded steps: when the
+/// trajectory is recorded, the step count (fixed, or the first of a step doubling) is doubled
+/// until N/2 exceeds the largest harmonic of A_0's modes that are not at round-off (by two;
+/// [`resolution_steps`]), up to [`MAX_RESOLUTION_STEPS`]. The steps taken are in the report.
 ///
 /// # Errors
 /// Any error of [`monodromy`] or [`floquet_modes`].
@@ -689,8 +1103,58 @@ pub fn analyze<S: PeriodicSystem + ?Sized>(
     ws: &mut FloquetWorkspace,
 ) -> Result<FloquetResult, StabilityError> {
     options.validate()?;
-    let report = monodromy(system, monodromy_options, mono)?;
-    let modes = floquet_modes(mono, options, ws)?;
+    if system.dim() != ws.dim {
+        return Err(StabilityError::DimensionMismatch {
+            what: "Floquet workspace",
+            expected: system.dim(),
+            found: ws.dim,
+        });
+    }
+    let mut average = std::mem::replace(&mut ws.average, Mat::zeros(0, 0));
+    system.period_average(average.as_mut());
+    let seeded = if average.as_ref().is_all_finite() {
+        ws.set_seeds(average.as_ref())
+    } else {
+        ws.has_seeds = false;
+        Ok(())
+    };
+    ws.average = average;
+    seeded?;
+    let mut mono_opts = *monodromy_options;
+    if mono_opts.record_trajectory && ws.has_seeds {
+        let minimum = resolution_steps(ws.seed_harmonic_bound(system.period()));
+        mono_opts.steps = match mono_opts.steps {
+            StepControl::Fixed(n) => StepControl::Fixed(widened(n, minimum)),
+            StepControl::Tolerance {
+                relative_tolerance,
+                initial_steps,
+                max_steps,
+            } => {
+                let initial = widened(initial_steps, minimum.div_ceil(2));
+                StepControl::Tolerance {
+                    relative_tolerance,
+                    initial_steps: initial,
+                    max_steps: max_steps.max(2 * initial),
+                }
+            }
+            StepControl::Exponents {
+                exponent_tolerance,
+                least_damped_below,
+                initial_steps,
+                max_steps,
+            } => {
+                let initial = widened(initial_steps, minimum.div_ceil(2));
+                StepControl::Exponents {
+                    exponent_tolerance,
+                    least_damped_below,
+                    initial_steps: initial,
+                    max_steps: max_steps.max(2 * initial),
+                }
+            }
+        };
+    }
+    let report = monodromy(system, &mono_opts, mono)?;
+    let modes = modes_from(mono, options, ws)?;
     Ok(FloquetResult {
         period_s: system.period() / options.time_rate(),
         modes,

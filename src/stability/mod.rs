@@ -34,7 +34,8 @@ pub use error::StabilityError;
 pub use expm::{ExpmInfo, ExpmWorkspace, expm};
 pub use floquet::{
     ComplexValue, ConstantCoefficientMode, FloquetMode, FloquetOptions, FloquetResult,
-    FloquetWorkspace, TimeUnit, analyze, constant_coefficient_modes, floquet_modes,
+    FloquetWorkspace, FrequencyResolution, TimeUnit, analyze, constant_coefficient_modes,
+    floquet_modes, floquet_modes_seeded,
 };
 pub use mbc::{MbcGroup, MbcLayout, MbcScratch, MultiBlade, coordinate_names, mbc_period};
 pub use periodic::{
