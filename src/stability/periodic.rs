@@ -396,6 +396,31 @@ pub enum StepControl {
     },
 }
 
+/// Default tolerance on the least-damped exponents between N and 2N steps [1/s].
+pub const DEFAULT_EXPONENT_TOLERANCE_PER_S: f64 = 1e-6;
+/// Default damping [1/s] up to which exponents count as least damped for the step control.
+pub const DEFAULT_LEAST_DAMPED_BELOW_PER_S: f64 = 20.0;
+/// Default first step count of the step doubling.
+pub const DEFAULT_INITIAL_STEPS: usize = 24;
+/// Default cap on the steps of the step doubling.
+pub const DEFAULT_MAX_STEPS: usize = 3072;
+
+impl StepControl {
+    /// The default accuracy-driven control: step doubling from [`DEFAULT_INITIAL_STEPS`] until
+    /// the exponents with damping below [`DEFAULT_LEAST_DAMPED_BELOW_PER_S`] change by at most
+    /// [`DEFAULT_EXPONENT_TOLERANCE_PER_S`], for a system whose time runs at `time_rate` units
+    /// per second (Omega for azimuth time, 1 for seconds).
+    #[must_use]
+    pub fn default_accuracy(time_rate: f64) -> Self {
+        Self::Exponents {
+            exponent_tolerance: DEFAULT_EXPONENT_TOLERANCE_PER_S / time_rate,
+            least_damped_below: DEFAULT_LEAST_DAMPED_BELOW_PER_S / time_rate,
+            initial_steps: DEFAULT_INITIAL_STEPS,
+            max_steps: DEFAULT_MAX_STEPS,
+        }
+    }
+}
+
 /// Options of [`monodromy`].
 #[derive(Debug, Clone, Copy)]
 pub struct MonodromyOptions {
