@@ -137,16 +137,26 @@ fn norm_one(a: MatRef<'_, f64>) -> f64 {
     best
 }
 
-/// dst = sum_k coef_k * mats_k + diag * I.
+/// dst = sum_k coef_k * mats_k + diag * I, column by column over contiguous slices (all
+/// operands are the workspace's column-major matrices).
 fn combine(mut dst: MatMut<'_, f64>, terms: &[(f64, MatRef<'_, f64>)], diag: f64) {
     let n = dst.nrows();
     for j in 0..dst.ncols() {
-        for i in 0..n {
-            let mut s = if i == j { diag } else { 0.0 };
-            for (c, m) in terms {
-                s += c * m[(i, j)];
+        let Some(d) = dst.rb_mut().col_mut(j).try_as_col_major_mut() else {
+            unreachable!("workspace matrices are column-major")
+        };
+        let d = d.as_slice_mut();
+        d.fill(0.0);
+        for (c, m) in terms {
+            let Some(col) = m.col(j).try_as_col_major() else {
+                unreachable!("workspace matrices are column-major")
+            };
+            for (x, y) in d.iter_mut().zip(col.as_slice()) {
+                *x += c * y;
             }
-            dst[(i, j)] = s;
+        }
+        if j < n {
+            d[j] += diag;
         }
     }
 }

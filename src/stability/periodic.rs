@@ -244,28 +244,45 @@ impl SampledPeriodicSystem {
         self.mean.as_ref()
     }
 
-    /// Writes the interpolation weights w_k(t), k = 0..N, into `w`.
-    fn weights(&self, t: f64, w: &mut [f64]) {
+    /// Writes the interpolation weights w_k(t), k = 0..N, into `w`:
+    /// w_k = (2/N) [1/2 + sum_{h=1}^{H} Re(z^h r^(-h k)) (+ Re(z^(N/2) r^(-N k/2)) / 2, N even)]
+    /// with z = exp(i w t) and r = exp(2 pi i / N): one sin_cos per time, the powers of z by
+    /// multiplication, r^(-h k) from a table of the N roots of unity.
+    fn weights(&self, t: f64, roots: &[(f64, f64)], w: &mut [f64]) {
         let count = self.stacked.ncols();
         let inv = 1.0 / count as f64;
         let harmonics = (count - 1) / 2;
-        let theta = std::f64::consts::TAU * t / self.period;
-        for (k, wk) in w.iter_mut().enumerate() {
-            // x = w (t - t_k); cos(h x) from the powers of exp(i x).
-            let x = theta - std::f64::consts::TAU * k as f64 * inv;
-            let (s1, c1) = x.sin_cos();
-            let (mut c, mut s) = (1.0, 0.0);
-            let mut sum = 0.5;
-            for _ in 0..harmonics {
-                (c, s) = (c * c1 - s * s1, s * c1 + c * s1);
-                sum += c;
+        let (s1, c1) = (std::f64::consts::TAU * t / self.period).sin_cos();
+        w.fill(0.5);
+        let (mut c, mut s) = (1.0, 0.0);
+        for h in 1..=count / 2 {
+            (c, s) = (c * c1 - s * s1, s * c1 + c * s1);
+            let half = if h > harmonics { 0.5 } else { 1.0 };
+            let mut index = 0;
+            for wk in w.iter_mut() {
+                // Re(z^h conj(r^(h k))), index = h k mod N.
+                let (rc, rs) = roots[index];
+                *wk += half * (c * rc + s * rs);
+                index += h;
+                if index >= count {
+                    index -= count;
+                }
             }
-            if count % 2 == 0 {
-                // cos(N/2 x): one more power.
-                sum += 0.5 * (c * c1 - s * s1);
-            }
-            *wk = 2.0 * inv * sum;
         }
+        for wk in w.iter_mut() {
+            *wk *= 2.0 * inv;
+        }
+    }
+
+    /// The N roots of unity (cos, sin of 2 pi j / N).
+    fn roots(&self) -> Vec<(f64, f64)> {
+        let count = self.stacked.ncols();
+        (0..count)
+            .map(|j| {
+                let (s, c) = (std::f64::consts::TAU * j as f64 / count as f64).sin_cos();
+                (c, s)
+            })
+            .collect()
     }
 }
 
@@ -279,7 +296,7 @@ impl PeriodicSystem for SampledPeriodicSystem {
     fn state_matrix(&self, t: f64, a: MatMut<'_, f64>) {
         let n = self.dim;
         let mut w = vec![0.0; self.stacked.ncols()];
-        self.weights(t, &mut w);
+        self.weights(t, &self.roots(), &mut w);
         let mut a = a;
         a.fill(0.0);
         for (k, &wk) in w.iter().enumerate() {
@@ -291,8 +308,9 @@ impl PeriodicSystem for SampledPeriodicSystem {
         let n2 = self.dim * self.dim;
         let count = self.stacked.ncols();
         let mut weights = Mat::<f64>::zeros(count, times.len());
+        let roots = self.roots();
         for (j, &t) in times.iter().enumerate() {
-            self.weights(t, weights.col_as_slice_mut(j));
+            self.weights(t, &roots, weights.col_as_slice_mut(j));
         }
         let out =
             MatMut::from_column_major_slice_mut(&mut out[..n2 * times.len()], n2, times.len());
