@@ -95,6 +95,18 @@ pub struct PointTimings {
     pub floquet_s: f64,
 }
 
+/// What the Floquet stage of one point did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FloquetSummary {
+    /// Magnus steps per period of the accepted monodromy.
+    pub steps: usize,
+    /// With the accuracy-driven step control: the largest change [1/s] of a least-damped
+    /// exponent between the last two step counts (None for a fixed count).
+    pub exponent_change_per_s: Option<f64>,
+    /// Integrations run (1 for a fixed count).
+    pub integrations: u32,
+}
+
 /// The result of one point.
 #[derive(Clone, Debug)]
 pub struct PointAnalysis {
@@ -104,6 +116,8 @@ pub struct PointAnalysis {
     pub modes: Vec<ModeReport>,
     /// Timings.
     pub timings: PointTimings,
+    /// Steps and accuracy of the monodromy.
+    pub floquet: FloquetSummary,
 }
 
 /// Per-worker buffers of a point analysis.
@@ -224,6 +238,17 @@ pub fn analyze_point(
             trim_s: (t1 - t0).as_secs_f64(),
             linearize_s: (t2 - t1).as_secs_f64(),
             floquet_s: (t3 - t2).as_secs_f64(),
+        },
+        floquet: FloquetSummary {
+            steps: result.monodromy.steps,
+            exponent_change_per_s: match mono_opts.steps {
+                StepControl::Exponents { .. } => result
+                    .monodromy
+                    .error_estimate
+                    .map(|e| e * options.time_rate()),
+                _ => None,
+            },
+            integrations: result.monodromy.integrations,
         },
     })
 }

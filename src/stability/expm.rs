@@ -245,6 +245,37 @@ pub fn expm(
         );
         products += 1;
     }
+    if degree == 13 && squarings > 0 {
+        // Fewer squarings from the norms of powers (Al-Mohy and Higham, SIAM J. Matrix Anal.
+        // Appl. 31, 2009, Algorithm 3.1 without the ell correction): the backward error of the
+        // degree-13 approximant is bounded through alpha_p = max(d_2p, d_2p+2), d_k =
+        // ||X^k||^(1/k), with d_8 <= d_4 and d_10 <= (||X^4|| ||X^6||)^(1/10) from the powers at
+        // hand. For a non-normal X, d_k is far below ||X||_1, the scaling by ||X||_1 alone.
+        let n4 = norm_one(ws.pow4.as_ref());
+        let n6 = norm_one(ws.pow6.as_ref());
+        let d4 = n4.powf(0.25);
+        let d6 = n6.powf(1.0 / 6.0);
+        let d10 = (n4 * n6).powf(0.1);
+        let eta = d6.max(d4).min(d4.max(d10));
+        if eta.is_finite() && eta > 0.0 {
+            let fewer = (-(eta / THETA[4].1).log2().ceil()).max(0.0) as u32;
+            let fewer = fewer.min(squarings);
+            if fewer > 0 {
+                squarings -= fewer;
+                let f = 2.0_f64.powi(fewer as i32);
+                for (m, power) in [
+                    (&mut ws.scaled, 1),
+                    (&mut ws.pow2, 2),
+                    (&mut ws.pow4, 4),
+                    (&mut ws.pow6, 6),
+                ] {
+                    let g = f.powi(power);
+                    faer::zip!(m.as_mut()).for_each(|faer::unzip!(v)| *v *= g);
+                }
+            }
+        }
+    }
+    let x = ws.scaled.as_ref();
     let (p2, p4, p6, p8) = (
         ws.pow2.as_ref(),
         ws.pow4.as_ref(),
