@@ -6,10 +6,12 @@
 //! condition, trim target and integrator steps), and records already computed under the same
 //! key are handed to the engine as prior records, so it skips them.
 
-use crate::sweep::engine::{EngineOptions, Progress, run_sweep};
+use crate::sweep::engine::{EngineOptions, Progress, panic_message, run_sweep};
 use crate::sweep::evaluator::ModelEvaluator;
+use crate::sweep::hash::hex_fingerprint;
 use crate::sweep::record::PointRecord;
 use crate::sweep::spec::SweepSpec;
+use crate::sweep::store::sweep_hash;
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -103,19 +105,6 @@ impl Drop for RunHandle {
     }
 }
 
-/// A 128-bit fingerprint of `text` (two independently seeded 64-bit hashes), so that a key
-/// does not carry the whole aircraft; equal within one process, which is all the reuse needs.
-fn fingerprint(text: &str) -> String {
-    use std::hash::{Hash, Hasher};
-    let half = |seed: u8| {
-        let mut h = std::collections::hash_map::DefaultHasher::new();
-        seed.hash(&mut h);
-        text.hash(&mut h);
-        h.finish()
-    };
-    format!("{:016x}{:016x}", half(0), half(1))
-}
-
 /// The input key of every point of `spec`: a fingerprint of the aircraft value (after case
 /// overrides and parameter values), tilt, speed, trim target and integrator steps. Points with
 /// equal keys have equal inputs.
@@ -132,7 +121,7 @@ pub fn point_keys(spec: &SweepSpec) -> Vec<String> {
                     Ok(v) => v.to_string(),
                     Err(e) => format!("error: {e}"),
                 };
-                fingerprint(&text)
+                hex_fingerprint(text.as_bytes())
             });
             let target = spec.trim.target_at(point.tilt_deg);
             let mut key = String::with_capacity(aircraft.len() + 96);
@@ -168,11 +157,7 @@ pub fn start<M: Send + 'static>(
                 run(&request, &flag, &events, wrap);
             }));
             if let Err(payload) = outcome {
-                let reason = payload
-                    .downcast_ref::<&str>()
-                    .map(|s| (*s).to_string())
-                    .or_else(|| payload.downcast_ref::<String>().cloned())
-                    .unwrap_or_else(|| "panic".into());
+                let reason = panic_message(payload.as_ref());
                 let _ = events.send(wrap(Generational {
                     generation: request.generation,
                     value: WorkerEvent::Error(format!("the study thread panicked: {reason}")),
@@ -205,7 +190,7 @@ fn run<M: Send>(
             let (_, index) = spec.grid.case_and_index(id);
             let point = spec.grid.point(id);
             let record = PointRecord {
-                sweep_hash: spec.hash().to_string(),
+                sweep_hash: sweep_hash(spec),
                 case: point.case_name.clone(),
                 index,
                 coords: point.coords(),
@@ -232,7 +217,7 @@ fn run<M: Send>(
     let options = EngineOptions {
         threads: spec.run.jobs.unwrap_or(0),
         shard: None,
-        sweep_hash: spec.hash().to_string(),
+        sweep_hash: sweep_hash(spec),
         keep_records: false,
     };
     let sink = |record: &PointRecord| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
@@ -368,7 +353,7 @@ mod tests {
             let point = spec.grid.point(id);
             assert_eq!(record.case, point.case_name);
             assert_eq!(record.index, point.index);
-            assert_eq!(record.sweep_hash, spec.hash());
+            assert_eq!(record.sweep_hash, sweep_hash(&spec));
         }
         assert!(matches!(
             events.last(),
