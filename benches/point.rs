@@ -20,7 +20,7 @@ use tiltsweep::model::aircraft::AircraftSpec;
 use tiltsweep::model::system::{FlightCondition, Model};
 use tiltsweep::stability::floquet::{FloquetOptions, FloquetWorkspace, analyze};
 use tiltsweep::stability::{
-    MonodromyOptions, MonodromyWorkspace, SampledPeriodicSystem, StepControl, monodromy,
+    MonodromyOptions, MonodromyWorkspace, SampledPeriodicSystem, monodromy,
 };
 
 fn bench_point(c: &mut Criterion) {
@@ -54,7 +54,7 @@ fn bench_point(c: &mut Criterion) {
         let n = model.n_states();
         let mono_opts = MonodromyOptions {
             integrator: settings.integrator,
-            steps: StepControl::Fixed(settings.steps),
+            steps: settings.step_control(model.rotor.omega_rad_s),
             record_trajectory: true,
             parallelism: faer::Par::Seq,
         };

@@ -51,6 +51,8 @@ fn record(app: &App, id: usize) -> PointRecord {
                 dominant_states: vec![((*label).into(), 0.8), ("beta_0".into(), 0.2)],
                 label_share: 0.8,
                 shape: vec![[1.0, 0.0]],
+                frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
+                multiplier_at_roundoff: false,
             }
         })
         .collect();

@@ -15,11 +15,12 @@ fn default_azimuth_samples_and_steps_are_converged() {
     for (tilt, speed) in [(30.0, 0.4), (0.0, 0.6)] {
         let cond = FlightCondition::steady(tilt, speed);
         let coarse = PointSettings::for_model(&model);
-        let mut fine = coarse;
-        fine.azimuth_samples *= 2;
-        fine.steps *= 2;
         let mut ws = PointWorkspace::new(&model);
         let a = analyze_point(&model, &cond, ct, &coarse, None, &mut ws).unwrap();
+        // Twice the samples and twice the steps the accuracy control chose.
+        let mut fine = coarse;
+        fine.azimuth_samples *= 2;
+        fine.steps = Some(2 * a.floquet.steps);
         let b = analyze_point(&model, &cond, ct, &fine, None, &mut ws).unwrap();
         assert_eq!(a.modes.len(), b.modes.len());
         for (x, y) in a.modes.iter().zip(&b.modes) {

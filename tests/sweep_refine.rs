@@ -42,6 +42,8 @@ impl PointEvaluator for Curved {
             dominant_states: vec![(label.into(), 1.0)],
             label_share: 1.0,
             shape,
+            frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
+            multiplier_at_roundoff: false,
         };
         Ok(PointSolution {
             trim: TrimRecord {

@@ -65,6 +65,8 @@ fn mode(label: &str, frequency_hz: f64, damping_per_s: f64, share: f64) -> ModeR
         dominant_states: vec![(label.into(), share), ("beta_0".into(), 1.0 - share)],
         label_share: share,
         shape: vec![[1.0, 0.0]],
+        frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
+        multiplier_at_roundoff: false,
     }
 }
 

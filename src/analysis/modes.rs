@@ -5,7 +5,7 @@ use super::linearize::{JacobianScratch, jacobians, state_matrix};
 use super::trim::{TrimCache, TrimError, TrimSettings, TrimSolution, trim_with_cache};
 use crate::model::layout::{Coordinate, CoordinateId, CoordinateKind, StateLayout};
 use crate::model::system::{FlightCondition, Model, ModelError};
-use crate::stability::floquet::{FloquetOptions, FloquetWorkspace, analyze};
+use crate::stability::floquet::{FloquetOptions, FloquetWorkspace, FrequencyResolution, analyze};
 use crate::stability::mbc::MbcHarmonic;
 use crate::stability::{
     Integrator, MonodromyOptions, MonodromyWorkspace, SampledPeriodicSystem, StabilityError,
@@ -24,20 +24,32 @@ pub struct PointSettings {
     pub azimuth_samples: usize,
     /// Monodromy integrator.
     pub integrator: Integrator,
-    /// Integration steps over one period.
-    pub steps: usize,
+    /// Integration steps over one period: `Some(n)` a fixed count (a sweep's
+    /// `run.integrator_steps`), `None` (the default) chosen by accuracy
+    /// ([`StepControl::default_accuracy`]: doubling until the exponents with damping below
+    /// 20 1/s agree to 1e-6 1/s).
+    pub steps: Option<usize>,
 }
 
 impl PointSettings {
-    /// Defaults for `model`: its trim settings, 24 azimuth samples, 6th-order Magnus with 48
-    /// steps per period.
+    /// The monodromy's step control for a rotor at `omega_rad_s` (the system is in azimuth).
+    #[must_use]
+    pub fn step_control(&self, omega_rad_s: f64) -> StepControl {
+        self.steps.map_or_else(
+            || StepControl::default_accuracy(omega_rad_s),
+            StepControl::Fixed,
+        )
+    }
+
+    /// Defaults for `model`: its trim settings, 24 azimuth samples, 6th-order Magnus with the
+    /// step count chosen by accuracy.
     #[must_use]
     pub fn for_model(model: &Model) -> Self {
         Self {
             trim: TrimSettings::from_model(model),
             azimuth_samples: 24,
             integrator: Integrator::Magnus6,
-            steps: 48,
+            steps: None,
         }
     }
 }
@@ -82,6 +94,14 @@ pub struct ModeReport {
     /// The complex eigenvector `[re, im]` over the position and inflow states (unit norm), used
     /// for the modal assurance criterion between neighbouring points.
     pub shape: Vec<[f64; 2]>,
+    /// How the frequency was resolved: `harmonic_content`, `averaged_system`, or `unresolved`
+    /// (then `frequency_hz` is the principal value, below half the harmonic spacing).
+    #[serde(default)]
+    pub frequency_resolution: FrequencyResolution,
+    /// The Floquet multiplier is at round-off (a heavily damped mode whose damping is only a
+    /// lower bound and whose frequency and shape are noise): not a physical mode.
+    #[serde(default)]
+    pub multiplier_at_roundoff: bool,
 }
 
 /// Timings of one point (s).
@@ -186,7 +206,7 @@ pub fn analyze_point(
     let t2 = Instant::now();
     let mono_opts = MonodromyOptions {
         integrator: settings.integrator,
-        steps: StepControl::Fixed(settings.steps),
+        steps: settings.step_control(model.rotor.omega_rad_s),
         record_trajectory: true,
         parallelism: faer::Par::Seq,
     };
@@ -228,6 +248,8 @@ pub fn analyze_point(
                 dominant_states,
                 label_share,
                 shape,
+                frequency_resolution: m.frequency_resolution,
+                multiplier_at_roundoff: m.multiplier_at_roundoff,
             }
         })
         .collect();

@@ -144,7 +144,7 @@ impl PointEvaluator for ModelEvaluator<'_> {
         };
         let mut settings = PointSettings::for_model(&model);
         if let Some(steps) = self.spec.run.integrator_steps {
-            settings.steps = steps;
+            settings.steps = Some(steps);
         }
         let warm = warm_start.and_then(|w| {
             decode_warm(

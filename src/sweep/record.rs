@@ -177,6 +177,8 @@ mod tests {
                     dominant_states: vec![("wing.q1".into(), 0.9)],
                     label_share: 0.9,
                     shape: vec![[1.0, 0.0], [0.0, 0.1]],
+                    frequency_resolution: crate::stability::FrequencyResolution::HarmonicContent,
+                    multiplier_at_roundoff: false,
                 }],
                 timings_s: BTreeMap::from([("total".into(), 0.01)]),
                 warm_start: vec![0.1, 0.2],

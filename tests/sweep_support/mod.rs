@@ -175,6 +175,8 @@ impl PointEvaluator for Synthetic {
                 dominant_states: vec![("beta_0".into(), 1.0)],
                 label_share: 1.0,
                 shape: shape(phase, 0),
+                frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
+                multiplier_at_roundoff: false,
             },
             ModeReport {
                 label: "wing.q1".into(),
@@ -185,6 +187,8 @@ impl PointEvaluator for Synthetic {
                 dominant_states: vec![("wing.q1".into(), 1.0)],
                 label_share: 1.0,
                 shape: shape(phase, 1),
+                frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
+                multiplier_at_roundoff: false,
             },
         ];
         Ok(PointSolution {
