@@ -12,7 +12,7 @@ use sweep_support::{Synthetic, check_record, comparable, grid};
 use tiltsweep::sweep::engine::{
     EngineError, EngineOptions, Progress, SweepRun, run_sweep, work_units,
 };
-use tiltsweep::sweep::grid::{Grid, Shard};
+use tiltsweep::sweep::grid::{Grid, SEGMENT_MAX_POINTS, Shard};
 use tiltsweep::sweep::record::{PointOutcome, PointRecord};
 
 fn run(
@@ -68,8 +68,11 @@ fn results_are_placed_by_grid_index_whatever_the_thread_count() {
             assert_eq!(record.index, index);
             check_record(&g, record);
         }
-        // One scratch per worker, no more.
-        assert_eq!(evaluator.scratches.load(Ordering::SeqCst), threads);
+        // One scratch per segment (no cache crosses segments), whatever the thread count.
+        assert_eq!(
+            evaluator.scratches.load(Ordering::SeqCst),
+            g.segment_count()
+        );
         assert_eq!(progress.len(), g.len());
         assert_eq!(progress.iter().map(|p| p.done).max(), Some(g.len()));
         assert!(
@@ -93,15 +96,12 @@ fn warm_starts_come_from_finished_neighbours() {
         let (run, _, _) = run(&evaluator, &g, threads, None, &[]);
         assert!(evaluator.bad_warm.lock().unwrap().is_empty());
         let cold = g.len() - run.warm_started;
-        if threads == 1 {
-            // One worker: only the very first point of each case starts cold.
-            assert_eq!(cold, g.cases.len());
-        }
-        // Within a unit each point follows its finished predecessor, so at most the first
-        // point of each unit starts cold.
-        let units = work_units(&g, &g.shard_points(None), threads).len();
-        assert!(
-            cold <= units,
+        // Within a segment each point follows its predecessor, so exactly the first point of
+        // each segment starts cold, whatever the thread count.
+        let units = work_units(&g, &g.shard_points(None)).len();
+        assert_eq!(units, g.segment_count());
+        assert_eq!(
+            cold, units,
             "{threads} threads: {cold} cold starts, {units} units"
         );
         // And warm starts are cheaper: compare Newton iterations warm vs cold.
@@ -152,8 +152,11 @@ fn failures_and_panics_are_recorded_and_never_abort_the_sweep() {
             other @ PointOutcome::Failed { .. } => panic!("point {id}: {other:?}"),
         }
     }
-    // A panic replaces the worker's scratch.
-    assert_eq!(evaluator.scratches.load(Ordering::SeqCst), 2 + 2);
+    // One scratch per segment, and a panic replaces the worker's scratch.
+    assert_eq!(
+        evaluator.scratches.load(Ordering::SeqCst),
+        g.segment_count() + 2
+    );
 }
 
 #[test]
@@ -180,13 +183,23 @@ fn cancellation_stops_between_points_and_resume_completes_without_repeats() {
     assert_eq!(second.resumed, sunk.len());
     assert_eq!(second.evaluated + sunk.len(), g.len());
     assert_eq!(progress.iter().map(|p| p.done).max(), Some(g.len()));
+    // Points of unfinished segments are replayed (evaluated again, not stored): at most one
+    // unfinished segment per worker, each replayed up to its first missing point.
+    let again_ids = again.evaluated.lock().unwrap().clone();
+    assert_eq!(again_ids.len(), second.evaluated + second.replayed);
+    assert!(
+        second.replayed < 2 * SEGMENT_MAX_POINTS,
+        "{}",
+        second.replayed
+    );
     let mut ids: Vec<usize> = evaluator.evaluated.lock().unwrap().clone();
-    ids.extend(again.evaluated.lock().unwrap().iter());
+    ids.extend(again_ids);
     ids.sort_unstable();
+    ids.dedup();
     assert_eq!(
         ids,
         (0..g.len()).collect::<Vec<_>>(),
-        "each point evaluated exactly once"
+        "every point evaluated"
     );
     assert_eq!(second.records.iter().flatten().count(), g.len());
     assert_eq!(
@@ -194,9 +207,14 @@ fn cancellation_stops_between_points_and_resume_completes_without_repeats() {
         second.evaluated,
         "prior records are not sunk again"
     );
-    // Resumed points reuse their stored warm start, so nothing starts cold after resume
-    // except where no neighbour was finished.
+    // Warm starts come from the predecessor on the line, resumed or not.
     assert!(again.bad_warm.lock().unwrap().is_empty());
+    // And the resumed records equal an uninterrupted run's.
+    let clean = Synthetic::default();
+    let (whole, _, _) = run(&clean, &g, 1, None, &[]);
+    for (a, b) in second.records.iter().zip(&whole.records) {
+        assert_eq!(a.as_ref().map(comparable), b.as_ref().map(comparable));
+    }
 }
 
 #[test]

@@ -2,15 +2,16 @@
 //! pool of its own, continuing the trim along grid lines, and hands every finished point to a
 //! sink at once.
 //!
-//! Scheduling: the shard's points are grouped by grid line and cut into short runs along the
-//! line (*work units*, about eight per thread). Each worker owns one scratch and repeatedly takes
-//! the next unit from a shared counter, evaluating its points in order; each point is warm
-//! started from the nearest finished neighbour (the previous point of the run when it
-//! succeeded, otherwise a finished neighbour on the next line or the other side). Consecutive
-//! units are consecutive pieces of a line or neighbouring lines, so after the first unit of
-//! each worker almost every point has a finished neighbour. Units are short so that the workers
-//! finish together (the tail is at most one unit). Which neighbour warm-starts a point may
-//! depend on timing; the set of points a shard evaluates never does.
+//! Reproducibility: a point's record depends on its inputs only, never on the thread count,
+//! the schedule, a resume or a shard. Each grid line is cut into fixed continuation segments
+//! ([`Grid::segment_of`], a function of the grid alone). A segment is one unit of work: one
+//! worker evaluates it in order with a fresh scratch (so no cache crosses from another
+//! segment), its first point starting cold and every later point warm-started from its
+//! predecessor when that succeeded (cold otherwise). Shards deal whole segments. A resumed run
+//! re-evaluates an unfinished segment from its first point, handing only the missing points to
+//! the sink, so the warm start and the trim cache of every point are those of an uninterrupted
+//! run. Workers take the next segment from a shared counter, so they finish together up to one
+//! segment.
 
 use std::any::Any;
 use std::collections::BTreeMap;
@@ -159,8 +160,11 @@ pub struct SweepRun {
     pub threads: usize,
     /// Seconds each worker spent evaluating points (load balance: compare with `wall_s`).
     pub worker_busy_s: Vec<f64>,
-    /// Points that started from a neighbour's warm start.
+    /// Points that started from their predecessor's warm start.
     pub warm_started: usize,
+    /// Points finished by an earlier run and evaluated again (not stored) to continue an
+    /// unfinished segment of a resumed run.
+    pub replayed: usize,
 }
 
 /// The sink every finished record is handed to, from the worker that finished it.
@@ -170,35 +174,17 @@ pub type RecordSink<'a> =
 /// The progress callback.
 pub type ProgressSink<'a> = dyn Fn(&Progress) + Sync + 'a;
 
-/// Work units for `threads` workers: runs of consecutive positions along one grid line (point
-/// ids in line order), about eight per thread and at least two points long, in line-major order.
+/// Work units: the continuation segments ([`Grid::segment_of`]) holding at least one of
+/// `points`, each whole and in order along its line, in segment order.
 #[must_use]
-pub fn work_units(grid: &Grid, points: &[PointId], threads: usize) -> Vec<Vec<PointId>> {
-    let mut by_line: BTreeMap<usize, Vec<(usize, PointId)>> = BTreeMap::new();
-    for &id in points {
-        let (line, position) = grid.line_of(id);
-        by_line.entry(line).or_default().push((position, id));
-    }
-    let target_units = 8 * threads.max(1);
-    let unit_len = points.len().div_ceil(target_units).max(2);
-    let mut units = Vec::new();
-    for (_, mut run) in by_line {
-        run.sort_unstable();
-        let mut current: Vec<PointId> = Vec::new();
-        let mut last_position = None;
-        for (position, id) in run {
-            let contiguous = last_position.is_some_and(|p: usize| p + 1 == position);
-            if !current.is_empty() && (!contiguous || current.len() >= unit_len) {
-                units.push(std::mem::take(&mut current));
-            }
-            current.push(id);
-            last_position = Some(position);
-        }
-        if !current.is_empty() {
-            units.push(current);
-        }
-    }
-    units
+pub fn work_units(grid: &Grid, points: &[PointId]) -> Vec<Vec<PointId>> {
+    let mut segments: Vec<usize> = points.iter().map(|&id| grid.segment_of(id).0).collect();
+    segments.sort_unstable();
+    segments.dedup();
+    segments
+        .into_iter()
+        .map(|segment| grid.segment_points(segment))
+        .collect()
 }
 
 /// The message of a caught panic's payload (`panic!` with a literal or a formatted string).
@@ -242,7 +228,6 @@ pub fn run_sweep<E: PointEvaluator>(
         })?;
 
     let n = grid.len();
-    let warm: Vec<OnceLock<WarmStart>> = (0..n).map(|_| OnceLock::new()).collect();
     let results: Vec<OnceLock<PointRecord>> = (0..n).map(|_| OnceLock::new()).collect();
     let shard_points = grid.shard_points(options.shard);
     let in_shard: Vec<bool> = {
@@ -258,11 +243,6 @@ pub fn run_sweep<E: PointEvaluator>(
         let Some(id) = grid.id_of_named(&record.case, &record.index) else {
             continue;
         };
-        if let PointOutcome::Ok { warm_start, .. } = &record.outcome
-            && !warm_start.is_empty()
-        {
-            let _ = warm[id].set(WarmStart(warm_start.clone()));
-        }
         if in_shard[id] && results[id].set(record.clone()).is_ok() {
             resumed += 1;
             prior_failures += usize::from(!record.is_ok());
@@ -273,11 +253,30 @@ pub fn run_sweep<E: PointEvaluator>(
         .copied()
         .filter(|&id| results[id].get().is_none())
         .collect();
-    let units = work_units(grid, &todo, threads);
+    let is_todo: Vec<bool> = {
+        let mut v = vec![false; n];
+        for &id in &todo {
+            v[id] = true;
+        }
+        v
+    };
+    // Each unit runs up to its last missing point; earlier finished points are replayed.
+    let units: Vec<Vec<PointId>> = work_units(grid, &todo)
+        .into_iter()
+        .map(|mut unit| {
+            let last = unit
+                .iter()
+                .rposition(|&id| is_todo[id])
+                .map_or(0, |k| k + 1);
+            unit.truncate(last);
+            unit
+        })
+        .collect();
 
     let next_unit = AtomicUsize::new(0);
     let done = AtomicUsize::new(resumed);
     let evaluated = AtomicUsize::new(0);
+    let replayed = AtomicUsize::new(0);
     let failed = AtomicUsize::new(0);
     let warm_started = AtomicUsize::new(0);
     let stop = AtomicBool::new(false);
@@ -286,29 +285,30 @@ pub fn run_sweep<E: PointEvaluator>(
     let total = shard_points.len();
 
     let worker = |worker_index: usize| {
-        let mut scratch = evaluator.new_scratch();
         let mut busy_s = 0.0;
         'units: loop {
             let u = next_unit.fetch_add(1, Ordering::Relaxed);
             let Some(unit) = units.get(u) else { break };
+            // A fresh scratch per segment: no cache reaches a point from another segment.
+            let mut scratch = evaluator.new_scratch();
+            let mut predecessor: Option<WarmStart> = None;
             for &id in unit {
                 if cancel.load(Ordering::Relaxed) || stop.load(Ordering::Relaxed) {
                     break 'units;
                 }
                 let point = grid.point(id);
-                let warm_start = grid
-                    .neighbours(id)
-                    .into_iter()
-                    .find_map(|neighbour| warm[neighbour].get());
+                let warm_start = predecessor.take();
                 let t0 = Instant::now();
                 let outcome = catch_unwind(AssertUnwindSafe(|| {
-                    evaluator.evaluate(&point, warm_start, &mut scratch)
+                    evaluator.evaluate(&point, warm_start.as_ref(), &mut scratch)
                 }));
                 let elapsed = t0.elapsed().as_secs_f64();
                 busy_s += elapsed;
                 let outcome = match outcome {
                     Ok(Ok(solution)) => {
-                        let _ = warm[id].set(solution.warm.clone());
+                        if !solution.warm.0.is_empty() {
+                            predecessor = Some(solution.warm.clone());
+                        }
                         let mut timings_s = solution.timings_s;
                         timings_s.insert("total".into(), elapsed);
                         PointOutcome::Ok {
@@ -331,6 +331,11 @@ pub fn run_sweep<E: PointEvaluator>(
                         }
                     }
                 };
+                if !is_todo[id] {
+                    // Finished by an earlier run: evaluated again only to continue the segment.
+                    replayed.fetch_add(1, Ordering::Relaxed);
+                    continue;
+                }
                 let ok = matches!(outcome, PointOutcome::Ok { .. });
                 if ok && warm_start.is_some() {
                     warm_started.fetch_add(1, Ordering::Relaxed);
@@ -399,6 +404,7 @@ pub fn run_sweep<E: PointEvaluator>(
             .map(|b| b.into_inner().unwrap_or(0.0))
             .collect(),
         warm_started: warm_started.into_inner(),
+        replayed: replayed.into_inner(),
     })
 }
 
@@ -426,15 +432,15 @@ mod tests {
     }
 
     /// Simulated schedule of the engine's work units on `workers` (the shared counter, point by
-    /// point, in time order): a point is warm when a neighbour finished before it started.
-    /// Cold points cost `cold`, warm ones 1, scaled by `weight(point)`. Returns the makespan.
+    /// point, in time order): a segment's first point is cold, the others warm. Cold points
+    /// cost `cold`, warm ones 1, scaled by `weight(point)`. Returns the makespan.
     fn simulated_makespan(
         g: &Grid,
         workers: usize,
         cold: f64,
         weight: impl Fn(PointId) -> f64,
     ) -> f64 {
-        let units = work_units(g, &g.shard_points(None), workers);
+        let units = work_units(g, &g.shard_points(None));
         let mut finish = vec![f64::INFINITY; g.len()];
         let mut next_unit = 0;
         // Per worker: (time, unit, position within unit).
@@ -458,7 +464,7 @@ mod tests {
             }
             let (t, u, k) = state[w].unwrap();
             let id = units[u][k];
-            let warm = g.neighbours(id).iter().any(|&n| finish[n] <= t);
+            let warm = k > 0;
             let cost = weight(id) * if warm { 1.0 } else { cold };
             finish[id] = t + cost;
             clock[w] = t + cost;
@@ -491,29 +497,29 @@ mod tests {
     }
 
     #[test]
-    fn work_units_cover_the_points_in_line_runs() {
+    fn work_units_are_whole_segments_in_line_runs() {
         let g = grid(19, 13);
         let points = g.shard_points(None);
-        for threads in [1, 2, 3, 8] {
-            let units = work_units(&g, &points, threads);
-            let mut all: Vec<PointId> = units.iter().flatten().copied().collect();
-            all.sort_unstable();
-            assert_eq!(all, points);
-            for unit in &units {
-                let (line, p0) = g.line_of(unit[0]);
-                for (k, &id) in unit.iter().enumerate() {
-                    assert_eq!(
-                        g.line_of(id),
-                        (line, p0 + k),
-                        "a unit is a run along a line"
-                    );
-                }
+        let units = work_units(&g, &points);
+        let mut all: Vec<PointId> = units.iter().flatten().copied().collect();
+        all.sort_unstable();
+        assert_eq!(all, points);
+        for unit in &units {
+            let (line, p0) = g.line_of(unit[0]);
+            for (k, &id) in unit.iter().enumerate() {
+                assert_eq!(
+                    g.line_of(id),
+                    (line, p0 + k),
+                    "a unit is a run along a line"
+                );
+                assert_eq!(g.segment_of(id).1, k, "a unit is a whole segment");
             }
-            assert!(
-                units.len() >= (8 * threads).min(points.len() / 2),
-                "{threads}: {}",
-                units.len()
-            );
         }
+        // A subset (a resume) gets the whole segments that hold its points.
+        let some = vec![points[5], points[100]];
+        let units = work_units(&g, &some);
+        assert_eq!(units.len(), 2);
+        assert!(units[0].contains(&points[5]) && units[1].contains(&points[100]));
+        assert_eq!(units[0], g.segment_points(g.segment_of(points[5]).0));
     }
 }

@@ -4,7 +4,8 @@
 //! A point is identified by its case and its index over all axes; its flat id is case-major,
 //! then row-major over the axes (the last axis varies fastest). Lines run along the *line axis*
 //! (the longest axis, the first of equal ones): the engine continues the trim along a line, and
-//! shards are made of interleaved pieces of lines.
+//! lines are cut into fixed continuation *segments* (a function of the grid alone) that the engine
+//! never splits and shards are dealt whole.
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -12,6 +13,10 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 
 use crate::stability::row_major::{flat_index, multi_index};
+
+/// Most points in a continuation segment: the trim of a segment's first point starts cold
+/// (about three times the cost of a warm start), so one cold start in eight points.
+pub const SEGMENT_MAX_POINTS: usize = 8;
 
 /// Knots to metres per second (exact by definition of the nautical mile).
 pub const METRES_PER_SECOND_PER_KNOT: f64 = 1852.0 / 3600.0;
@@ -355,36 +360,68 @@ impl Grid {
         out
     }
 
-    /// Number of pieces each line is cut into for a partition into `parts` shards: one (whole
-    /// lines) unless there are fewer lines than shards, then just enough that every shard gets
-    /// at least one piece (at most one piece per point).
+    /// Number of continuation segments each line is cut into: the fewest segments of at most
+    /// [`SEGMENT_MAX_POINTS`] points. A function of the grid alone.
     #[must_use]
-    pub fn pieces_per_line(&self, parts: usize) -> usize {
-        let lines = self.line_count().max(1);
-        parts.div_ceil(lines).clamp(1, self.line_len().max(1))
+    pub fn segments_per_line(&self) -> usize {
+        self.line_len().div_ceil(SEGMENT_MAX_POINTS).max(1)
     }
 
-    /// Length of the longest piece for a partition into `parts` shards; the pieces of a line
-    /// differ in length by at most one point.
+    /// `(segment, position in it)` of a flat id. Segments are near-equal runs of a line
+    /// (position `x` of a line of `L` points lies in segment `floor(x s / L)` of `s`), numbered
+    /// line by line. The engine evaluates a segment in order on one worker, the first point
+    /// cold and every later one warm-started from its predecessor, so a point's result depends
+    /// only on the grid, never on threads, scheduling, resume or shards.
     #[must_use]
-    pub fn piece_len(&self, parts: usize) -> usize {
-        self.line_len().div_ceil(self.pieces_per_line(parts)).max(1)
+    pub fn segment_of(&self, id: PointId) -> (usize, usize) {
+        let (line, position) = self.line_of(id);
+        let s = self.segments_per_line();
+        let len = self.line_len().max(1);
+        let segment = position * s / len;
+        // First position of the segment: the smallest x with floor(x s / L) = segment.
+        let first = (segment * len).div_ceil(s);
+        (line * s + segment, position - first)
+    }
+
+    /// The points of segment `segment` in order along the line.
+    #[must_use]
+    pub fn segment_points(&self, segment: usize) -> Vec<PointId> {
+        let s = self.segments_per_line();
+        let len = self.line_len();
+        let (line, k) = (segment / s, segment % s);
+        let first = (k * len).div_ceil(s);
+        let end = ((k + 1) * len).div_ceil(s);
+        (first..end).map(|x| self.on_line(line, x)).collect()
+    }
+
+    /// Number of segments over all cases.
+    #[must_use]
+    pub fn segment_count(&self) -> usize {
+        if self.line_len() == 0 {
+            0
+        } else {
+            self.line_count() * self.segments_per_line()
+        }
     }
 
     /// The shard (of `count`) a point belongs to. Pure in the grid's shape and `count`, so
-    /// independent of thread count and machine: lines (or, when there are fewer lines than
-    /// shards, near-equal pieces of lines, position `x` of a line of `L` points in piece
-    /// `floor(x p / L)` of `p`) are dealt round-robin, so neighbouring lines, and with them any
-    /// expensive region of the grid, spread over all shards.
+    /// independent of thread count and machine: whole continuation segments
+    /// ([`Grid::segment_of`]) are dealt round-robin, first segments of all lines first, so a shard never splits a segment (a
+    /// sharded run reproduces a single run bit for bit) and neighbouring segments, and with
+    /// them any expensive region of the grid, spread over all shards. A grid with fewer
+    /// segments than shards leaves some shards empty.
     #[must_use]
     pub fn shard_of(&self, id: PointId, count: usize) -> usize {
         if count <= 1 {
             return 0;
         }
-        let (line, position) = self.line_of(id);
-        let pieces = self.pieces_per_line(count);
-        let piece = position * pieces / self.line_len().max(1);
-        (line * pieces + piece) % count
+        // Dealt round robin in the order (position along the line, line): first the first
+        // segment of every line, then the second ones, ..., so that segments of one length go
+        // out together and neighbouring lines land on different shards.
+        let s = self.segments_per_line();
+        let (segment, _) = self.segment_of(id);
+        let (line, k) = (segment / s, segment % s);
+        (k * self.line_count() + line) % count
     }
 
     /// The points of a shard in flat order (all points when `shard` is `None`).
@@ -514,13 +551,42 @@ mod tests {
                 }
             }
             assert!(owner.iter().all(|&k| k < n), "every point in a shard");
-            // Balance: unit sizes differ by at most one piece of a line.
-            let piece = g.piece_len(n);
+            // Balance: shard sizes differ by at most one segment.
+            let piece = g.line_len().div_ceil(g.segments_per_line());
             let sizes: Vec<usize> = (0..n)
                 .map(|k| owner.iter().filter(|&&o| o == k).count())
                 .collect();
             let (lo, hi) = (sizes.iter().min().unwrap(), sizes.iter().max().unwrap());
             assert!(hi - lo <= piece, "{shape:?} x{cases} / {n}: {sizes:?}");
+        }
+    }
+
+    #[test]
+    fn segments_partition_lines_into_runs() {
+        for (shape, cases) in [
+            (vec![19, 13], 2),
+            (vec![5, 2], 1),
+            (vec![23, 46], 1),
+            (vec![8], 1),
+            (vec![17], 1),
+        ] {
+            let g = grid(&shape, cases);
+            let mut seen = vec![false; g.len()];
+            for seg in 0..g.segment_count() {
+                let pts = g.segment_points(seg);
+                assert!(
+                    !pts.is_empty() && pts.len() <= SEGMENT_MAX_POINTS,
+                    "{pts:?}"
+                );
+                let (line, p0) = g.line_of(pts[0]);
+                for (k, &id) in pts.iter().enumerate() {
+                    assert_eq!(g.line_of(id), (line, p0 + k));
+                    assert_eq!(g.segment_of(id), (seg, k));
+                    assert!(!seen[id]);
+                    seen[id] = true;
+                }
+            }
+            assert!(seen.iter().all(|&s| s), "{shape:?}");
         }
     }
 
