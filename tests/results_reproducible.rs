@@ -1,0 +1,176 @@
+//! Reproducible runs: `points.jsonl` holds the same records bit for bit (timings aside) for
+//! `--jobs 1`, `2` and `4`, for a run killed with SIGKILL and resumed, and for four shards
+//! merged against a single run, on a grid (the real model) that contains failed points.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+/// 19 tilts x 3 speeds: lines run along tilt (19 points, three continuation segments) and the
+/// thrust target spikes near 60 deg, where the trim fails, in the middle of a segment.
+fn sweep_file(dir: &Path) -> PathBuf {
+    let aircraft = std::fs::canonicalize("assets/aircraft/baseline.toml").unwrap();
+    let text = format!(
+        r#"aircraft = "{}"
+[grid]
+tilt_deg = {{ start = 0, stop = 90, step = 5 }}
+speed_ratio = {{ values = [0.2, 0.35, 0.5] }}
+[[case]]
+name = "momentum"
+overrides = {{ "inflow.model" = "momentum" }}
+[trim]
+thrust_over_solidity = {{ tilt_deg = [0, 50, 60, 70, 90], values = [0.08, 0.08, 3.0, 0.08, 0.08] }}
+"#,
+        aircraft.display()
+    );
+    let path = dir.join("repro.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+const POINTS: usize = 57;
+
+fn bin() -> PathBuf {
+    assert_cmd::cargo::cargo_bin("tiltsweep")
+}
+
+fn run(sweep: &Path, out: &Path, extra: &[&str]) {
+    let status = Command::new(bin())
+        .arg("run")
+        .arg(sweep)
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success(), "run {extra:?}");
+}
+
+/// The records of a results directory by (case, index), each re-serialized without its
+/// timings (the only part of a record that may differ between runs).
+fn records(dir: &Path) -> BTreeMap<(String, Vec<u64>), String> {
+    let text = std::fs::read_to_string(dir.join("points.jsonl")).unwrap();
+    let mut out = BTreeMap::new();
+    for line in text.lines() {
+        let mut v: serde_json::Value = serde_json::from_str(line).unwrap();
+        let key = (
+            v["case"].as_str().unwrap().to_string(),
+            v["index"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|i| i.as_u64().unwrap())
+                .collect(),
+        );
+        if let Some(o) = v["outcome"].as_object_mut() {
+            o.remove("timings_s");
+        }
+        assert!(
+            out.insert(key.clone(), serde_json::to_string(&v).unwrap())
+                .is_none(),
+            "duplicate {key:?}"
+        );
+    }
+    out
+}
+
+fn failed(records: &BTreeMap<(String, Vec<u64>), String>) -> usize {
+    records
+        .values()
+        .filter(|r| r.contains("\"reason\""))
+        .count()
+}
+
+/// Number of points whose records differ.
+fn differing(
+    a: &BTreeMap<(String, Vec<u64>), String>,
+    b: &BTreeMap<(String, Vec<u64>), String>,
+) -> usize {
+    assert_eq!(
+        a.keys().collect::<Vec<_>>(),
+        b.keys().collect::<Vec<_>>(),
+        "same points"
+    );
+    a.iter().filter(|(k, v)| b[*k] != **v).count()
+}
+
+#[test]
+fn thread_count_kill_resume_and_shards_leave_every_record_bit_identical() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = sweep_file(dir.path());
+
+    let reference_dir = dir.path().join("jobs1");
+    run(&sweep, &reference_dir, &["--jobs", "1"]);
+    let reference = records(&reference_dir);
+    assert_eq!(reference.len(), POINTS);
+    let failures = failed(&reference);
+    assert!(
+        failures > 0 && failures < POINTS / 2,
+        "the grid must hold some failed points: {failures}"
+    );
+
+    for jobs in ["2", "4"] {
+        let out = dir.path().join(format!("jobs{jobs}"));
+        run(&sweep, &out, &["--jobs", jobs]);
+        assert_eq!(
+            differing(&reference, &records(&out)),
+            0,
+            "--jobs {jobs} vs --jobs 1"
+        );
+    }
+
+    // Four shards, two threads each, merged.
+    let mut shard_dirs = Vec::new();
+    for k in 0..4 {
+        let out = dir.path().join(format!("shard{k}"));
+        run(&sweep, &out, &["--jobs", "2", "--shard", &format!("{k}/4")]);
+        shard_dirs.push(out);
+    }
+    let merged = dir.path().join("merged");
+    let status = Command::new(bin())
+        .arg("merge")
+        .arg("--out")
+        .arg(&merged)
+        .args(&shard_dirs)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert_eq!(differing(&reference, &records(&merged)), 0, "4 shards merged");
+
+    // Killed (SIGKILL) part-way through a segment, then resumed with another thread count.
+    let killed = dir.path().join("killed");
+    let points = killed.join("points.jsonl");
+    let mut child = Command::new(bin())
+        .arg("run")
+        .arg(&sweep)
+        .arg("--out")
+        .arg(&killed)
+        .args(["--jobs", "1"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let complete_lines = || {
+        std::fs::read_to_string(&points)
+            .unwrap_or_default()
+            .lines()
+            .filter(|l| serde_json::from_str::<serde_json::Value>(l).is_ok())
+            .count()
+    };
+    let start = Instant::now();
+    while complete_lines() < 4 && start.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let stored = complete_lines();
+    assert!(stored >= 4 && stored < POINTS, "killed after {stored} points");
+    run(&sweep, &killed, &["--jobs", "2", "--resume"]);
+    assert_eq!(differing(&reference, &records(&killed)), 0, "killed and resumed");
+}
