@@ -1,5 +1,6 @@
 //! The `tiltsweep` binary as a user runs it: commands, exit codes and messages, `convert`,
-//! `check` of C81 tables, a SIGKILLed and resumed `run`, and a Slurm array on a single-node
+//! `check` of C81 tables, a SIGKILLed and resumed `run`, bit-identical results for any `--jobs`,
+//! resume or shards, and a Slurm array on a single-node
 //! cluster (skipped when Slurm is not installed).
 
 #[path = "../support/mod.rs"]
@@ -8,5 +9,6 @@ mod support;
 mod check_c81;
 mod commands;
 mod convert;
+mod reproducible;
 mod run_kill_resume;
 mod slurm_cluster;

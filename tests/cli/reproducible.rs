@@ -8,13 +8,15 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
+use crate::support::{self, PointKey};
+
 /// 19 tilts x 3 speeds: lines run along tilt (19 points, three continuation segments) and the
 /// thrust target spikes near 60 deg, where the trim fails, in the middle of a segment.
 fn sweep_file(dir: &Path) -> PathBuf {
-    let aircraft = std::fs::canonicalize("assets/aircraft/baseline.toml").unwrap();
-    let text = format!(
-        r#"aircraft = "{}"
-[grid]
+    support::write_sweep(
+        dir,
+        "repro.toml",
+        r#"[grid]
 tilt_deg = {{ start = 0, stop = 90, step = 5 }}
 speed_ratio = {{ values = [0.2, 0.35, 0.5] }}
 [[case]]
@@ -23,17 +25,13 @@ overrides = {{ "inflow.model" = "momentum" }}
 [trim]
 thrust_over_solidity = {{ tilt_deg = [0, 50, 60, 70, 90], values = [0.08, 0.08, 3.0, 0.08, 0.08] }}
 "#,
-        aircraft.display()
-    );
-    let path = dir.join("repro.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+    )
 }
 
 const POINTS: usize = 57;
 
 fn bin() -> PathBuf {
-    assert_cmd::cargo::cargo_bin("tiltsweep")
+    PathBuf::from(support::BINARY)
 }
 
 fn run(sweep: &Path, out: &Path, extra: &[&str]) {
@@ -52,33 +50,19 @@ fn run(sweep: &Path, out: &Path, extra: &[&str]) {
 
 /// The records of a results directory by (case, index), each re-serialized without its
 /// timings (the only part of a record that may differ between runs).
-fn records(dir: &Path) -> BTreeMap<(String, Vec<u64>), String> {
-    let text = std::fs::read_to_string(dir.join("points.jsonl")).unwrap();
-    let mut out = BTreeMap::new();
-    for line in text.lines() {
-        let mut v: serde_json::Value = serde_json::from_str(line).unwrap();
-        let key = (
-            v["case"].as_str().unwrap().to_string(),
-            v["index"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|i| i.as_u64().unwrap())
-                .collect(),
-        );
-        if let Some(o) = v["outcome"].as_object_mut() {
-            o.remove("timings_s");
-        }
-        assert!(
-            out.insert(key.clone(), serde_json::to_string(&v).unwrap())
-                .is_none(),
-            "duplicate {key:?}"
-        );
-    }
-    out
+fn records(dir: &Path) -> BTreeMap<PointKey, String> {
+    support::points_by_key(&dir.join("points.jsonl"))
+        .into_iter()
+        .map(|(key, mut v)| {
+            if let Some(o) = v["outcome"].as_object_mut() {
+                o.remove("timings_s");
+            }
+            (key, serde_json::to_string(&v).unwrap())
+        })
+        .collect()
 }
 
-fn failed(records: &BTreeMap<(String, Vec<u64>), String>) -> usize {
+fn failed(records: &BTreeMap<PointKey, String>) -> usize {
     records
         .values()
         .filter(|r| r.contains("\"reason\""))
@@ -86,10 +70,7 @@ fn failed(records: &BTreeMap<(String, Vec<u64>), String>) -> usize {
 }
 
 /// Number of points whose records differ.
-fn differing(
-    a: &BTreeMap<(String, Vec<u64>), String>,
-    b: &BTreeMap<(String, Vec<u64>), String>,
-) -> usize {
+fn differing(a: &BTreeMap<PointKey, String>, b: &BTreeMap<PointKey, String>) -> usize {
     assert_eq!(
         a.keys().collect::<Vec<_>>(),
         b.keys().collect::<Vec<_>>(),
@@ -141,7 +122,11 @@ fn thread_count_kill_resume_and_shards_leave_every_record_bit_identical() {
         .status()
         .unwrap();
     assert!(status.success());
-    assert_eq!(differing(&reference, &records(&merged)), 0, "4 shards merged");
+    assert_eq!(
+        differing(&reference, &records(&merged)),
+        0,
+        "4 shards merged"
+    );
 
     // Killed (SIGKILL) part-way through a segment, then resumed with another thread count.
     let killed = dir.path().join("killed");
@@ -170,7 +155,14 @@ fn thread_count_kill_resume_and_shards_leave_every_record_bit_identical() {
     child.kill().unwrap();
     child.wait().unwrap();
     let stored = complete_lines();
-    assert!(stored >= 4 && stored < POINTS, "killed after {stored} points");
+    assert!(
+        (4..POINTS).contains(&stored),
+        "killed after {stored} points"
+    );
     run(&sweep, &killed, &["--jobs", "2", "--resume"]);
-    assert_eq!(differing(&reference, &records(&killed)), 0, "killed and resumed");
+    assert_eq!(
+        differing(&reference, &records(&killed)),
+        0,
+        "killed and resumed"
+    );
 }
