@@ -17,13 +17,13 @@ fn sweep_file(dir: &Path) -> PathBuf {
         dir,
         "repro.toml",
         r#"[grid]
-tilt_deg = {{ start = 0, stop = 90, step = 5 }}
-speed_ratio = {{ values = [0.2, 0.35, 0.5] }}
+tilt_deg = { start = 0, stop = 90, step = 5 }
+speed_ratio = { values = [0.2, 0.35, 0.5] }
 [[case]]
 name = "momentum"
-overrides = {{ "inflow.model" = "momentum" }}
+overrides = { "inflow.model" = "momentum" }
 [trim]
-thrust_over_solidity = {{ tilt_deg = [0, 50, 60, 70, 90], values = [0.08, 0.08, 3.0, 0.08, 0.08] }}
+thrust_over_solidity = { tilt_deg = [0, 50, 60, 70, 90], values = [0.08, 0.08, 3.0, 0.08, 0.08] }
 "#,
     )
 }
