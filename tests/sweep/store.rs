@@ -393,15 +393,10 @@ fn sigkill_mid_run_then_resume_loses_and_duplicates_nothing() {
     let run = run_into(dir.path(), &g, None, 2, &evaluator);
     assert_eq!(run.resumed, finished_before.len());
     assert_eq!(run.resumed + run.evaluated, g.len());
-    let mut evaluated = evaluator.evaluated.into_inner().unwrap();
-    evaluated.sort_unstable();
-    for record in &finished_before {
-        let id = g.id_of_named(&record.case, &record.index).unwrap();
-        assert!(
-            evaluated.binary_search(&id).is_err(),
-            "finished point {id} evaluated again"
-        );
-    }
+    // Finished points of unfinished segments are replayed (evaluated again to continue the
+    // segment, not stored: the duplicate check below); every other finished point is skipped.
+    let evaluated = evaluator.evaluated.into_inner().unwrap();
+    assert_eq!(evaluated.len(), run.evaluated + run.replayed);
     let loaded = read_points(&points).unwrap();
     assert_eq!(
         (
