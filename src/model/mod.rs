@@ -5,6 +5,8 @@
 
 pub mod aircraft;
 pub mod airfoil;
+pub mod blade;
+pub mod gimbal;
 pub mod inflow;
 pub mod input;
 pub mod kinematics;
@@ -13,4 +15,5 @@ pub mod multidual;
 pub mod quadrature;
 pub mod scalar;
 pub mod system;
+pub mod units;
 pub mod wing;

@@ -19,6 +19,7 @@
 
 mod aero;
 mod beam;
+pub mod hub_modes;
 mod modal;
 
 pub use crate::model::quadrature::gauss_legendre_unit as gauss_legendre;
@@ -64,6 +65,10 @@ pub enum WingSpec {
     Modal(ModalWingSpec),
     /// Euler-Bernoulli finite-element beam, optionally reduced to its first modes.
     Beam(BeamWingSpec),
+    /// Hub modes as another code's deck gives them (frequency, modal mass, damping ratio or
+    /// structural coefficient, hub displacement and rotation, deck units and axes), converted
+    /// to a modal wing (`hub_modes.rs`).
+    HubModes(hub_modes::HubModeWingSpec),
 }
 
 /// A wing described by its modes: per mode a generalized mass, stiffness, damping and shape.
@@ -515,10 +520,14 @@ impl<'de> Deserialize<'de> for WingSpec {
             Some(toml::Value::String(s)) => s,
             Some(other) => {
                 return Err(D::Error::custom(format!(
-                    "`model` must be \"modal\" or \"beam\", found {other}"
+                    "`model` must be \"modal\", \"beam\" or \"hub_modes\", found {other}"
                 )));
             }
-            None => return Err(D::Error::custom("missing `model` (\"modal\" or \"beam\")")),
+            None => {
+                return Err(D::Error::custom(
+                    "missing `model` (\"modal\", \"beam\" or \"hub_modes\")",
+                ));
+            }
         };
         let value = toml::Value::Table(table);
         let in_wing =
@@ -526,8 +535,9 @@ impl<'de> Deserialize<'de> for WingSpec {
         match model.as_str() {
             "modal" => value.try_into().map(Self::Modal).map_err(in_wing),
             "beam" => value.try_into().map(Self::Beam).map_err(in_wing),
+            "hub_modes" => value.try_into().map(Self::HubModes).map_err(in_wing),
             other => Err(D::Error::custom(format!(
-                "unknown wing model \"{other}\": expected \"modal\" or \"beam\""
+                "unknown wing model \"{other}\": expected \"modal\", \"beam\" or \"hub_modes\""
             ))),
         }
     }
@@ -540,6 +550,7 @@ impl WingSpec {
         match self {
             Self::Modal(m) => m.span_m,
             Self::Beam(b) => b.span_m,
+            Self::HubModes(h) => h.span_m,
         }
     }
 
@@ -548,6 +559,7 @@ impl WingSpec {
         match self {
             Self::Modal(m) => m.validate(v, key_prefix),
             Self::Beam(b) => b.validate(v, key_prefix),
+            Self::HubModes(h) => h.validate(v, key_prefix),
         }
     }
 
@@ -572,6 +584,7 @@ impl WingSpec {
         match self {
             Self::Modal(m) => modal::build(m).map_err(numeric),
             Self::Beam(b) => beam::build(b).map_err(numeric),
+            Self::HubModes(h) => modal::build(&h.to_modal()).map_err(numeric),
         }
     }
 }

@@ -1,0 +1,570 @@
+//! Blades given as distributions over r/R: mass per length and flap and lag bending stiffness.
+//!
+//! The rigid-blade model of the residual needs three things from a real blade:
+//! - its mass moments about the hinge (`int m ds`, `int m s ds`, `int m s^2 ds`, with them the
+//!   flap inertia `I_b` and first moment `S_b`), by quadrature of the table. The table is
+//!   linear between stations and the integrands are polynomials of degree <= 3 there, so a
+//!   2-point Gauss-Legendre rule per table segment is exact;
+//! - the rotating frequencies of the blade's first flap and lag bending modes, from a
+//!   finite-element model of the rotating beam (below);
+//! - the hinge springs that make the rigid blade, with the model's hinge offset and the
+//!   table's mass moments, rotate at those frequencies (the *equivalent hinge springs*).
+//!
+//! # Rotating beam (Euler-Bernoulli, Hermite cubic elements)
+//! Bending deflection `w(x)` of a blade along `x` (distance from the rotation axis), root at the
+//! first table station, free at the tip `R`. Energies per unit length: kinetic `m w_t^2 / 2`,
+//! strain `EI w''^2 / 2`, and the centrifugal tension `T(x) = Omega^2 int_x^R m(s) s ds` doing
+//! work `T w'^2 / 2` (the stiffening term). In the lag (in-plane) direction the centrifugal
+//! force also has a component `-m Omega^2 v` along the deflection, which softens by
+//! `Omega^2 int m v^2`: `K_lag = K_EI + K_T - Omega^2 M`. For a uniform blade with equal flap
+//! and lag stiffness this gives `omega_lag^2 = omega_flap^2 - Omega^2` exactly.
+//!
+//! Each table segment is divided into `elements_per_segment` equal elements (so properties are
+//! linear inside every element). Element matrices with the Hermite cubics
+//! `N = [1 - 3 xi^2 + 2 xi^3, h (xi - 2 xi^2 + xi^3), 3 xi^2 - 2 xi^3, h (xi^3 - xi^2)]`,
+//! integrated by 4-point Gauss-Legendre, which is exact for these integrands (degree <= 7:
+//! `m N N^T` is linear times sextic, `T N' N'^T` cubic times quartic). Consistent mass.
+//! Root conditions: clamped (`w = w' = 0`, a hingeless or gimballed blade's flexure) or hinged
+//! with a rotational spring (`w = 0`). The generalized eigenproblem `K x = omega^2 M x` is
+//! solved by Cholesky reduction and nalgebra's symmetric eigensolver.
+//!
+//! Convergence: the frequency error of Hermite consistent-mass elements falls as `h^4` (an
+//! upper bound by Rayleigh-Ritz); `tests/blade_distribution.rs` measures it.
+//!
+//! # Equivalent hinge springs
+//! A rigid blade on a hinge at `e` (m) with mass moments `S`, `I` about the hinge and a hinge
+//! spring `K` has, rotating at `Omega`:
+//! - flap: `I beta'' + (Omega^2 (I + e S) + K) beta = 0`, `nu_beta^2 = 1 + e S / I + K / (I Omega^2)`;
+//! - lag: `I xi'' + (Omega^2 e S + K) xi = 0`, `nu_xi^2 = e S / I + K / (I Omega^2)`.
+//!
+//! So the spring that reproduces a rotating frequency `nu` (per rev) is
+//! `K_beta = I Omega^2 (nu^2 - 1) - e S Omega^2` and `K_xi = I Omega^2 nu^2 - e S Omega^2`.
+
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+
+use super::input::Validator;
+use super::quadrature::gauss_legendre_unit;
+use super::units::DeckUnits;
+
+/// `[rotor.blade_table]`: blade properties at stations over r/R, in the table's `units`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BladeTableSpec {
+    /// Units of the values: `"si"` (kg/m, N m^2) or `"ft_slug_lb"` (slug/ft, lb ft^2).
+    #[serde(default)]
+    pub units: DeckUnits,
+    /// Stations r/R, strictly increasing, the last one 1. The first is the blade root (the
+    /// clamp of the bending model).
+    pub r_over_r: Vec<f64>,
+    /// Mass per unit length at the stations (kg/m or slug/ft).
+    pub mass_per_length: Vec<f64>,
+    /// Flapwise (out-of-plane) bending stiffness EI at the stations (N m^2 or lb ft^2).
+    pub flap_stiffness: Vec<f64>,
+    /// Chordwise (in-plane, lag) bending stiffness EI at the stations (N m^2 or lb ft^2).
+    pub lag_stiffness: Vec<f64>,
+    /// Elements per table segment of the rotating-beam model (default 2).
+    #[serde(default = "default_elements_per_segment")]
+    pub elements_per_segment: usize,
+}
+
+fn default_elements_per_segment() -> usize {
+    2
+}
+
+impl BladeTableSpec {
+    /// Validates the table; issues name `prefix.<key>`.
+    pub fn validate(&self, v: &mut Validator, prefix: &str) {
+        let n = self.r_over_r.len();
+        if n < 2 {
+            v.issue(
+                &format!("{prefix}.r_over_r"),
+                format!("{:?}", self.r_over_r),
+                "needs at least two stations",
+            );
+            return;
+        }
+        for (i, r) in self.r_over_r.iter().enumerate() {
+            v.in_range(&format!("{prefix}.r_over_r[{i}]"), *r, 0.0, 1.0);
+        }
+        if let Some(i) = self.r_over_r.windows(2).position(|w| w[1] <= w[0]) {
+            v.issue(
+                &format!("{prefix}.r_over_r[{}]", i + 1),
+                self.r_over_r[i + 1],
+                format!(
+                    "stations must increase strictly (previous {})",
+                    self.r_over_r[i]
+                ),
+            );
+        }
+        let last = self.r_over_r[n - 1];
+        if (last - 1.0).abs() > 1e-9 {
+            v.issue(
+                &format!("{prefix}.r_over_r[{}]", n - 1),
+                last,
+                "the last station must be the tip, 1.0",
+            );
+        }
+        for (key, values, positive) in [
+            ("mass_per_length", &self.mass_per_length, false),
+            ("flap_stiffness", &self.flap_stiffness, true),
+            ("lag_stiffness", &self.lag_stiffness, true),
+        ] {
+            if values.len() != n {
+                v.issue(
+                    &format!("{prefix}.{key}"),
+                    format!("{} values", values.len()),
+                    format!("needs one value per station ({n} stations in r_over_r)"),
+                );
+                continue;
+            }
+            for (i, x) in values.iter().enumerate() {
+                let k = format!("{prefix}.{key}[{i}]");
+                if positive {
+                    v.positive(&k, *x);
+                } else {
+                    v.non_negative(&k, *x);
+                }
+            }
+        }
+        if self.mass_per_length.iter().all(|m| *m == 0.0) {
+            v.issue(
+                &format!("{prefix}.mass_per_length"),
+                "all zero",
+                "the blade needs mass",
+            );
+        }
+        if !(1..=50).contains(&self.elements_per_segment) {
+            v.issue(
+                &format!("{prefix}.elements_per_segment"),
+                self.elements_per_segment,
+                "must be between 1 and 50",
+            );
+        }
+    }
+
+    /// The distribution in SI units for a rotor of radius `radius_m` (the table must be valid).
+    #[must_use]
+    pub fn to_distribution(&self, radius_m: f64) -> BladeDistribution {
+        let u = self.units;
+        BladeDistribution {
+            stations_m: self.r_over_r.iter().map(|r| r * radius_m).collect(),
+            mass_per_length_kg_m: self
+                .mass_per_length
+                .iter()
+                .map(|m| m * u.mass_per_length())
+                .collect(),
+            flap_stiffness_n_m2: self
+                .flap_stiffness
+                .iter()
+                .map(|e| e * u.bending_stiffness())
+                .collect(),
+            lag_stiffness_n_m2: self
+                .lag_stiffness
+                .iter()
+                .map(|e| e * u.bending_stiffness())
+                .collect(),
+            elements_per_segment: self.elements_per_segment,
+        }
+    }
+}
+
+/// A blade's properties along the radius, SI, linear between stations.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BladeDistribution {
+    /// Radial stations from the rotation axis (m), strictly increasing; the last is the tip.
+    pub stations_m: Vec<f64>,
+    /// Mass per unit length (kg/m).
+    pub mass_per_length_kg_m: Vec<f64>,
+    /// Flapwise bending stiffness (N m^2).
+    pub flap_stiffness_n_m2: Vec<f64>,
+    /// Chordwise bending stiffness (N m^2).
+    pub lag_stiffness_n_m2: Vec<f64>,
+    /// Elements per table segment of the rotating-beam model.
+    pub elements_per_segment: usize,
+}
+
+/// Bending plane of a rotating-beam mode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BendingPlane {
+    /// Out of the rotor plane (flap): centrifugal stiffening only.
+    Flap,
+    /// In the rotor plane (lag): stiffening minus the in-plane softening `Omega^2 M`.
+    Lag,
+}
+
+/// Root condition of the rotating-beam model, at the first table station.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BladeRoot {
+    /// Cantilever: deflection and slope held (hingeless blade, gimballed blade's flexure).
+    Clamped,
+    /// Hinge with a rotational spring (N m/rad): deflection held, slope free.
+    Hinged {
+        /// Root spring (N m/rad); 0 is a free hinge.
+        spring_n_m_per_rad: f64,
+    },
+}
+
+/// Numerical failures of the rotating-beam model.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum BladeError {
+    /// The shifted stiffness `K + sigma M` is not positive definite (a massless or
+    /// stiffness-free segment).
+    #[error("blade matrices are not positive definite (is some segment massless?)")]
+    MassNotPositiveDefinite,
+    /// A mode has a negative squared frequency (the in-plane blade is unstable at this speed).
+    #[error("blade {plane:?} mode {mode} has omega^2 = {omega_sq:.4e} rad^2/s^2 < 0")]
+    Divergent {
+        /// Bending plane.
+        plane: BendingPlane,
+        /// Mode index (0 = first).
+        mode: usize,
+        /// The eigenvalue.
+        omega_sq: f64,
+    },
+    /// The Gauss rule could not be built.
+    #[error(transparent)]
+    Quadrature(#[from] crate::model::quadrature::QuadratureError),
+}
+
+const GAUSS_2: [(f64, f64); 2] = [
+    (0.211_324_865_405_187_1, 0.5),
+    (0.788_675_134_594_812_9, 0.5),
+];
+
+impl BladeDistribution {
+    /// A uniform blade from `root_m` to `tip_m`.
+    #[must_use]
+    pub fn uniform(
+        root_m: f64,
+        tip_m: f64,
+        mass_per_length_kg_m: f64,
+        flap_stiffness_n_m2: f64,
+        lag_stiffness_n_m2: f64,
+        elements: usize,
+    ) -> Self {
+        Self {
+            stations_m: vec![root_m, tip_m],
+            mass_per_length_kg_m: vec![mass_per_length_kg_m; 2],
+            flap_stiffness_n_m2: vec![flap_stiffness_n_m2; 2],
+            lag_stiffness_n_m2: vec![lag_stiffness_n_m2; 2],
+            elements_per_segment: elements,
+        }
+    }
+
+    /// Blade tip radius (m).
+    #[must_use]
+    pub fn tip_m(&self) -> f64 {
+        *self.stations_m.last().unwrap_or(&0.0)
+    }
+
+    /// Linear interpolation of `values` at `x` inside segment `seg`.
+    fn lerp(&self, values: &[f64], seg: usize, x: f64) -> f64 {
+        let (a, b) = (self.stations_m[seg], self.stations_m[seg + 1]);
+        let t = (x - a) / (b - a);
+        values[seg] + t * (values[seg + 1] - values[seg])
+    }
+
+    /// Mass per length (kg/m) at radius `x` (clamped to the table).
+    #[must_use]
+    pub fn mass_at(&self, x: f64) -> f64 {
+        let seg = self.segment_of(x);
+        self.lerp(&self.mass_per_length_kg_m, seg, x)
+    }
+
+    fn segment_of(&self, x: f64) -> usize {
+        let n = self.stations_m.len();
+        self.stations_m
+            .windows(2)
+            .position(|w| x <= w[1])
+            .unwrap_or(n - 2)
+    }
+
+    /// `int_from^R m(s) (s - about)^k ds` (exact for the piecewise-linear table, k <= 2).
+    #[must_use]
+    pub fn mass_moment(&self, k: i32, about_m: f64, from_m: f64) -> f64 {
+        let mut total = 0.0;
+        for seg in 0..self.stations_m.len() - 1 {
+            let a = self.stations_m[seg].max(from_m);
+            let b = self.stations_m[seg + 1];
+            if b <= a {
+                continue;
+            }
+            for (xi, w) in GAUSS_2 {
+                let x = a + xi * (b - a);
+                total += w
+                    * (b - a)
+                    * self.lerp(&self.mass_per_length_kg_m, seg, x)
+                    * (x - about_m).powi(k);
+            }
+        }
+        total
+    }
+
+    /// Mass moments `[int m ds, int m s ds, int m s^2 ds]` of the blade outboard of a hinge at
+    /// `hinge_m`, about that hinge: the rigid-blade model's inertia data.
+    #[must_use]
+    pub fn mass_moments_about(&self, hinge_m: f64) -> [f64; 3] {
+        [
+            self.mass_moment(0, hinge_m, hinge_m),
+            self.mass_moment(1, hinge_m, hinge_m),
+            self.mass_moment(2, hinge_m, hinge_m),
+        ]
+    }
+
+    /// Flap inertia `I_b` about a hinge at `hinge_m` of the blade outboard of it (kg m^2).
+    #[must_use]
+    pub fn flap_inertia(&self, hinge_m: f64) -> f64 {
+        self.mass_moment(2, hinge_m, hinge_m)
+    }
+
+    /// First mass moment `S_b` about a hinge at `hinge_m` of the blade outboard of it (kg m).
+    #[must_use]
+    pub fn first_moment(&self, hinge_m: f64) -> f64 {
+        self.mass_moment(1, hinge_m, hinge_m)
+    }
+
+    /// Centrifugal tension per `Omega^2` at `x`: `int_x^R m(s) s ds` (kg m).
+    fn tension_per_omega_sq(&self, x: f64) -> f64 {
+        self.mass_moment(1, 0.0, x)
+    }
+
+    /// Squared rotating frequencies (rad^2/s^2) of the first `modes` bending modes, ascending.
+    pub fn rotating_eigenvalues(
+        &self,
+        omega_rad_s: f64,
+        plane: BendingPlane,
+        root: BladeRoot,
+        modes: usize,
+    ) -> Result<Vec<f64>, BladeError> {
+        let nseg = self.stations_m.len() - 1;
+        let per = self.elements_per_segment.max(1);
+        let n_el = nseg * per;
+        let n_nodes = n_el + 1;
+        let ndof = 2 * n_nodes;
+        let mut k_mat = DMatrix::<f64>::zeros(ndof, ndof);
+        let mut m_mat = DMatrix::<f64>::zeros(ndof, ndof);
+        let (gx, gw) = gauss_legendre_unit(4)?;
+        let stiffness = match plane {
+            BendingPlane::Flap => &self.flap_stiffness_n_m2,
+            BendingPlane::Lag => &self.lag_stiffness_n_m2,
+        };
+        let om2 = omega_rad_s * omega_rad_s;
+        for seg in 0..nseg {
+            let (a, b) = (self.stations_m[seg], self.stations_m[seg + 1]);
+            let h = (b - a) / per as f64;
+            for e in 0..per {
+                let x0 = a + h * e as f64;
+                let first = 2 * (seg * per + e);
+                for (&xg, &wg) in gx.iter().zip(&gw) {
+                    let xi = 0.5 * (xg + 1.0);
+                    let w = 0.5 * wg * h;
+                    let x = x0 + xi * h;
+                    let m = self.lerp(&self.mass_per_length_kg_m, seg, x);
+                    let ei = self.lerp(stiffness, seg, x);
+                    let t = om2 * self.tension_per_omega_sq(x);
+                    let (xi2, xi3) = (xi * xi, xi * xi * xi);
+                    let n = [
+                        1.0 - 3.0 * xi2 + 2.0 * xi3,
+                        h * (xi - 2.0 * xi2 + xi3),
+                        3.0 * xi2 - 2.0 * xi3,
+                        h * (xi3 - xi2),
+                    ];
+                    let dn = [
+                        (-6.0 * xi + 6.0 * xi2) / h,
+                        1.0 - 4.0 * xi + 3.0 * xi2,
+                        (6.0 * xi - 6.0 * xi2) / h,
+                        -2.0 * xi + 3.0 * xi2,
+                    ];
+                    let ddn = [
+                        (-6.0 + 12.0 * xi) / (h * h),
+                        (-4.0 + 6.0 * xi) / h,
+                        (6.0 - 12.0 * xi) / (h * h),
+                        (-2.0 + 6.0 * xi) / h,
+                    ];
+                    for i in 0..4 {
+                        for j in 0..4 {
+                            let mut kij = ei * ddn[i] * ddn[j] + t * dn[i] * dn[j];
+                            let mij = m * n[i] * n[j];
+                            if plane == BendingPlane::Lag {
+                                kij -= om2 * mij;
+                            }
+                            k_mat[(first + i, first + j)] += w * kij;
+                            m_mat[(first + i, first + j)] += w * mij;
+                        }
+                    }
+                }
+            }
+        }
+        // Root conditions: dof 0 (w) always held; dof 1 (w') held or sprung.
+        let first_free = match root {
+            BladeRoot::Clamped => 2,
+            BladeRoot::Hinged { spring_n_m_per_rad } => {
+                k_mat[(1, 1)] += spring_n_m_per_rad;
+                1
+            }
+        };
+        let k_red = k_mat
+            .view(
+                (first_free, first_free),
+                (ndof - first_free, ndof - first_free),
+            )
+            .clone_owned();
+        let m_red = m_mat
+            .view(
+                (first_free, first_free),
+                (ndof - first_free, ndof - first_free),
+            )
+            .clone_owned();
+        // Shifted inverse form: A = K + sigma M is positive definite (K >= -Omega^2 M in lag),
+        // and the eigenvalues mu = 1 / (omega^2 + sigma) of L_A^-1 M L_A^-T come out with
+        // round-off relative to the largest, i.e. to the lowest modes we want (the direct form
+        // loses them against the mesh's highest frequencies, which grow as h^-4).
+        let length = self.tip_m() - self.stations_m[0];
+        let nst = self.stations_m.len() as f64;
+        let mean_m = self.mass_per_length_kg_m.iter().sum::<f64>() / nst;
+        let mean_ei = stiffness.iter().sum::<f64>() / nst;
+        let sigma = om2 + mean_ei / (mean_m.max(f64::MIN_POSITIVE) * length.powi(4));
+        let a_mat = &k_red + &m_red * sigma;
+        let chol = nalgebra::Cholesky::new(a_mat).ok_or(BladeError::MassNotPositiveDefinite)?;
+        let l = chol.l();
+        let y = l
+            .solve_lower_triangular(&m_red)
+            .ok_or(BladeError::MassNotPositiveDefinite)?;
+        let b = l
+            .solve_lower_triangular(&y.transpose())
+            .ok_or(BladeError::MassNotPositiveDefinite)?;
+        let b = (&b + b.transpose()) * 0.5;
+        let mut eig: Vec<f64> = nalgebra::SymmetricEigen::new(b)
+            .eigenvalues
+            .iter()
+            .filter(|mu| **mu > 0.0)
+            .map(|mu| 1.0 / mu - sigma)
+            .collect();
+        eig.sort_by(f64::total_cmp);
+        eig.truncate(modes);
+        Ok(eig)
+    }
+
+    /// Rotating frequencies (rad/s) of the first `modes` bending modes, ascending; an error if
+    /// a mode is divergent (`omega^2 < 0`).
+    pub fn rotating_frequencies(
+        &self,
+        omega_rad_s: f64,
+        plane: BendingPlane,
+        root: BladeRoot,
+        modes: usize,
+    ) -> Result<Vec<f64>, BladeError> {
+        let eig = self.rotating_eigenvalues(omega_rad_s, plane, root, modes)?;
+        eig.iter()
+            .enumerate()
+            .map(|(mode, &omega_sq)| {
+                if omega_sq < 0.0 {
+                    Err(BladeError::Divergent {
+                        plane,
+                        mode,
+                        omega_sq,
+                    })
+                } else {
+                    Ok(omega_sq.sqrt())
+                }
+            })
+            .collect()
+    }
+
+    /// The blade's first flap and lag frequencies (per rev) as a cantilever at its root, and
+    /// the equivalent hinge springs of a rigid blade with hinges at `flap_hinge_m` and
+    /// `lag_hinge_m` (the model's offsets).
+    pub fn equivalent_hinges(
+        &self,
+        omega_rad_s: f64,
+        flap_hinge_m: f64,
+        lag_hinge_m: f64,
+    ) -> Result<EquivalentHinges, BladeError> {
+        let flap =
+            self.rotating_frequencies(omega_rad_s, BendingPlane::Flap, BladeRoot::Clamped, 1)?;
+        let lag =
+            self.rotating_frequencies(omega_rad_s, BendingPlane::Lag, BladeRoot::Clamped, 1)?;
+        let nu_flap = flap[0] / omega_rad_s;
+        let nu_lag = lag[0] / omega_rad_s;
+        // Flap: inertia and first moment about the flap hinge of the blade outboard of it.
+        let i_f = self.flap_inertia(flap_hinge_m);
+        let s_f = self.first_moment(flap_hinge_m);
+        let i_l = self.flap_inertia(lag_hinge_m);
+        let s_l = self.first_moment(lag_hinge_m);
+        Ok(EquivalentHinges {
+            flap_frequency_per_rev: nu_flap,
+            lag_frequency_per_rev: nu_lag,
+            flap_spring_n_m_per_rad: equivalent_flap_spring(
+                nu_flap,
+                i_f,
+                s_f,
+                flap_hinge_m,
+                omega_rad_s,
+            ),
+            lag_spring_n_m_per_rad: equivalent_lag_spring(
+                nu_lag,
+                i_l,
+                s_l,
+                lag_hinge_m,
+                omega_rad_s,
+            ),
+        })
+    }
+}
+
+/// The cantilevered blade's first rotating frequencies and the rigid blade's equivalent springs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EquivalentHinges {
+    /// First flap bending frequency (per rev), root clamped.
+    pub flap_frequency_per_rev: f64,
+    /// First lag bending frequency (per rev), root clamped.
+    pub lag_frequency_per_rev: f64,
+    /// Flap hinge spring reproducing it (N m/rad).
+    pub flap_spring_n_m_per_rad: f64,
+    /// Lag hinge spring reproducing it (N m/rad).
+    pub lag_spring_n_m_per_rad: f64,
+}
+
+/// Flap hinge spring of a rigid blade (inertia `I`, first moment `S` about a hinge at `e` m)
+/// that rotates at `nu` per rev: `K = I Omega^2 (nu^2 - 1) - e S Omega^2`.
+#[must_use]
+pub fn equivalent_flap_spring(
+    nu_per_rev: f64,
+    inertia_kg_m2: f64,
+    first_moment_kg_m: f64,
+    hinge_m: f64,
+    omega_rad_s: f64,
+) -> f64 {
+    let om2 = omega_rad_s * omega_rad_s;
+    inertia_kg_m2 * om2 * (nu_per_rev * nu_per_rev - 1.0) - hinge_m * first_moment_kg_m * om2
+}
+
+/// Lag hinge spring of a rigid blade that rotates at `nu` per rev in lag:
+/// `K = I Omega^2 nu^2 - e S Omega^2`.
+#[must_use]
+pub fn equivalent_lag_spring(
+    nu_per_rev: f64,
+    inertia_kg_m2: f64,
+    first_moment_kg_m: f64,
+    hinge_m: f64,
+    omega_rad_s: f64,
+) -> f64 {
+    let om2 = omega_rad_s * omega_rad_s;
+    inertia_kg_m2 * om2 * nu_per_rev * nu_per_rev - hinge_m * first_moment_kg_m * om2
+}
+
+/// Rotating flap frequency (per rev) of a rigid blade with a hinge spring:
+/// `sqrt(1 + e S / I + K / (I Omega^2))`.
+#[must_use]
+pub fn rigid_flap_frequency_per_rev(
+    spring_n_m_per_rad: f64,
+    inertia_kg_m2: f64,
+    first_moment_kg_m: f64,
+    hinge_m: f64,
+    omega_rad_s: f64,
+) -> f64 {
+    (1.0 + hinge_m * first_moment_kg_m / inertia_kg_m2
+        + spring_n_m_per_rad / (inertia_kg_m2 * omega_rad_s * omega_rad_s))
+        .sqrt()
+}
