@@ -4,6 +4,8 @@
 //! and the value. `docs/aircraft.md` documents every key.
 
 use super::airfoil::AirfoilSpec;
+use super::blade::BladeTableSpec;
+use super::gimbal::HubKind;
 use super::input::{InputError, InputIssue, Validator, from_toml_error};
 use super::wing::WingSpec;
 use serde::{Deserialize, Serialize};
@@ -91,6 +93,24 @@ pub struct RotorSpec {
     /// Pitch-lag coupling: pitch change -K_xi xi.
     #[serde(default)]
     pub pitch_lag_coupling: f64,
+    /// How the blades attach to the shaft: `"articulated"` (default: every blade on its own
+    /// hinges and springs) or `"gimballed"` (cyclic flap about the gimbal with
+    /// `gimbal_spring_n_m_per_rad` and the coupling `pitch_flap_coupling`; coning and the other
+    /// flap coordinates with the flap spring and `coning_pitch_flap_coupling`; `gimbal.rs`).
+    #[serde(default)]
+    pub hub: HubKind,
+    /// Gimbal spring (N m per rad of rotor tilt); required with `hub = "gimballed"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gimbal_spring_n_m_per_rad: Option<f64>,
+    /// Gimballed hub: pitch-flap coupling of coning (and the other bending coordinates);
+    /// default `pitch_flap_coupling`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coning_pitch_flap_coupling: Option<f64>,
+    /// The blade as tables over r/R (mass, flap and lag stiffness): inertia by quadrature,
+    /// hinge springs from the rotating beam's first modes (`blade.rs`); exclusive with
+    /// `flap_inertia_kg_m2` and `mass_per_length_kg_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub blade_table: Option<BladeTableSpec>,
     /// Radial station where the collective is defined, as a fraction of R.
     #[serde(default = "default_collective_station")]
     pub collective_reference_station: f64,
@@ -343,19 +363,67 @@ impl AircraftSpec {
         v.non_negative("rotor.flap_spring_n_m_per_rad", r.flap_spring_n_m_per_rad);
         v.non_negative("rotor.lag_spring_n_m_per_rad", r.lag_spring_n_m_per_rad);
         v.non_negative("rotor.lag_damper_n_m_s_per_rad", r.lag_damper_n_m_s_per_rad);
-        match (r.flap_inertia_kg_m2, r.mass_per_length_kg_m) {
-            (Some(i), None) => v.positive("rotor.flap_inertia_kg_m2", i),
-            (None, Some(m)) => v.positive("rotor.mass_per_length_kg_m", m),
-            (Some(i), Some(_)) => v.issue(
-                "rotor.flap_inertia_kg_m2",
-                i,
-                "give flap_inertia_kg_m2 or mass_per_length_kg_m, not both",
+        match (r.flap_inertia_kg_m2, r.mass_per_length_kg_m, &r.blade_table) {
+            (Some(i), None, None) => v.positive("rotor.flap_inertia_kg_m2", i),
+            (None, Some(m), None) => v.positive("rotor.mass_per_length_kg_m", m),
+            (None, None, Some(table)) => table.validate(&mut v, "rotor.blade_table"),
+            (Some(i), _, _) if r.mass_per_length_kg_m.is_some() || r.blade_table.is_some() => v
+                .issue(
+                    "rotor.flap_inertia_kg_m2",
+                    i,
+                    "give one of flap_inertia_kg_m2, mass_per_length_kg_m or [rotor.blade_table]",
+                ),
+            (None, Some(m), Some(_)) => v.issue(
+                "rotor.mass_per_length_kg_m",
+                m,
+                "give mass_per_length_kg_m or [rotor.blade_table], not both",
             ),
-            (None, None) => v.issue(
+            _ => v.issue(
                 "rotor",
                 "",
-                "one of flap_inertia_kg_m2 or mass_per_length_kg_m is required",
+                "one of flap_inertia_kg_m2, mass_per_length_kg_m or [rotor.blade_table] is required",
             ),
+        }
+        match (r.hub, r.gimbal_spring_n_m_per_rad) {
+            (HubKind::Gimballed, Some(k)) => v.non_negative("rotor.gimbal_spring_n_m_per_rad", k),
+            (HubKind::Gimballed, None) => v.issue(
+                "rotor.hub",
+                "\"gimballed\"",
+                "a gimballed hub needs rotor.gimbal_spring_n_m_per_rad",
+            ),
+            (HubKind::Articulated, Some(k)) => v.issue(
+                "rotor.gimbal_spring_n_m_per_rad",
+                k,
+                "only for hub = \"gimballed\"",
+            ),
+            (HubKind::Articulated, None) => {}
+        }
+        if r.hub == HubKind::Gimballed {
+            if r.blades < 3 {
+                v.issue(
+                    "rotor.blades",
+                    r.blades,
+                    "a gimballed hub needs at least 3 blades (2 blades are a teetering rotor)",
+                );
+            }
+            if r.flap_hinge_offset != 0.0 {
+                v.issue(
+                    "rotor.flap_hinge_offset",
+                    r.flap_hinge_offset,
+                    "a gimballed hub flaps about the shaft: the offset must be 0",
+                );
+            }
+        }
+        match (r.hub, r.coning_pitch_flap_coupling) {
+            (HubKind::Gimballed, Some(k)) => {
+                v.in_range("rotor.coning_pitch_flap_coupling", k, -3.0, 3.0);
+            }
+            (HubKind::Articulated, Some(k)) => v.issue(
+                "rotor.coning_pitch_flap_coupling",
+                k,
+                "only for hub = \"gimballed\" (an articulated hub has one pitch_flap_coupling)",
+            ),
+            (_, None) => {}
         }
         v.in_range("rotor.precone_deg", r.precone_deg, -15.0, 15.0);
         v.in_range(

@@ -19,4 +19,5 @@ pub mod record;
 pub mod refine;
 pub mod spec;
 pub mod store;
+pub mod thrust_schedule;
 pub mod tracked;

@@ -1,0 +1,192 @@
+//! Thrust demanded along a sweep in physical units: airplane-mode level flight (drag ~ V^2 up
+//! to a torque limit, constant power above it), or a table of thrust against any grid axis.
+//!
+//! In level flight the rotor's thrust balances the aircraft's drag, `T = D ~ V^2` at constant
+//! drag coefficient. An engine with a torque limit `Q_lim` (at constant rotor speed, a power
+//! limit `P = Q_lim Omega`) reaches it at some speed `V_lim`; above that speed the rotor runs at
+//! the limit torque, so the trim targets the torque, not a thrust. NASA/TP-2004-212262 gives
+//! the XV-15's: 130,000 in lb, reached at 275 kt. The thrust at the limit, `T_lim`, is the one
+//! that makes the trimmed torque equal `Q_lim` at `V_lim`; below `V_lim` the demand is
+//! `T = T_lim (V / V_lim)^2`. The evaluator finds thrusts that meet a torque by the secant
+//! method ([`solve_for_torque`]) on the trim's period-mean torque.
+
+use serde::Serialize;
+
+/// What the trim must meet at one point besides zero first-harmonic flapping.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ThrustDemand {
+    /// A thrust (N).
+    Thrust(f64),
+    /// The thrust that makes the period-mean rotor torque this value (N m).
+    Torque(f64),
+    /// `(V / V_lim)^2` times the thrust that makes the torque `Q_lim` at `V_lim`:
+    /// `(factor, torque N m, speed m/s)`.
+    ScaledThrustAtTorque {
+        /// `(V / V_lim)^2`.
+        factor: f64,
+        /// `Q_lim` (N m).
+        torque_n_m: f64,
+        /// `V_lim` (m/s).
+        speed_m_s: f64,
+    },
+}
+
+/// A thrust schedule over the grid.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum ThrustSchedule {
+    /// Level flight with a torque limit (module documentation).
+    LevelFlight {
+        /// Torque limit `Q_lim` (N m).
+        torque_limit_n_m: f64,
+        /// Speed `V_lim` at which level flight reaches it (m/s).
+        torque_limit_speed_m_s: f64,
+    },
+    /// Level flight with a given drag law `T = T_ref (V / V_ref)^2`, optionally capped by a
+    /// torque limit above the speed where the thrust's torque would exceed it (found at each
+    /// point by trimming).
+    DragLaw {
+        /// `T_ref` (N).
+        reference_thrust_n: f64,
+        /// `V_ref` (m/s).
+        reference_speed_m_s: f64,
+    },
+    /// Linear interpolation of thrust (N) along one grid axis (clamped at the ends).
+    Table {
+        /// The grid axis it runs along (`speed_knots`, `tilt_deg`, a parameter key).
+        axis: String,
+        /// Axis values, strictly increasing.
+        points: Vec<f64>,
+        /// Thrust at those values (N).
+        thrust_n: Vec<f64>,
+    },
+}
+
+impl ThrustSchedule {
+    /// The demand at flight speed `speed_m_s`; `axis_value` is the point's value of the
+    /// table's axis (ignored by the level-flight kinds).
+    #[must_use]
+    pub fn demand(&self, speed_m_s: f64, axis_value: f64) -> ThrustDemand {
+        match self {
+            Self::LevelFlight {
+                torque_limit_n_m,
+                torque_limit_speed_m_s,
+            } => {
+                if speed_m_s >= *torque_limit_speed_m_s {
+                    ThrustDemand::Torque(*torque_limit_n_m)
+                } else {
+                    ThrustDemand::ScaledThrustAtTorque {
+                        factor: (speed_m_s / torque_limit_speed_m_s).powi(2),
+                        torque_n_m: *torque_limit_n_m,
+                        speed_m_s: *torque_limit_speed_m_s,
+                    }
+                }
+            }
+            Self::DragLaw {
+                reference_thrust_n,
+                reference_speed_m_s,
+            } => {
+                ThrustDemand::Thrust(reference_thrust_n * (speed_m_s / reference_speed_m_s).powi(2))
+            }
+            Self::Table {
+                points, thrust_n, ..
+            } => ThrustDemand::Thrust(interpolate(points, thrust_n, axis_value)),
+        }
+    }
+}
+
+/// Piecewise-linear interpolation, clamped outside `[xs[0], xs[last]]`.
+#[must_use]
+pub fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    match xs.len() {
+        0 => f64::NAN,
+        1 => ys[0],
+        n => {
+            if x <= xs[0] {
+                return ys[0];
+            }
+            if x >= xs[n - 1] {
+                return ys[n - 1];
+            }
+            let k = xs.windows(2).position(|w| x <= w[1]).unwrap_or(n - 2);
+            let t = (x - xs[k]) / (xs[k + 1] - xs[k]);
+            ys[k] + t * (ys[k + 1] - ys[k])
+        }
+    }
+}
+
+/// Thrust coefficient of a thrust: `C_T = T / (rho pi R^2 (Omega R)^2)`.
+#[must_use]
+pub fn thrust_coefficient(thrust_n: f64, density: f64, radius_m: f64, omega_rad_s: f64) -> f64 {
+    let tip = omega_rad_s * radius_m;
+    thrust_n / (density * std::f64::consts::PI * radius_m * radius_m * tip * tip)
+}
+
+/// Torque coefficient of a torque: `C_Q = Q / (rho pi R^2 (Omega R)^2 R)`.
+#[must_use]
+pub fn torque_coefficient(torque_n_m: f64, density: f64, radius_m: f64, omega_rad_s: f64) -> f64 {
+    thrust_coefficient(torque_n_m, density, radius_m, omega_rad_s) / radius_m
+}
+
+/// Failure of the torque iteration.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum TorqueSolveError<E> {
+    /// A trim inside the iteration failed.
+    #[error("{0}")]
+    Trim(E),
+    /// The secant iteration did not reach the tolerance.
+    #[error(
+        "no thrust meets the torque target {target:.6e} (C_Q) after {iterations} trims: last C_T {thrust:.6e} gives C_Q {torque:.6e}"
+    )]
+    NotConverged {
+        /// Target torque coefficient.
+        target: f64,
+        /// Last thrust coefficient tried.
+        thrust: f64,
+        /// Its torque coefficient.
+        torque: f64,
+        /// Trims done.
+        iterations: usize,
+    },
+}
+
+/// The thrust coefficient `C_T` whose trimmed torque coefficient is `target_cq`, by the secant
+/// method from `first_guess` (relative tolerance `rel_tol` on the torque). `torque_of` trims at
+/// a thrust and returns the period-mean torque coefficient (it may keep its last solution to
+/// warm-start the next). At most `max_trims` trims.
+pub fn solve_for_torque<E>(
+    target_cq: f64,
+    first_guess: f64,
+    rel_tol: f64,
+    max_trims: usize,
+    mut torque_of: impl FnMut(f64) -> Result<f64, E>,
+) -> Result<f64, TorqueSolveError<E>> {
+    let tol = rel_tol * target_cq.abs().max(f64::MIN_POSITIVE);
+    let mut t0 = first_guess;
+    let mut q0 = torque_of(t0).map_err(TorqueSolveError::Trim)?;
+    if (q0 - target_cq).abs() <= tol {
+        return Ok(t0);
+    }
+    // Second point: the torque of a propeller grows with thrust; a 10% step (or a small
+    // absolute one from zero) starts the secant.
+    let mut t1 = if t0 == 0.0 { 1e-4 } else { 1.1 * t0 };
+    let mut q1 = torque_of(t1).map_err(TorqueSolveError::Trim)?;
+    let mut trims = 2;
+    while (q1 - target_cq).abs() > tol {
+        if trims >= max_trims || q1 == q0 {
+            return Err(TorqueSolveError::NotConverged {
+                target: target_cq,
+                thrust: t1,
+                torque: q1,
+                iterations: trims,
+            });
+        }
+        let t2 = t1 + (target_cq - q1) * (t1 - t0) / (q1 - q0);
+        (t0, q0) = (t1, q1);
+        t1 = t2;
+        q1 = torque_of(t1).map_err(TorqueSolveError::Trim)?;
+        trims += 1;
+    }
+    Ok(t1)
+}
