@@ -254,11 +254,21 @@ fn xv15_tables_give_the_published_flap_inertia() {
     // The data page: "about 139 kg m^2" from the same table (the paper's Table 1: 142).
     assert!((i_b - 139.0).abs() < 1.5, "{i_b}");
     let omega = 458.0 * std::f64::consts::PI / 30.0;
-    let hinges = blade.equivalent_hinges(omega, 0.0, 0.0).unwrap();
+    let hinges = blade
+        .equivalent_hinges(omega, 0.0, 0.0, 0.0, |_| 0.0)
+        .unwrap();
     println!("XV-15 at 458 rpm: {hinges:?}");
     // A stiff-in-plane rotor: first lag bending above 1/rev, flap bending above 1/rev.
     assert!(hinges.lag_frequency_per_rev > 1.0);
     assert!(hinges.flap_frequency_per_rev > 1.0);
+    // Diagnostic: coupled modes with the airplane-mode collective outboard of the yoke
+    // (pitch bearing ASSUMED at r/R = 0.06, linear twist -41 deg).
+    for collective_deg in [0.0_f64, 30.0, 45.0, 55.0] {
+        let pitch = |x: f64| (collective_deg - 41.0 * (x / radius - 0.75)).to_radians();
+        let modes = blade.coupled_modes(omega, 0.06 * radius, pitch, 3).unwrap();
+        let per_rev: Vec<(f64, f64)> = modes.iter().map(|(w, s)| (w / omega, *s)).collect();
+        println!("theta_0.75 = {collective_deg} deg: (per rev, out-of-plane share) {per_rev:.3?}");
+    }
 }
 
 #[test]
@@ -282,4 +292,29 @@ fn table_errors_name_the_key_and_value() {
         text.contains("rotor.blade_table.lag_stiffness = 50 values"),
         "{text}"
     );
+}
+
+#[test]
+fn unpitched_coupled_blade_separates_into_flap_and_lag() {
+    let blade = BladeDistribution::uniform(0.0, 1.0, 1.0, 1.0, 30.0, 10);
+    let omega = 3.0;
+    let coupled = blade.coupled_modes(omega, 0.0, |_| 0.0, 3).unwrap();
+    let flap = first(&blade, omega, BendingPlane::Flap, BladeRoot::Clamped);
+    let lag = first(&blade, omega, BendingPlane::Lag, BladeRoot::Clamped);
+    assert!((coupled[0].0 - flap).abs() < 1e-9 * flap && coupled[0].1 > 1.0 - 1e-12);
+    // Pitched by 90 deg everywhere, flap and lag stiffness trade places: the out-of-plane mode
+    // takes the lag stiffness (w: EI_l, tension) and the in-plane the flap stiffness.
+    let pitched = blade
+        .coupled_modes(omega, 0.0, |_| std::f64::consts::FRAC_PI_2, 4)
+        .unwrap();
+    let swapped = BladeDistribution::uniform(0.0, 1.0, 1.0, 30.0, 1.0, 10);
+    let w = first(&swapped, omega, BendingPlane::Flap, BladeRoot::Clamped);
+    let v = first(&swapped, omega, BendingPlane::Lag, BladeRoot::Clamped);
+    assert!((pitched[0].0 - v).abs() < 1e-8 * v && pitched[0].1 < 1e-12);
+    assert!(
+        pitched
+            .iter()
+            .any(|(f, share)| (f - w).abs() < 1e-8 * w && *share > 1.0 - 1e-12)
+    );
+    let _ = lag;
 }

@@ -66,6 +66,16 @@ pub struct BladeTableSpec {
     /// Elements per table segment of the rotating-beam model (default 2).
     #[serde(default = "default_elements_per_segment")]
     pub elements_per_segment: usize,
+    /// Blade pitch at the collective reference station (deg) at which the structural modes
+    /// are computed (default 0): outboard of the pitch bearing the sections are pitched by
+    /// this plus the rotor's linear twist, which couples flap and lag bending
+    /// ([`BladeDistribution::coupled_modes`]). Airplane-mode collectives are 40-55 deg.
+    #[serde(default)]
+    pub structural_collective_deg: f64,
+    /// Pitch bearing station r/R (default: the first station); inboard of it (the yoke) the
+    /// sections do not pitch.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch_bearing_r_over_r: Option<f64>,
 }
 
 fn default_elements_per_segment() -> usize {
@@ -134,6 +144,15 @@ impl BladeTableSpec {
                 "the blade needs mass",
             );
         }
+        v.in_range(
+            &format!("{prefix}.structural_collective_deg"),
+            self.structural_collective_deg,
+            -90.0,
+            90.0,
+        );
+        if let Some(b) = self.pitch_bearing_r_over_r {
+            v.in_range(&format!("{prefix}.pitch_bearing_r_over_r"), b, 0.0, 1.0);
+        }
         if !(1..=50).contains(&self.elements_per_segment) {
             v.issue(
                 &format!("{prefix}.elements_per_segment"),
@@ -166,6 +185,26 @@ impl BladeTableSpec {
                 .collect(),
             elements_per_segment: self.elements_per_segment,
         }
+    }
+
+    /// The equivalent hinges of this table's blade for a rotor of radius `radius_m` at
+    /// `omega_rad_s` with linear twist `twist_deg` (root to tip) about the collective reference
+    /// station `reference_r_over_r`, hinges at `flap_hinge_m`, `lag_hinge_m`.
+    pub fn equivalent_hinges(
+        &self,
+        radius_m: f64,
+        omega_rad_s: f64,
+        twist_deg: f64,
+        reference_r_over_r: f64,
+        flap_hinge_m: f64,
+        lag_hinge_m: f64,
+    ) -> Result<EquivalentHinges, BladeError> {
+        let blade = self.to_distribution(radius_m);
+        let bearing = self.pitch_bearing_r_over_r.unwrap_or(self.r_over_r[0]) * radius_m;
+        let collective = self.structural_collective_deg;
+        blade.equivalent_hinges(omega_rad_s, flap_hinge_m, lag_hinge_m, bearing, |x| {
+            (collective + twist_deg * (x / radius_m - reference_r_over_r)).to_radians()
+        })
     }
 }
 
@@ -472,21 +511,28 @@ impl BladeDistribution {
             .collect()
     }
 
-    /// The blade's first flap and lag frequencies (per rev) as a cantilever at its root, and
-    /// the equivalent hinge springs of a rigid blade with hinges at `flap_hinge_m` and
-    /// `lag_hinge_m` (the model's offsets).
+    /// The blade's first out-of-plane (coning) and in-plane (lag) frequencies (per rev) as a
+    /// cantilever at its root, its sections pitched by `pitch_rad(x)` outboard of
+    /// `pitch_bearing_m` ([`Self::coupled_modes`]), and the equivalent hinge springs of a
+    /// rigid blade with hinges at `flap_hinge_m` and `lag_hinge_m` (the model's offsets). Of
+    /// the first two coupled modes, the one with the larger out-of-plane share is the flap
+    /// mode. With zero pitch the modes are those of [`Self::rotating_frequencies`].
     pub fn equivalent_hinges(
         &self,
         omega_rad_s: f64,
         flap_hinge_m: f64,
         lag_hinge_m: f64,
+        pitch_bearing_m: f64,
+        pitch_rad: impl Fn(f64) -> f64,
     ) -> Result<EquivalentHinges, BladeError> {
-        let flap =
-            self.rotating_frequencies(omega_rad_s, BendingPlane::Flap, BladeRoot::Clamped, 1)?;
-        let lag =
-            self.rotating_frequencies(omega_rad_s, BendingPlane::Lag, BladeRoot::Clamped, 1)?;
-        let nu_flap = flap[0] / omega_rad_s;
-        let nu_lag = lag[0] / omega_rad_s;
+        let modes = self.coupled_modes(omega_rad_s, pitch_bearing_m, pitch_rad, 2)?;
+        let (flap, lag) = if modes[0].1 >= modes[1].1 {
+            (modes[0], modes[1])
+        } else {
+            (modes[1], modes[0])
+        };
+        let nu_flap = flap.0 / omega_rad_s;
+        let nu_lag = lag.0 / omega_rad_s;
         // Flap: inertia and first moment about the flap hinge of the blade outboard of it.
         let i_f = self.flap_inertia(flap_hinge_m);
         let s_f = self.first_moment(flap_hinge_m);
@@ -495,6 +541,8 @@ impl BladeDistribution {
         Ok(EquivalentHinges {
             flap_frequency_per_rev: nu_flap,
             lag_frequency_per_rev: nu_lag,
+            flap_out_of_plane_share: flap.1,
+            lag_out_of_plane_share: lag.1,
             flap_spring_n_m_per_rad: equivalent_flap_spring(
                 nu_flap,
                 i_f,
@@ -511,6 +559,137 @@ impl BladeDistribution {
             ),
         })
     }
+    /// Coupled flap-lag modes of the rotating cantilever whose sections are pitched by
+    /// `pitch_rad(x)` outboard of the pitch bearing at `pitch_bearing_m` (unpitched inboard:
+    /// the yoke). The table's flap and lag stiffnesses are about the section's principal
+    /// axes; in rotor-plane axes (out-of-plane `w`, in-plane `v`) a section pitched by
+    /// `theta` has `EI_ww = EI_f cos^2 + EI_l sin^2`, `EI_vv = EI_f sin^2 + EI_l cos^2`,
+    /// `EI_wv = (EI_l - EI_f) sin cos`: at the high collective of airplane mode the soft flap
+    /// stiffness moves into the rotor plane. Tension stiffens both, `-Omega^2 m v^2` softens
+    /// in-plane. Returns the first `modes` as (frequency rad/s, out-of-plane share of the
+    /// kinetic energy), ascending.
+    pub fn coupled_modes(
+        &self,
+        omega_rad_s: f64,
+        pitch_bearing_m: f64,
+        pitch_rad: impl Fn(f64) -> f64,
+        modes: usize,
+    ) -> Result<Vec<(f64, f64)>, BladeError> {
+        let nseg = self.stations_m.len() - 1;
+        let per = self.elements_per_segment.max(1);
+        let n_nodes = nseg * per + 1;
+        let ndof = 4 * n_nodes;
+        let mut k_mat = DMatrix::<f64>::zeros(ndof, ndof);
+        let mut m_mat = DMatrix::<f64>::zeros(ndof, ndof);
+        let (gx, gw) = gauss_legendre_unit(4)?;
+        let om2 = omega_rad_s * omega_rad_s;
+        for seg in 0..nseg {
+            let (a, b) = (self.stations_m[seg], self.stations_m[seg + 1]);
+            let h = (b - a) / per as f64;
+            for e in 0..per {
+                let x0 = a + h * e as f64;
+                let node = seg * per + e;
+                // Element dofs: [w0, w0', w1, w1'] and [v0, v0', v1, v1'].
+                let wd = [4 * node, 4 * node + 1, 4 * node + 4, 4 * node + 5];
+                let vd = [4 * node + 2, 4 * node + 3, 4 * node + 6, 4 * node + 7];
+                for (&xg, &wg) in gx.iter().zip(&gw) {
+                    let xi = 0.5 * (xg + 1.0);
+                    let w = 0.5 * wg * h;
+                    let x = x0 + xi * h;
+                    let m = self.lerp(&self.mass_per_length_kg_m, seg, x);
+                    let ef = self.lerp(&self.flap_stiffness_n_m2, seg, x);
+                    let el = self.lerp(&self.lag_stiffness_n_m2, seg, x);
+                    let th = if x >= pitch_bearing_m {
+                        pitch_rad(x)
+                    } else {
+                        0.0
+                    };
+                    let (sn, cs) = th.sin_cos();
+                    let eww = ef * cs * cs + el * sn * sn;
+                    let evv = ef * sn * sn + el * cs * cs;
+                    let ewv = (el - ef) * sn * cs;
+                    let t = om2 * self.tension_per_omega_sq(x);
+                    let (xi2, xi3) = (xi * xi, xi * xi * xi);
+                    let n = [
+                        1.0 - 3.0 * xi2 + 2.0 * xi3,
+                        h * (xi - 2.0 * xi2 + xi3),
+                        3.0 * xi2 - 2.0 * xi3,
+                        h * (xi3 - xi2),
+                    ];
+                    let dn = [
+                        (-6.0 * xi + 6.0 * xi2) / h,
+                        1.0 - 4.0 * xi + 3.0 * xi2,
+                        (6.0 * xi - 6.0 * xi2) / h,
+                        -2.0 * xi + 3.0 * xi2,
+                    ];
+                    let ddn = [
+                        (-6.0 + 12.0 * xi) / (h * h),
+                        (-4.0 + 6.0 * xi) / h,
+                        (6.0 - 12.0 * xi) / (h * h),
+                        (-2.0 + 6.0 * xi) / h,
+                    ];
+                    for i in 0..4 {
+                        for j in 0..4 {
+                            let bb = ddn[i] * ddn[j];
+                            let tt = t * dn[i] * dn[j];
+                            let mm = m * n[i] * n[j];
+                            k_mat[(wd[i], wd[j])] += w * (eww * bb + tt);
+                            k_mat[(vd[i], vd[j])] += w * (evv * bb + tt - om2 * mm);
+                            k_mat[(wd[i], vd[j])] += w * ewv * bb;
+                            k_mat[(vd[i], wd[j])] += w * ewv * bb;
+                            m_mat[(wd[i], wd[j])] += w * mm;
+                            m_mat[(vd[i], vd[j])] += w * mm;
+                        }
+                    }
+                }
+            }
+        }
+        // Clamped root: the first node's four dofs.
+        let n = ndof - 4;
+        let k_red = k_mat.view((4, 4), (n, n)).clone_owned();
+        let m_red = m_mat.view((4, 4), (n, n)).clone_owned();
+        let length = self.tip_m() - self.stations_m[0];
+        let nst = self.stations_m.len() as f64;
+        let mean_m = self.mass_per_length_kg_m.iter().sum::<f64>() / nst;
+        let mean_ei = self.flap_stiffness_n_m2.iter().sum::<f64>() / nst;
+        let sigma = om2 + mean_ei / (mean_m.max(f64::MIN_POSITIVE) * length.powi(4));
+        let chol = nalgebra::Cholesky::new(&k_red + &m_red * sigma)
+            .ok_or(BladeError::MassNotPositiveDefinite)?;
+        let l = chol.l();
+        let y = l
+            .solve_lower_triangular(&m_red)
+            .ok_or(BladeError::MassNotPositiveDefinite)?;
+        let bmat = l
+            .solve_lower_triangular(&y.transpose())
+            .ok_or(BladeError::MassNotPositiveDefinite)?;
+        let bmat = (&bmat + bmat.transpose()) * 0.5;
+        let eig = nalgebra::SymmetricEigen::new(bmat);
+        let shapes = l
+            .transpose()
+            .solve_upper_triangular(&eig.eigenvectors)
+            .ok_or(BladeError::MassNotPositiveDefinite)?;
+        let mut out: Vec<(f64, f64)> = Vec::new();
+        for (j, mu) in eig.eigenvalues.iter().enumerate() {
+            if *mu <= 0.0 {
+                continue;
+            }
+            let omega_sq = 1.0 / mu - sigma;
+            let x = shapes.column(j);
+            let mx = &m_red * x;
+            let (mut ew, mut total) = (0.0, 0.0);
+            for i in 0..n {
+                let e = x[i] * mx[i];
+                total += e;
+                if (i % 4) < 2 {
+                    ew += e;
+                }
+            }
+            out.push((omega_sq.max(0.0).sqrt(), ew / total));
+        }
+        out.sort_by(|a, b| a.0.total_cmp(&b.0));
+        out.truncate(modes);
+        Ok(out)
+    }
 }
 
 /// The cantilevered blade's first rotating frequencies and the rigid blade's equivalent springs.
@@ -520,6 +699,10 @@ pub struct EquivalentHinges {
     pub flap_frequency_per_rev: f64,
     /// First lag bending frequency (per rev), root clamped.
     pub lag_frequency_per_rev: f64,
+    /// Out-of-plane share of the flap mode's kinetic energy (1: pure flap).
+    pub flap_out_of_plane_share: f64,
+    /// Out-of-plane share of the lag mode's kinetic energy (0: pure lag).
+    pub lag_out_of_plane_share: f64,
     /// Flap hinge spring reproducing it (N m/rad).
     pub flap_spring_n_m_per_rad: f64,
     /// Lag hinge spring reproducing it (N m/rad).
