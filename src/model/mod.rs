@@ -6,6 +6,7 @@
 pub mod aircraft;
 pub mod airfoil;
 pub mod blade;
+pub mod dense;
 pub mod gimbal;
 pub mod inflow;
 pub mod input;
