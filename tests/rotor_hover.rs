@@ -94,7 +94,7 @@ fn dual_jacobian_matches_central_differences_in_forward_flight() {
     );
     let mut spec = spec;
     spec.dofs.lag = true;
-    spec.rotor.lag_spring_n_m_per_rad = 2.0e4;
+    spec.rotor.lag_spring_n_m_per_rad = Some(2.0e4);
     let model = Model::new(&spec, std::path::Path::new(".")).unwrap();
     let cond = FlightCondition {
         uniform_inflow: 0.04,

@@ -67,12 +67,13 @@ pub struct RotorSpec {
     /// Lag hinge offset as a fraction of R (>= flap hinge offset).
     #[serde(default)]
     pub lag_hinge_offset: f64,
-    /// Flap hinge spring (N m/rad).
-    #[serde(default)]
-    pub flap_spring_n_m_per_rad: f64,
-    /// Lag hinge spring (N m/rad).
-    #[serde(default)]
-    pub lag_spring_n_m_per_rad: f64,
+    /// Flap hinge spring (N m/rad); a gimballed hub's coning (blade bending) spring. Default:
+    /// the blade table's equivalent spring, or 0 without a table.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flap_spring_n_m_per_rad: Option<f64>,
+    /// Lag hinge spring (N m/rad). Default: the blade table's equivalent spring, or 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lag_spring_n_m_per_rad: Option<f64>,
     /// Lag damper (N m s/rad).
     #[serde(default)]
     pub lag_damper_n_m_s_per_rad: f64,
@@ -360,8 +361,12 @@ impl AircraftSpec {
                 format!("must be >= rotor.lag_hinge_offset = {}", r.lag_hinge_offset),
             );
         }
-        v.non_negative("rotor.flap_spring_n_m_per_rad", r.flap_spring_n_m_per_rad);
-        v.non_negative("rotor.lag_spring_n_m_per_rad", r.lag_spring_n_m_per_rad);
+        if let Some(k) = r.flap_spring_n_m_per_rad {
+            v.non_negative("rotor.flap_spring_n_m_per_rad", k);
+        }
+        if let Some(k) = r.lag_spring_n_m_per_rad {
+            v.non_negative("rotor.lag_spring_n_m_per_rad", k);
+        }
         v.non_negative("rotor.lag_damper_n_m_s_per_rad", r.lag_damper_n_m_s_per_rad);
         match (r.flap_inertia_kg_m2, r.mass_per_length_kg_m, &r.blade_table) {
             (Some(i), None, None) => v.positive("rotor.flap_inertia_kg_m2", i),

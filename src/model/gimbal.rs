@@ -57,6 +57,17 @@ pub enum MultiBladeKind {
     Differential,
 }
 
+impl From<crate::stability::mbc::MbcHarmonic> for MultiBladeKind {
+    fn from(h: crate::stability::mbc::MbcHarmonic) -> Self {
+        use crate::stability::mbc::MbcHarmonic;
+        match h {
+            MbcHarmonic::Collective => Self::Collective,
+            MbcHarmonic::Cos(n) | MbcHarmonic::Sin(n) => Self::Cyclic(n),
+            MbcHarmonic::Differential => Self::Differential,
+        }
+    }
+}
+
 /// Per-blade flap spring and pitch-flap coupling of each multi-blade coordinate.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HubFlapProperties {

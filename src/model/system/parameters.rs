@@ -4,6 +4,8 @@
 use super::Model;
 use crate::model::aircraft::{AircraftSpec, InflowModelKind};
 use crate::model::airfoil::Airfoil;
+use crate::model::blade::EquivalentHinges;
+use crate::model::gimbal::{HubFlapProperties, HubKind};
 use crate::model::inflow::{InflowModel, PetersHe};
 use crate::model::input::{InputError, InputIssue};
 use crate::model::layout::{Coordinate, CoordinateId, StateLayout};
@@ -40,8 +42,15 @@ pub struct RotorModel {
     pub lag_damper: f64,
     /// Precone (rad).
     pub precone_rad: f64,
-    /// Pitch-flap coupling K_p.
+    /// Pitch-flap coupling K_p (of an articulated hub; a gimballed hub's per coordinate is in
+    /// `hub`).
     pub pitch_flap: f64,
+    /// Per multi-blade coordinate: the per-blade flap spring and pitch-flap coupling (a
+    /// gimballed hub's cyclic coordinates differ from coning; `model::gimbal`).
+    pub hub: HubFlapProperties,
+    /// The blade table's rotating modes and equivalent hinge springs, when the blade is given
+    /// as tables (`model::blade`).
+    pub blade_hinges: Option<EquivalentHinges>,
     /// Pitch-lag coupling.
     pub pitch_lag: f64,
     /// Blade mass moments about the lag hinge: int m ds, int m s ds, int m s^2 ds.
@@ -123,15 +132,68 @@ impl Model {
         let flap_hinge_m = r.flap_hinge_offset * radius;
         let blade_length = radius - lag_hinge_m;
         let hinge_gap = lag_hinge_m - flap_hinge_m;
-        let mass_per_length = match (r.mass_per_length_kg_m, r.flap_inertia_kg_m2) {
-            (Some(m), _) => m,
-            (None, Some(i)) => 3.0 * i / ((blade_length + hinge_gap).powi(3) - hinge_gap.powi(3)),
-            (None, None) => 0.0,
+        let (mass_moments, flap_inertia, blade_hinges) = if let Some(table) = &r.blade_table {
+            // Mass moments about the lag hinge by quadrature of the table; the flap inertia
+            // adds the hinge gap; the springs from the rotating beam's coupled modes.
+            let blade = table.to_distribution(radius);
+            let m = blade.mass_moments_about(lag_hinge_m);
+            let i = m[2] + 2.0 * hinge_gap * m[1] + hinge_gap * hinge_gap * m[0];
+            let hinges = table
+                .equivalent_hinges(
+                    radius,
+                    r.rotor_speed_rad_s,
+                    r.twist_deg,
+                    r.collective_reference_station,
+                    flap_hinge_m,
+                    lag_hinge_m,
+                )
+                .map_err(|e| {
+                    InputError::single(InputIssue::new(
+                        "<aircraft>",
+                        "rotor.blade_table",
+                        "",
+                        format!("cannot compute the blade's rotating modes: {e}"),
+                    ))
+                })?;
+            (m, i, Some(hinges))
+        } else {
+            let mass_per_length = match (r.mass_per_length_kg_m, r.flap_inertia_kg_m2) {
+                (Some(m), _) => m,
+                (None, Some(i)) => {
+                    3.0 * i / ((blade_length + hinge_gap).powi(3) - hinge_gap.powi(3))
+                }
+                (None, None) => 0.0,
+            };
+            let s0 = mass_per_length * blade_length;
+            let s1 = mass_per_length * blade_length.powi(2) / 2.0;
+            let s2 = mass_per_length * blade_length.powi(3) / 3.0;
+            let i = s2 + 2.0 * hinge_gap * s1 + hinge_gap * hinge_gap * s0;
+            ([s0, s1, s2], i, None)
         };
-        let s0 = mass_per_length * blade_length;
-        let s1 = mass_per_length * blade_length.powi(2) / 2.0;
-        let s2 = mass_per_length * blade_length.powi(3) / 3.0;
-        let flap_inertia = s2 + 2.0 * hinge_gap * s1 + hinge_gap * hinge_gap * s0;
+        let [s0, s1, s2] = mass_moments;
+        // Explicit springs win; otherwise the blade table's equivalent springs; otherwise 0.
+        let flap_spring = r
+            .flap_spring_n_m_per_rad
+            .or(blade_hinges.map(|h| h.flap_spring_n_m_per_rad))
+            .unwrap_or(0.0);
+        let lag_spring = r
+            .lag_spring_n_m_per_rad
+            .or(blade_hinges.map(|h| h.lag_spring_n_m_per_rad))
+            .unwrap_or(0.0);
+        let hub = match r.hub {
+            HubKind::Articulated => {
+                HubFlapProperties::articulated(r.blades, flap_spring, r.pitch_flap_coupling)
+            }
+            HubKind::Gimballed => HubFlapProperties {
+                blades: r.blades,
+                bending_spring_n_m_per_rad: flap_spring,
+                gimbal_spring_n_m_per_rad: r.gimbal_spring_n_m_per_rad,
+                bending_pitch_flap: r
+                    .coning_pitch_flap_coupling
+                    .unwrap_or(r.pitch_flap_coupling),
+                gimbal_pitch_flap: r.pitch_flap_coupling,
+            },
+        };
         let airfoil = r.airfoil.load(base_dir)?;
         let lift_slope = small_angle_lift_slope(&airfoil);
         let (stations, weights) =
@@ -154,11 +216,13 @@ impl Model {
             collective_station: r.collective_reference_station,
             flap_hinge_m,
             lag_hinge_m,
-            flap_spring: r.flap_spring_n_m_per_rad,
-            lag_spring: r.lag_spring_n_m_per_rad,
+            flap_spring,
+            lag_spring,
             lag_damper: r.lag_damper_n_m_s_per_rad,
             precone_rad: r.precone_deg.to_radians(),
             pitch_flap: r.pitch_flap_coupling,
+            hub,
+            blade_hinges,
             pitch_lag: r.pitch_lag_coupling,
             mass_moments: [s0, s1, s2],
             flap_inertia,

@@ -94,9 +94,12 @@ pub(super) fn add_blade_loads<T: Real>(
         controls.collective + controls.cyclic_cos * cos_psi + controls.cyclic_sin * sin_psi;
     let theta_rate_controls =
         (controls.cyclic_sin * cos_psi - controls.cyclic_cos * sin_psi) * omega;
-    let theta_couplings = -(beta[0] * rot.pitch_flap) - xi[0] * rot.pitch_lag;
-    let theta_rate_couplings =
-        -(beta[1] * (rot.pitch_flap * omega)) - xi[1] * (rot.pitch_lag * omega);
+    // Per multi-blade coordinate: the flap spring moment and the pitch-flap coupling (equal
+    // for every coordinate of an articulated hub; a gimbal's cyclic coordinates differ).
+    let (spring_moment, pitch_from_flap, pitch_rate_from_flap) =
+        flap_spring_and_coupling(model, layout.flap, blade, inputs);
+    let theta_couplings = -pitch_from_flap - xi[0] * rot.pitch_lag;
+    let theta_rate_couplings = -(pitch_rate_from_flap * omega) - xi[1] * (rot.pitch_lag * omega);
     let mut blade_aero_force = Vec3::<T>::zero();
     let mut blade_aero_moment = Vec3::<T>::zero();
     for (k, (&r, &wgt)) in rot.stations.iter().zip(&rot.weights).enumerate() {
@@ -151,7 +154,7 @@ pub(super) fn add_blade_loads<T: Real>(
         - (xi[0] * rot.lag_spring + xi[1] * (rot.lag_damper * omega));
     let moment_flap = moment_lag + (lag_origin.position - flap_origin.position).cross(force);
     let q_flap = -(flap_origin.orientation.col(1).dot(moment_flap))
-        - (beta[0] - rot.precone_rad) * rot.flap_spring;
+        - (spring_moment - rot.hub.bending_spring_n_m_per_rad * rot.precone_rad);
     for c in 0..fcount {
         let (b, _, _) = model.basis.basis_with_derivatives(c, blade, psi);
         gen_force[fstart + c] += q_flap * (b * model.basis.projection_weight(c));
@@ -188,6 +191,31 @@ fn blade_motion<T: Real>(
         angle[2] += acc[k] * b + v[k] * (2.0 * db) + q[k] * ddb;
     }
     angle
+}
+
+/// Blade `blade`'s flap spring moment `sum_c K_c beta_c T_c(psi_i)` (N m, before the
+/// precone's preload), its pitch change from flap `sum_c K_pc beta_c T_c` and that change's
+/// psi-rate, with the per-blade spring `K_c` and coupling `K_pc` of each coordinate's kind
+/// ([`crate::model::gimbal::HubFlapProperties`]).
+fn flap_spring_and_coupling<T: Real>(
+    model: &Model,
+    (start, count): (usize, usize),
+    blade: usize,
+    inputs: &BladeInputs<'_, T>,
+) -> (T, T, T) {
+    let (q, v, psi) = (inputs.q, inputs.v, inputs.psi);
+    let hub = &model.rotor.hub;
+    let (mut spring, mut pitch, mut pitch_rate) = (T::zero(), T::zero(), T::zero());
+    for c in 0..count {
+        let (b, db, _) = model.basis.basis_with_derivatives(c, blade, psi);
+        let kind = crate::model::gimbal::MultiBladeKind::from(model.basis.coordinate(c));
+        let k = start + c;
+        let kp = hub.pitch_flap(kind);
+        spring += q[k] * (b * hub.per_blade_spring(kind));
+        pitch += q[k] * (b * kp);
+        pitch_rate += (v[k] * b + q[k] * db) * kp;
+    }
+    (spring, pitch, pitch_rate)
 }
 
 /// One blade section: its frame, span position and pitch.
