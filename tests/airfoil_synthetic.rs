@@ -13,10 +13,16 @@ use tiltsweep::model::scalar::{Dual, Real};
 
 /// Every shipped synthetic table: file name in `assets/airfoils/` and its parameters.
 fn shipped() -> Vec<(&'static str, SyntheticAirfoil)> {
-    vec![(
-        "synthetic_thin12.c81",
-        SyntheticAirfoil::thin_symmetric_12(),
-    )]
+    vec![
+        (
+            "synthetic_thin12.c81",
+            SyntheticAirfoil::thin_symmetric_12(),
+        ),
+        (
+            "synthetic_thin12_incompressible.c81",
+            SyntheticAirfoil::thin_symmetric_12_incompressible(),
+        ),
+    ]
 }
 
 fn assets_dir() -> PathBuf {

@@ -72,6 +72,13 @@ pub struct BladeTableSpec {
     /// ([`BladeDistribution::coupled_modes`]). Airplane-mode collectives are 40-55 deg.
     #[serde(default)]
     pub structural_collective_deg: f64,
+    /// Factor on the flap (flapwise) stiffness of every station (default 1): a study knob, e.g.
+    /// a nearly rigid blade for a build-up.
+    #[serde(default = "default_scale")]
+    pub flap_stiffness_scale: f64,
+    /// Factor on the lag (chordwise) stiffness of every station (default 1).
+    #[serde(default = "default_scale")]
+    pub lag_stiffness_scale: f64,
     /// Pitch bearing station r/R (default: the first station); inboard of it (the yoke) the
     /// sections do not pitch.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -80,6 +87,10 @@ pub struct BladeTableSpec {
 
 fn default_elements_per_segment() -> usize {
     2
+}
+
+fn default_scale() -> f64 {
+    1.0
 }
 
 impl BladeTableSpec {
@@ -150,6 +161,18 @@ impl BladeTableSpec {
             -90.0,
             90.0,
         );
+        v.in_range(
+            &format!("{prefix}.flap_stiffness_scale"),
+            self.flap_stiffness_scale,
+            1e-3,
+            1e3,
+        );
+        v.in_range(
+            &format!("{prefix}.lag_stiffness_scale"),
+            self.lag_stiffness_scale,
+            1e-3,
+            1e3,
+        );
         if let Some(b) = self.pitch_bearing_r_over_r {
             v.in_range(&format!("{prefix}.pitch_bearing_r_over_r"), b, 0.0, 1.0);
         }
@@ -176,12 +199,12 @@ impl BladeTableSpec {
             flap_stiffness_n_m2: self
                 .flap_stiffness
                 .iter()
-                .map(|e| e * u.bending_stiffness())
+                .map(|e| e * u.bending_stiffness() * self.flap_stiffness_scale)
                 .collect(),
             lag_stiffness_n_m2: self
                 .lag_stiffness
                 .iter()
-                .map(|e| e * u.bending_stiffness())
+                .map(|e| e * u.bending_stiffness() * self.lag_stiffness_scale)
                 .collect(),
             elements_per_segment: self.elements_per_segment,
         }

@@ -102,6 +102,21 @@ impl SyntheticAirfoil {
         }
     }
 
+    /// The same section without Mach dependence, for studies that isolate compressibility:
+    /// Prandtl-Glauert off (limit Mach 0), stall angle independent of Mach, Korn factor 1.0
+    /// (drag rise only above helical Mach 0.77 at zero lift). All else as
+    /// [`Self::thin_symmetric_12`].
+    #[must_use]
+    pub fn thin_symmetric_12_incompressible() -> Self {
+        Self {
+            name: "SYNTHETIC THIN 12% NO MACH".to_string(),
+            korn_factor: 1.0,
+            compressibility_mach_limit: 0.0,
+            stall_alpha_per_mach_deg: 0.0,
+            ..Self::thin_symmetric_12()
+        }
+    }
+
     /// Checks every parameter; messages name the parameter as key.
     pub fn validate(&self) -> Result<(), InputError> {
         let mut v = Validator::new("<synthetic airfoil>");
