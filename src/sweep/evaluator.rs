@@ -35,12 +35,19 @@ pub struct EvaluatorScratch {
 }
 
 impl<'a> ModelEvaluator<'a> {
-    /// An evaluator for `spec`; relative files of the aircraft resolve against `base_dir`.
+    /// An evaluator for `spec`; relative files of the aircraft (airfoil tables) resolve
+    /// against the aircraft file's directory, as in the aircraft file itself, or against
+    /// `base_dir` (the sweep file's) for an inline aircraft.
     #[must_use]
     pub fn new(spec: &'a SweepSpec, base_dir: &Path) -> Self {
+        let base_dir = spec
+            .aircraft_file
+            .as_ref()
+            .and_then(|f| f.parent())
+            .map_or_else(|| base_dir.to_path_buf(), Path::to_path_buf);
         Self {
             spec,
-            base_dir: base_dir.to_path_buf(),
+            base_dir,
             models: Mutex::new(HashMap::new()),
         }
     }
@@ -138,11 +145,6 @@ impl PointEvaluator for ModelEvaluator<'_> {
         let omega = model.rotor.omega_rad_s;
         let cond =
             FlightCondition::steady(point.tilt_deg, point.speed.advance_ratio(omega, radius));
-        let target = self.spec.trim.target_at(point.tilt_deg);
-        let target_ct = match target.quantity {
-            ThrustQuantity::ThrustCoefficient => target.value,
-            ThrustQuantity::ThrustOverSolidity => target.value * model.spec.solidity(),
-        };
         let mut settings = PointSettings::for_model(&model);
         if let Some(steps) = self.spec.run.integrator_steps {
             settings.steps = steps;
@@ -156,6 +158,37 @@ impl PointEvaluator for ModelEvaluator<'_> {
                 model.period(),
             )
         });
+        // The trim target: a thrust coefficient from the schedule, or a physical thrust
+        // demand (level flight with a torque limit, a thrust table) resolved by trimming.
+        let (target_ct, searched) = match &self.spec.trim.thrust {
+            None => {
+                let target = self.spec.trim.target_at(point.tilt_deg);
+                let ct = match target.quantity {
+                    ThrustQuantity::ThrustCoefficient => target.value,
+                    ThrustQuantity::ThrustOverSolidity => target.value * model.spec.solidity(),
+                };
+                (ct, None)
+            }
+            Some(schedule) => {
+                let speed_m_s = cond.speed_ratio * omega * radius;
+                let axis_value = match schedule {
+                    crate::sweep::thrust_schedule::ThrustSchedule::Table { axis, .. } => {
+                        point.coords().get(axis).copied().unwrap_or(f64::NAN)
+                    }
+                    _ => 0.0,
+                };
+                let demand = schedule.demand(speed_m_s, axis_value);
+                crate::sweep::thrust_schedule::resolve_thrust_coefficient(
+                    &model,
+                    &cond,
+                    demand,
+                    &settings.trim,
+                    warm.as_ref(),
+                )
+                .map_err(|e| PointFailure::new("trim", e))?
+            }
+        };
+        let warm = searched.or(warm);
         let ws = scratch
             .workspaces
             .entry(model.n_states())

@@ -85,6 +85,8 @@ struct RawCase {
 struct RawTrim {
     thrust_coefficient: Option<toml::Value>,
     thrust_over_solidity: Option<toml::Value>,
+    thrust_n: Option<toml::Value>,
+    level_flight: Option<toml::Value>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -144,6 +146,10 @@ pub struct TrimSpec {
     pub quantity: ThrustQuantity,
     /// Its value over the grid.
     pub schedule: TrimSchedule,
+    /// A thrust in physical units instead (`thrust_n` or `level_flight`): when present it is
+    /// the target and `quantity`, `schedule` are unused.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub thrust: Option<super::thrust_schedule::ThrustSchedule>,
 }
 
 /// The trim target at one point (besides zero first-harmonic flapping).
@@ -789,7 +795,38 @@ impl SweepSpec {
         }
 
         // Trim.
+        let axis_names_for_trim: Vec<String> = grid.axes.iter().map(|a| a.name.clone()).collect();
+        let physical = match (&raw.trim.thrust_n, &raw.trim.level_flight) {
+            (None, None) => None,
+            (Some(x), None) => super::thrust_schedule::parse_thrust_n(
+                &mut v,
+                "trim.thrust_n",
+                x,
+                &axis_names_for_trim,
+            ),
+            (None, Some(x)) => {
+                super::thrust_schedule::parse_level_flight(&mut v, "trim.level_flight", x)
+            }
+            (Some(_), Some(_)) => {
+                v.issue("trim", "", "give thrust_n or level_flight, not both");
+                None
+            }
+        };
+        if physical.is_some()
+            && (raw.trim.thrust_coefficient.is_some() || raw.trim.thrust_over_solidity.is_some())
+        {
+            v.issue(
+                "trim",
+                "",
+                "give one target: thrust_coefficient, thrust_over_solidity, thrust_n or level_flight",
+            );
+        }
         let trim = match (&raw.trim.thrust_coefficient, &raw.trim.thrust_over_solidity) {
+            (None, None) if physical.is_some() => Some((
+                ThrustQuantity::ThrustCoefficient,
+                TrimSchedule::Fixed(f64::NAN),
+                "trim.thrust_n",
+            )),
             (Some(x), None) => parse_target(&mut v, "trim.thrust_coefficient", x).map(|s| {
                 (
                     ThrustQuantity::ThrustCoefficient,
@@ -808,7 +845,7 @@ impl SweepSpec {
                 v.issue(
                     "trim",
                     "",
-                    "give exactly one of thrust_coefficient or thrust_over_solidity",
+                    "give exactly one of thrust_coefficient, thrust_over_solidity, thrust_n or level_flight",
                 );
                 None
             }
@@ -830,7 +867,11 @@ impl SweepSpec {
                     }
                 }
             }
-            TrimSpec { quantity, schedule }
+            TrimSpec {
+                quantity,
+                schedule,
+                thrust: physical.clone(),
+            }
         });
 
         // Charts.

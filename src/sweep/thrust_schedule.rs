@@ -190,3 +190,236 @@ pub fn solve_for_torque<E>(
     }
     Ok(t1)
 }
+
+/// Period-mean torque coefficient of a trim solution.
+#[must_use]
+pub fn mean_torque_coefficient(sol: &crate::analysis::trim::TrimSolution) -> f64 {
+    sol.outputs.iter().map(|o| o.torque_coefficient).sum::<f64>() / sol.outputs.len() as f64
+}
+
+/// The trim's period-mean C_T that meets `demand` at `cond`, and the last trim solution of the
+/// search (a warm start for the point's own trim), if a search was needed.
+///
+/// A thrust is converted to `C_T` with the model's density, radius and rotor speed. A torque
+/// is met by [`solve_for_torque`] on trims at `cond` (relative tolerance 1e-7, at most 12
+/// trims), started from the propeller estimate `T = 0.8 Q Omega / V`. A thrust scaled from a
+/// torque limit first meets the torque at the limit speed (same tilt), then scales its `C_T`.
+pub fn resolve_thrust_coefficient(
+    model: &crate::model::system::Model,
+    cond: &crate::model::system::FlightCondition,
+    demand: ThrustDemand,
+    settings: &crate::analysis::trim::TrimSettings,
+    warm: Option<&crate::analysis::trim::TrimSolution>,
+) -> Result<(f64, Option<crate::analysis::trim::TrimSolution>), String> {
+    let (rho, radius, omega) = (model.density, model.rotor.radius_m, model.rotor.omega_rad_s);
+    let tip_speed = omega * radius;
+    let meet_torque = |cond: &crate::model::system::FlightCondition,
+                       torque_n_m: f64,
+                       warm: Option<&crate::analysis::trim::TrimSolution>|
+     -> Result<(f64, crate::analysis::trim::TrimSolution), String> {
+        let target_cq = torque_coefficient(torque_n_m, rho, radius, omega);
+        let speed = (cond.speed_ratio * tip_speed).max(1.0);
+        let guess = thrust_coefficient(0.8 * torque_n_m * omega / speed, rho, radius, omega);
+        let mut last = warm.cloned();
+        let mut cache = crate::analysis::trim::TrimCache::default();
+        let ct = solve_for_torque(target_cq, guess, 1e-7, 12, |ct| {
+            let sol = crate::analysis::trim::trim_with_cache(
+                model,
+                cond,
+                ct,
+                settings,
+                last.as_ref(),
+                &mut cache,
+            )
+            .map_err(|e| e.to_string())?;
+            let cq = mean_torque_coefficient(&sol);
+            last = Some(sol);
+            Ok::<f64, String>(cq)
+        })
+        .map_err(|e| format!("torque target {torque_n_m:.1} N m: {e}"))?;
+        let sol = last.ok_or_else(|| "torque search made no trim".to_string())?;
+        Ok((ct, sol))
+    };
+    match demand {
+        ThrustDemand::Thrust(t) => Ok((thrust_coefficient(t, rho, radius, omega), None)),
+        ThrustDemand::Torque(q) => {
+            let (ct, sol) = meet_torque(cond, q, warm)?;
+            Ok((ct, Some(sol)))
+        }
+        ThrustDemand::ScaledThrustAtTorque {
+            factor,
+            torque_n_m,
+            speed_m_s,
+        } => {
+            let mut at_limit = *cond;
+            at_limit.speed_ratio = speed_m_s / tip_speed;
+            let (ct, _) = meet_torque(&at_limit, torque_n_m, None)?;
+            Ok((factor * ct, None))
+        }
+    }
+}
+
+fn number(x: &toml::Value) -> Option<f64> {
+    x.as_float().or_else(|| x.as_integer().map(|i| i as f64))
+}
+
+fn show(x: &toml::Value) -> String {
+    x.to_string()
+}
+
+/// Knots to m/s (1 kt = 1852 / 3600 m/s).
+pub const M_S_PER_KNOT: f64 = 1852.0 / 3600.0;
+
+/// Parses `trim.thrust_n`: a number (N, everywhere) or `{ <axis> = [...], values = [...] }`
+/// along one of the grid's `axes`.
+pub fn parse_thrust_n(
+    v: &mut crate::model::input::Validator,
+    key: &str,
+    value: &toml::Value,
+    axes: &[String],
+) -> Option<ThrustSchedule> {
+    if let Some(x) = number(value) {
+        v.positive(key, x);
+        return Some(ThrustSchedule::Table {
+            axis: axes.first().cloned().unwrap_or_default(),
+            points: vec![0.0],
+            thrust_n: vec![x],
+        });
+    }
+    let Some(table) = value.as_table() else {
+        v.issue(
+            key,
+            show(value),
+            "must be a number (N) or { <grid axis> = [...], values = [...] }",
+        );
+        return None;
+    };
+    let axis: Vec<&String> = table.keys().filter(|k| k.as_str() != "values").collect();
+    let [axis] = axis.as_slice() else {
+        v.issue(
+            key,
+            show(value),
+            format!(
+                "needs `values` and exactly one grid axis ({})",
+                axes.join(", ")
+            ),
+        );
+        return None;
+    };
+    if !axes.iter().any(|a| a == *axis) {
+        v.issue(
+            &format!("{key}.{axis}"),
+            show(&table[axis.as_str()]),
+            format!("not an axis of the grid ({})", axes.join(", ")),
+        );
+        return None;
+    }
+    let list = |name: &str, v: &mut crate::model::input::Validator| -> Vec<f64> {
+        let Some(items) = table.get(name).and_then(toml::Value::as_array) else {
+            v.issue(&format!("{key}.{name}"), "", "missing: an array of numbers");
+            return Vec::new();
+        };
+        items
+            .iter()
+            .enumerate()
+            .filter_map(|(i, x)| {
+                let n = number(x);
+                if n.is_none() {
+                    v.issue(&format!("{key}.{name}[{i}]"), show(x), "must be a number");
+                }
+                n
+            })
+            .collect()
+    };
+    let points = list(axis, v);
+    let thrust_n = list("values", v);
+    if points.len() != thrust_n.len() || points.is_empty() {
+        v.issue(
+            &format!("{key}.values"),
+            format!("{thrust_n:?}"),
+            format!("needs one value per point of {axis} ({} points)", points.len()),
+        );
+        return None;
+    }
+    if !points.windows(2).all(|w| w[1] > w[0]) {
+        v.issue(
+            &format!("{key}.{axis}"),
+            format!("{points:?}"),
+            "must increase strictly",
+        );
+        return None;
+    }
+    for (i, t) in thrust_n.iter().enumerate() {
+        v.finite(&format!("{key}.values[{i}]"), *t);
+    }
+    Some(ThrustSchedule::Table {
+        axis: (*axis).clone(),
+        points,
+        thrust_n,
+    })
+}
+
+/// Parses `trim.level_flight = { torque_limit_n_m = Q, torque_limit_speed_knots = V }` (or
+/// `torque_limit_speed_m_s`).
+pub fn parse_level_flight(
+    v: &mut crate::model::input::Validator,
+    key: &str,
+    value: &toml::Value,
+) -> Option<ThrustSchedule> {
+    let Some(table) = value.as_table() else {
+        v.issue(
+            key,
+            show(value),
+            "must be { torque_limit_n_m = ..., torque_limit_speed_knots = ... }",
+        );
+        return None;
+    };
+    for k in table.keys() {
+        if !["torque_limit_n_m", "torque_limit_speed_knots", "torque_limit_speed_m_s"]
+            .contains(&k.as_str())
+        {
+            v.issue(
+                &format!("{key}.{k}"),
+                show(&table[k]),
+                "unknown key; expected torque_limit_n_m and torque_limit_speed_knots or torque_limit_speed_m_s",
+            );
+        }
+    }
+    let get = |k: &str| table.get(k).map(|x| (number(x), show(x)));
+    let torque = match get("torque_limit_n_m") {
+        Some((Some(q), _)) => {
+            v.positive(&format!("{key}.torque_limit_n_m"), q);
+            q
+        }
+        Some((None, text)) => {
+            v.issue(&format!("{key}.torque_limit_n_m"), text, "must be a number");
+            return None;
+        }
+        None => {
+            v.issue(&format!("{key}.torque_limit_n_m"), "", "missing");
+            return None;
+        }
+    };
+    let speed = match (get("torque_limit_speed_knots"), get("torque_limit_speed_m_s")) {
+        (Some((Some(s), _)), None) => {
+            v.positive(&format!("{key}.torque_limit_speed_knots"), s);
+            s * M_S_PER_KNOT
+        }
+        (None, Some((Some(s), _))) => {
+            v.positive(&format!("{key}.torque_limit_speed_m_s"), s);
+            s
+        }
+        _ => {
+            v.issue(
+                key,
+                show(value),
+                "give one number: torque_limit_speed_knots or torque_limit_speed_m_s",
+            );
+            return None;
+        }
+    };
+    Some(ThrustSchedule::LevelFlight {
+        torque_limit_n_m: torque,
+        torque_limit_speed_m_s: speed,
+    })
+}
