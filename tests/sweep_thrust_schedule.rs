@@ -77,3 +77,24 @@ fn secant_meets_the_torque_of_closed_form_curves() {
     let e = solve_for_torque(1.0, 0.01, 1e-9, 6, |_| Ok::<f64, String>(0.5)).unwrap_err();
     assert!(e.to_string().contains("no thrust meets the torque"), "{e}");
 }
+
+/// The torque the trim meets is the shaft torque that drives the rotor: positive when the rotor
+/// absorbs power (a propeller in level flight), negative when it windmills.
+#[test]
+fn shaft_torque_is_positive_for_a_thrusting_propeller() {
+    use tiltsweep::analysis::trim::{TrimSettings, trim};
+    use tiltsweep::model::aircraft::AircraftSpec;
+    use tiltsweep::model::system::{FlightCondition, Model};
+    use tiltsweep::sweep::thrust_schedule::mean_torque_coefficient;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/aircraft/xv15_thick_antisymmetric.toml");
+    let (spec, base) = AircraftSpec::load(&path).unwrap();
+    let model = Model::new(&spec, &base).unwrap();
+    let settings = TrimSettings::from_model(&model);
+    let cond = FlightCondition::steady(90.0, 0.8);
+    let up = trim(&model, &cond, 0.002, &settings, None).unwrap();
+    let down = trim(&model, &cond, -0.002, &settings, None).unwrap();
+    let (q_up, q_down) = (mean_torque_coefficient(&up), mean_torque_coefficient(&down));
+    println!("C_Q at C_T = +0.002: {q_up:.3e}, at -0.002: {q_down:.3e}");
+    assert!(q_up > 0.0 && q_down < q_up, "{q_up} {q_down}");
+}

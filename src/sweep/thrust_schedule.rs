@@ -191,10 +191,13 @@ pub fn solve_for_torque<E>(
     Ok(t1)
 }
 
-/// Period-mean torque coefficient of a trim solution.
+/// Period-mean shaft torque coefficient of a trim solution: the torque the shaft supplies,
+/// positive when the rotor absorbs power. The residual's `torque_coefficient` is the
+/// aerodynamic moment about the shaft axis along the rotation, negative for a propeller
+/// (tested), so this is its negative.
 #[must_use]
 pub fn mean_torque_coefficient(sol: &crate::analysis::trim::TrimSolution) -> f64 {
-    sol.outputs.iter().map(|o| o.torque_coefficient).sum::<f64>() / sol.outputs.len() as f64
+    -sol.outputs.iter().map(|o| o.torque_coefficient).sum::<f64>() / sol.outputs.len() as f64
 }
 
 /// The trim's period-mean C_T that meets `demand` at `cond`, and the last trim solution of the

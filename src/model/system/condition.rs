@@ -85,7 +85,8 @@ pub struct RotorOutputs<T> {
     pub h_force_coefficient: T,
     /// In-plane aerodynamic force coefficient along shaft y (side force).
     pub y_force_coefficient: T,
-    /// Aerodynamic torque coefficient C_Q (opposing rotation positive).
+    /// Aerodynamic moment coefficient about the shaft axis, positive along the rotation: negative
+    /// when the rotor absorbs power (the shaft torque is its negative).
     pub torque_coefficient: T,
     /// Aerodynamic hub roll moment coefficient (about shaft x).
     pub roll_moment_coefficient: T,
