@@ -7,21 +7,24 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-pub use crate::analysis::modes::ModeReport as ModeRecord;
+use crate::analysis::trim::TrimSolution;
+use crate::model::system::Model;
+
+pub use crate::analysis::modes::ModeReport;
 
 /// The trim solution at one grid point.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrimRecord {
     /// Collective pitch theta_0 in degrees.
     pub collective_deg: f64,
-    /// Lateral (cosine) cyclic pitch theta_1c in degrees.
+    /// Lateral (cosine) cyclic pitch theta_1c in degrees (psi = 0 aft, Johnson's convention).
     pub cyclic_cos_deg: f64,
     /// Longitudinal (sine) cyclic pitch theta_1s in degrees.
     pub cyclic_sin_deg: f64,
     /// Thrust coefficient C_T reached.
     pub thrust_coefficient: f64,
-    /// Mean flap (coning) angle beta_0 in degrees.
-    pub flap_coning_deg: f64,
+    /// Coning: the mean flap angle beta_0 in degrees.
+    pub coning_deg: f64,
     /// Mean induced inflow ratio lambda_0.
     pub inflow_mean: f64,
     /// Iterations the trim solver used.
@@ -33,6 +36,28 @@ pub struct TrimRecord {
     pub extras: BTreeMap<String, f64>,
 }
 
+impl TrimRecord {
+    /// The record of a trim solution of `model` (degrees, period means), without extras.
+    #[must_use]
+    pub fn of_solution(model: &Model, t: &TrimSolution) -> Self {
+        let coning_deg = model
+            .layout
+            .find("beta_0")
+            .map_or(0.0, |i| t.mean_state(i).to_degrees());
+        Self {
+            collective_deg: t.controls.collective.to_degrees(),
+            cyclic_cos_deg: t.controls.cyclic_cos.to_degrees(),
+            cyclic_sin_deg: t.controls.cyclic_sin.to_degrees(),
+            thrust_coefficient: t.mean_thrust_coefficient(),
+            coning_deg,
+            inflow_mean: t.mean_inflow(),
+            iterations: u32::try_from(t.iterations).unwrap_or(u32::MAX),
+            residual_norm: t.residual_norm,
+            extras: BTreeMap::new(),
+        }
+    }
+}
+
 /// What became of a grid point.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "status", rename_all = "snake_case")]
@@ -42,7 +67,7 @@ pub enum PointOutcome {
         /// The trim solution.
         trim: TrimRecord,
         /// The modes, in the evaluator's order.
-        modes: Vec<ModeRecord>,
+        modes: Vec<ModeReport>,
         /// Wall-clock seconds by stage (`trim`, `linearization`, `floquet`, ..., and `total`).
         timings_s: BTreeMap<String, f64>,
         /// The opaque warm-start vector of the trim, so that a resumed run continues from it.
@@ -67,7 +92,7 @@ pub struct PointRecord {
     pub case: String,
     /// Grid index over all axes (tilt, speed, then the parameter axes, in that order).
     pub index: Vec<usize>,
-    /// Coordinates by axis name (`tilt_deg`, `advance_ratio` | `speed_m_s` | `speed_knots`, and
+    /// Coordinates by axis name (`tilt_deg`, `speed_ratio` (V/(Omega R)) | `speed_m_s` | `speed_knots`, and
     /// each parameter's key path).
     pub coords: BTreeMap<String, f64>,
     /// The result.
@@ -83,7 +108,7 @@ impl PointRecord {
 
     /// The modes, empty for a failed point.
     #[must_use]
-    pub fn modes(&self) -> &[ModeRecord] {
+    pub fn modes(&self) -> &[ModeReport] {
         match &self.outcome {
             PointOutcome::Ok { modes, .. } => modes,
             PointOutcome::Failed { .. } => &[],
@@ -111,7 +136,7 @@ mod tests {
             sweep_hash: "abc".into(),
             case: "uniform".into(),
             index: vec![1, 2],
-            coords: BTreeMap::from([("tilt_deg".into(), 30.0), ("advance_ratio".into(), 0.4)]),
+            coords: BTreeMap::from([("tilt_deg".into(), 30.0), ("speed_ratio".into(), 0.4)]),
             outcome: PointOutcome::Failed {
                 stage: "trim".into(),
                 reason: "no convergence in 50 iterations".into(),
@@ -137,13 +162,13 @@ mod tests {
                     cyclic_cos_deg: -0.25,
                     cyclic_sin_deg: 1.0 / 3.0,
                     thrust_coefficient: 0.0104,
-                    flap_coning_deg: 2.0,
+                    coning_deg: 2.0,
                     inflow_mean: 0.05,
                     iterations: 4,
                     residual_norm: 1e-12,
                     extras: BTreeMap::new(),
                 },
-                modes: vec![ModeRecord {
+                modes: vec![ModeReport {
                     label: "wing.q1".into(),
                     frequency_hz: 3.1,
                     frequency_per_rev: 0.4,
