@@ -197,7 +197,11 @@ pub fn solve_for_torque<E>(
 /// (tested), so this is its negative.
 #[must_use]
 pub fn mean_torque_coefficient(sol: &crate::analysis::trim::TrimSolution) -> f64 {
-    -sol.outputs.iter().map(|o| o.torque_coefficient).sum::<f64>() / sol.outputs.len() as f64
+    -sol.outputs
+        .iter()
+        .map(|o| o.torque_coefficient)
+        .sum::<f64>()
+        / sol.outputs.len() as f64
 }
 
 /// The trim's period-mean C_T that meets `demand` at `cond`, and the last trim solution of the
@@ -340,7 +344,10 @@ pub fn parse_thrust_n(
         v.issue(
             &format!("{key}.values"),
             format!("{thrust_n:?}"),
-            format!("needs one value per point of {axis} ({} points)", points.len()),
+            format!(
+                "needs one value per point of {axis} ({} points)",
+                points.len()
+            ),
         );
         return None;
     }
@@ -378,8 +385,12 @@ pub fn parse_level_flight(
         return None;
     };
     for k in table.keys() {
-        if !["torque_limit_n_m", "torque_limit_speed_knots", "torque_limit_speed_m_s"]
-            .contains(&k.as_str())
+        if ![
+            "torque_limit_n_m",
+            "torque_limit_speed_knots",
+            "torque_limit_speed_m_s",
+        ]
+        .contains(&k.as_str())
         {
             v.issue(
                 &format!("{key}.{k}"),
@@ -403,7 +414,10 @@ pub fn parse_level_flight(
             return None;
         }
     };
-    let speed = match (get("torque_limit_speed_knots"), get("torque_limit_speed_m_s")) {
+    let speed = match (
+        get("torque_limit_speed_knots"),
+        get("torque_limit_speed_m_s"),
+    ) {
         (Some((Some(s), _)), None) => {
             v.positive(&format!("{key}.torque_limit_speed_knots"), s);
             s * M_S_PER_KNOT
