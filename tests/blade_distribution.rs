@@ -263,7 +263,7 @@ fn xv15_tables_give_the_published_flap_inertia() {
     assert!(hinges.flap_frequency_per_rev > 1.0);
     // Diagnostic: coupled modes with the airplane-mode collective outboard of the yoke
     // (pitch bearing ASSUMED at r/R = 0.06, linear twist -41 deg).
-    for collective_deg in [0.0_f64, 30.0, 45.0, 55.0] {
+    for collective_deg in [0.0_f64, 30.0, 45.0, 50.0, 55.0] {
         let pitch = |x: f64| (collective_deg - 41.0 * (x / radius - 0.75)).to_radians();
         let modes = blade.coupled_modes(omega, 0.06 * radius, pitch, 3).unwrap();
         let per_rev: Vec<(f64, f64)> = modes.iter().map(|(w, s)| (w / omega, *s)).collect();
