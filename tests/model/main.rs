@@ -6,10 +6,13 @@ mod support;
 
 mod airfoil_c81;
 mod airfoil_synthetic;
+mod blade_distribution;
 mod inflow_momentum;
 mod inflow_peters_he;
 mod inflow_wake_bending;
+mod rotor_gimbal;
 mod wing_aero;
 mod wing_beam;
+mod wing_hub_modes;
 mod wing_modal;
 mod wing_spec;

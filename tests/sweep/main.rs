@@ -11,3 +11,4 @@ mod files;
 mod refine;
 mod spec;
 mod store;
+mod thrust_schedule;
