@@ -5,7 +5,9 @@
 
 pub mod aircraft;
 pub mod airfoil;
+pub mod blade;
 pub mod dense;
+pub mod gimbal;
 pub mod inflow;
 pub mod input;
 pub mod kinematics;
@@ -14,4 +16,5 @@ pub mod multidual;
 pub mod quadrature;
 pub mod scalar;
 pub mod system;
+pub mod units;
 pub mod wing;

@@ -135,7 +135,8 @@ impl SweepSpec {
             &overrides,
             &cases,
         );
-        let trim = trim::parse_trim(&mut v, &raw.trim, &grid.axes[0].values);
+        let axis_names: Vec<String> = grid.axes.iter().map(|a| a.name.clone()).collect();
+        let trim = trim::parse_trim(&mut v, &raw.trim, &grid.axes[0].values, &axis_names);
         let charts = parse_charts(&mut v, &raw.charts, &grid);
         let run = parse_run(&mut v, &raw.run);
         v.finish()?;

@@ -64,6 +64,8 @@ pub(super) struct RawCase {
 pub(super) struct RawTrim {
     pub(super) thrust_coefficient: Option<toml::Value>,
     pub(super) thrust_over_solidity: Option<toml::Value>,
+    pub(super) thrust_n: Option<toml::Value>,
+    pub(super) level_flight: Option<toml::Value>,
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -1,4 +1,6 @@
-//! The `[trim]` table: the thrust target, fixed or scheduled with tilt.
+//! The `[trim]` table: the thrust target, fixed or scheduled with tilt, or a thrust in
+//! physical units (`thrust_n` along any axis, `level_flight` with a torque limit;
+//! [`crate::sweep::thrust_schedule`]).
 
 use super::raw::RawTrim;
 use crate::model::input::Validator;
@@ -36,6 +38,10 @@ pub struct TrimSpec {
     pub quantity: ThrustQuantity,
     /// Its value over the grid.
     pub schedule: TrimSchedule,
+    /// A thrust in physical units instead (`thrust_n` or `level_flight`): when present it is
+    /// the target and `quantity`, `schedule` are unused.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub thrust: Option<crate::sweep::thrust_schedule::ThrustSchedule>,
 }
 
 /// The trim target at one point (besides zero first-harmonic flapping).
@@ -146,7 +152,38 @@ fn parse_schedule(v: &mut Validator, key: &str, value: &toml::Value) -> Option<T
 }
 
 /// The `[trim]` table, validated; the grid's tilts must lie inside a schedule.
-pub(super) fn parse_trim(v: &mut Validator, raw: &RawTrim, grid_tilts: &[f64]) -> Option<TrimSpec> {
+pub(super) fn parse_trim(
+    v: &mut Validator,
+    raw: &RawTrim,
+    grid_tilts: &[f64],
+    axis_names: &[String],
+) -> Option<TrimSpec> {
+    use crate::sweep::thrust_schedule::{parse_level_flight, parse_thrust_n};
+    let physical = match (&raw.thrust_n, &raw.level_flight) {
+        (None, None) => None,
+        (Some(x), None) => parse_thrust_n(v, "trim.thrust_n", x, axis_names),
+        (None, Some(x)) => parse_level_flight(v, "trim.level_flight", x),
+        (Some(_), Some(_)) => {
+            v.issue("trim", "", "give thrust_n or level_flight, not both");
+            None
+        }
+    };
+    let physical_given = raw.thrust_n.is_some() || raw.level_flight.is_some();
+    if physical_given && (raw.thrust_coefficient.is_some() || raw.thrust_over_solidity.is_some()) {
+        v.issue(
+            "trim",
+            "",
+            "give one target: thrust_coefficient, thrust_over_solidity, thrust_n or level_flight",
+        );
+        return None;
+    }
+    if physical_given {
+        return physical.map(|thrust| TrimSpec {
+            quantity: ThrustQuantity::ThrustCoefficient,
+            schedule: TrimSchedule::Fixed(f64::NAN),
+            thrust: Some(thrust),
+        });
+    }
     let trim = match (&raw.thrust_coefficient, &raw.thrust_over_solidity) {
         (Some(x), None) => parse_schedule(v, "trim.thrust_coefficient", x).map(|s| {
             (
@@ -166,7 +203,7 @@ pub(super) fn parse_trim(v: &mut Validator, raw: &RawTrim, grid_tilts: &[f64]) -
             v.issue(
                 "trim",
                 "",
-                "give exactly one of thrust_coefficient or thrust_over_solidity",
+                "give exactly one of thrust_coefficient, thrust_over_solidity, thrust_n or level_flight",
             );
             None
         }
@@ -186,6 +223,10 @@ pub(super) fn parse_trim(v: &mut Validator, raw: &RawTrim, grid_tilts: &[f64]) -
                 }
             }
         }
-        TrimSpec { quantity, schedule }
+        TrimSpec {
+            quantity,
+            schedule,
+            thrust: None,
+        }
     })
 }
