@@ -228,7 +228,12 @@ fn shards_merge_into_the_single_machine_result() {
     )
     .unwrap();
     let err = merge_shards(&[shard_dirs[0].clone(), other], &root.path().join("bad")).unwrap_err();
-    assert!(matches!(err, StoreError::DifferentSweep { .. }), "{err}");
+    let text = err.to_string();
+    assert!(matches!(err, StoreError::Merge(_)), "{err}");
+    assert!(
+        text.contains("merge only the shard directories of one sweep") && !text.contains("--out"),
+        "{text}"
+    );
 }
 
 #[test]

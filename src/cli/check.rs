@@ -1,14 +1,16 @@
-//! `tiltsweep check`: validates an aircraft or a C81 airfoil file.
+//! `tiltsweep check`: validates an aircraft, a sweep or a C81 airfoil file.
 
 use super::error::CliError;
 use crate::model::aircraft::AircraftSpec;
 use crate::model::system::Model;
-use std::path::PathBuf;
+use crate::sweep::evaluator::ModelEvaluator;
+use crate::sweep::spec::SweepSpec;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `check`.
 #[derive(Debug, clap::Args)]
 pub struct CheckArgs {
-    /// The file to check.
+    /// The file to check: an aircraft or sweep `.toml` (a sweep has a `[grid]`), or a `.c81`.
     pub file: PathBuf,
 }
 
@@ -17,9 +19,13 @@ pub fn exec(args: &CheckArgs) -> Result<(), CliError> {
     let file = args.file.as_path();
     let name = file.display().to_string();
     let is_toml = file.extension().is_some_and(|e| e == "toml");
+    if is_toml && is_sweep(file) {
+        return check_sweep(file);
+    }
     if is_toml {
         let (spec, base) = AircraftSpec::load(file)?;
-        Model::new(&spec, &base).map_err(|e| CliError::in_aircraft_file(e, file))?;
+        let model = Model::new(&spec, &base).map_err(|e| CliError::in_aircraft_file(e, file))?;
+        crate::model::plausibility::warn(&model, &spec, file);
         println!(
             "{name}: aircraft OK ({} blades, solidity {:.4}, target C_T {:.5})",
             spec.rotor.blades,
@@ -57,6 +63,43 @@ pub fn exec(args: &CheckArgs) -> Result<(), CliError> {
     Err(CliError::usage(
         "FILE",
         name,
-        "unknown file type: expected an aircraft .toml or a C81 airfoil table .c81",
+        "unknown file type: expected an aircraft or sweep .toml or a C81 airfoil table .c81",
     ))
+}
+
+/// Whether a TOML file is a sweep (it has a top-level `grid`); unreadable or unparsable files
+/// are not, and get the aircraft reader's message.
+fn is_sweep(file: &Path) -> bool {
+    std::fs::read_to_string(file)
+        .ok()
+        .and_then(|t| t.parse::<toml::Table>().ok())
+        .is_some_and(|t| t.contains_key("grid"))
+}
+
+/// Validates a sweep file: the file itself, and every case's aircraft built into a model with
+/// every value of every parameter axis.
+fn check_sweep(file: &Path) -> Result<(), CliError> {
+    let spec = SweepSpec::from_file(file)?;
+    let base = spec.aircraft_file.as_ref().map_or_else(
+        || file.parent().map_or_else(PathBuf::new, Path::to_path_buf),
+        |a| a.parent().map_or_else(PathBuf::new, Path::to_path_buf),
+    );
+    spec.check_aircraft(|value| {
+        let aircraft = ModelEvaluator::deserialize(value)?;
+        Model::new(&aircraft, &base)?;
+        Ok(aircraft)
+    })?;
+    println!(
+        "{}: sweep OK ({} points: {} cases, axes {})",
+        file.display(),
+        spec.grid.len(),
+        spec.cases.len(),
+        spec.grid
+            .axes
+            .iter()
+            .map(|a| format!("{} x{}", a.name, a.values.len()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    Ok(())
 }

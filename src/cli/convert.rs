@@ -9,6 +9,7 @@ use crate::analysis::simulate::{
 };
 use crate::analysis::trim::{TrimSettings, trim};
 use crate::model::aircraft::{AircraftSpec, InflowModelKind};
+use crate::model::input::ranges;
 use crate::model::system::{FlightCondition, Model};
 use crate::plot::{render_history_comparison, write_svg};
 use std::path::{Path, PathBuf};
@@ -82,16 +83,40 @@ struct Case {
 
 /// Checks the arguments, returning the schedule, duration and steps.
 fn schedule_of(args: &ConvertArgs) -> Result<(TiltSchedule, f64), CliError> {
-    if !(args.speed.is_finite() && (0.0..=2.0).contains(&args.speed)) {
-        return Err(CliError::usage(
-            "--speed",
-            args.speed,
-            "V/(Omega R) must lie in [0, 2]",
-        ));
+    if let Some(m) = ranges::outside(args.speed, ranges::SPEED_RATIO, "") {
+        return Err(CliError::usage("--speed", args.speed, format!("V/(Omega R) {m}")));
     }
     for (key, deg) in [("--start-deg", args.start_deg), ("--end-deg", args.end_deg)] {
-        if !(deg.is_finite() && (-10.0..=100.0).contains(&deg)) {
-            return Err(CliError::usage(key, deg, "must lie in [-10, 100] deg"));
+        if let Some(m) = ranges::outside(deg, ranges::TILT_DEG, " deg") {
+            return Err(CliError::usage(key, deg, m));
+        }
+    }
+    if let Some(m) = ranges::outside(args.wake_bending, ranges::WAKE_BENDING, "") {
+        return Err(CliError::usage("--wake-bending", args.wake_bending, m));
+    }
+    let max = crate::model::aircraft::MAX_COUPLED_TRUNCATION;
+    if args.harmonics > max {
+        return Err(CliError::usage(
+            "--harmonics",
+            args.harmonics,
+            format!("must be an integer in [0, {max}]"),
+        ));
+    }
+    if !(1..=max).contains(&args.shape_functions) {
+        return Err(CliError::usage(
+            "--shape-functions",
+            args.shape_functions,
+            format!("must be an integer in [1, {max}]"),
+        ));
+    }
+    if let Some(ct) = args.thrust_coefficient {
+        let (lo, hi) = ranges::CONVERSION_THRUST_COEFFICIENT;
+        if !(ct.is_finite() && ct > lo && ct <= hi) {
+            return Err(CliError::usage(
+                "--thrust-coefficient",
+                ct,
+                format!("must be > {lo} and <= {hi} (the auto-pilot holds a positive thrust)"),
+            ));
         }
     }
     if !(args.rate.is_finite() && args.rate > 0.0 && args.rate <= 360.0) {

@@ -60,7 +60,11 @@ impl CliError {
     pub fn in_aircraft_file(mut error: InputError, file: &Path) -> Self {
         let name = file.display().to_string();
         for issue in &mut error.issues {
-            issue.file.clone_from(&name);
+            // Issues that already name their own file (a C81 table the aircraft refers to)
+            // keep it; placeholders are replaced by the aircraft file.
+            if issue.file.is_empty() || issue.file.starts_with('<') || issue.file.ends_with("<aircraft file>") {
+                issue.file.clone_from(&name);
+            }
         }
         Self::Input(error)
     }

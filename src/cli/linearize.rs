@@ -32,6 +32,33 @@ pub fn exec(args: &LinearizeArgs) -> Result<(), CliError> {
             "must lie in [3, 720]",
         ));
     }
+    if args.point.json {
+        return Err(CliError::usage(
+            "--json",
+            "",
+            "linearize always writes JSON: to FILE.json of --export FILE (drop --json)",
+        ));
+    }
+    let export = args.export.as_path();
+    let names_dir = export.is_dir()
+        || export.as_os_str().to_string_lossy().ends_with(std::path::MAIN_SEPARATOR)
+        || export.file_name().is_none();
+    if names_dir {
+        return Err(CliError::usage(
+            "--export",
+            export.display(),
+            "names a directory: give a file stem such as DIR/linear (writes DIR/linear.json and DIR/linear.npy)",
+        ));
+    }
+    if let Some(parent) = export.parent().filter(|p| !p.as_os_str().is_empty())
+        && !parent.is_dir()
+    {
+        return Err(CliError::usage(
+            "--export",
+            export.display(),
+            format!("the directory {} does not exist", parent.display()),
+        ));
+    }
     let (model, cond, ct) = load_point(&args.point)?;
     let settings = PointSettings::for_model(&model);
     let sol = trim(&model, &cond, ct, &settings.trim, None)

@@ -3,7 +3,7 @@
 use super::error::CliError;
 use crate::stability::tracking::TrackingOptions;
 use crate::sweep::charts::render_sweep_charts;
-use crate::sweep::store::{finalize, merge_shards};
+use crate::sweep::store::{StoreError, finalize, merge_shards};
 use crate::sweep::tracked::track_sweep;
 use std::path::PathBuf;
 
@@ -28,7 +28,14 @@ pub fn exec(args: &MergeArgs) -> Result<(), CliError> {
             "give at least one shard directory",
         ));
     }
-    let (report, records, identity) = merge_shards(dirs, out).map_err(CliError::analysis)?;
+    let (report, records, identity) = merge_shards(dirs, out).map_err(|e| match e {
+        // Inputs that are not shard results of one sweep: bad input (exit 2).
+        StoreError::NotResults { .. }
+        | StoreError::Merge(_)
+        | StoreError::Corrupt { .. }
+        | StoreError::Io { .. } => CliError::usage("DIR", "", e.to_string()),
+        other => CliError::analysis(other),
+    })?;
     finalize(out, &identity, &records, None, &TrackingOptions::default())
         .map_err(CliError::analysis)?;
     let tracked = track_sweep(&identity.grid, &records, &TrackingOptions::default())
@@ -44,11 +51,45 @@ pub fn exec(args: &MergeArgs) -> Result<(), CliError> {
         report.duplicates.len()
     );
     if !report.is_complete() {
+        let mut reasons = Vec::new();
+        if !report.missing.is_empty() {
+            let count = report.shard_count.unwrap_or(1);
+            let shards: Vec<String> = report
+                .shards_to_rerun
+                .iter()
+                .map(|k| format!("--shard {k}/{count}"))
+                .collect();
+            reasons.push(format!(
+                "{} points missing: rerun {} (with --resume in the shard's directory)",
+                report.missing.len(),
+                shards.join(", ")
+            ));
+        }
+        if !report.duplicates.is_empty() {
+            let mut holders: Vec<String> = Vec::new();
+            for d in &report.duplicates {
+                let text = d
+                    .dirs
+                    .iter()
+                    .map(|p| p.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(" and ");
+                if !holders.contains(&text) {
+                    holders.push(text);
+                }
+            }
+            let differ = report.duplicates.iter().filter(|d| d.differ).count();
+            reasons.push(format!(
+                "{} points are in more than one directory ({}; {differ} of them differ): the first \
+                 directory's record was kept; merge each shard once",
+                report.duplicates.len(),
+                holders.join("; ")
+            ));
+        }
         return Err(CliError::Analysis(format!(
-            "incomplete merge: {} points missing, {} duplicated; rerun shards {:?}",
-            report.missing.len(),
-            report.duplicates.len(),
-            report.shards_to_rerun
+            "incomplete merge into {}: {}",
+            out.display(),
+            reasons.join("; ")
         )));
     }
     Ok(())

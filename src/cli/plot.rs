@@ -3,7 +3,7 @@
 use super::error::CliError;
 use crate::stability::tracking::TrackingOptions;
 use crate::sweep::charts::render_sweep_charts;
-use crate::sweep::store::load_results;
+use crate::sweep::store::{POINTS_FILE, StoreError, load_results_counted};
 use crate::sweep::tracked::track_sweep;
 use std::path::{Path, PathBuf};
 
@@ -20,7 +20,32 @@ pub struct PlotArgs {
 /// Runs `plot`: `tiltsweep plot DIR [--to DIR]` redraws the charts from stored results.
 pub fn exec(args: &PlotArgs) -> Result<(), CliError> {
     let (dir, to) = (args.dir.as_path(), args.to.as_deref());
-    let (identity, records) = load_results(dir).map_err(CliError::analysis)?;
+    let (identity, records, counts) = load_results_counted(dir).map_err(|e| match e {
+        // Not a results directory, or an unreadable points file: bad input (exit 2).
+        StoreError::NotResults { .. } | StoreError::Corrupt { .. } | StoreError::Io { .. } => {
+            CliError::usage("DIR", dir.display(), e.to_string())
+        }
+        other => CliError::analysis(other),
+    })?;
+    let points_file = dir.join(POINTS_FILE);
+    println!(
+        "{}: read {} of {} points ({} lines skipped, {} points missing)",
+        points_file.display(),
+        counts.read,
+        counts.total,
+        counts.skipped,
+        counts.missing
+    );
+    if counts.read == 0 {
+        return Err(CliError::usage(
+            "DIR",
+            dir.display(),
+            format!(
+                "{} holds no complete point record: nothing to draw (run the sweep with `tiltsweep run`, or --resume it)",
+                points_file.display()
+            ),
+        ));
+    }
     let tracked = track_sweep(&identity.grid, &records, &TrackingOptions::default())
         .map_err(CliError::analysis)?;
     let out = to.map_or_else(|| dir.join("charts"), Path::to_path_buf);

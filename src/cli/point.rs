@@ -3,6 +3,7 @@
 use super::error::CliError;
 use crate::analysis::modes::{PointSettings, PointWorkspace, analyze_point};
 use crate::model::aircraft::{AircraftSpec, InflowModelKind};
+use crate::model::input::ranges;
 use crate::model::system::{FlightCondition, Model};
 use crate::sweep::record::TrimRecord;
 use serde_json::json;
@@ -33,19 +34,11 @@ pub struct PointArgs {
 /// Loads the aircraft and the flight condition of `point`-like arguments: the model, the
 /// condition and the trim target C_T.
 pub(super) fn load_point(args: &PointArgs) -> Result<(Model, FlightCondition, f64), CliError> {
-    if !(args.tilt.is_finite() && (-10.0..=100.0).contains(&args.tilt)) {
-        return Err(CliError::usage(
-            "--tilt",
-            args.tilt,
-            "must lie in [-10, 100] deg",
-        ));
+    if let Some(m) = ranges::outside(args.tilt, ranges::TILT_DEG, " deg") {
+        return Err(CliError::usage("--tilt", args.tilt, m));
     }
-    if !(args.speed.is_finite() && (0.0..=2.0).contains(&args.speed)) {
-        return Err(CliError::usage(
-            "--speed",
-            args.speed,
-            "V/(Omega R) must lie in [0, 2]",
-        ));
+    if let Some(m) = ranges::outside(args.speed, ranges::SPEED_RATIO, "") {
+        return Err(CliError::usage("--speed", args.speed, format!("V/(Omega R) {m}")));
     }
     let (mut spec, base) = AircraftSpec::load(&args.aircraft)?;
     if let Some(inflow) = args.inflow {
@@ -53,6 +46,7 @@ pub(super) fn load_point(args: &PointArgs) -> Result<(Model, FlightCondition, f6
     }
     let model =
         Model::new(&spec, &base).map_err(|e| CliError::in_aircraft_file(e, &args.aircraft))?;
+    crate::model::plausibility::warn(&model, &spec, &args.aircraft);
     let ct = spec.target_thrust_coefficient();
     Ok((model, FlightCondition::steady(args.tilt, args.speed), ct))
 }
@@ -79,7 +73,7 @@ pub fn exec(args: &PointArgs) -> Result<(), CliError> {
                 "speed_ratio": args.speed,
                 "advance_ratio": cond.advance_ratio(),
                 "axial_ratio": cond.axial_ratio(),
-                "inflow_model": format!("{:?}", model.inflow.kind()).to_lowercase(),
+                "inflow_model": model.inflow.kind(),
             },
             "trim": trim,
             "modes": result.modes,

@@ -11,8 +11,10 @@ use crate::sweep::record::PointRecord;
 use crate::sweep::refine::refine_boundaries;
 use crate::sweep::spec::SweepSpec;
 use crate::sweep::store::{
-    Durability, ResultsStore, RunInfo, SUMMARY_FILE, StoreIdentity, finalize, write_atomic,
+    Durability, POINTS_FILE, ResultsStore, RunInfo, SUMMARY_FILE, StoreError, StoreIdentity,
+    finalize, read_identity, read_points, write_atomic,
 };
+use crate::model::input::ranges;
 use crate::sweep::tracked::track_sweep;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -29,7 +31,7 @@ pub struct RunArgs {
     /// shard).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Worker threads (default: the sweep file's `run.jobs`, else one per core).
+    /// Worker threads, 1 to 256 (default: the sweep file's `run.jobs`, else one per core).
     #[arg(long)]
     pub jobs: Option<usize>,
     /// Evaluate shard K of N (`K/N`, 0 <= K < N), or `slurm` to take it from the job array:
@@ -68,22 +70,58 @@ pub fn exec(args: &RunArgs) -> Result<(), CliError> {
         },
         Path::to_path_buf,
     );
-    if jobs == Some(0) {
-        return Err(CliError::usage("--jobs", 0, "must be at least 1"));
+    if let Some(n) = jobs
+        && !(1..=ranges::MAX_THREADS).contains(&n)
+    {
+        return Err(CliError::usage(
+            "--jobs",
+            n,
+            format!(
+                "must be an integer in [1, {}] (this machine has {} cores)",
+                ranges::MAX_THREADS,
+                std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
+            ),
+        ));
+    }
+    if out_dir.exists() && !out_dir.is_dir() {
+        return Err(CliError::usage(
+            "--out",
+            out_dir.display(),
+            "is an existing file: give a results directory (created when missing)",
+        ));
     }
     let identity = StoreIdentity::of_sweep(&spec, shard);
-    let (store, prior) =
-        ResultsStore::open(&out_dir, identity.clone(), resume, Durability::default())
-            .map_err(CliError::analysis)?;
+    let total = spec.grid.shard_points(shard).len();
+    // A finished study rerun with the same inputs: nothing to compute, the charts are redrawn.
+    let finished = !resume && is_finished(&out_dir, &identity, total);
+    if finished {
+        eprintln!(
+            "{} already holds all {total} points of this sweep with the same inputs: nothing to compute; redrawing the charts",
+            out_dir.display()
+        );
+    }
+    let (store, prior) = ResultsStore::open(
+        &out_dir,
+        identity.clone(),
+        resume || finished,
+        Durability::default(),
+    )
+    .map_err(|e| match e {
+        StoreError::DifferentSweep { .. }
+        | StoreError::DifferentShard { .. }
+        | StoreError::ExistingResults { .. } => CliError::usage("--out", out_dir.display(), e.to_string()),
+        other => CliError::analysis(other),
+    })?;
     let base_dir = sweep.parent().map_or_else(PathBuf::new, Path::to_path_buf);
     let evaluator = ModelEvaluator::new(&spec, &base_dir);
+    // Never more threads than points left to evaluate.
+    let left = total.saturating_sub(prior.records.len()).max(1);
     let options = EngineOptions {
-        threads: jobs.or(spec.run.jobs).unwrap_or(0),
+        threads: jobs.or(spec.run.jobs).map_or(0, |n| n.min(left)),
         shard,
         sweep_hash: identity.sweep_hash.clone(),
         keep_records: true,
     };
-    let total = spec.grid.shard_points(shard).len();
     eprintln!(
         "tiltsweep run {}: {total} points ({} cases) into {}{}",
         sweep.display(),
@@ -192,6 +230,17 @@ pub fn exec(args: &RunArgs) -> Result<(), CliError> {
         )));
     }
     Ok(())
+}
+
+/// Whether `dir` already holds every one of the `total` points of the sweep `identity`.
+fn is_finished(dir: &Path, identity: &StoreIdentity, total: usize) -> bool {
+    let Ok(Some(existing)) = read_identity(dir) else {
+        return false;
+    };
+    if existing.sweep_hash != identity.sweep_hash || existing.shard != identity.shard {
+        return false;
+    }
+    read_points(&dir.join(POINTS_FILE)).is_ok_and(|p| p.records.len() >= total)
 }
 
 /// Parses `--shard`: `K/N` (0 <= K < N) or `slurm`, which reads the job array's variables from

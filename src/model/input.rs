@@ -142,6 +142,33 @@ impl Validator {
     }
 }
 
+/// The validated ranges every command shares (`point`, `linearize`, `convert`, sweeps and the
+/// TUI's sweep setup), so the same value is accepted or refused everywhere.
+pub mod ranges {
+    /// Pylon tilt (deg): 0 helicopter mode, 90 airplane mode, a little beyond either end.
+    pub const TILT_DEG: (f64, f64) = (-10.0, 100.0);
+    /// Flight speed V/(Omega R) (`speed_ratio`).
+    pub const SPEED_RATIO: (f64, f64) = (0.0, 2.0);
+    /// Most worker threads a run accepts (`--jobs`, `run.jobs`, the TUI's threads): more
+    /// threads than this only contend for the cores.
+    pub const MAX_THREADS: usize = 256;
+    /// Peters-He wake-bending coefficient K_R (`inflow.wake_bending`, `convert --wake-bending`).
+    pub const WAKE_BENDING: (f64, f64) = (-10.0, 10.0);
+    /// Trim target C_T of a conversion (`convert --thrust-coefficient`): the auto-pilot holds
+    /// a positive thrust through the conversion, so the lower end is excluded.
+    pub const CONVERSION_THRUST_COEFFICIENT: (f64, f64) = (0.0, 0.05);
+
+    /// `Some(message)` if `value` is not finite or outside `[lo, hi]`; `unit` ends the message.
+    #[must_use]
+    pub fn outside(value: f64, (lo, hi): (f64, f64), unit: &str) -> Option<String> {
+        if value.is_finite() && value >= lo && value <= hi {
+            None
+        } else {
+            Some(format!("must lie in [{lo}, {hi}]{unit}"))
+        }
+    }
+}
+
 /// Reads an input file as text; failure is an [`InputError`] naming the file (`what` says
 /// what kind of file it is, e.g. `"aircraft"`, `"C81"`).
 pub fn read_input_file(path: &std::path::Path, what: &str) -> Result<String, InputError> {
@@ -160,7 +187,22 @@ pub fn read_input_file(path: &std::path::Path, what: &str) -> Result<String, Inp
 pub fn from_toml_error(file: &str, source: &str, err: &toml::de::Error) -> InputError {
     let mut key = String::from("<document>");
     let mut value = String::new();
-    if let Some(span) = err.span() {
+    let mut at = String::new();
+    if source.trim().is_empty() {
+        return InputError::single(InputIssue::new(
+            file,
+            "<document>",
+            "",
+            format!("the file is empty; {}", err.message().trim()),
+        ));
+    }
+    // A span over the whole document (a missing table or key at the top level) is no position.
+    let span = err
+        .span()
+        .filter(|s| !(s.start == 0 && s.end >= source.trim_end().len()));
+    if let Some(span) = span {
+        let line = source[..span.start.min(source.len())].matches('\n').count() + 1;
+        at = format!("line {line}: ");
         let text = source.get(span.clone()).unwrap_or("").trim();
         value = text.chars().take(60).collect();
         // The key is the identifier before '=' on the line of the error, when there is one.
@@ -187,6 +229,12 @@ pub fn from_toml_error(file: &str, source: &str, err: &toml::de::Error) -> Input
             key = line.trim().to_string();
         }
     }
-    let message = err.message().to_string();
+    if at.is_empty() {
+        // No position (a missing table or key): the end of the file, since it may be cut off.
+        at = format!("end of file (line {}): ", source.lines().count());
+        key = String::from("<document>");
+        value.clear();
+    }
+    let message = format!("{at}{}", err.message().trim());
     InputError::single(InputIssue::new(file, key, value, message))
 }

@@ -11,6 +11,7 @@ pub mod input;
 pub mod kinematics;
 pub mod layout;
 pub mod multidual;
+pub mod plausibility;
 pub mod quadrature;
 pub mod scalar;
 pub mod system;

@@ -135,6 +135,8 @@ impl AirfoilSpec {
             }),
             Self::C81 { file } => {
                 let path = base_dir.join(file);
+                // The resolved path, so a message names the table the user must open.
+                let path = std::path::absolute(&path).unwrap_or(path);
                 Ok(Airfoil::Table(Arc::new(C81Table::read(&path)?)))
             }
         }

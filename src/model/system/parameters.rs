@@ -230,6 +230,25 @@ impl Model {
             wing.coordinates.clone(),
             inflow_coords,
         );
+        if layout.n_second() > super::residual::MAX_SECOND_ORDER {
+            let wing_coords = wing.coordinates.len();
+            return Err(InputError::single(InputIssue::new(
+                "<aircraft>",
+                "wing.elements",
+                spec.wing.as_ref().map_or_else(String::new, |w| match w {
+                    crate::model::wing::WingSpec::Beam(b) => b.elements.to_string(),
+                    _ => String::new(),
+                }),
+                format!(
+                    "the model would have {} second-order coordinates ({wing_coords} of the wing), \
+                     more than the {} the residual accepts: use fewer beam elements \
+                     (each has up to 6 coordinates; 5 elements give the paper's 30) or fewer \
+                     wing `modes`",
+                    layout.n_second(),
+                    super::residual::MAX_SECOND_ORDER
+                ),
+            )));
+        }
         Ok(Self {
             spec: spec.clone(),
             layout,

@@ -2,7 +2,7 @@
 
 use super::CaseSpec;
 use super::raw::{RawAxis, RawGrid};
-use crate::model::input::Validator;
+use crate::model::input::{Validator, ranges};
 use crate::sweep::grid::{Axis, Grid, SpeedUnit};
 use crate::sweep::keypath;
 
@@ -136,12 +136,8 @@ pub(super) fn parse_grid(
 ) -> Grid {
     let tilt = raw_axis_values(v, "grid.tilt_deg", &g.tilt_deg);
     for (i, t) in tilt.iter().enumerate() {
-        if t.abs() > 180.0 {
-            v.issue(
-                &format!("grid.tilt_deg[{i}]"),
-                t,
-                "tilt must lie in [-180, 180] deg",
-            );
+        if let Some(m) = ranges::outside(*t, ranges::TILT_DEG, " deg") {
+            v.issue(&format!("grid.tilt_deg[{i}]"), t, format!("tilt {m}"));
         }
     }
     if let Some(old) = &g.advance_ratio {
@@ -165,7 +161,13 @@ pub(super) fn parse_grid(
         let key = format!("grid.{}", unit.axis_name());
         let values = raw_axis_values(v, &key, axis);
         for (i, x) in values.iter().enumerate() {
-            v.non_negative(&format!("{key}[{i}]"), *x);
+            if *unit == SpeedUnit::SpeedRatio {
+                if let Some(m) = ranges::outside(*x, ranges::SPEED_RATIO, "") {
+                    v.issue(&format!("{key}[{i}]"), x, format!("V/(Omega R) {m}"));
+                }
+            } else {
+                v.non_negative(&format!("{key}[{i}]"), *x);
+            }
         }
         (*unit, values)
     } else {

@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 
 use super::grid::{Grid, GridPoint, Speed};
 use super::keypath;
-use crate::model::input::{InputError, InputIssue, Validator, from_toml_error};
+use crate::model::input::{InputError, InputIssue, Validator, from_toml_error, ranges};
 pub use axes::{MAX_AXIS_VALUES, MAX_GRID_POINTS};
 use raw::{RawCase, RawSweep};
 pub use trim::{ThrustQuantity, TrimSchedule, TrimSpec, TrimTarget};
@@ -135,7 +135,18 @@ impl SweepSpec {
             &overrides,
             &cases,
         );
-        let trim = trim::parse_trim(&mut v, &raw.trim, &grid.axes[0].values);
+        let trim = match &raw.trim {
+            Some(t) => trim::parse_trim(&mut v, t, &grid.axes[0].values),
+            None => {
+                v.issue(
+                    "trim",
+                    "",
+                    "missing [trim] table: every sweep needs a trim target, e.g. `[trim]` with \
+                     `thrust_over_solidity = 0.08` or `thrust_coefficient = 0.0074` (docs/sweeps.md)",
+                );
+                None
+            }
+        };
         let charts = parse_charts(&mut v, &raw.charts, &grid);
         let run = parse_run(&mut v, &raw.run);
         v.finish()?;
@@ -307,13 +318,24 @@ fn load_aircraft(
     match aircraft {
         toml::Value::String(rel) => {
             let path = base_dir.join(rel);
+            let resolved = std::path::absolute(&path).unwrap_or_else(|_| path.clone());
             let shown = path.display().to_string();
             let text = std::fs::read_to_string(&path).map_err(|e| {
+                let relative = if Path::new(rel).is_absolute() {
+                    String::new()
+                } else {
+                    format!(
+                        " (a relative aircraft path is resolved against the sweep file's directory {})",
+                        std::path::absolute(base_dir)
+                            .unwrap_or_else(|_| base_dir.to_path_buf())
+                            .display()
+                    )
+                };
                 InputError::single(InputIssue::new(
                     file,
                     "aircraft",
                     format!("{rel:?}"),
-                    format!("cannot read {shown}: {e}"),
+                    format!("cannot read {}: {e}{relative}", resolved.display()),
                 ))
             })?;
             let table: toml::Table =
@@ -412,16 +434,17 @@ fn parse_charts(v: &mut Validator, raw: &raw::RawCharts, grid: &Grid) -> ChartsS
 
 /// The `[run]` table: counts are integers >= 1.
 fn parse_run(v: &mut Validator, raw: &raw::RawRun) -> RunSpec {
-    let mut positive_count = |key: &str, x: Option<i64>| -> Option<usize> {
+    let mut positive_count = |key: &str, x: Option<i64>, max: i64| -> Option<usize> {
         let x = x?;
-        if x < 1 {
-            v.issue(key, x, "must be an integer >= 1");
+        if !(1..=max).contains(&x) {
+            v.issue(key, x, format!("must be an integer in [1, {max}]"));
             return None;
         }
         usize::try_from(x).ok()
     };
+    let max_threads = i64::try_from(ranges::MAX_THREADS).unwrap_or(i64::MAX);
     RunSpec {
-        jobs: positive_count("run.jobs", raw.jobs),
-        integrator_steps: positive_count("run.integrator_steps", raw.integrator_steps),
+        jobs: positive_count("run.jobs", raw.jobs, max_threads),
+        integrator_steps: positive_count("run.integrator_steps", raw.integrator_steps, i64::MAX),
     }
 }

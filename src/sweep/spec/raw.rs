@@ -12,7 +12,9 @@ pub(super) struct RawSweep {
     pub(super) grid: RawGrid,
     #[serde(default, rename = "case")]
     pub(super) cases: Vec<RawCase>,
-    pub(super) trim: RawTrim,
+    /// Required; optional here so that a missing `[trim]` is reported after the aircraft is
+    /// found, with a message saying what to write.
+    pub(super) trim: Option<RawTrim>,
     #[serde(default)]
     pub(super) charts: RawCharts,
     #[serde(default)]

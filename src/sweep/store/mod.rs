@@ -102,9 +102,19 @@ pub enum StoreError {
         /// What failed.
         reason: String,
     },
-    /// Merge inputs that do not fit together, or a directory that is not a results directory.
+    /// Merge inputs that do not fit together.
     #[error("merge: {0}")]
     Merge(String),
+    /// A directory with no `sweep.json`: not written by `tiltsweep run` or `merge`.
+    #[error(
+        "{}: not a results directory (no {IDENTITY_FILE}{}); give a directory written by `tiltsweep run` or `tiltsweep merge`",
+        path.display(),
+        if path.is_dir() { "" } else { "; the directory does not exist" }
+    )]
+    NotResults {
+        /// The directory.
+        path: PathBuf,
+    },
     /// Mode tracking failed on the stored records.
     #[error("mode tracking: {0}")]
     Tracking(#[from] crate::stability::tracking::TrackingError),
@@ -401,18 +411,25 @@ pub fn merge_shards(
     let mut loaded: Vec<(PathBuf, LoadedPoints)> = Vec::new();
     for dir in dirs {
         let Some(id) = read_identity(dir)? else {
-            return Err(StoreError::Merge(format!(
-                "{}: no {IDENTITY_FILE}; not a results directory",
-                dir.display()
-            )));
+            return Err(StoreError::NotResults { path: dir.clone() });
         };
+        if let Some(previous) = loaded.iter().find(|(d, _)| same_dir(d, dir)) {
+            return Err(StoreError::Merge(format!(
+                "{} is given twice (also as {}): give each shard directory once",
+                dir.display(),
+                previous.0.display()
+            )));
+        }
         if let Some(first) = &identity {
             if first.sweep_hash != id.sweep_hash {
-                return Err(StoreError::DifferentSweep {
-                    path: dir.join(IDENTITY_FILE),
-                    found: id.sweep_hash,
-                    expected: first.sweep_hash.clone(),
-                });
+                return Err(StoreError::Merge(format!(
+                    "{} holds results of sweep {}, but {} holds sweep {}: merge only the shard \
+                     directories of one sweep (`tiltsweep run SWEEP --shard K/N` writes them)",
+                    dir.display(),
+                    id.sweep_hash,
+                    loaded.first().map_or_else(String::new, |(d, _)| d.display().to_string()),
+                    first.sweep_hash
+                )));
             }
             if first.grid != id.grid {
                 return Err(StoreError::Merge(format!(
@@ -435,11 +452,12 @@ pub fn merge_shards(
             .iter()
             .find(|r| r.sweep_hash != id.sweep_hash)
         {
-            return Err(StoreError::DifferentSweep {
-                path: dir.join(POINTS_FILE),
-                found: r.sweep_hash.clone(),
-                expected: id.sweep_hash,
-            });
+            return Err(StoreError::Merge(format!(
+                "{}: a record of sweep {} in the results of sweep {}: the file mixes two sweeps",
+                dir.join(POINTS_FILE).display(),
+                r.sweep_hash,
+                id.sweep_hash
+            )));
         }
         identity.get_or_insert(id);
         loaded.push((dir.clone(), points));
@@ -447,6 +465,16 @@ pub fn merge_shards(
     let Some(mut identity) = identity else {
         return Err(StoreError::Merge("no directories to merge".into()));
     };
+    if loaded.iter().all(|(_, p)| p.records.is_empty()) {
+        return Err(StoreError::Merge(format!(
+            "no points in {}: nothing to merge",
+            loaded
+                .iter()
+                .map(|(d, _)| d.join(POINTS_FILE).display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
     let grid = identity.grid.clone();
     let shard_count = identity.shard.map(|s| s.count);
     let mut merged: Vec<Option<PointRecord>> = vec![None; grid.len()];
@@ -771,16 +799,48 @@ pub fn finalize(
     Ok(summary)
 }
 
+/// Whether two paths name the same directory (compared after resolving links).
+fn same_dir(a: &Path, b: &Path) -> bool {
+    match (fs::canonicalize(a), fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => a == b,
+    }
+}
+
+/// How many points a read of a results directory found.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct ReadCounts {
+    /// Points of the grid in the directory.
+    pub total: usize,
+    /// Records read (one per point).
+    pub read: usize,
+    /// Lines skipped: a torn last line, repeated records of a point, points not on the grid.
+    pub skipped: usize,
+    /// Grid points with no record.
+    pub missing: usize,
+}
+
 /// Reads a results directory's records by flat id (for redrawing or finalizing after a merge).
 pub fn load_results(dir: &Path) -> Result<(StoreIdentity, Vec<Option<PointRecord>>), StoreError> {
+    load_results_counted(dir).map(|(identity, records, _)| (identity, records))
+}
+
+/// [`load_results`] with the counts of records read, lines skipped and points missing.
+pub fn load_results_counted(
+    dir: &Path,
+) -> Result<(StoreIdentity, Vec<Option<PointRecord>>, ReadCounts), StoreError> {
     let Some(identity) = read_identity(dir)? else {
-        return Err(StoreError::Merge(format!(
-            "{}: no {IDENTITY_FILE}; not a results directory",
-            dir.display()
-        )));
+        return Err(StoreError::NotResults {
+            path: dir.to_path_buf(),
+        });
     };
     let loaded = read_points(&dir.join(POINTS_FILE))?;
     let mut records = vec![None; identity.grid.len()];
+    let mut counts = ReadCounts {
+        total: identity.grid.len(),
+        skipped: loaded.duplicates + usize::from(loaded.torn_last_line),
+        ..ReadCounts::default()
+    };
     for record in loaded.records {
         if record.sweep_hash != identity.sweep_hash {
             return Err(StoreError::DifferentSweep {
@@ -791,7 +851,11 @@ pub fn load_results(dir: &Path) -> Result<(StoreIdentity, Vec<Option<PointRecord
         }
         if let Some(id) = identity.grid.id_of_named(&record.case, &record.index) {
             records[id] = Some(record);
+            counts.read += 1;
+        } else {
+            counts.skipped += 1;
         }
     }
-    Ok((identity, records))
+    counts.missing = counts.total - counts.read;
+    Ok((identity, records, counts))
 }

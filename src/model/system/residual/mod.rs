@@ -42,7 +42,7 @@ pub(super) struct HubLoads<T> {
 }
 
 /// Largest number of second-order coordinates (the residual's stack buffers).
-const MAX_SECOND_ORDER: usize = 64;
+pub(crate) const MAX_SECOND_ORDER: usize = 64;
 
 impl Model {
     /// Whether `scratch` was sized for this model's inflow (reusable by [`Self::residual_with`]).
