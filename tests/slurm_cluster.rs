@@ -302,7 +302,18 @@ fn submit(cluster: &Cluster, bin: &Path, sweep: &Path, results: &Path) -> (Strin
 #[test]
 fn slurm_array_and_merge_equal_a_single_machine_run() {
     if let Some(reason) = skip_reason() {
-        eprintln!("SKIPPED slurm_array_and_merge_equal_a_single_machine_run: {reason}");
+        // Where CI installed Slurm (it sets TILTSWEEP_REQUIRE_SLURM), a skip is a failure.
+        assert!(
+            std::env::var_os("TILTSWEEP_REQUIRE_SLURM").is_none(),
+            "Slurm was installed but its test would be skipped: {reason}"
+        );
+        // Written to the process's standard error, not through `eprintln!`, which the test
+        // harness captures: `cargo test` shows this line, and `.ci/run` counts it.
+        use std::io::Write as _;
+        let _ = writeln!(
+            std::io::stderr(),
+            "SKIPPED slurm_array_and_merge_equal_a_single_machine_run: {reason}"
+        );
         return;
     }
     let bin = assert_cmd::cargo::cargo_bin("tiltsweep");

@@ -84,7 +84,11 @@ struct Case {
 /// Checks the arguments, returning the schedule, duration and steps.
 fn schedule_of(args: &ConvertArgs) -> Result<(TiltSchedule, f64), CliError> {
     if let Some(m) = ranges::outside(args.speed, ranges::SPEED_RATIO, "") {
-        return Err(CliError::usage("--speed", args.speed, format!("V/(Omega R) {m}")));
+        return Err(CliError::usage(
+            "--speed",
+            args.speed,
+            format!("V/(Omega R) {m}"),
+        ));
     }
     for (key, deg) in [("--start-deg", args.start_deg), ("--end-deg", args.end_deg)] {
         if let Some(m) = ranges::outside(deg, ranges::TILT_DEG, " deg") {

@@ -62,7 +62,10 @@ impl CliError {
         for issue in &mut error.issues {
             // Issues that already name their own file (a C81 table the aircraft refers to)
             // keep it; placeholders are replaced by the aircraft file.
-            if issue.file.is_empty() || issue.file.starts_with('<') || issue.file.ends_with("<aircraft file>") {
+            if issue.file.is_empty()
+                || issue.file.starts_with('<')
+                || issue.file.ends_with("<aircraft file>")
+            {
                 issue.file.clone_from(&name);
             }
         }

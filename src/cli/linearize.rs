@@ -41,7 +41,10 @@ pub fn exec(args: &LinearizeArgs) -> Result<(), CliError> {
     }
     let export = args.export.as_path();
     let names_dir = export.is_dir()
-        || export.as_os_str().to_string_lossy().ends_with(std::path::MAIN_SEPARATOR)
+        || export
+            .as_os_str()
+            .to_string_lossy()
+            .ends_with(std::path::MAIN_SEPARATOR)
         || export.file_name().is_none();
     if names_dir {
         return Err(CliError::usage(

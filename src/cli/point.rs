@@ -38,7 +38,11 @@ pub(super) fn load_point(args: &PointArgs) -> Result<(Model, FlightCondition, f6
         return Err(CliError::usage("--tilt", args.tilt, m));
     }
     if let Some(m) = ranges::outside(args.speed, ranges::SPEED_RATIO, "") {
-        return Err(CliError::usage("--speed", args.speed, format!("V/(Omega R) {m}")));
+        return Err(CliError::usage(
+            "--speed",
+            args.speed,
+            format!("V/(Omega R) {m}"),
+        ));
     }
     let (mut spec, base) = AircraftSpec::load(&args.aircraft)?;
     if let Some(inflow) = args.inflow {

@@ -2,6 +2,7 @@
 //! shards for clusters; writes points.jsonl, modes.csv, summary.json and charts/*.svg.
 
 use super::error::CliError;
+use crate::model::input::ranges;
 use crate::stability::tracking::TrackingOptions;
 use crate::sweep::charts::render_sweep_charts;
 use crate::sweep::engine::{EngineOptions, Progress, run_sweep};
@@ -14,7 +15,6 @@ use crate::sweep::store::{
     Durability, POINTS_FILE, ResultsStore, RunInfo, SUMMARY_FILE, StoreError, StoreIdentity,
     finalize, read_identity, read_points, write_atomic,
 };
-use crate::model::input::ranges;
 use crate::sweep::tracked::track_sweep;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -109,7 +109,9 @@ pub fn exec(args: &RunArgs) -> Result<(), CliError> {
     .map_err(|e| match e {
         StoreError::DifferentSweep { .. }
         | StoreError::DifferentShard { .. }
-        | StoreError::ExistingResults { .. } => CliError::usage("--out", out_dir.display(), e.to_string()),
+        | StoreError::ExistingResults { .. } => {
+            CliError::usage("--out", out_dir.display(), e.to_string())
+        }
         other => CliError::analysis(other),
     })?;
     let base_dir = sweep.parent().map_or_else(PathBuf::new, Path::to_path_buf);

@@ -199,7 +199,8 @@ pub fn from_toml_error(file: &str, source: &str, err: &toml::de::Error) -> Input
     // A span over the whole document (a missing table or key at the top level) is no position.
     let span = err
         .span()
-        .filter(|s| !(s.start == 0 && s.end >= source.trim_end().len()));
+        .filter(|s| !(s.start == 0 && s.end >= source.trim_end().len()))
+        .filter(|_| !err.message().starts_with("missing field"));
     if let Some(span) = span {
         let line = source[..span.start.min(source.len())].matches('\n').count() + 1;
         at = format!("line {line}: ");

@@ -97,8 +97,16 @@ mod tests {
         let (spec, base) = baseline();
         let model = Model::new(&spec, &base).unwrap();
         // Table 1 of the paper: Lock number 3.83.
-        assert!((model.rotor.lock_number - 3.83).abs() < 0.05, "{}", model.rotor.lock_number);
-        assert!(warnings(&model, &spec).is_empty(), "{:?}", warnings(&model, &spec));
+        assert!(
+            (model.rotor.lock_number - 3.83).abs() < 0.05,
+            "{}",
+            model.rotor.lock_number
+        );
+        assert!(
+            warnings(&model, &spec).is_empty(),
+            "{:?}",
+            warnings(&model, &spec)
+        );
         let mut odd = spec.clone();
         odd.rotor.flap_inertia_kg_m2 = Some(1e-6);
         odd.rotor.mass_per_length_kg_m = None;

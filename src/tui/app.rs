@@ -520,14 +520,9 @@ impl App {
                 });
             }
             KeyCode::Char('s') => {
-                let default = if std::path::Path::new(&self.setup.file)
-                    .extension()
-                    .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
-                {
-                    self.setup.file.clone()
-                } else {
-                    "study.toml".into()
-                };
+                // A new file by default (the opened one is never the default): the opened
+                // file's stem with `-edited`, numbered until the name is free.
+                let default = new_study_name(&self.setup.file);
                 self.prompt = Some(Prompt {
                     kind: PromptKind::Save,
                     buffer: default,
@@ -639,4 +634,40 @@ impl App {
         crate::sweep::charts::render_sweep_charts(dir, grid, &self.records, &tracked)
             .map_err(|e| e.to_string())
     }
+}
+
+/// A file name for saving the study opened from `file` that names no existing file:
+/// `study.toml` for the built-in study, else `STEM-edited.toml`, `STEM-edited-2.toml`, ...
+/// next to the opened file.
+#[must_use]
+pub fn new_study_name(file: &str) -> String {
+    let path = std::path::Path::new(file);
+    let is_toml = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    let (dir, stem) = if is_toml {
+        (
+            path.parent()
+                .map(std::path::Path::to_path_buf)
+                .unwrap_or_default(),
+            format!(
+                "{}-edited",
+                path.file_stem()
+                    .map_or_else(String::new, |s| s.to_string_lossy().to_string())
+            ),
+        )
+    } else {
+        (PathBuf::new(), "study".to_owned())
+    };
+    (1..)
+        .map(|k| {
+            let name = if k == 1 {
+                format!("{stem}.toml")
+            } else {
+                format!("{stem}-{k}.toml")
+            };
+            dir.join(name)
+        })
+        .find(|p| !p.exists())
+        .map_or_else(|| format!("{stem}.toml"), |p| p.display().to_string())
 }

@@ -146,9 +146,7 @@ fn event_loop(app: &mut App, terminal: &mut ratatui::DefaultTerminal) -> Result<
                         let _ = events.send(Message::Exported(result));
                     }
                     Effect::Save { path, text } => {
-                        let result = std::fs::write(&path, text)
-                            .map(|()| path.clone())
-                            .map_err(|e| format!("{}: {e}", path.display()));
+                        let result = save_new(&path, &text);
                         let _ = events.send(Message::Saved(result));
                     }
                 }
@@ -157,5 +155,64 @@ fn event_loop(app: &mut App, terminal: &mut ratatui::DefaultTerminal) -> Result<
         if running.as_ref().is_some_and(worker::RunHandle::is_finished) {
             running = None;
         }
+    }
+}
+
+/// Writes a saved study to `path`, which must not exist: the workstation never overwrites a
+/// file (a study opened from a file is saved under a new name by default).
+fn save_new(path: &Path, text: &str) -> Result<std::path::PathBuf, String> {
+    use std::io::Write;
+    let mut file = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(path)
+        .map_err(|e| {
+            if e.kind() == std::io::ErrorKind::AlreadyExists {
+                format!(
+                    "{} exists: not overwritten; press s and give a new file name",
+                    path.display()
+                )
+            } else {
+                format!("{}: {e}", path.display())
+            }
+        })?;
+    file.write_all(text.as_bytes())
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(path.to_path_buf())
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod save_tests {
+    use super::*;
+
+    #[test]
+    fn saving_never_overwrites_and_proposes_a_new_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let opened = dir.path().join("study.toml");
+        std::fs::write(&opened, "# my comments\n").unwrap();
+        // The proposal is a new file beside the opened one, numbered until free.
+        let first = app::new_study_name(opened.to_str().unwrap());
+        assert_eq!(
+            first,
+            dir.path().join("study-edited.toml").display().to_string()
+        );
+        std::fs::write(&first, "").unwrap();
+        let second = app::new_study_name(opened.to_str().unwrap());
+        assert_eq!(
+            second,
+            dir.path().join("study-edited-2.toml").display().to_string()
+        );
+        // Saving onto an existing file is refused and leaves it as it was.
+        let err = save_new(&opened, "[grid]\n").unwrap_err();
+        assert!(err.contains("exists: not overwritten"), "{err}");
+        assert_eq!(std::fs::read_to_string(&opened).unwrap(), "# my comments\n");
+        assert_eq!(
+            save_new(Path::new(&second), "x").unwrap(),
+            Path::new(&second)
+        );
+        assert_eq!(std::fs::read_to_string(&second).unwrap(), "x");
+        // The built-in study (no file) proposes study.toml in the working directory.
+        assert!(app::new_study_name("<built-in default study>").starts_with("study"));
     }
 }

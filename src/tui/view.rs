@@ -634,7 +634,11 @@ fn status_line(app: &App, frame: &mut Frame<'_>, area: Rect) {
     };
     let notice = match &app.notice {
         Some(Notice::Info(text)) => Span::raw(text.clone()),
-        Some(Notice::Error(text)) => Span::styled(text.clone(), Style::default().fg(Color::Red)),
+        // Several problems (one per line in the message) are separated, not run together.
+        Some(Notice::Error(text)) => Span::styled(
+            text.lines().collect::<Vec<_>>().join("  |  "),
+            Style::default().fg(Color::Red),
+        ),
         None => Span::raw(""),
     };
     let hints = Span::styled(

@@ -326,9 +326,13 @@ fn load_aircraft(
                 } else {
                     format!(
                         " (a relative aircraft path is resolved against the sweep file's directory {})",
-                        std::path::absolute(base_dir)
-                            .unwrap_or_else(|_| base_dir.to_path_buf())
-                            .display()
+                        std::path::absolute(if base_dir.as_os_str().is_empty() {
+                            Path::new(".")
+                        } else {
+                            base_dir
+                        })
+                        .unwrap_or_else(|_| base_dir.to_path_buf())
+                        .display()
                     )
                 };
                 InputError::single(InputIssue::new(

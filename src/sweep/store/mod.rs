@@ -427,7 +427,9 @@ pub fn merge_shards(
                      directories of one sweep (`tiltsweep run SWEEP --shard K/N` writes them)",
                     dir.display(),
                     id.sweep_hash,
-                    loaded.first().map_or_else(String::new, |(d, _)| d.display().to_string()),
+                    loaded
+                        .first()
+                        .map_or_else(String::new, |(d, _)| d.display().to_string()),
                     first.sweep_hash
                 )));
             }

@@ -1,0 +1,953 @@
+//! The command line's contract, row by row, running the real binary: for every bad input the
+//! exit code (2 bad input, 1 failed analysis) and fragments the message must hold (the file's
+//! resolved path, the key or flag, the value and what would be accepted); for the rows that
+//! must succeed, exit 0 and what the output says.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use assert_cmd::Command;
+use std::path::{Path, PathBuf};
+
+/// The repository (files such as `assets/aircraft/baseline.toml` are named from here).
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn baseline_text() -> String {
+    std::fs::read_to_string(repo().join("assets/aircraft/baseline.toml")).unwrap()
+}
+
+/// A sweep of the baseline over the tilts `tilts` at V/(Omega R) = 0.2 with `extra` appended.
+fn sweep_text(tilts: &str, trim: &str, extra: &str) -> String {
+    format!(
+        "aircraft = {:?}\n[grid]\ntilt_deg = {{ values = [{tilts}] }}\nspeed_ratio = {{ values = [0.2] }}\n{trim}\n{extra}",
+        repo()
+            .join("assets/aircraft/baseline.toml")
+            .display()
+            .to_string()
+    )
+}
+
+/// One row: a name, the arguments (`{dir}` stands for the scratch directory), the exit code
+/// and fragments of standard output and error (together).
+struct Row {
+    name: &'static str,
+    args: Vec<String>,
+    code: i32,
+    fragments: Vec<String>,
+    /// Fragments the output must not hold.
+    absent: Vec<&'static str>,
+}
+
+fn row(name: &'static str, args: &[&str], code: i32, fragments: &[&str]) -> Row {
+    Row {
+        name,
+        args: args.iter().map(|s| (*s).to_string()).collect(),
+        code,
+        fragments: fragments.iter().map(|s| (*s).to_string()).collect(),
+        absent: Vec::new(),
+    }
+}
+
+/// Runs `args` in `cwd` and returns (exit code, stdout + stderr).
+fn run_in(cwd: &Path, args: &[String]) -> (i32, String) {
+    let out = Command::cargo_bin("tiltsweep")
+        .unwrap()
+        .current_dir(cwd)
+        .args(args)
+        .timeout(std::time::Duration::from_secs(300))
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (out.status.code().unwrap_or(-1), text)
+}
+
+fn check_rows(cwd: &Path, rows: &[Row]) -> usize {
+    let dir = cwd.display().to_string();
+    let mut failures = Vec::new();
+    for r in rows {
+        let args: Vec<String> = r.args.iter().map(|a| a.replace("{dir}", &dir)).collect();
+        let (code, text) = run_in(cwd, &args);
+        let missing: Vec<String> = r
+            .fragments
+            .iter()
+            .map(|f| f.replace("{dir}", &dir))
+            .filter(|f| !text.contains(f.as_str()))
+            .collect();
+        let present: Vec<&&str> = r.absent.iter().filter(|f| text.contains(**f)).collect();
+        if code != r.code || !missing.is_empty() || !present.is_empty() || text.contains("panicked")
+        {
+            failures.push(format!(
+                "{}: `tiltsweep {}`: exit {code} (want {}), missing {missing:?}, present {present:?}\n{text}",
+                r.name,
+                args.join(" "),
+                r.code
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+    rows.len()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    if let Some(parent) = path.parent() {
+        std::fs::create_dir_all(parent).unwrap();
+    }
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// The input files of the rows, in `dir`.
+fn input_files(dir: &Path) {
+    let trim = "[trim]\nthrust_over_solidity = 0.08";
+    write(dir, "notrim.toml", &sweep_text("0", "", ""));
+    write(
+        dir,
+        "noaircraft.toml",
+        "aircraft = \"nope.toml\"\n[grid]\ntilt_deg = { values = [0] }\nspeed_ratio = { values = [0.2] }\n",
+    );
+    write(
+        dir,
+        "sub/relative.toml",
+        &format!(
+            "aircraft = \"../assets/aircraft/baseline.toml\"\n[grid]\ntilt_deg = {{ values = [0] }}\nspeed_ratio = {{ values = [0.2] }}\n{trim}\n"
+        ),
+    );
+    write(dir, "empty.toml", "");
+    let base = baseline_text();
+    write(
+        dir,
+        "truncated.toml",
+        &base[..base.find("[pylon]").unwrap()],
+    );
+    write(
+        dir,
+        "cut_in_value.toml",
+        &base[..base.find("radius_m = 3.8").unwrap() + "radius_m = 3.".len() - 2],
+    );
+    write(
+        dir,
+        "c81_aircraft.toml",
+        &base.replace(
+            "airfoil = { model = \"analytic\", lift_slope_per_rad = 5.7, drag_coefficient = 0.008 }",
+            "airfoil = { model = \"c81\", file = \"airfoils/broken.c81\" }",
+        ),
+    );
+    write(
+        dir,
+        "airfoils/broken.c81",
+        "BROKEN                        010101010101\n   0.0 0.5\n  xx\n",
+    );
+    write(
+        dir,
+        "broken.c81",
+        "BROKEN                        010101010101\n   0.0 0.5\n  xx\n",
+    );
+    write(
+        dir,
+        "tiny_inertia.toml",
+        &base.replace("flap_inertia_kg_m2 = 142.0", "flap_inertia_kg_m2 = 1e-6"),
+    );
+    write(
+        dir,
+        "dense_air.toml",
+        &base.replace("density_kg_m3 = 1.2586", "density_kg_m3 = 1e6"),
+    );
+    write(
+        dir,
+        "negative_radius.toml",
+        &base.replace("radius_m = 3.82", "radius_m = -3.82"),
+    );
+    write(
+        dir,
+        "string_radius.toml",
+        &base.replace("radius_m = 3.82", "radius_m = \"long\""),
+    );
+    let beam = std::fs::read_to_string(repo().join("assets/aircraft/baseline_beam.toml")).unwrap();
+    write(
+        dir,
+        "beam20.toml",
+        &beam.replace("elements = 5 ", "elements = 20 "),
+    );
+    write(
+        dir,
+        "speed5.toml",
+        &sweep_text("0", trim, "").replace("values = [0.2]", "values = [5]"),
+    );
+    write(dir, "tilt150.toml", &sweep_text("150", trim, ""));
+    write(
+        dir,
+        "jobs.toml",
+        &sweep_text("0", trim, "[run]\njobs = 100000\n"),
+    );
+    write(
+        dir,
+        "jobs0.toml",
+        &sweep_text("0", trim, "[run]\njobs = 0\n"),
+    );
+    write(
+        dir,
+        "advance.toml",
+        &sweep_text("0", trim, "").replace("speed_ratio =", "advance_ratio ="),
+    );
+    write(
+        dir,
+        "unknown_key.toml",
+        &sweep_text("0", trim, "colour = \"red\"\n"),
+    );
+    write(
+        dir,
+        "bad_override.toml",
+        &sweep_text("0", trim, "[overrides]\n\"rotor.colour\" = 1\n"),
+    );
+    write(
+        dir,
+        "twin_cases.toml",
+        &sweep_text(
+            "0",
+            trim,
+            "[[case]]\nname = \"a\"\n[[case]]\nname = \"a\"\n",
+        ),
+    );
+    write(dir, "afile", "not a directory");
+    write(dir, "valid.toml", &sweep_text("0", trim, ""));
+    std::fs::create_dir_all(dir.join("outdir")).unwrap();
+}
+
+#[test]
+fn every_bad_input_gets_its_exit_code_and_message() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    input_files(dir);
+    let baseline = repo().join("assets/aircraft/baseline.toml");
+    let baseline = baseline.to_str().unwrap();
+    let a = ["--aircraft", baseline];
+    let cmd = |head: &[&str], tail: &[&str]| -> Vec<String> {
+        head.iter().chain(tail).map(|s| (*s).to_string()).collect()
+    };
+    let rows = vec![
+        // The table.
+        row(
+            "jobs above the cap",
+            &["run", "valid.toml", "--jobs", "100000"],
+            2,
+            &["--jobs", "100000", "[1, 256]"],
+        ),
+        row(
+            "run.jobs above the cap (the TUI's threads)",
+            &["run", "jobs.toml"],
+            2,
+            &["jobs.toml", "run.jobs", "100000", "[1, 256]"],
+        ),
+        row(
+            "sweep without [trim]",
+            &["run", "notrim.toml", "--out", "o"],
+            2,
+            &[
+                "notrim.toml",
+                "trim",
+                "missing [trim] table",
+                "thrust_over_solidity",
+            ],
+        ),
+        row(
+            "sweep without [trim] in check",
+            &["check", "notrim.toml"],
+            2,
+            &["notrim.toml", "missing [trim] table"],
+        ),
+        row(
+            "missing aircraft file",
+            &["check", "noaircraft.toml"],
+            2,
+            &[
+                "noaircraft.toml",
+                "aircraft",
+                "\"nope.toml\"",
+                "{dir}/nope.toml",
+                "sweep file's directory",
+            ],
+        ),
+        row(
+            "check a shipped sweep",
+            &[
+                "check",
+                &format!("{}/sweeps/default.toml", repo().display()),
+            ],
+            0,
+            &["sweep OK", "228 points"],
+        ),
+        row(
+            "empty TOML",
+            &["check", "empty.toml"],
+            2,
+            &["empty.toml", "the file is empty", "rotor"],
+        ),
+        row(
+            "truncated TOML",
+            &["check", "truncated.toml"],
+            2,
+            &[
+                "truncated.toml",
+                "end of file (line",
+                "missing field `pylon`",
+            ],
+        ),
+        row(
+            "TOML cut in a value",
+            &["check", "cut_in_value.toml"],
+            2,
+            &["cut_in_value.toml", "line 8"],
+        ),
+        row(
+            "bad C81 named by an aircraft",
+            &["check", "c81_aircraft.toml"],
+            2,
+            &["{dir}/airfoils/broken.c81"],
+        ),
+        row(
+            "bad C81 checked directly",
+            &["check", "broken.c81"],
+            2,
+            &["broken.c81"],
+        ),
+        row(
+            "relative aircraft path",
+            &["run", "sub/relative.toml", "--out", "o"],
+            2,
+            &[
+                "sub/relative.toml",
+                "\"../assets/aircraft/baseline.toml\"",
+                "{dir}/sub/../assets/aircraft/baseline.toml",
+                "resolved against the sweep file's directory {dir}/sub",
+            ],
+        ),
+        row(
+            "I_b = 1e-6 is implausible",
+            &["check", "tiny_inertia.toml"],
+            0,
+            &[
+                "warning",
+                "tiny_inertia.toml",
+                "Lock number",
+                "rotor.flap_inertia_kg_m2",
+            ],
+        ),
+        row(
+            "density = 1e6 is implausible",
+            &["check", "dense_air.toml"],
+            0,
+            &["warning", "Lock number", "disk loading"],
+        ),
+        row(
+            "sweep speed = 5",
+            &["check", "speed5.toml"],
+            2,
+            &["speed5.toml", "grid.speed_ratio[0]", "5", "[0, 2]"],
+        ),
+        row(
+            "sweep tilt = 150",
+            &["check", "tilt150.toml"],
+            2,
+            &["tilt150.toml", "grid.tilt_deg[0]", "150", "[-10, 100] deg"],
+        ),
+        row(
+            "--out an existing file",
+            &["run", "valid.toml", "--out", "afile"],
+            2,
+            &["--out", "afile", "is an existing file", "results directory"],
+        ),
+        row(
+            "--out an existing file (valid sweep)",
+            &["run", "jobs0.toml", "--out", "afile"],
+            2,
+            &["jobs0.toml", "run.jobs", "[1, 256]"],
+        ),
+        row(
+            "plot on a missing directory",
+            &["plot", "nodir"],
+            2,
+            &["nodir", "not a results directory", "does not exist"],
+        ),
+        row(
+            "linearize --export a directory",
+            &cmd(
+                &[
+                    "linearize",
+                    "--tilt",
+                    "0",
+                    "--speed",
+                    "0.2",
+                    "--export",
+                    "outdir/",
+                ],
+                &a,
+            )
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+            2,
+            &["--export", "outdir/", "names a directory", "DIR/linear"],
+        ),
+        row(
+            "linearize --export into a missing directory",
+            &cmd(
+                &[
+                    "linearize",
+                    "--tilt",
+                    "0",
+                    "--speed",
+                    "0.2",
+                    "--export",
+                    "nowhere/linear",
+                ],
+                &a,
+            )
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+            2,
+            &["--export", "nowhere", "does not exist"],
+        ),
+        row(
+            "linearize --json",
+            &cmd(
+                &[
+                    "linearize",
+                    "--tilt",
+                    "0",
+                    "--speed",
+                    "0.2",
+                    "--json",
+                    "--export",
+                    "lin",
+                ],
+                &a,
+            )
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+            2,
+            &["--json", "linearize always writes JSON"],
+        ),
+        row(
+            "convert --wake-bending 1e9",
+            &cmd(&["convert", "--speed", "0.2", "--wake-bending", "1e9"], &a)
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            2,
+            &["--wake-bending", "1000000000", "[-10, 10]"],
+        ),
+        row(
+            "convert --thrust-coefficient 0",
+            &cmd(
+                &["convert", "--speed", "0.2", "--thrust-coefficient", "0"],
+                &a,
+            )
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+            2,
+            &["--thrust-coefficient", "= 0", "must be > 0"],
+        ),
+        row(
+            "beam wing of 20 elements",
+            &["check", "beam20.toml"],
+            2,
+            &[
+                "beam20.toml",
+                "wing.elements",
+                "20",
+                "64",
+                "fewer beam elements",
+            ],
+        ),
+        // More bad inputs.
+        row(
+            "point --tilt 150",
+            &cmd(&["point", "--tilt", "150", "--speed", "0.2"], &a)
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            2,
+            &["--tilt", "150", "[-10, 100] deg"],
+        ),
+        row(
+            "point --tilt NaN",
+            &cmd(&["point", "--tilt", "NaN", "--speed", "0.2"], &a)
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            2,
+            &["--tilt", "NaN"],
+        ),
+        row(
+            "point --speed -1",
+            &cmd(&["point", "--tilt", "0", "--speed=-1"], &a)
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            2,
+            &["--speed", "-1", "[0, 2]"],
+        ),
+        row(
+            "point --speed 3",
+            &cmd(&["point", "--tilt", "0", "--speed", "3"], &a)
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            2,
+            &["--speed", "3", "[0, 2]"],
+        ),
+        row(
+            "point --inflow vortex",
+            &cmd(
+                &[
+                    "point", "--tilt", "0", "--speed", "0.2", "--inflow", "vortex",
+                ],
+                &a,
+            )
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+            2,
+            &["--inflow", "vortex", "peters_he"],
+        ),
+        row(
+            "point with a missing aircraft",
+            &[
+                "point",
+                "--aircraft",
+                "missing.toml",
+                "--tilt",
+                "0",
+                "--speed",
+                "0.2",
+            ],
+            2,
+            &["missing.toml", "cannot read the aircraft file"],
+        ),
+        row(
+            "point without --speed",
+            &["point", "--tilt", "0"],
+            2,
+            &["--speed"],
+        ),
+        row(
+            "linearize --samples 2",
+            &cmd(
+                &[
+                    "linearize",
+                    "--tilt",
+                    "0",
+                    "--speed",
+                    "0.2",
+                    "--samples",
+                    "2",
+                    "--export",
+                    "lin",
+                ],
+                &a,
+            )
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+            2,
+            &["--samples", "2", "[3, 720]"],
+        ),
+        row(
+            "convert --speed 3",
+            &cmd(&["convert", "--speed", "3"], &a)
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            2,
+            &["--speed", "3", "[0, 2]"],
+        ),
+        row(
+            "convert --rate 0",
+            &cmd(&["convert", "--speed", "0.2", "--rate", "0"], &a)
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            2,
+            &["--rate", "0", "(0, 360]"],
+        ),
+        row(
+            "convert --harmonics 20",
+            &cmd(&["convert", "--speed", "0.2", "--harmonics", "20"], &a)
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            2,
+            &["--harmonics", "20", "[0, 8]"],
+        ),
+        row(
+            "convert --shape-functions 0",
+            &cmd(&["convert", "--speed", "0.2", "--shape-functions", "0"], &a)
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            2,
+            &["--shape-functions", "0", "[1, 8]"],
+        ),
+        row(
+            "convert --start-deg 200",
+            &cmd(&["convert", "--speed", "0.2", "--start-deg", "200"], &a)
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            2,
+            &["--start-deg", "200", "[-10, 100] deg"],
+        ),
+        row(
+            "convert --duration 0",
+            &cmd(&["convert", "--speed", "0.2", "--duration", "0"], &a)
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            2,
+            &["--duration", "0", "(0, 600] s"],
+        ),
+        row(
+            "convert --steps-per-rev 5",
+            &cmd(&["convert", "--speed", "0.2", "--steps-per-rev", "5"], &a)
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            2,
+            &["--steps-per-rev", "5", "[12, 720]"],
+        ),
+        row(
+            "run a missing sweep",
+            &["run", "missing_sweep.toml"],
+            2,
+            &["missing_sweep.toml", "cannot read the sweep file"],
+        ),
+        row(
+            "run --shard 4/4",
+            &["run", "valid.toml", "--shard", "4/4"],
+            2,
+            &["--shard", "4/4"],
+        ),
+        row(
+            "run --jobs 0",
+            &["run", "valid.toml", "--jobs", "0"],
+            2,
+            &["--jobs", "0", "[1, 256]"],
+        ),
+        row(
+            "run.jobs = 0",
+            &["check", "jobs0.toml"],
+            2,
+            &["jobs0.toml", "run.jobs", "0", "[1, 256]"],
+        ),
+        row(
+            "grid.advance_ratio",
+            &["check", "advance.toml"],
+            2,
+            &["advance.toml", "grid.advance_ratio", "speed_ratio"],
+        ),
+        row(
+            "unknown sweep key",
+            &["check", "unknown_key.toml"],
+            2,
+            &["unknown_key.toml", "colour"],
+        ),
+        row(
+            "override of a missing aircraft key",
+            &["check", "bad_override.toml"],
+            2,
+            &["bad_override.toml", "overrides.rotor.colour"],
+        ),
+        row(
+            "two cases of one name",
+            &["check", "twin_cases.toml"],
+            2,
+            &["twin_cases.toml", "case[1].name", "\"a\"", "unique"],
+        ),
+        row(
+            "check a .txt",
+            &["check", "notes.txt"],
+            2,
+            &["FILE", "notes.txt", ".toml", ".c81"],
+        ),
+        row(
+            "check a missing aircraft",
+            &["check", "missing.toml"],
+            2,
+            &["missing.toml", "cannot read"],
+        ),
+        row(
+            "negative radius",
+            &["check", "negative_radius.toml"],
+            2,
+            &["negative_radius.toml", "rotor.radius_m", "-3.82", "> 0"],
+        ),
+        row(
+            "string radius",
+            &["check", "string_radius.toml"],
+            2,
+            &["string_radius.toml", "rotor.radius_m", "line 8"],
+        ),
+        row(
+            "merge without directories",
+            &["merge", "--out", "m"],
+            2,
+            &["DIR", "at least one"],
+        ),
+        row(
+            "merge of a missing directory",
+            &["merge", "nodir", "--out", "m"],
+            2,
+            &["nodir", "not a results directory"],
+        ),
+        row(
+            "plot of a plain directory",
+            &["plot", "outdir"],
+            2,
+            &["outdir", "not a results directory", "tiltsweep run"],
+        ),
+        row("unknown command", &["frobnicate"], 2, &["frobnicate"]),
+    ];
+    let n = check_rows(dir, &rows);
+    let bad = rows.iter().filter(|r| r.code != 0).count();
+    assert!(bad >= 40, "{bad} bad inputs");
+    eprintln!("{n} rows, {bad} bad inputs");
+}
+
+/// Shard results of a two-point sweep (one point per shard), a copy of shard 0, and shard 0
+/// of another sweep: the merge rows, the plot rows on torn, garbage and empty points files,
+/// and a finished study rerun.
+#[test]
+fn results_directories_are_read_with_counts_and_merged_with_clear_messages() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let trim = "[trim]\nthrust_over_solidity = 0.08";
+    write(dir, "two.toml", &sweep_text("0, 10", trim, ""));
+    write(
+        dir,
+        "other.toml",
+        &sweep_text("0, 10", "[trim]\nthrust_over_solidity = 0.07", ""),
+    );
+    let run = |args: &[&str]| {
+        let args: Vec<String> = args.iter().map(|s| (*s).to_string()).collect();
+        let (code, text) = run_in(dir, &args);
+        assert_eq!(code, 0, "{args:?}: {text}");
+        text
+    };
+    run(&[
+        "run", "two.toml", "--shard", "0/2", "--out", "s0", "--jobs", "1",
+    ]);
+    run(&[
+        "run", "two.toml", "--shard", "1/2", "--out", "s1", "--jobs", "1",
+    ]);
+    run(&[
+        "run",
+        "other.toml",
+        "--shard",
+        "0/2",
+        "--out",
+        "x0",
+        "--jobs",
+        "1",
+    ]);
+    let copy = dir.join("s0copy");
+    std::fs::create_dir_all(&copy).unwrap();
+    for f in ["sweep.json", "points.jsonl"] {
+        std::fs::copy(dir.join("s0").join(f), copy.join(f)).unwrap();
+    }
+    // Plot inputs: the merged result with its points file torn, garbage or empty.
+    run(&["merge", "s0", "s1", "--out", "merged"]);
+    let points = std::fs::read_to_string(dir.join("merged/points.jsonl")).unwrap();
+    let first_line = points.lines().next().unwrap();
+    for (name, text) in [
+        (
+            "torn",
+            format!("{first_line}\n{}", &first_line[..first_line.len() / 2]),
+        ),
+        ("garbage", "this is not json".to_string()),
+        ("empty", String::new()),
+    ] {
+        let d = dir.join(name);
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::copy(dir.join("merged/sweep.json"), d.join("sweep.json")).unwrap();
+        std::fs::write(d.join("points.jsonl"), text).unwrap();
+    }
+    let mut rows = vec![
+        row(
+            "merge of one directory given twice",
+            &["merge", "s0", "s0", "--out", "m1"],
+            2,
+            &["s0 is given twice", "give each shard directory once"],
+        ),
+        row(
+            "merge of a duplicated shard",
+            &["merge", "s0", "s0copy", "s1", "--out", "m2"],
+            1,
+            &[
+                "m2",
+                "1 points are in more than one directory",
+                "s0 and s0copy",
+                "merge each shard once",
+            ],
+        ),
+        row(
+            "merge of a missing shard",
+            &["merge", "s0", "--out", "m3"],
+            1,
+            &["1 points missing", "--shard 1/2"],
+        ),
+        row(
+            "plot of a torn points file",
+            &["plot", "torn"],
+            0,
+            &["torn/points.jsonl: read 1 of 2 points (1 lines skipped, 1 points missing)"],
+        ),
+        row(
+            "plot of a garbage points file",
+            &["plot", "garbage"],
+            2,
+            &[
+                "garbage/points.jsonl",
+                "read 0 of 2",
+                "no complete point record",
+            ],
+        ),
+        row(
+            "plot of an empty points file",
+            &["plot", "empty"],
+            2,
+            &[
+                "empty/points.jsonl",
+                "read 0 of 2",
+                "no complete point record",
+            ],
+        ),
+        row(
+            "plot of a complete result",
+            &["plot", "merged"],
+            0,
+            &[
+                "read 2 of 2 points (0 lines skipped, 0 points missing)",
+                "charts in",
+            ],
+        ),
+        row(
+            "rerun of a finished shard",
+            &["run", "two.toml", "--shard", "0/2", "--out", "s0"],
+            0,
+            &[
+                "already holds all 1 points of this sweep with the same inputs",
+                "charts in",
+            ],
+        ),
+        row(
+            "another sweep into a finished directory",
+            &["run", "other.toml", "--shard", "0/2", "--out", "s0"],
+            2,
+            &["--out", "s0", "holds results of sweep"],
+        ),
+    ];
+    let mut other = row(
+        "merge with another sweep's shard",
+        &["merge", "s0", "x0", "--out", "m4"],
+        2,
+        &[
+            "x0 holds results of sweep",
+            "merge only the shard directories of one sweep",
+        ],
+    );
+    other.absent.push("use another --out directory");
+    rows.push(other);
+    check_rows(dir, &rows);
+}
+
+#[test]
+fn point_json_names_the_inflow_model_as_the_input_does() {
+    let tmp = tempfile::tempdir().unwrap();
+    let baseline = repo().join("assets/aircraft/baseline.toml");
+    let args: Vec<String> = [
+        "point",
+        "--aircraft",
+        baseline.to_str().unwrap(),
+        "--tilt",
+        "0",
+        "--speed",
+        "0.2",
+        "--inflow",
+        "peters_he",
+        "--json",
+    ]
+    .iter()
+    .map(|s| (*s).to_string())
+    .collect();
+    let (code, text) = run_in(tmp.path(), &args);
+    assert_eq!(code, 0, "{text}");
+    assert!(text.contains("\"inflow_model\": \"peters_he\""), "{text}");
+}
+
+#[test]
+fn the_readme_stands_on_its_own() {
+    let readme = std::fs::read_to_string(repo().join("README.md")).unwrap();
+    assert!(
+        !readme.contains("../shared"),
+        "README points outside the repository"
+    );
+    for doc in std::fs::read_dir(repo().join("docs")).unwrap() {
+        let path = doc.unwrap().path();
+        if path.extension().is_some_and(|e| e == "md") {
+            let text = std::fs::read_to_string(&path).unwrap();
+            assert!(
+                !text.contains("../shared"),
+                "{} points outside the repository",
+                path.display()
+            );
+        }
+    }
+}
+
+/// Every flag docs/cli.md names under a command's heading exists in that command's `--help`.
+#[test]
+fn every_documented_flag_exists_in_help() {
+    let doc = std::fs::read_to_string(repo().join("docs/cli.md")).unwrap();
+    let mut checked = 0;
+    let mut problems = Vec::new();
+    for section in doc.split("\n## `tiltsweep ").skip(1) {
+        let command = section
+            .split(|c: char| c == ' ' || c == '`')
+            .next()
+            .unwrap()
+            .to_string();
+        let body = section.split("\n## ").next().unwrap();
+        let out = Command::cargo_bin("tiltsweep")
+            .unwrap()
+            .args([command.as_str(), "--help"])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "tiltsweep {command} --help");
+        let help = String::from_utf8_lossy(&out.stdout).to_string();
+        for piece in body.split('`').skip(1).step_by(2) {
+            for word in piece.split([' ', ',']) {
+                if let Some(flag) = word.strip_prefix("--")
+                    && !flag.is_empty()
+                    && flag.chars().all(|c| c.is_ascii_lowercase() || c == '-')
+                {
+                    checked += 1;
+                    if !help.contains(&format!("--{flag}")) {
+                        problems.push(format!(
+                            "tiltsweep {command}: --{flag} is documented but not in --help"
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    assert!(problems.is_empty(), "{problems:#?}");
+    assert!(checked >= 25, "only {checked} documented flags found");
+}
