@@ -920,7 +920,7 @@ fn every_documented_flag_exists_in_help() {
     let mut problems = Vec::new();
     for section in doc.split("\n## `tiltsweep ").skip(1) {
         let command = section
-            .split(|c: char| c == ' ' || c == '`')
+            .split([' ', '`'])
             .next()
             .unwrap()
             .to_string();
@@ -932,7 +932,8 @@ fn every_documented_flag_exists_in_help() {
             .unwrap();
         assert!(out.status.success(), "tiltsweep {command} --help");
         let help = String::from_utf8_lossy(&out.stdout).to_string();
-        for piece in body.split('`').skip(1).step_by(2) {
+        // The heading's opening backtick was consumed by the split: code spans are pieces 2, 4, ...
+        for piece in body.split('`').skip(2).step_by(2) {
             for word in piece.split([' ', ',']) {
                 if let Some(flag) = word.strip_prefix("--")
                     && !flag.is_empty()

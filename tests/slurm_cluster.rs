@@ -309,10 +309,9 @@ fn slurm_array_and_merge_equal_a_single_machine_run() {
         );
         // Written to the process's standard error, not through `eprintln!`, which the test
         // harness captures: `cargo test` shows this line, and `.ci/run` counts it.
-        use std::io::Write as _;
-        let _ = writeln!(
-            std::io::stderr(),
-            "SKIPPED slurm_array_and_merge_equal_a_single_machine_run: {reason}"
+        let _ = std::io::Write::write_fmt(
+            &mut std::io::stderr(),
+            format_args!("SKIPPED slurm_array_and_merge_equal_a_single_machine_run: {reason}\n"),
         );
         return;
     }

@@ -659,7 +659,7 @@ pub fn new_study_name(file: &str) -> String {
     } else {
         (PathBuf::new(), "study".to_owned())
     };
-    (1..)
+    (1..=10_000_u32)
         .map(|k| {
             let name = if k == 1 {
                 format!("{stem}.toml")

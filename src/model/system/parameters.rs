@@ -237,7 +237,7 @@ impl Model {
                 "wing.elements",
                 spec.wing.as_ref().map_or_else(String::new, |w| match w {
                     crate::model::wing::WingSpec::Beam(b) => b.elements.to_string(),
-                    _ => String::new(),
+                    crate::model::wing::WingSpec::Modal(_) => String::new(),
                 }),
                 format!(
                     "the model would have {} second-order coordinates ({wing_coords} of the wing), \

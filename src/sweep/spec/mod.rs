@@ -135,17 +135,16 @@ impl SweepSpec {
             &overrides,
             &cases,
         );
-        let trim = match &raw.trim {
-            Some(t) => trim::parse_trim(&mut v, t, &grid.axes[0].values),
-            None => {
-                v.issue(
-                    "trim",
-                    "",
-                    "missing [trim] table: every sweep needs a trim target, e.g. `[trim]` with \
-                     `thrust_over_solidity = 0.08` or `thrust_coefficient = 0.0074` (docs/sweeps.md)",
-                );
-                None
-            }
+        let trim = if let Some(t) = &raw.trim {
+            trim::parse_trim(&mut v, t, &grid.axes[0].values)
+        } else {
+            v.issue(
+                "trim",
+                "",
+                "missing [trim] table: every sweep needs a trim target, e.g. `[trim]` with \
+                 `thrust_over_solidity = 0.08` or `thrust_coefficient = 0.0074` (docs/sweeps.md)",
+            );
+            None
         };
         let charts = parse_charts(&mut v, &raw.charts, &grid);
         let run = parse_run(&mut v, &raw.run);
