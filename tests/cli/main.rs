@@ -1,5 +1,5 @@
 //! The `tiltsweep` binary as a user runs it: commands, exit codes and messages, `convert`,
-//! `check` of C81 tables, a SIGKILLed and resumed `run`, and a Slurm array on a single-node
+//! the contract for bad input (every row of a table of bad inputs), `check` of C81 tables, a SIGKILLed and resumed `run`, and a Slurm array on a single-node
 //! cluster (skipped when Slurm is not installed).
 
 #[path = "../support/mod.rs"]
@@ -7,6 +7,7 @@ mod support;
 
 mod check_c81;
 mod commands;
+mod contract;
 mod convert;
 mod run_kill_resume;
 mod slurm_cluster;

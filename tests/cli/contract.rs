@@ -4,16 +4,12 @@
 //! must succeed, exit 0 and what the output says.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use assert_cmd::Command;
+use crate::support::baseline_text;
 use std::path::{Path, PathBuf};
 
 /// The repository (files such as `assets/aircraft/baseline.toml` are named from here).
 fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn baseline_text() -> String {
-    std::fs::read_to_string(repo().join("assets/aircraft/baseline.toml")).unwrap()
 }
 
 /// A sweep of the baseline over the tilts `tilts` at V/(Omega R) = 0.2 with `extra` appended.
@@ -50,8 +46,7 @@ fn row(name: &'static str, args: &[&str], code: i32, fragments: &[&str]) -> Row 
 
 /// Runs `args` in `cwd` and returns (exit code, stdout + stderr).
 fn run_in(cwd: &Path, args: &[String]) -> (i32, String) {
-    let out = Command::cargo_bin("tiltsweep")
-        .unwrap()
+    let out = crate::support::tiltsweep()
         .current_dir(cwd)
         .args(args)
         .timeout(std::time::Duration::from_secs(300))
@@ -919,14 +914,9 @@ fn every_documented_flag_exists_in_help() {
     let mut checked = 0;
     let mut problems = Vec::new();
     for section in doc.split("\n## `tiltsweep ").skip(1) {
-        let command = section
-            .split([' ', '`'])
-            .next()
-            .unwrap()
-            .to_string();
+        let command = section.split([' ', '`']).next().unwrap().to_string();
         let body = section.split("\n## ").next().unwrap();
-        let out = Command::cargo_bin("tiltsweep")
-            .unwrap()
+        let out = crate::support::tiltsweep()
             .args([command.as_str(), "--help"])
             .output()
             .unwrap();
