@@ -111,6 +111,9 @@ impl WingDynamics {
     }
 }
 
+/// Largest number of second-order coordinates (the residual's stack buffers).
+pub(crate) const MAX_SECOND_ORDER: usize = 64;
+
 impl Model {
     /// Builds the model from a validated aircraft specification; `base_dir` resolves relative
     /// file names (airfoil tables).
@@ -230,7 +233,7 @@ impl Model {
             wing.coordinates.clone(),
             inflow_coords,
         );
-        if layout.n_second() > super::residual::MAX_SECOND_ORDER {
+        if layout.n_second() > MAX_SECOND_ORDER {
             let wing_coords = wing.coordinates.len();
             return Err(InputError::single(InputIssue::new(
                 "<aircraft>",
@@ -245,7 +248,7 @@ impl Model {
                      (each has up to 6 coordinates; 5 elements give the paper's 30) or fewer \
                      wing `modes`",
                     layout.n_second(),
-                    super::residual::MAX_SECOND_ORDER
+                    MAX_SECOND_ORDER
                 ),
             )));
         }

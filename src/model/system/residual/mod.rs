@@ -41,8 +41,7 @@ pub(super) struct HubLoads<T> {
     aero_moment: Vec3<T>,
 }
 
-/// Largest number of second-order coordinates (the residual's stack buffers).
-pub(crate) const MAX_SECOND_ORDER: usize = 64;
+use super::parameters::MAX_SECOND_ORDER;
 
 impl Model {
     /// Whether `scratch` was sized for this model's inflow (reusable by [`Self::residual_with`]).
