@@ -4,3 +4,4 @@ pub mod linearize;
 pub mod modes;
 pub mod simulate;
 pub mod trim;
+pub mod vacuum_modes;

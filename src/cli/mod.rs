@@ -8,6 +8,7 @@
 //! | [`plot`] | `plot DIR` | [`crate::sweep::store::load_results`], [`crate::sweep::charts`] |
 //! | [`merge`] | `merge DIR...` | [`crate::sweep::store::merge_shards`], [`crate::sweep::charts`] |
 //! | [`point`] | `point` | [`crate::analysis::modes::analyze_point`] |
+//! | [`modes`] | `modes` | [`crate::analysis::vacuum_modes::vacuum_modes`] |
 //! | [`linearize`] | `linearize` | [`crate::analysis::modes::sample_state_matrices`] |
 //! | [`convert`] | `convert` | [`crate::analysis::simulate`], [`crate::plot::render_history_comparison`] |
 //! | [`check`] | `check FILE` | [`crate::model`] validation |
@@ -20,6 +21,8 @@ pub mod convert;
 pub mod error;
 pub mod linearize;
 pub mod merge;
+pub mod modes;
+pub mod overrides;
 pub mod plot;
 pub mod point;
 pub mod run;
@@ -52,6 +55,9 @@ pub enum Command {
     Merge(merge::MergeArgs),
     /// One flight condition: trim and the Floquet mode table.
     Point(point::PointArgs),
+    /// The structure's coupled modes in vacuum (rotor spinning, no aerodynamics), with the wing
+    /// coordinates' generalized masses and what the pylon and the rotor add.
+    Modes(modes::ModesArgs),
     /// Export the periodic linear system A(psi) (JSON and NumPy .npy).
     Linearize(linearize::LinearizeArgs),
     /// Conversion time history with the auto-pilot, per inflow model (CSV, JSON, SVG).
@@ -69,6 +75,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Plot(args)) => plot::exec(&args),
         Some(Command::Merge(args)) => merge::exec(&args),
         Some(Command::Point(args)) => point::exec(&args),
+        Some(Command::Modes(args)) => modes::exec(&args),
         Some(Command::Linearize(args)) => linearize::exec(&args),
         Some(Command::Convert(args)) => convert::exec(&args),
         Some(Command::Check(args)) => check::exec(&args),

@@ -158,7 +158,13 @@ impl Model {
 
         // --- rotor coefficients ---
         let rho = self.density;
-        let force_ref = rho * PI * rot.radius_m.powi(2) * omega_r * omega_r;
+        // In vacuum (zero density, `analysis::vacuum_modes`) there are no air loads and the
+        // coefficients are zero, not 0 / 0.
+        let force_ref = if rho > 0.0 {
+            rho * PI * rot.radius_m.powi(2) * omega_r * omega_r
+        } else {
+            f64::INFINITY
+        };
         let moment_ref = force_ref * rot.radius_m;
         let (shaft_x, shaft_y, shaft_z) = (frames.shaft_x, frames.shaft_y, frames.shaft_z);
         let outputs = RotorOutputs {

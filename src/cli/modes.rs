@@ -1,0 +1,111 @@
+//! `tiltsweep modes`: the structure's coupled modes in vacuum (rotor spinning, no air loads),
+//! with the wing coordinates' generalized masses and what the pylon and the rotor add.
+
+use super::error::CliError;
+use super::overrides::load_aircraft;
+use crate::analysis::vacuum_modes::vacuum_modes;
+use serde_json::json;
+use std::io::Write;
+use std::path::PathBuf;
+
+/// Arguments of `modes`.
+#[derive(Debug, clap::Args)]
+pub struct ModesArgs {
+    /// Aircraft file (TOML).
+    #[arg(long, default_value = "assets/aircraft/baseline.toml")]
+    pub aircraft: PathBuf,
+    /// Pylon tilt (deg): 0 helicopter mode, 90 airplane mode.
+    #[arg(long, default_value_t = 90.0)]
+    pub tilt: f64,
+    /// Override an aircraft key (repeatable): `--set wing.modes.q1.mass=5000`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Print JSON (schema `tiltsweep.modes.v1`, docs/cli.md) instead of tables.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `modes`.
+pub fn exec(args: &ModesArgs) -> Result<(), CliError> {
+    if !(args.tilt.is_finite() && (-10.0..=100.0).contains(&args.tilt)) {
+        return Err(CliError::usage(
+            "--tilt",
+            args.tilt,
+            "must lie in [-10, 100] deg",
+        ));
+    }
+    let (spec, base) = load_aircraft(&args.aircraft, &args.set)?;
+    let result = vacuum_modes(&spec, &base, args.tilt).map_err(|e| match e {
+        crate::analysis::vacuum_modes::VacuumModesError::Input(i) => {
+            CliError::in_aircraft_file(i, &args.aircraft)
+        }
+        other => CliError::Analysis(format!("vacuum modes at tilt {} deg: {other}", args.tilt)),
+    })?;
+    let mut out = std::io::stdout().lock();
+    let text = if args.json {
+        let doc = json!({
+            "schema": "tiltsweep.modes.v1",
+            "aircraft": args.aircraft.display().to_string(),
+            "overrides": args.set,
+            "tilt_deg": result.tilt_deg,
+            "rotor_speed_rad_s": result.rotor_speed_rad_s,
+            "rotor": "spinning",
+            "aerodynamics": false,
+            "modes": result.modes.iter().map(|m| json!({
+                "label": m.label,
+                "eigenvalue_per_rev": [m.eigenvalue_real_per_rev, m.eigenvalue_imag_per_rev],
+                "frequency_per_rev": m.frequency_per_rev,
+                "frequency_hz": m.frequency_hz,
+                "damping_ratio": m.damping_ratio,
+                "leading": m.leading.iter().map(|(name, share)| json!({"state": name, "share": share})).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
+            "wing_generalized_masses": result.wing_masses,
+        });
+        format!("{}\n", serde_json::to_string_pretty(&doc).map_err(CliError::analysis)?)
+    } else {
+        let mut s = format!(
+            "Vacuum modes of {} at tilt {} deg (rotor spinning at {} rad/s, no aerodynamics)\n",
+            args.aircraft.display(),
+            result.tilt_deg,
+            result.rotor_speed_rad_s
+        );
+        s.push_str(&format!(
+            "{:<14} {:>10} {:>10} {:>11}  leading states (kinetic-energy share)\n",
+            "mode", "freq /rev", "freq Hz", "damp ratio"
+        ));
+        for m in &result.modes {
+            let zeta = m
+                .damping_ratio
+                .map_or_else(|| "-".to_string(), |z| format!("{z:.5}"));
+            let leading: Vec<String> = m
+                .leading
+                .iter()
+                .take(4)
+                .map(|(n, p)| format!("{n} {:.0}%", 100.0 * p))
+                .collect();
+            s.push_str(&format!(
+                "{:<14} {:>10.4} {:>10.4} {:>11}  {}\n",
+                m.label,
+                m.frequency_per_rev,
+                m.frequency_hz,
+                zeta,
+                leading.join(", ")
+            ));
+        }
+        if !result.wing_masses.is_empty() {
+            s.push_str(&format!(
+                "\nWing generalized masses (SI: kg, or kg m^2 for rotations)\n{:<14} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12}\n",
+                "coordinate", "own", "+ pylon", "+ rotor", "total", "stiffness", "damping"
+            ));
+            for w in &result.wing_masses {
+                s.push_str(&format!(
+                    "{:<14} {:>12.6} {:>12.6} {:>12.6} {:>12.6} {:>12.6e} {:>12.6e}\n",
+                    w.name, w.own, w.pylon, w.rotor, w.total, w.stiffness, w.damping
+                ));
+            }
+        }
+        s
+    };
+    out.write_all(text.as_bytes())
+        .map_err(|e| CliError::output(std::path::Path::new("<stdout>"), e))
+}
