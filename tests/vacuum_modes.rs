@@ -176,3 +176,31 @@ fn modes_command_applies_overrides_and_refuses_unknown_keys() {
     let bad = run(&["modes", "--set", "pylon.mass_kg"]);
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn point_takes_overrides_and_a_wake_bending_coefficient() {
+    let exe = env!("CARGO_BIN_EXE_tiltsweep");
+    let run = |args: &[&str]| Command::new(exe).args(args).output().unwrap();
+    let point = ["point", "--tilt", "0", "--speed", "0.3", "--inflow", "peters_he", "--json"];
+    let plain = run(&point);
+    assert!(plain.status.success(), "{}", String::from_utf8_lossy(&plain.stderr));
+    // Setting a key to the file's own value changes nothing; another value changes the modes.
+    let same = run(&[&point[..], &["--set", "rotor.lag_spring_n_m_per_rad=5.7e5"]].concat());
+    let modes = |out: &std::process::Output| -> serde_json::Value {
+        let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        serde_json::json!([doc["modes"], doc["trim"]])
+    };
+    assert_eq!(modes(&same), modes(&plain), "--set to the file's value changed the result");
+    let stiffer = run(&[&point[..], &["--set", "rotor.lag_spring_n_m_per_rad=9e5"]].concat());
+    assert!(stiffer.status.success());
+    assert_ne!(modes(&stiffer), modes(&plain));
+    let bent = run(&[&point[..], &["--wake-bending", "1.5"]].concat());
+    assert!(bent.status.success(), "{}", String::from_utf8_lossy(&bent.stderr));
+    assert_ne!(modes(&bent), modes(&plain));
+    let bad = run(&["point", "--tilt", "0", "--speed", "0.3", "--wake-bending", "1.5"]);
+    assert_eq!(bad.status.code(), Some(2));
+    let text = String::from_utf8_lossy(&bad.stderr);
+    assert!(text.contains("inflow.wake_bending") && text.contains("peters_he"), "{text}");
+    let bad = run(&[&point[..], &["--wake-bending", "20"]].concat());
+    assert_eq!(bad.status.code(), Some(2));
+}

@@ -2,7 +2,7 @@
 
 use super::error::CliError;
 use crate::analysis::modes::{PointSettings, PointWorkspace, analyze_point};
-use crate::model::aircraft::{AircraftSpec, InflowModelKind};
+use crate::model::aircraft::InflowModelKind;
 use crate::model::system::{FlightCondition, Model};
 use crate::sweep::record::TrimRecord;
 use serde_json::json;
@@ -25,6 +25,14 @@ pub struct PointArgs {
     /// functions and wake bending apply).
     #[arg(long, value_enum)]
     pub inflow: Option<InflowModelKind>,
+    /// Peters-He wake-bending coefficient K_R (paper eq. 25-27), overriding
+    /// `inflow.wake_bending`; needs the `peters_he` inflow model (file or `--inflow`).
+    #[arg(long, value_name = "K_R")]
+    pub wake_bending: Option<f64>,
+    /// Override an aircraft key (repeatable), as a sweep's overrides do:
+    /// `--set wing.modes.q1.mass=5000`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Print JSON (schema `tiltsweep.point.v1`, docs/cli.md) instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -47,9 +55,16 @@ pub(super) fn load_point(args: &PointArgs) -> Result<(Model, FlightCondition, f6
             "V/(Omega R) must lie in [0, 2]",
         ));
     }
-    let (mut spec, base) = AircraftSpec::load(&args.aircraft)?;
+    let (mut spec, base) = super::overrides::load_aircraft(&args.aircraft, &args.set)?;
     if let Some(inflow) = args.inflow {
         spec.inflow.model = inflow;
+    }
+    if let Some(k_r) = args.wake_bending {
+        spec.inflow.wake_bending = k_r;
+    }
+    if args.inflow.is_some() || args.wake_bending.is_some() {
+        // The flags obey the file's rules (K_R in [-10, 10], only with peters_he).
+        spec.validate("<command line: --inflow, --wake-bending>")?;
     }
     let model =
         Model::new(&spec, &base).map_err(|e| CliError::in_aircraft_file(e, &args.aircraft))?;
