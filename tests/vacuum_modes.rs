@@ -57,7 +57,10 @@ fn one_wing_mode_alone_has_the_closed_form_frequency_and_damping_ratio() {
     let w = &result.wing_masses[0];
     assert_eq!(w.name, "wing.q");
     assert!((w.pylon - pylon_mass).abs() <= 1e-10 * total, "{w:?}");
-    assert!((w.rotor - BLADES * blade_mass).abs() <= 1e-10 * total, "{w:?}");
+    assert!(
+        (w.rotor - BLADES * blade_mass).abs() <= 1e-10 * total,
+        "{w:?}"
+    );
     assert!((w.total - total).abs() <= 1e-10 * total, "{w:?}");
     let mode = result
         .modes
@@ -79,14 +82,23 @@ fn one_wing_mode_alone_has_the_closed_form_frequency_and_damping_ratio() {
         "{} vs {damped_per_rev}",
         mode.frequency_per_rev
     );
-    assert!((got_zeta - zeta).abs() <= 1e-10 * zeta, "{got_zeta} vs {zeta}");
+    assert!(
+        (got_zeta - zeta).abs() <= 1e-10 * zeta,
+        "{got_zeta} vs {zeta}"
+    );
     let hz = omega_n * (1.0 - zeta * zeta).sqrt() / (2.0 * std::f64::consts::PI);
     assert!((mode.frequency_hz - hz).abs() <= 1e-10 * hz);
 }
 
 /// `t^T M_b t` for a rigid body of mass `m`, CG at `cg` along the shaft, principal inertias
 /// `[roll, pitch, yaw]` about shaft x, y, z, on a pylon tilted by `tilt_deg`.
-fn rigid_body_generalized_mass(t: [f64; 6], m: f64, cg: f64, inertia: [f64; 3], tilt_deg: f64) -> f64 {
+fn rigid_body_generalized_mass(
+    t: [f64; 6],
+    m: f64,
+    cg: f64,
+    inertia: [f64; 3],
+    tilt_deg: f64,
+) -> f64 {
     let (s, c) = tilt_deg.to_radians().sin_cos();
     // Shaft axes in root axes: the tip frame rotated by -tilt about y.
     let axes = [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]];
@@ -115,7 +127,7 @@ fn a_rigid_tip_body_adds_its_mass_and_inertia_through_the_tip_shapes() {
         [1.0, 0.1, -0.3, -0.05, 0.2, -0.27],
         [0.0, 0.0, 0.0, 0.1, 1.0, 0.3],
     ];
-    let modes: String = shapes
+    let modes: Vec<String> = shapes
         .iter()
         .enumerate()
         .map(|(k, t)| {
@@ -128,13 +140,17 @@ fn a_rigid_tip_body_adds_its_mass_and_inertia_through_the_tip_shapes() {
             )
         })
         .collect();
+    let modes = modes.concat();
     let pylon = format!(
         "mass_kg = {m}\ncg_from_pivot_m = {cg}\nroll_inertia_kg_m2 = {}\n\
          pitch_inertia_kg_m2 = {}\nyaw_inertia_kg_m2 = {}",
         inertia[0], inertia[1], inertia[2]
     );
     for tilt in [0.0, 37.0, 90.0] {
-        let result = modes_of(&aircraft("flap = true\nlag = true\nwing = true", &pylon, &modes), tilt);
+        let result = modes_of(
+            &aircraft("flap = true\nlag = true\nwing = true", &pylon, &modes),
+            tilt,
+        );
         for (k, t) in shapes.iter().enumerate() {
             let expected = rigid_body_generalized_mass(*t, m, cg, inertia, tilt);
             let got = result.wing_masses[k].pylon;
@@ -154,25 +170,48 @@ fn modes_command_applies_overrides_and_refuses_unknown_keys() {
     let exe = env!("CARGO_BIN_EXE_tiltsweep");
     let run = |args: &[&str]| Command::new(exe).args(args).output().unwrap();
     let base = run(&["modes", "--json", "--tilt", "90"]);
-    assert!(base.status.success(), "{}", String::from_utf8_lossy(&base.stderr));
-    let set = run(&["modes", "--json", "--set", "wing.modes.q1.mass=2500", "--set", "pylon.mass_kg=500"]);
-    assert!(set.status.success(), "{}", String::from_utf8_lossy(&set.stderr));
+    assert!(
+        base.status.success(),
+        "{}",
+        String::from_utf8_lossy(&base.stderr)
+    );
+    let set = run(&[
+        "modes",
+        "--json",
+        "--set",
+        "wing.modes.q1.mass=2500",
+        "--set",
+        "pylon.mass_kg=500",
+    ]);
+    assert!(
+        set.status.success(),
+        "{}",
+        String::from_utf8_lossy(&set.stderr)
+    );
     let doc: serde_json::Value = serde_json::from_slice(&set.stdout).unwrap();
     assert_eq!(doc["schema"], "tiltsweep.modes.v1");
     let q1 = &doc["wing_generalized_masses"][0];
     assert_eq!(q1["name"], "wing.q1");
     assert_eq!(q1["own"], 2500.0);
     let base_doc: serde_json::Value = serde_json::from_slice(&base.stdout).unwrap();
-    let base_pylon = base_doc["wing_generalized_masses"][0]["pylon"].as_f64().unwrap();
+    let base_pylon = base_doc["wing_generalized_masses"][0]["pylon"]
+        .as_f64()
+        .unwrap();
     assert!(q1["pylon"].as_f64().unwrap() < base_pylon);
     let bad = run(&["modes", "--set", "wing.modes.q1.mas=3"]);
     assert_eq!(bad.status.code(), Some(2));
     let text = String::from_utf8_lossy(&bad.stderr);
-    assert!(text.contains("wing.modes.q1.mas") && text.contains("mass"), "{text}");
+    assert!(
+        text.contains("wing.modes.q1.mas") && text.contains("mass"),
+        "{text}"
+    );
     let bad = run(&["modes", "--set", "pylon.mass_kg=-1"]);
     assert_eq!(bad.status.code(), Some(2));
     let text = String::from_utf8_lossy(&bad.stderr);
-    assert!(text.contains("pylon.mass_kg") && text.contains("-1"), "{text}");
+    assert!(
+        text.contains("pylon.mass_kg") && text.contains("-1"),
+        "{text}"
+    );
     let bad = run(&["modes", "--set", "pylon.mass_kg"]);
     assert_eq!(bad.status.code(), Some(2));
 }
@@ -181,26 +220,58 @@ fn modes_command_applies_overrides_and_refuses_unknown_keys() {
 fn point_takes_overrides_and_a_wake_bending_coefficient() {
     let exe = env!("CARGO_BIN_EXE_tiltsweep");
     let run = |args: &[&str]| Command::new(exe).args(args).output().unwrap();
-    let point = ["point", "--tilt", "0", "--speed", "0.3", "--inflow", "peters_he", "--json"];
+    let point = [
+        "point",
+        "--tilt",
+        "0",
+        "--speed",
+        "0.3",
+        "--inflow",
+        "peters_he",
+        "--json",
+    ];
     let plain = run(&point);
-    assert!(plain.status.success(), "{}", String::from_utf8_lossy(&plain.stderr));
+    assert!(
+        plain.status.success(),
+        "{}",
+        String::from_utf8_lossy(&plain.stderr)
+    );
     // Setting a key to the file's own value changes nothing; another value changes the modes.
     let same = run(&[&point[..], &["--set", "rotor.lag_spring_n_m_per_rad=5.7e5"]].concat());
     let modes = |out: &std::process::Output| -> serde_json::Value {
         let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         serde_json::json!([doc["modes"], doc["trim"]])
     };
-    assert_eq!(modes(&same), modes(&plain), "--set to the file's value changed the result");
+    assert_eq!(
+        modes(&same),
+        modes(&plain),
+        "--set to the file's value changed the result"
+    );
     let stiffer = run(&[&point[..], &["--set", "rotor.lag_spring_n_m_per_rad=9e5"]].concat());
     assert!(stiffer.status.success());
     assert_ne!(modes(&stiffer), modes(&plain));
     let bent = run(&[&point[..], &["--wake-bending", "1.5"]].concat());
-    assert!(bent.status.success(), "{}", String::from_utf8_lossy(&bent.stderr));
+    assert!(
+        bent.status.success(),
+        "{}",
+        String::from_utf8_lossy(&bent.stderr)
+    );
     assert_ne!(modes(&bent), modes(&plain));
-    let bad = run(&["point", "--tilt", "0", "--speed", "0.3", "--wake-bending", "1.5"]);
+    let bad = run(&[
+        "point",
+        "--tilt",
+        "0",
+        "--speed",
+        "0.3",
+        "--wake-bending",
+        "1.5",
+    ]);
     assert_eq!(bad.status.code(), Some(2));
     let text = String::from_utf8_lossy(&bad.stderr);
-    assert!(text.contains("inflow.wake_bending") && text.contains("peters_he"), "{text}");
+    assert!(
+        text.contains("inflow.wake_bending") && text.contains("peters_he"),
+        "{text}"
+    );
     let bad = run(&[&point[..], &["--wake-bending", "20"]].concat());
     assert_eq!(bad.status.code(), Some(2));
 }

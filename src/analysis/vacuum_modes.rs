@@ -133,11 +133,7 @@ pub fn vacuum_model(spec: &AircraftSpec, base_dir: &Path) -> Result<Model, Input
 }
 
 /// The coupled mass matrix `dG/dq''` (model units) at state `x` and azimuth 0.
-fn mass_diagonal(
-    model: &Model,
-    cond: &FlightCondition,
-    x: &[f64],
-) -> Result<Vec<f64>, ModelError> {
+fn mass_diagonal(model: &Model, cond: &FlightCondition, x: &[f64]) -> Result<Vec<f64>, ModelError> {
     let n = model.n_states();
     let n2 = model.layout.n_second();
     let mut scratch = JacobianScratch::default();
@@ -209,7 +205,16 @@ pub fn vacuum_modes(
     let xdot = vec![0.0; n];
     let mut scratch = JacobianScratch::default();
     let controls = Controls::default();
-    let jac = jacobians(&model, &cond, &controls, 0.0, &x, &xdot, false, &mut scratch)?;
+    let jac = jacobians(
+        &model,
+        &cond,
+        &controls,
+        0.0,
+        &x,
+        &xdot,
+        false,
+        &mut scratch,
+    )?;
     let a = state_matrix(&jac)?;
     let scale = (0..n)
         .flat_map(|i| (0..n).map(move |j| (i, j)))
@@ -218,7 +223,16 @@ pub fn vacuum_modes(
     let mut variation = 0.0f64;
     for k in 1..4 {
         let psi = period * f64::from(k) / 4.0;
-        let jac_k = jacobians(&model, &cond, &controls, psi, &x, &xdot, false, &mut scratch)?;
+        let jac_k = jacobians(
+            &model,
+            &cond,
+            &controls,
+            psi,
+            &x,
+            &xdot,
+            false,
+            &mut scratch,
+        )?;
         let a_k = state_matrix(&jac_k)?;
         for i in 0..n {
             for j in 0..n {
@@ -269,9 +283,10 @@ pub fn vacuum_modes(
         });
     }
     modes.sort_by(|a, b| {
-        a.frequency_per_rev
-            .total_cmp(&b.frequency_per_rev)
-            .then(b.eigenvalue_real_per_rev.total_cmp(&a.eigenvalue_real_per_rev))
+        a.frequency_per_rev.total_cmp(&b.frequency_per_rev).then(
+            b.eigenvalue_real_per_rev
+                .total_cmp(&a.eigenvalue_real_per_rev),
+        )
     });
 
     // Generalized masses of the wing coordinates, with the pylon's addition from the same model

@@ -61,51 +61,67 @@ pub fn exec(args: &ModesArgs) -> Result<(), CliError> {
             })).collect::<Vec<_>>(),
             "wing_generalized_masses": result.wing_masses,
         });
-        format!("{}\n", serde_json::to_string_pretty(&doc).map_err(CliError::analysis)?)
+        format!(
+            "{}\n",
+            serde_json::to_string_pretty(&doc).map_err(CliError::analysis)?
+        )
     } else {
-        let mut s = format!(
-            "Vacuum modes of {} at tilt {} deg (rotor spinning at {} rad/s, no aerodynamics)\n",
-            args.aircraft.display(),
-            result.tilt_deg,
-            result.rotor_speed_rad_s
-        );
-        s.push_str(&format!(
-            "{:<14} {:>10} {:>10} {:>11}  leading states (kinetic-energy share)\n",
-            "mode", "freq /rev", "freq Hz", "damp ratio"
-        ));
-        for m in &result.modes {
-            let zeta = m
-                .damping_ratio
-                .map_or_else(|| "-".to_string(), |z| format!("{z:.5}"));
-            let leading: Vec<String> = m
-                .leading
-                .iter()
-                .take(4)
-                .map(|(n, p)| format!("{n} {:.0}%", 100.0 * p))
-                .collect();
-            s.push_str(&format!(
-                "{:<14} {:>10.4} {:>10.4} {:>11}  {}\n",
-                m.label,
-                m.frequency_per_rev,
-                m.frequency_hz,
-                zeta,
-                leading.join(", ")
-            ));
-        }
-        if !result.wing_masses.is_empty() {
-            s.push_str(&format!(
-                "\nWing generalized masses (SI: kg, or kg m^2 for rotations)\n{:<14} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12}\n",
-                "coordinate", "own", "+ pylon", "+ rotor", "total", "stiffness", "damping"
-            ));
-            for w in &result.wing_masses {
-                s.push_str(&format!(
-                    "{:<14} {:>12.6} {:>12.6} {:>12.6} {:>12.6} {:>12.6e} {:>12.6e}\n",
-                    w.name, w.own, w.pylon, w.rotor, w.total, w.stiffness, w.damping
-                ));
-            }
-        }
-        s
+        table(&args.aircraft, &result).map_err(CliError::analysis)?
     };
     out.write_all(text.as_bytes())
         .map_err(|e| CliError::output(std::path::Path::new("<stdout>"), e))
+}
+
+/// The mode table and the wing coordinates' generalized masses as text.
+fn table(
+    aircraft: &std::path::Path,
+    result: &crate::analysis::vacuum_modes::VacuumModes,
+) -> Result<String, std::fmt::Error> {
+    use std::fmt::Write as _;
+    let mut s = format!(
+        "Vacuum modes of {} at tilt {} deg (rotor spinning at {} rad/s, no aerodynamics)\n",
+        aircraft.display(),
+        result.tilt_deg,
+        result.rotor_speed_rad_s
+    );
+    writeln!(
+        s,
+        "{:<14} {:>10} {:>10} {:>11}  leading states (kinetic-energy share)",
+        "mode", "freq /rev", "freq Hz", "damp ratio"
+    )?;
+    for m in &result.modes {
+        let zeta = m
+            .damping_ratio
+            .map_or_else(|| "-".to_string(), |z| format!("{z:.5}"));
+        let leading: Vec<String> = m
+            .leading
+            .iter()
+            .take(4)
+            .map(|(n, p)| format!("{n} {:.0}%", 100.0 * p))
+            .collect();
+        writeln!(
+            s,
+            "{:<14} {:>10.4} {:>10.4} {:>11}  {}",
+            m.label,
+            m.frequency_per_rev,
+            m.frequency_hz,
+            zeta,
+            leading.join(", ")
+        )?;
+    }
+    if !result.wing_masses.is_empty() {
+        write!(
+            s,
+            "\nWing generalized masses (SI: kg, or kg m^2 for rotations)\n{:<14} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12}\n",
+            "coordinate", "own", "+ pylon", "+ rotor", "total", "stiffness", "damping"
+        )?;
+        for w in &result.wing_masses {
+            writeln!(
+                s,
+                "{:<14} {:>12.6} {:>12.6} {:>12.6} {:>12.6} {:>12.6e} {:>12.6e}",
+                w.name, w.own, w.pylon, w.rotor, w.total, w.stiffness, w.damping
+            )?;
+        }
+    }
+    Ok(s)
 }

@@ -19,7 +19,10 @@ fn parse_value(text: &str) -> toml::Value {
 /// Reads the aircraft file `path`, applies the `KEY=VALUE` overrides in order and validates the
 /// result (issues name the file; a bad override names `--set`, the key and the value). Returns
 /// the specification and the directory relative paths in it are read from.
-pub fn load_aircraft(path: &Path, overrides: &[String]) -> Result<(AircraftSpec, PathBuf), CliError> {
+pub fn load_aircraft(
+    path: &Path,
+    overrides: &[String],
+) -> Result<(AircraftSpec, PathBuf), CliError> {
     if overrides.is_empty() {
         return Ok(AircraftSpec::load(path)?);
     }
@@ -27,8 +30,8 @@ pub fn load_aircraft(path: &Path, overrides: &[String]) -> Result<(AircraftSpec,
     let text = crate::model::input::read_input_file(path, "aircraft")?;
     // Validate the file as written first, so its own problems are reported as its own.
     AircraftSpec::parse(&text, &file)?;
-    let mut value: toml::Value = toml::from_str(&text)
-        .map_err(|e| CliError::usage("--aircraft", &file, e.to_string()))?;
+    let mut value: toml::Value =
+        toml::from_str(&text).map_err(|e| CliError::usage("--aircraft", &file, e.to_string()))?;
     for item in overrides {
         let Some((key, raw)) = item.split_once('=') else {
             return Err(CliError::usage(
@@ -40,7 +43,11 @@ pub fn load_aircraft(path: &Path, overrides: &[String]) -> Result<(AircraftSpec,
         let key = key.trim();
         let new = parse_value(raw.trim());
         keypath::set_existing(&mut value, key, &new).map_err(|reason| {
-            CliError::usage(&format!("--set {key}"), keypath::show(&new), format!("{reason} ({file})"))
+            CliError::usage(
+                &format!("--set {key}"),
+                keypath::show(&new),
+                format!("{reason} ({file})"),
+            )
         })?;
     }
     let label = format!("{file} with --set {}", overrides.join(" --set "));
