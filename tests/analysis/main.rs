@@ -13,3 +13,4 @@ mod model_whirl;
 mod model_wing;
 mod rotor_hover;
 mod trim_agreement;
+mod vacuum_modes;

@@ -8,5 +8,6 @@ mod support;
 mod check_c81;
 mod commands;
 mod convert;
+mod modes_overrides;
 mod run_kill_resume;
 mod slurm_cluster;
