@@ -14,3 +14,4 @@ mod model_wing;
 mod rotor_gimbal_model;
 mod rotor_hover;
 mod trim_agreement;
+mod vacuum_modes;

@@ -11,6 +11,7 @@ mod check_c81;
 mod commands;
 mod contract;
 mod convert;
+mod modes_overrides;
 mod reproducible;
 mod run_kill_resume;
 mod slurm_cluster;
