@@ -4,7 +4,9 @@
 #[path = "../support/mod.rs"]
 mod support;
 
+mod floquet_frequency;
 mod floquet_resolution;
+mod floquet_steps;
 mod inflow_coupled;
 mod model_floquet;
 mod model_jacobian_time;

@@ -724,11 +724,19 @@ fn results_directories_are_read_with_counts_and_merged_with_clear_messages() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
     let trim = "[trim]\nthrust_over_solidity = 0.08";
-    write(dir, "two.toml", &sweep_text("0, 10", trim, ""));
+    // Shards deal whole continuation segments (grid lines here), so the sweep has two lines of
+    // two points: each of two shards holds one line.
+    let two_lines = "speed_ratio = { values = [0.2, 0.25] }";
+    write(
+        dir,
+        "two.toml",
+        &sweep_text("0, 10", trim, "").replace("speed_ratio = { values = [0.2] }", two_lines),
+    );
     write(
         dir,
         "other.toml",
-        &sweep_text("0, 10", "[trim]\nthrust_over_solidity = 0.07", ""),
+        &sweep_text("0, 10", "[trim]\nthrust_over_solidity = 0.07", "")
+            .replace("speed_ratio = { values = [0.2] }", two_lines),
     );
     let run = |args: &[&str]| {
         let args: Vec<String> = args.iter().map(|s| (*s).to_string()).collect();
@@ -787,7 +795,7 @@ fn results_directories_are_read_with_counts_and_merged_with_clear_messages() {
             1,
             &[
                 "m2",
-                "1 points are in more than one directory",
+                "2 points are in more than one directory",
                 "s0 and s0copy",
                 "merge each shard once",
             ],
@@ -796,13 +804,13 @@ fn results_directories_are_read_with_counts_and_merged_with_clear_messages() {
             "merge of a missing shard",
             &["merge", "s0", "--out", "m3"],
             1,
-            &["1 points missing", "--shard 1/2"],
+            &["2 points missing", "--shard 1/2"],
         ),
         row(
             "plot of a torn points file",
             &["plot", "torn"],
             0,
-            &["torn/points.jsonl: read 1 of 2 points (1 lines skipped, 1 points missing)"],
+            &["torn/points.jsonl: read 1 of 4 points (1 lines skipped, 3 points missing)"],
         ),
         row(
             "plot of a garbage points file",
@@ -810,7 +818,7 @@ fn results_directories_are_read_with_counts_and_merged_with_clear_messages() {
             2,
             &[
                 "garbage/points.jsonl",
-                "read 0 of 2",
+                "read 0 of 4",
                 "no complete point record",
             ],
         ),
@@ -820,7 +828,7 @@ fn results_directories_are_read_with_counts_and_merged_with_clear_messages() {
             2,
             &[
                 "empty/points.jsonl",
-                "read 0 of 2",
+                "read 0 of 4",
                 "no complete point record",
             ],
         ),
@@ -829,7 +837,7 @@ fn results_directories_are_read_with_counts_and_merged_with_clear_messages() {
             &["plot", "merged"],
             0,
             &[
-                "read 2 of 2 points (0 lines skipped, 0 points missing)",
+                "read 4 of 4 points (0 lines skipped, 0 points missing)",
                 "charts in",
             ],
         ),
@@ -838,7 +846,7 @@ fn results_directories_are_read_with_counts_and_merged_with_clear_messages() {
             &["run", "two.toml", "--shard", "0/2", "--out", "s0"],
             0,
             &[
-                "already holds all 1 points of this sweep with the same inputs",
+                "already holds all 2 points of this sweep with the same inputs",
                 "charts in",
             ],
         ),

@@ -304,7 +304,8 @@ impl Model {
                 "wing.elements",
                 spec.wing.as_ref().map_or_else(String::new, |w| match w {
                     crate::model::wing::WingSpec::Beam(b) => b.elements.to_string(),
-                    crate::model::wing::WingSpec::Modal(_) => String::new(),
+                    crate::model::wing::WingSpec::Modal(_)
+                    | crate::model::wing::WingSpec::HubModes(_) => String::new(),
                 }),
                 format!(
                     "the model would have {} second-order coordinates ({wing_coords} of the wing), \

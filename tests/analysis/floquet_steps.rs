@@ -20,10 +20,10 @@ use tiltsweep::stability::{
 fn default_steps_reach_the_exponent_tolerance() {
     let mut worst_overall: f64 = 0.0;
     for (file, peters_he) in [
-        ("assets/aircraft/baseline.toml", false),
-        ("assets/aircraft/baseline.toml", true),
-        ("assets/aircraft/baseline_beam.toml", false),
-        ("assets/aircraft/baseline_beam.toml", true),
+        (crate::support::BASELINE, false),
+        (crate::support::BASELINE, true),
+        (crate::support::BASELINE_BEAM, false),
+        (crate::support::BASELINE_BEAM, true),
     ] {
         let (mut spec, base) = AircraftSpec::load(std::path::Path::new(file)).unwrap();
         if peters_he {

@@ -21,7 +21,7 @@ use tiltsweep::stability::{
     constant_coefficient_modes, monodromy,
 };
 
-const BEAM: &str = "assets/aircraft/baseline_beam.toml";
+const BEAM: &str = crate::support::BASELINE_BEAM;
 
 fn beam_system(peters_he: bool, tilt: f64, speed: f64) -> (SampledPeriodicSystem, f64) {
     let (mut spec, base) = AircraftSpec::load(std::path::Path::new(BEAM)).unwrap();
