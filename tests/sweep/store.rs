@@ -195,13 +195,17 @@ fn shards_merge_into_the_single_machine_result() {
     let (_, reloaded) = load_results(&root.path().join("merged")).unwrap();
     assert_eq!(reloaded, merged);
 
-    // Without shard 1 (and with shard 0 given twice): missing points name shard 1, duplicates
-    // name both copies.
-    let partial = vec![
-        shard_dirs[0].clone(),
-        shard_dirs[2].clone(),
-        shard_dirs[0].clone(),
-    ];
+    // Without shard 1 (and with a copy of shard 0 beside it): missing points name shard 1,
+    // duplicates name both copies. The same directory given twice is refused.
+    let copy0 = root.path().join("shard0copy");
+    std::fs::create_dir_all(&copy0).unwrap();
+    for f in ["sweep.json", "points.jsonl"] {
+        std::fs::copy(shard_dirs[0].join(f), copy0.join(f)).unwrap();
+    }
+    let twice = vec![shard_dirs[0].clone(), shard_dirs[0].clone()];
+    let err = merge_shards(&twice, &root.path().join("twice")).unwrap_err();
+    assert!(err.to_string().contains("is given twice"), "{err}");
+    let partial = vec![shard_dirs[0].clone(), shard_dirs[2].clone(), copy0.clone()];
     let (report, _, _) = merge_shards(&partial, &root.path().join("partial")).unwrap();
     let shard1 = g.shard_points(Some(Shard::new(1, n).unwrap()));
     assert_eq!(report.missing.len(), shard1.len());
@@ -215,7 +219,7 @@ fn shards_merge_into_the_single_machine_result() {
         report
             .duplicates
             .iter()
-            .all(|d| d.dirs == [shard_dirs[0].clone(), shard_dirs[0].clone()] && !d.differ)
+            .all(|d| d.dirs == [shard_dirs[0].clone(), copy0.clone()] && !d.differ)
     );
 
     // A shard of another sweep is refused.
