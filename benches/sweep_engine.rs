@@ -65,6 +65,7 @@ impl PointEvaluator for Oscillator {
             modes: Vec::new(),
             warm: WarmStart(vec![state[0]]),
             timings_s: BTreeMap::new(),
+            floquet: None,
         })
     }
 }

@@ -76,6 +76,7 @@ fn record(app: &App, id: usize) -> PointRecord {
             modes,
             timings_s: BTreeMap::new(),
             warm_start: Vec::new(),
+            floquet: None,
         },
     }
 }

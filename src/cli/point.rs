@@ -95,6 +95,7 @@ pub fn exec(args: &PointArgs) -> Result<(), CliError> {
                 "inflow_model": model.inflow.kind(),
             },
             "trim": trim,
+            "floquet": result.floquet,
             "modes": result.modes,
             "timings_s": result.timings,
         });
@@ -123,6 +124,19 @@ pub fn exec(args: &PointArgs) -> Result<(), CliError> {
         trim.iterations,
         trim.residual_norm
     );
+    let f = &result.floquet;
+    let _ = match f.exponent_change_per_s {
+        Some(change) => writeln!(
+            out,
+            "floquet: {} Magnus steps per period, chosen by accuracy ({} integrations; least-damped exponents changed by {change:.1e} 1/s at the last doubling)",
+            f.steps, f.integrations
+        ),
+        None => writeln!(
+            out,
+            "floquet: {} Magnus steps per period (fixed count)",
+            f.steps
+        ),
+    };
     let _ = writeln!(
         out,
         "{:<16} {:>9} {:>8} {:>11} {:>9}  dominant states",

@@ -22,6 +22,7 @@ use std::time::Instant;
 
 use super::grid::{Grid, GridPoint, PointId, Shard};
 use super::record::{ModeReport, PointOutcome, PointRecord, TrimRecord};
+use crate::analysis::modes::FloquetSummary;
 
 /// Opaque warm-start data of a trim (e.g. the previous point's periodic orbit coefficients).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -38,6 +39,8 @@ pub struct PointSolution {
     pub warm: WarmStart,
     /// Seconds spent by stage (`trim`, `linearization`, `floquet`, ...).
     pub timings_s: BTreeMap<String, f64>,
+    /// What the Floquet stage did (step count, convergence), when the evaluator runs one.
+    pub floquet: Option<FloquetSummary>,
 }
 
 /// Why a point failed: the stage and a reason in words.
@@ -316,6 +319,7 @@ pub fn run_sweep<E: PointEvaluator>(
                             modes: solution.modes,
                             timings_s,
                             warm_start: solution.warm.0,
+                            floquet: solution.floquet,
                         }
                     }
                     Ok(Err(failure)) => PointOutcome::Failed {

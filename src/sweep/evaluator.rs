@@ -230,6 +230,7 @@ impl PointEvaluator for ModelEvaluator<'_> {
             modes,
             warm: encode_warm(&result.trim),
             timings_s,
+            floquet: Some(result.floquet),
         })
     }
 }

@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::analysis::modes::FloquetSummary;
 use crate::analysis::trim::TrimSolution;
 use crate::model::system::Model;
 
@@ -73,6 +74,11 @@ pub enum PointOutcome {
         /// The opaque warm-start vector of the trim, so that a resumed run continues from it.
         #[serde(default, skip_serializing_if = "Vec::is_empty")]
         warm_start: Vec<f64>,
+        /// What the Floquet stage did: Magnus steps per period of the accepted monodromy, the
+        /// last change of the least-damped exponents [1/s] under the accuracy-driven step
+        /// control, and the integrations run. Absent for evaluators without a Floquet stage.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        floquet: Option<FloquetSummary>,
     },
     /// The point failed; the sweep went on.
     Failed {
@@ -182,6 +188,11 @@ mod tests {
                 }],
                 timings_s: BTreeMap::from([("total".into(), 0.01)]),
                 warm_start: vec![0.1, 0.2],
+                floquet: Some(FloquetSummary {
+                    steps: 96,
+                    exponent_change_per_s: Some(3.5e-8),
+                    integrations: 3,
+                }),
             },
         };
         let line = serde_json::to_string(&record).unwrap();

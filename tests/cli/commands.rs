@@ -24,6 +24,17 @@ fn point_prints_trim_and_modes_as_json() {
     }
     let ct = doc["trim"]["thrust_coefficient"].as_f64().unwrap();
     assert!((ct - 0.08 * 0.089).abs() < 1e-8, "trimmed C_T {ct}");
+    // The accuracy-driven step control doubles from 24 steps until the least-damped exponents
+    // agree to 1e-6 1/s: the record says where it stopped.
+    let floquet = &doc["floquet"];
+    let steps = floquet["steps"].as_u64().unwrap();
+    assert!(
+        steps >= 48 && steps % 24 == 0 && (steps / 24).is_power_of_two(),
+        "{floquet}"
+    );
+    assert!(floquet["integrations"].as_u64().unwrap() >= 2, "{floquet}");
+    let change = floquet["exponent_change_per_s"].as_f64().unwrap();
+    assert!((0.0..=1e-6).contains(&change), "{floquet}");
 }
 
 #[test]

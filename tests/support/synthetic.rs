@@ -206,6 +206,7 @@ impl PointEvaluator for Synthetic {
             modes,
             warm: WarmStart(warm),
             timings_s: BTreeMap::from([("trim".to_string(), 0.0)]),
+            floquet: None,
         })
     }
 }

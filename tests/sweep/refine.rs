@@ -61,6 +61,7 @@ impl PointEvaluator for Curved {
             ],
             warm: WarmStart(vec![]),
             timings_s: BTreeMap::new(),
+            floquet: None,
         })
     }
 }

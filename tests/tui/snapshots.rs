@@ -106,6 +106,7 @@ fn record(app: &App, id: usize) -> PointRecord {
             ],
             timings_s: BTreeMap::new(),
             warm_start: Vec::new(),
+            floquet: None,
         },
     }
 }
