@@ -46,7 +46,7 @@ fn bench_inflow(c: &mut Criterion) {
         let ct = m.spec.target_thrust_coefficient();
         let steady = FlightCondition::steady(30.0, 0.3);
         let sol = trim(&m, &steady, ct, &TrimSettings::from_model(&m), None).expect("trim");
-        let x = sol.states[0].clone();
+        let x = sol.states.col_as_slice(0).to_vec();
         let xdot = vec![0.0; x.len()];
 
         // The inflow model alone at the trimmed inflow states.

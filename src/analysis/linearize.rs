@@ -59,7 +59,7 @@ enum Seed {
 /// ([`DualVec`], [`JACOBIAN_LANES`] directions per residual evaluation) seeded with every state,
 /// every rate of a velocity or inflow state (the position rates' columns are the identity of
 /// the kinematic rows) and (if `with_controls`) every control. Each column equals exactly what a
-/// single-direction [`crate::model::scalar::Dual`] evaluation gives.
+/// single-direction [`crate::model::multidual::Dual`] evaluation gives.
 pub fn jacobians(
     model: &Model,
     cond: &FlightCondition,
@@ -249,6 +249,8 @@ fn seeded_columns(
             &mut scratch.out,
             dual_scratch,
         )?;
+        // Conversion edge (model -> faer): lane `k` of the residual's dual numbers is one
+        // Jacobian column, written into the faer matrices here and by `column`.
         for (k, seed) in chunk[..lanes].iter().enumerate() {
             for (c, out) in scratch.column.iter_mut().zip(&scratch.out) {
                 *c = out.eps[k];

@@ -225,7 +225,7 @@ impl<'a> Dynamics<'a> {
         psi: f64,
         x: &[f64],
     ) -> Result<Mat<f64>, ModelError> {
-        use crate::model::scalar::Dual;
+        use crate::model::multidual::Dual;
         let n = x.len();
         let u = controls.lift::<Dual>();
         let xs: Vec<Dual> = x.iter().map(|&xi| Dual::new(xi, 0.0)).collect();
@@ -240,7 +240,7 @@ impl<'a> Dynamics<'a> {
             self.model
                 .residual_with(cond, &u, psi, &xs, &xd, &mut out, &mut scratch)?;
             for i in 0..n {
-                e[(i, j)] = out[i].eps;
+                e[(i, j)] = out[i].derivative();
             }
         }
         Ok(e)

@@ -7,6 +7,10 @@
 //! `beta_1s` is zero. Newton's method with the exact (dual-number) Jacobian and a backtracking
 //! line search, warm-started from a neighbouring solution. The time-domain auto-pilot of the
 //! paper (eq. 31) is in [`crate::analysis::simulate`]; the two agree (tested).
+//!
+//! Matrices here are faer's [`Mat`], the crate's matrix type at module boundaries: the orbit
+//! ([`TrimSolution::states`], one column per collocation azimuth, so that each state is a
+//! contiguous slice for the residual), the differentiation matrix and the collocation Jacobian.
 
 use super::linearize::{JacobianScratch, jacobians};
 use crate::model::system::{Controls, FlightCondition, Model, ModelError, RotorOutputs};
@@ -92,8 +96,9 @@ pub struct TrimSolution {
     pub controls: Controls<f64>,
     /// Period of the orbit in psi.
     pub period: f64,
-    /// State at the collocation azimuths `psi_k = k period / N` (N x n).
-    pub states: Vec<Vec<f64>>,
+    /// State at the collocation azimuths `psi_k = k period / N` (n x N: column `k` is the
+    /// state at `psi_k`, [`Mat::col_as_slice`]).
+    pub states: Mat<f64>,
     /// Rotor outputs at the collocation azimuths.
     pub outputs: Vec<RotorOutputs<f64>>,
     /// Newton (and chord) iterations used.
@@ -125,7 +130,7 @@ impl TrimSolution {
     /// Period-mean of state `i`.
     #[must_use]
     pub fn mean_state(&self, i: usize) -> f64 {
-        self.states.iter().map(|x| x[i]).sum::<f64>() / self.states.len() as f64
+        collocation_mean(&self.states, i)
     }
     /// Period-mean inflow ratio.
     #[must_use]
@@ -137,35 +142,44 @@ impl TrimSolution {
     pub fn state_at(&self, psi: f64) -> (Vec<f64>, Vec<f64>) {
         trig_interpolate(&self.states, self.period, psi)
     }
-}
-
-/// Fourier differentiation matrix for `n` (odd) equally spaced points over `period`.
-#[must_use]
-pub fn fourier_differentiation(n: usize, period: f64) -> Vec<Vec<f64>> {
-    let mut d = vec![vec![0.0; n]; n];
-    for (k, row) in d.iter_mut().enumerate() {
-        for (j, v) in row.iter_mut().enumerate() {
-            if k != j {
-                let diff = k as f64 - j as f64;
-                let sign = if (k + j) % 2 == 0 { 1.0 } else { -1.0 };
-                *v = PI / period * sign / (PI * diff / n as f64).sin();
-            }
-        }
+    /// The state at the first collocation azimuth `psi = 0` (None for an empty orbit).
+    #[must_use]
+    pub fn initial_state(&self) -> Option<&[f64]> {
+        (self.states.ncols() > 0).then(|| self.states.col_as_slice(0))
     }
-    d
 }
 
-/// Trigonometric interpolation of equally spaced periodic samples (odd count): value and
-/// derivative at `psi`.
+/// Mean over the collocation azimuths (the columns of `states`) of state `i`.
+fn collocation_mean(states: &Mat<f64>, i: usize) -> f64 {
+    (0..states.ncols()).map(|k| states[(i, k)]).sum::<f64>() / states.ncols() as f64
+}
+
+/// Fourier differentiation matrix for `n` (odd) equally spaced points over `period`: row `k`
+/// gives `x'(psi_k)` from the samples.
 #[must_use]
-pub fn trig_interpolate(samples: &[Vec<f64>], period: f64, psi: f64) -> (Vec<f64>, Vec<f64>) {
-    let n = samples.len();
-    let dim = samples.first().map_or(0, Vec::len);
+pub fn fourier_differentiation(n: usize, period: f64) -> Mat<f64> {
+    Mat::from_fn(n, n, |k, j| {
+        if k == j {
+            return 0.0;
+        }
+        let diff = k as f64 - j as f64;
+        let sign = if (k + j) % 2 == 0 { 1.0 } else { -1.0 };
+        PI / period * sign / (PI * diff / n as f64).sin()
+    })
+}
+
+/// Trigonometric interpolation of equally spaced periodic samples (odd count, one sample per
+/// column of `samples`): value and derivative at `psi`.
+#[must_use]
+pub fn trig_interpolate(samples: &Mat<f64>, period: f64, psi: f64) -> (Vec<f64>, Vec<f64>) {
+    let n = samples.ncols();
+    let dim = samples.nrows();
     let w = 2.0 * PI / period;
     let mut value = vec![0.0; dim];
     let mut deriv = vec![0.0; dim];
     let harmonics = (n - 1) / 2;
-    for (j, sample) in samples.iter().enumerate() {
+    for j in 0..n {
+        let sample = samples.col_as_slice(j);
         let t = psi - period * j as f64 / n as f64;
         // Dirichlet kernel: (1 + 2 sum cos(m w t)) / n, and its derivative.
         let mut kernel = 1.0;
@@ -267,10 +281,10 @@ pub fn trim_with_cache(
     let sigma = model.spec.solidity();
 
     // Initial guess.
-    let mut states = vec![vec![0.0; n]; n_pts];
+    let mut states = Mat::<f64>::zeros(n, n_pts);
     let mut controls;
     match warm {
-        Some(w) if w.states.len() == n_pts && w.states.first().map(Vec::len) == Some(n) => {
+        Some(w) if w.states.ncols() == n_pts && w.states.nrows() == n => {
             states.clone_from(&w.states);
             controls = w.controls;
         }
@@ -284,8 +298,13 @@ pub fn trim_with_cache(
                 cyclic_cos: 0.0,
                 cyclic_sin: 0.0,
             };
-            for s in &mut states {
-                model.set_momentum_inflow_states(&cond, target_ct, lam_i, s)?;
+            for k in 0..n_pts {
+                model.set_momentum_inflow_states(
+                    &cond,
+                    target_ct,
+                    lam_i,
+                    states.col_as_slice_mut(k),
+                )?;
             }
         }
     }
@@ -293,7 +312,7 @@ pub fn trim_with_cache(
     let scratch = &mut cache.scratch;
     let mut residual = vec![0.0; n_unknowns];
     let mut residual_scratch = model.residual_scratch::<f64>();
-    let mut eval = |states: &[Vec<f64>],
+    let mut eval = |states: &Mat<f64>,
                     controls: &Controls<f64>,
                     residual: &mut [f64]|
      -> Result<Vec<RotorOutputs<f64>>, ModelError> {
@@ -301,8 +320,9 @@ pub fn trim_with_cache(
         let mut xdot = vec![0.0; n];
         for k in 0..n_pts {
             xdot.fill(0.0);
-            for (j, s) in states.iter().enumerate() {
-                let d = diff[k][j];
+            for j in 0..n_pts {
+                let s = states.col_as_slice(j);
+                let d = diff[(k, j)];
                 if d != 0.0 {
                     for i in 0..n {
                         xdot[i] += d * s[i];
@@ -313,7 +333,7 @@ pub fn trim_with_cache(
                 &cond,
                 controls,
                 psi[k],
-                &states[k],
+                states.col_as_slice(k),
                 &xdot,
                 &mut residual[k * n..(k + 1) * n],
                 &mut residual_scratch,
@@ -324,8 +344,8 @@ pub fn trim_with_cache(
         let mean_ct = outputs.iter().map(|o| o.thrust_coefficient).sum::<f64>() / n_pts as f64;
         residual[base] = (mean_ct - target_ct) / sigma;
         if let Some((ic, is)) = cyclic {
-            residual[base + 1] = states.iter().map(|x| x[ic]).sum::<f64>() / n_pts as f64;
-            residual[base + 2] = states.iter().map(|x| x[is]).sum::<f64>() / n_pts as f64;
+            residual[base + 1] = collocation_mean(states, ic);
+            residual[base + 2] = collocation_mean(states, is);
         }
         Ok(outputs)
     };
@@ -335,7 +355,7 @@ pub fn trim_with_cache(
     let mut res_norm = norm(&residual);
     let base = n * n_pts;
     // The exact Jacobian of the collocation equations at the current iterate.
-    let assemble = |states: &[Vec<f64>],
+    let assemble = |states: &Mat<f64>,
                     controls: &Controls<f64>,
                     scratch: &mut JacobianScratch|
      -> Result<Mat<f64>, ModelError> {
@@ -344,16 +364,25 @@ pub fn trim_with_cache(
         let mut xdot = vec![0.0; n];
         for k in 0..n_pts {
             xdot.fill(0.0);
-            for (j, s) in states.iter().enumerate() {
-                let d = diff[k][j];
+            for j in 0..n_pts {
+                let s = states.col_as_slice(j);
+                let d = diff[(k, j)];
                 for i in 0..n {
                     xdot[i] += d * s[i];
                 }
             }
             let pj = jacobians(
-                model, &cond, controls, psi[k], &states[k], &xdot, true, scratch,
+                model,
+                &cond,
+                controls,
+                psi[k],
+                states.col_as_slice(k),
+                &xdot,
+                true,
+                scratch,
             )?;
-            for (j, drow) in diff[k].iter().enumerate() {
+            for j in 0..n_pts {
+                let drow = diff[(k, j)];
                 for c in 0..n {
                     for r in 0..n {
                         let mut v = pj.d_rate[(r, c)] * drow;
@@ -426,7 +455,8 @@ pub fn trim_with_cache(
         }
         let apply = |alpha: f64| {
             let mut trial_states = states.clone();
-            for (k, s) in trial_states.iter_mut().enumerate() {
+            for k in 0..n_pts {
+                let s = trial_states.col_as_slice_mut(k);
                 for i in 0..n {
                     s[i] += alpha * step[(k * n + i, 0)];
                 }
@@ -518,15 +548,15 @@ mod tests {
             let x: Vec<f64> = (0..n)
                 .map(|k| (mf * w * period * k as f64 / n as f64 + 0.3).sin())
                 .collect();
-            for (k, row) in d.iter().enumerate() {
-                let dx: f64 = row.iter().zip(&x).map(|(a, b)| a * b).sum();
+            for k in 0..n {
+                let dx: f64 = (0..n).map(|j| d[(k, j)] * x[j]).sum();
                 let exact = mf * w * (mf * w * period * k as f64 / n as f64 + 0.3).cos();
                 assert!(
                     (dx - exact).abs() < 1e-12 * mf * w,
                     "m={m} k={k}: {dx} vs {exact}"
                 );
             }
-            let samples: Vec<Vec<f64>> = x.iter().map(|v| vec![*v]).collect();
+            let samples = Mat::from_fn(1, n, |_, j| x[j]);
             let (v, dv) = trig_interpolate(&samples, period, 0.123);
             assert!((v[0] - (mf * w * 0.123 + 0.3).sin()).abs() < 1e-12);
             assert!((dv[0] - mf * w * (mf * w * 0.123 + 0.3).cos()).abs() < 1e-11 * mf * w);

@@ -83,12 +83,8 @@ struct Case {
 
 /// Checks the arguments, returning the schedule, duration and steps.
 fn schedule_of(args: &ConvertArgs) -> Result<(TiltSchedule, f64), CliError> {
-    if let Some(m) = ranges::outside(args.speed, ranges::SPEED_RATIO, "") {
-        return Err(CliError::usage(
-            "--speed",
-            args.speed,
-            format!("V/(Omega R) {m}"),
-        ));
+    if let Some(m) = ranges::outside_speed_ratio(args.speed) {
+        return Err(CliError::usage("--speed", args.speed, m));
     }
     for (key, deg) in [("--start-deg", args.start_deg), ("--end-deg", args.end_deg)] {
         if let Some(m) = ranges::outside(deg, ranges::TILT_DEG, " deg") {
@@ -249,8 +245,7 @@ pub fn exec(args: &ConvertArgs) -> Result<(), CliError> {
         )
         .map_err(|e| CliError::Analysis(format!("{label}: initial trim: {e}")))?;
         let x0 = trimmed
-            .states
-            .first()
+            .initial_state()
             .ok_or_else(|| CliError::Analysis(format!("{label}: empty trim orbit")))?;
         let history = simulate_from(&model, &settings, Some((x0, trimmed.controls)))
             .map_err(|e| CliError::Analysis(format!("{label}: {e}")))?;

@@ -73,6 +73,7 @@ pub fn exec(args: &LinearizeArgs) -> Result<(), CliError> {
     let psi: Vec<f64> = (0..args.samples)
         .map(|k| sol.period * k as f64 / args.samples as f64)
         .collect();
+    // Conversion edge (faer -> JSON): the export writes each A(psi_k) as nested row arrays.
     let matrices: Vec<Vec<Vec<f64>>> = samples
         .iter()
         .map(|a| {

@@ -45,12 +45,8 @@ pub(super) fn load_point(args: &PointArgs) -> Result<(Model, FlightCondition, f6
     if let Some(m) = ranges::outside(args.tilt, ranges::TILT_DEG, " deg") {
         return Err(CliError::usage("--tilt", args.tilt, m));
     }
-    if let Some(m) = ranges::outside(args.speed, ranges::SPEED_RATIO, "") {
-        return Err(CliError::usage(
-            "--speed",
-            args.speed,
-            format!("V/(Omega R) {m}"),
-        ));
+    if let Some(m) = ranges::outside_speed_ratio(args.speed) {
+        return Err(CliError::usage("--speed", args.speed, m));
     }
     let (mut spec, base) = super::overrides::load_aircraft(&args.aircraft, &args.set)?;
     if let Some(inflow) = args.inflow {

@@ -44,7 +44,7 @@ use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 use super::input::Validator;
-use super::quadrature::gauss_legendre_unit;
+use super::quadrature::{gauss_legendre_unit, hermite};
 use super::units::DeckUnits;
 
 /// `[rotor.blade_table]`: blade properties at stations over r/R, in the table's `units`.
@@ -425,25 +425,7 @@ impl BladeDistribution {
                     let m = self.lerp(&self.mass_per_length_kg_m, seg, x);
                     let ei = self.lerp(stiffness, seg, x);
                     let t = om2 * self.tension_per_omega_sq(x);
-                    let (xi2, xi3) = (xi * xi, xi * xi * xi);
-                    let n = [
-                        1.0 - 3.0 * xi2 + 2.0 * xi3,
-                        h * (xi - 2.0 * xi2 + xi3),
-                        3.0 * xi2 - 2.0 * xi3,
-                        h * (xi3 - xi2),
-                    ];
-                    let dn = [
-                        (-6.0 * xi + 6.0 * xi2) / h,
-                        1.0 - 4.0 * xi + 3.0 * xi2,
-                        (6.0 * xi - 6.0 * xi2) / h,
-                        -2.0 * xi + 3.0 * xi2,
-                    ];
-                    let ddn = [
-                        (-6.0 + 12.0 * xi) / (h * h),
-                        (-4.0 + 6.0 * xi) / h,
-                        (6.0 - 12.0 * xi) / (h * h),
-                        (-2.0 + 6.0 * xi) / h,
-                    ];
+                    let (n, dn, ddn) = hermite(xi, h);
                     for i in 0..4 {
                         for j in 0..4 {
                             let mut kij = ei * ddn[i] * ddn[j] + t * dn[i] * dn[j];
@@ -482,21 +464,8 @@ impl BladeDistribution {
         // and the eigenvalues mu = 1 / (omega^2 + sigma) of L_A^-1 M L_A^-T come out with
         // round-off relative to the largest, i.e. to the lowest modes we want (the direct form
         // loses them against the mesh's highest frequencies, which grow as h^-4).
-        let length = self.tip_m() - self.stations_m[0];
-        let nst = self.stations_m.len() as f64;
-        let mean_m = self.mass_per_length_kg_m.iter().sum::<f64>() / nst;
-        let mean_ei = stiffness.iter().sum::<f64>() / nst;
-        let sigma = om2 + mean_ei / (mean_m.max(f64::MIN_POSITIVE) * length.powi(4));
-        let a_mat = &k_red + &m_red * sigma;
-        let chol = nalgebra::Cholesky::new(a_mat).ok_or(BladeError::MassNotPositiveDefinite)?;
-        let l = chol.l();
-        let y = l
-            .solve_lower_triangular(&m_red)
-            .ok_or(BladeError::MassNotPositiveDefinite)?;
-        let b = l
-            .solve_lower_triangular(&y.transpose())
-            .ok_or(BladeError::MassNotPositiveDefinite)?;
-        let b = (&b + b.transpose()) * 0.5;
+        let sigma = self.eigen_shift(stiffness, om2);
+        let (_, b) = shifted_inverse(&k_red, &m_red, sigma)?;
         let mut eig: Vec<f64> = nalgebra::SymmetricEigen::new(b)
             .eigenvalues
             .iter()
@@ -632,25 +601,7 @@ impl BladeDistribution {
                     let evv = ef * sn * sn + el * cs * cs;
                     let ewv = (el - ef) * sn * cs;
                     let t = om2 * self.tension_per_omega_sq(x);
-                    let (xi2, xi3) = (xi * xi, xi * xi * xi);
-                    let n = [
-                        1.0 - 3.0 * xi2 + 2.0 * xi3,
-                        h * (xi - 2.0 * xi2 + xi3),
-                        3.0 * xi2 - 2.0 * xi3,
-                        h * (xi3 - xi2),
-                    ];
-                    let dn = [
-                        (-6.0 * xi + 6.0 * xi2) / h,
-                        1.0 - 4.0 * xi + 3.0 * xi2,
-                        (6.0 * xi - 6.0 * xi2) / h,
-                        -2.0 * xi + 3.0 * xi2,
-                    ];
-                    let ddn = [
-                        (-6.0 + 12.0 * xi) / (h * h),
-                        (-4.0 + 6.0 * xi) / h,
-                        (6.0 - 12.0 * xi) / (h * h),
-                        (-2.0 + 6.0 * xi) / h,
-                    ];
+                    let (n, dn, ddn) = hermite(xi, h);
                     for i in 0..4 {
                         for j in 0..4 {
                             let bb = ddn[i] * ddn[j];
@@ -671,21 +622,8 @@ impl BladeDistribution {
         let n = ndof - 4;
         let k_red = k_mat.view((4, 4), (n, n)).clone_owned();
         let m_red = m_mat.view((4, 4), (n, n)).clone_owned();
-        let length = self.tip_m() - self.stations_m[0];
-        let nst = self.stations_m.len() as f64;
-        let mean_m = self.mass_per_length_kg_m.iter().sum::<f64>() / nst;
-        let mean_ei = self.flap_stiffness_n_m2.iter().sum::<f64>() / nst;
-        let sigma = om2 + mean_ei / (mean_m.max(f64::MIN_POSITIVE) * length.powi(4));
-        let chol = nalgebra::Cholesky::new(&k_red + &m_red * sigma)
-            .ok_or(BladeError::MassNotPositiveDefinite)?;
-        let l = chol.l();
-        let y = l
-            .solve_lower_triangular(&m_red)
-            .ok_or(BladeError::MassNotPositiveDefinite)?;
-        let bmat = l
-            .solve_lower_triangular(&y.transpose())
-            .ok_or(BladeError::MassNotPositiveDefinite)?;
-        let bmat = (&bmat + bmat.transpose()) * 0.5;
+        let sigma = self.eigen_shift(&self.flap_stiffness_n_m2, om2);
+        let (l, bmat) = shifted_inverse(&k_red, &m_red, sigma)?;
         let eig = nalgebra::SymmetricEigen::new(bmat);
         let shapes = l
             .transpose()
@@ -713,6 +651,37 @@ impl BladeDistribution {
         out.truncate(modes);
         Ok(out)
     }
+
+    /// The shift `sigma` of the shifted-inverse eigenproblem: `Omega^2` plus the scale
+    /// `EI / (m L^4)` of the first bending frequency squared, from the mean section properties
+    /// (`stiffness` the plane's bending stiffness by station).
+    fn eigen_shift(&self, stiffness: &[f64], om2: f64) -> f64 {
+        let length = self.tip_m() - self.stations_m[0];
+        let nst = self.stations_m.len() as f64;
+        let mean_m = self.mass_per_length_kg_m.iter().sum::<f64>() / nst;
+        let mean_ei = stiffness.iter().sum::<f64>() / nst;
+        om2 + mean_ei / (mean_m.max(f64::MIN_POSITIVE) * length.powi(4))
+    }
+}
+
+/// The shifted-inverse form of `K x = omega^2 M x`: the Cholesky factor `L` of the positive
+/// definite `A = K + sigma M` and the symmetric `B = L^-1 M L^-T`, whose eigenvalues are
+/// `mu = 1 / (omega^2 + sigma)` (eigenvectors `y`, shapes `x = L^-T y`).
+fn shifted_inverse(
+    k: &DMatrix<f64>,
+    m: &DMatrix<f64>,
+    sigma: f64,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), BladeError> {
+    let chol = nalgebra::Cholesky::new(k + m * sigma).ok_or(BladeError::MassNotPositiveDefinite)?;
+    let l = chol.l();
+    let y = l
+        .solve_lower_triangular(m)
+        .ok_or(BladeError::MassNotPositiveDefinite)?;
+    let b = l
+        .solve_lower_triangular(&y.transpose())
+        .ok_or(BladeError::MassNotPositiveDefinite)?;
+    let b = (&b + b.transpose()) * 0.5;
+    Ok((l, b))
 }
 
 /// The cantilevered blade's first rotating frequencies and the rigid blade's equivalent springs.

@@ -2,10 +2,13 @@
 //! slices: LU with partial pivoting and its solve. The Peters-He gain matrices are solved with
 //! it inside the residual, where faer (f64 only) cannot go.
 //!
-//! Matrix types of the crate: the model layer keeps nalgebra matrices (the wing structure) and
-//! these row-major slices (inside the residual, generic over the scalar); the analysis and
-//! stability layers use faer. The conversion edges are `analysis::linearize` (residual
-//! derivatives into faer matrices) and nowhere else.
+//! Matrix types of the crate: faer's `Mat` at module boundaries (Jacobians, the trim orbit,
+//! the stability workspaces); inside the model nalgebra matrices (the wing and blade structure)
+//! and these row-major slices (inside the residual, generic over the scalar). The conversion
+//! edges, each commented where it happens: `analysis::linearize` (residual derivatives into
+//! faer matrices), `model::wing::symmetric_generalized_eigen` (nalgebra to faer and back for
+//! the eigensolver), and the output files (`cli::linearize`'s JSON, the store's warm start in
+//! `sweep::evaluator`). See docs/ARCHITECTURE.md.
 
 use super::scalar::Real;
 

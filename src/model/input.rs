@@ -167,6 +167,13 @@ pub mod ranges {
             Some(format!("must lie in [{lo}, {hi}]{unit}"))
         }
     }
+
+    /// `Some(message)` if `speed_ratio` is not an accepted flight speed V/(Omega R)
+    /// ([`SPEED_RATIO`]); the message names the quantity.
+    #[must_use]
+    pub fn outside_speed_ratio(speed_ratio: f64) -> Option<String> {
+        outside(speed_ratio, SPEED_RATIO, "").map(|m| format!("V/(Omega R) {m}"))
+    }
 }
 
 /// Reads an input file as text; failure is an [`InputError`] naming the file (`what` says

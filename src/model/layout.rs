@@ -242,13 +242,6 @@ impl StateLayout {
         }
     }
 
-    /// Index of the second-order coordinate named `name` (for people and tests; code asks
-    /// [`Self::index_of`]).
-    #[must_use]
-    pub fn find(&self, name: &str) -> Option<usize> {
-        self.second_order.iter().position(|c| c.name == name)
-    }
-
     /// Index of the second-order coordinate with identity `id`.
     #[must_use]
     pub fn index_of(&self, id: CoordinateId) -> Option<usize> {

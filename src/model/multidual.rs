@@ -1,12 +1,12 @@
-//! A forward-mode dual number carrying `N` directional derivatives at once.
+//! Forward-mode dual numbers: a value and `N` directional derivatives, propagated together.
 //!
-//! [`super::scalar::Dual`] carries one direction, so a Jacobian of `m` columns costs `m`
-//! evaluations of the residual, each repeating every value computation (the kinematic chain,
-//! the trigonometric and square-root calls of the blade-element loads). [`DualVec`] evaluates
-//! the value once and propagates `N` derivatives through the same operations: one evaluation per
-//! `N` columns. The derivative rules are those of [`super::scalar::Dual`] applied to each
-//! component, so the Jacobian is the same up to round-off in the order of operations (none: each
-//! derivative component sees exactly the operations of the single-direction dual; test
+//! This is the one dual-number implementation of the crate. A Jacobian of `m` columns costs
+//! `ceil(m / N)` evaluations of the residual: the value computations (the kinematic chain, the
+//! trigonometric and square-root calls of the blade-element loads) run once per evaluation and
+//! the `N` derivatives ride along. [`Dual`] is the width-1 case (`DualVec<1>`), one directional
+//! derivative, for tests and one-off derivatives. Each derivative component sees exactly the
+//! operations a width-1 dual with the same seed sees, so a Jacobian column does not depend on the
+//! width nor on which lane it was seeded in (test
 //! `model_jacobian_time::multi_direction_jacobian_equals_single_direction_duals_exactly`).
 
 use super::scalar::Real;
@@ -53,6 +53,30 @@ impl<const N: usize> DualVec<N> {
             *e *= slope;
         }
         Self { re: value, eps }
+    }
+}
+
+/// A dual number with one directional derivative: `re + eps d`, `d^2 = 0`.
+pub type Dual = DualVec<1>;
+
+impl DualVec<1> {
+    /// A width-1 dual with the given value and derivative.
+    #[must_use]
+    pub const fn new(re: f64, derivative: f64) -> Self {
+        Self {
+            re,
+            eps: [derivative],
+        }
+    }
+    /// The variable of differentiation: value `re`, derivative 1.
+    #[must_use]
+    pub const fn var(re: f64) -> Self {
+        Self::new(re, 1.0)
+    }
+    /// The one directional derivative.
+    #[must_use]
+    pub const fn derivative(self) -> f64 {
+        self.eps[0]
     }
 }
 
@@ -284,21 +308,78 @@ impl<const N: usize> Real for DualVec<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::scalar::Dual;
 
+    /// Richardson-extrapolated central difference: truncation O(h^4), round-off ~ eps / h.
+    fn central(f: impl Fn(f64) -> f64, x: f64) -> f64 {
+        let h = 1e-3 * (1.0 + x.abs());
+        let d = |h: f64| (f(x + h) - f(x - h)) / (2.0 * h);
+        (4.0 * d(h / 2.0) - d(h)) / 3.0
+    }
+
+    /// Every operation of [`Real`] in one smooth function of two variables (`abs` away from its
+    /// kink at the sample points).
     fn generic_fn<T: Real>(x: T, y: T) -> T {
         let z = T::cst(0.7) - x * 0.3 + y * y;
         (x.sin() * y.cos() + x.sqrt() * z.exp()) / (T::one() + x.sq()) + z.atan2(x) + x.powi(3).ln()
             - y.tan()
             + (x * y).atan()
             - (x - y * 2.0).abs() / 3.0
+            + x.tan()
+            - (y - 1.0) * (x + 2.0)
     }
 
-    /// Each derivative component equals the single-direction dual's, bit for bit: the same
-    /// operations in the same order.
+    const POINTS: [(f64, f64); 3] = [(0.3, 0.2), (0.9, -0.4), (1.4, 0.1)];
+
+    /// Each lane of a width-3 dual is the directional derivative along its seed, against central
+    /// differences of the `f64` function along the same direction.
     #[test]
-    fn every_direction_equals_the_single_direction_dual() {
-        for &(x, y) in &[(0.3_f64, 0.2_f64), (0.9, -0.4), (1.4, 0.1)] {
+    fn every_lane_matches_the_central_difference_along_its_direction() {
+        let directions = [(1.0, 0.0), (0.0, 1.0), (0.5, -2.0)];
+        for &(x, y) in &POINTS {
+            let v = generic_fn(
+                DualVec::<3> {
+                    re: x,
+                    eps: directions.map(|d| d.0),
+                },
+                DualVec::<3> {
+                    re: y,
+                    eps: directions.map(|d| d.1),
+                },
+            );
+            assert!((v.re - generic_fn(x, y)).abs() < 1e-15);
+            for (k, &(dx, dy)) in directions.iter().enumerate() {
+                let fd = central(|t| generic_fn(x + t * dx, y + t * dy), 0.0);
+                // Extrapolated differences with h ~ 1e-3: h^4 |f^(5)| / 120 ~ 1e-10 even near
+                // the tan pole at x = 1.4 (|f^(5)| ~ 1e4 there), round-off 1e-16 / 1e-3 ~ 1e-13.
+                assert!(
+                    (v.eps[k] - fd).abs() < 1e-8 * (1.0 + fd.abs()),
+                    "({x}, {y}) lane {k}: {} vs {fd}",
+                    v.eps[k]
+                );
+            }
+        }
+    }
+
+    /// The width-1 dual gives the same derivative as the central difference too.
+    #[test]
+    fn width_one_dual_matches_the_central_difference() {
+        for &(x, y) in &POINTS {
+            let d = generic_fn(Dual::var(x), Dual::cst(y));
+            assert!((d.re - generic_fn(x, y)).abs() < 1e-15);
+            let fd = central(|t| generic_fn(t, y), x);
+            assert!(
+                (d.derivative() - fd).abs() < 1e-8 * (1.0 + fd.abs()),
+                "{x}: {} vs {fd}",
+                d.derivative()
+            );
+        }
+    }
+
+    /// Lanes do not mix: each lane of a width-3 dual equals, bit for bit, the width-1 dual seeded
+    /// with that lane's direction alone (the same operations in the same order).
+    #[test]
+    fn every_lane_equals_the_width_one_dual_with_its_seed() {
+        for &(x, y) in &POINTS {
             let v = generic_fn(
                 DualVec::<3> {
                     re: x,
@@ -313,9 +394,7 @@ mod tests {
             let dy = generic_fn(Dual::new(x, 0.0), Dual::new(y, 1.0));
             let dm = generic_fn(Dual::new(x, 0.5), Dual::new(y, -2.0));
             assert_eq!(v.re, dx.re);
-            assert_eq!(v.eps[0], dx.eps);
-            assert_eq!(v.eps[1], dy.eps);
-            assert_eq!(v.eps[2], dm.eps);
+            assert_eq!(v.eps, [dx.derivative(), dy.derivative(), dm.derivative()]);
         }
     }
 }

@@ -1,4 +1,5 @@
-//! Gauss-Legendre quadrature (nodes and weights), computed once at set-up by Newton's method.
+//! Gauss-Legendre quadrature (nodes and weights), computed once at set-up by Newton's method,
+//! and the Hermite cubic shape functions the beam elements integrate with it.
 
 /// A Gauss-Legendre rule could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -84,6 +85,32 @@ pub fn gauss_legendre(n: usize, a: f64, b: f64) -> Result<(Vec<f64>, Vec<f64>), 
         x.iter().map(|x| mid + half * x).collect(),
         w.iter().map(|w| half * w).collect(),
     ))
+}
+
+/// Hermite cubics on `[0, 1]` for a beam element of length `h` (the wing beam and the elastic
+/// blade): values, slopes and curvatures with respect to the spanwise coordinate at `xi`, for
+/// the element DOFs `[w_a, w'_a, w_b, w'_b]`.
+pub(crate) fn hermite(xi: f64, h: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
+    let (x2, x3) = (xi * xi, xi * xi * xi);
+    let value = [
+        1.0 - 3.0 * x2 + 2.0 * x3,
+        h * (xi - 2.0 * x2 + x3),
+        3.0 * x2 - 2.0 * x3,
+        h * (x3 - x2),
+    ];
+    let slope = [
+        (-6.0 * xi + 6.0 * x2) / h,
+        1.0 - 4.0 * xi + 3.0 * x2,
+        (6.0 * xi - 6.0 * x2) / h,
+        3.0 * x2 - 2.0 * xi,
+    ];
+    let curvature = [
+        (-6.0 + 12.0 * xi) / (h * h),
+        (-4.0 + 6.0 * xi) / h,
+        (6.0 - 12.0 * xi) / (h * h),
+        (-2.0 + 6.0 * xi) / h,
+    ];
+    (value, slope, curvature)
 }
 
 #[cfg(test)]

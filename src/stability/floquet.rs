@@ -717,7 +717,8 @@ fn match_seeds(
         for (i, lambda) in ws.seed_values.iter().enumerate() {
             let m = ((lambda.im - eta.im) / spacing).round();
             let distance = (lambda - c64::new(eta.re, eta.im + m * spacing)).norm() / spacing;
-            if !(distance <= SEED_DISTANCE) {
+            // Also skips a NaN distance.
+            if distance.is_nan() || distance > SEED_DISTANCE {
                 continue;
             }
             let mut dot = c64::new(0.0, 0.0);
@@ -984,18 +985,15 @@ fn resolve_harmonics(
             (false, _) => (None, FrequencyResolution::Unresolved),
         };
         let choice = choice.filter(|m| m.unsigned_abs() as usize <= options.max_harmonic);
-        match choice {
-            Some(m) => {
-                let bin = m.rem_euclid(count as i64) as usize;
-                harmonic.push(Some(m));
-                share.push(Some(energy[bin] / total));
-                how.push(kind);
-            }
-            None => {
-                harmonic.push(None);
-                share.push(None);
-                how.push(FrequencyResolution::Unresolved);
-            }
+        if let Some(m) = choice {
+            let bin = m.rem_euclid(count as i64) as usize;
+            harmonic.push(Some(m));
+            share.push(Some(energy[bin] / total));
+            how.push(kind);
+        } else {
+            harmonic.push(None);
+            share.push(None);
+            how.push(FrequencyResolution::Unresolved);
         }
     }
     Some(Resolution {

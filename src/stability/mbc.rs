@@ -479,7 +479,6 @@ pub struct MbcScratch {
     s_ddot: Mat<f64>,
     s_inv: Mat<f64>,
     tmp: Mat<f64>,
-    tmp2: Mat<f64>,
     t: Mat<f64>,
     td: Mat<f64>,
     tdd: Mat<f64>,
@@ -501,7 +500,6 @@ impl MbcScratch {
             s_ddot: big(),
             s_inv: big(),
             tmp: big(),
-            tmp2: big(),
             t: small(),
             td: small(),
             tdd: small(),
@@ -727,53 +725,26 @@ impl MbcLayout {
             scratch.s_dot.as_ref(),
             scratch.s_ddot.as_ref(),
         );
-        // M~
-        matmul(scratch.tmp.as_mut(), Accum::Replace, m, s, 1.0, Par::Seq);
-        matmul(
-            m_out,
-            Accum::Replace,
-            scratch.s_inv.as_ref(),
-            scratch.tmp.as_ref(),
-            1.0,
-            Par::Seq,
-        );
-        // C~
-        matmul(
-            scratch.tmp.as_mut(),
-            Accum::Replace,
-            m,
-            s_dot,
-            2.0,
-            Par::Seq,
-        );
-        matmul(scratch.tmp.as_mut(), Accum::Add, c, s, 1.0, Par::Seq);
-        matmul(
-            c_out,
-            Accum::Replace,
-            scratch.s_inv.as_ref(),
-            scratch.tmp.as_ref(),
-            1.0,
-            Par::Seq,
-        );
-        // K~
-        matmul(
-            scratch.tmp2.as_mut(),
-            Accum::Replace,
-            m,
-            s_ddot,
-            1.0,
-            Par::Seq,
-        );
-        matmul(scratch.tmp2.as_mut(), Accum::Add, c, s_dot, 1.0, Par::Seq);
-        matmul(scratch.tmp2.as_mut(), Accum::Add, k, s, 1.0, Par::Seq);
-        matmul(
-            k_out,
-            Accum::Replace,
-            scratch.s_inv.as_ref(),
-            scratch.tmp2.as_ref(),
-            1.0,
-            Par::Seq,
-        );
+        // out = S^-1 sum_i w_i A_i B_i, the sum accumulated in `tmp`.
+        let mut project =
+            |out: MatMut<'_, f64>, terms: &[(MatRef<'_, f64>, MatRef<'_, f64>, f64)]| {
+                for (i, &(a, b, w)) in terms.iter().enumerate() {
+                    let accum = if i == 0 { Accum::Replace } else { Accum::Add };
+                    matmul(scratch.tmp.as_mut(), accum, a, b, w, Par::Seq);
+                }
+                matmul(
+                    out,
+                    Accum::Replace,
+                    scratch.s_inv.as_ref(),
+                    scratch.tmp.as_ref(),
+                    1.0,
+                    Par::Seq,
+                );
+            };
+        // M~ = S^-1 M S, C~ = S^-1 (2 M S' + C S), K~ = S^-1 (M S'' + C S' + K S).
+        project(m_out, &[(m, s, 1.0)]);
+        project(c_out, &[(m, s_dot, 2.0), (c, s, 1.0)]);
+        project(k_out, &[(m, s_ddot, 1.0), (c, s_dot, 1.0), (k, s, 1.0)]);
         Ok(())
     }
 }

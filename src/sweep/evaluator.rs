@@ -78,10 +78,12 @@ impl<'a> ModelEvaluator<'a> {
     }
 }
 
-/// Encodes a trim solution as an opaque warm start: controls, count, dimension, states.
+/// Encodes a trim solution as an opaque warm start: controls, count, dimension, states (the
+/// conversion edge of the trim orbit, a faer matrix, to the store's flat vector; column `k`, the
+/// state at `psi_k`, follows column `k - 1`).
 fn encode_warm(sol: &TrimSolution) -> WarmStart {
-    let n_pts = sol.states.len();
-    let n = sol.states.first().map_or(0, Vec::len);
+    let n_pts = sol.states.ncols();
+    let n = sol.states.nrows();
     let mut v = vec![
         sol.controls.collective,
         sol.controls.cyclic_cos,
@@ -89,8 +91,8 @@ fn encode_warm(sol: &TrimSolution) -> WarmStart {
         n_pts as f64,
         n as f64,
     ];
-    for s in &sol.states {
-        v.extend_from_slice(s);
+    for k in 0..n_pts {
+        v.extend_from_slice(sol.states.col_as_slice(k));
     }
     WarmStart(v)
 }
@@ -108,7 +110,7 @@ fn decode_warm(
     if v.len() != 5 + n_pts * n || v[3] as usize != n_pts || v[4] as usize != n {
         return None;
     }
-    let states = v[5..].chunks(n).map(<[f64]>::to_vec).collect();
+    let states = faer::Mat::from_fn(n, n_pts, |i, k| v[5 + k * n + i]);
     Some(TrimSolution {
         condition: *cond,
         uniform_inflow: f64::NAN,

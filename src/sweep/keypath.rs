@@ -6,6 +6,8 @@
 //! `wing.modes.q2.stiffness` and `wing.modes.1.stiffness` both name the stiffness of the wing
 //! mode called `q2` when it is the second one.
 
+use crate::model::input::Validator;
+
 /// The index of the element of `items` that `segment` names: a numeric index in range, or the
 /// element whose `name` key equals the segment.
 fn element_index(items: &[toml::Value], segment: &str) -> Option<usize> {
@@ -34,14 +36,47 @@ pub fn get<'a>(root: &'a toml::Value, path: &str) -> Option<&'a toml::Value> {
     Some(node)
 }
 
-/// The number (float, or integer as a float) at dotted `path` of `root`.
+/// The number a value holds: a float, or an integer as a float.
 #[must_use]
-pub fn number_at(root: &toml::Value, path: &str) -> Option<f64> {
-    match get(root, path)? {
+pub fn as_number(value: &toml::Value) -> Option<f64> {
+    match value {
         toml::Value::Float(x) => Some(*x),
         toml::Value::Integer(i) => Some(*i as f64),
         _ => None,
     }
+}
+
+/// The number (float, or integer as a float) at dotted `path` of `root`.
+#[must_use]
+pub fn number_at(root: &toml::Value, path: &str) -> Option<f64> {
+    as_number(get(root, path)?)
+}
+
+/// The array of numbers `table.name` of the table at `key`. A missing array is an issue at
+/// `key.name`, an element that is not a number an issue at `key.name[i]` (shown by `show`) and
+/// left out.
+pub fn number_list(
+    v: &mut Validator,
+    key: &str,
+    table: &toml::Table,
+    name: &str,
+    show: fn(&toml::Value) -> String,
+) -> Vec<f64> {
+    let Some(items) = table.get(name).and_then(toml::Value::as_array) else {
+        v.issue(&format!("{key}.{name}"), "", "missing: an array of numbers");
+        return Vec::new();
+    };
+    items
+        .iter()
+        .enumerate()
+        .filter_map(|(i, x)| {
+            let n = as_number(x);
+            if n.is_none() {
+                v.issue(&format!("{key}.{name}[{i}]"), show(x), "must be a number");
+            }
+            n
+        })
+        .collect()
 }
 
 /// True when the value at dotted `path` of `root` exists and is an integer.

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::analysis::trim::TrimSolution;
 use crate::model::system::Model;
+use crate::stability::mbc::MbcHarmonic;
 
 pub use crate::analysis::modes::ModeReport;
 
@@ -42,7 +43,7 @@ impl TrimRecord {
     pub fn of_solution(model: &Model, t: &TrimSolution) -> Self {
         let coning_deg = model
             .layout
-            .find("beta_0")
+            .flap_index(MbcHarmonic::Collective)
             .map_or(0.0, |i| t.mean_state(i).to_degrees());
         Self {
             collective_deg: t.controls.collective.to_degrees(),

@@ -12,6 +12,8 @@
 
 use serde::Serialize;
 
+use crate::sweep::keypath::as_number as number;
+
 /// What the trim must meet at one point besides zero first-harmonic flapping.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -266,10 +268,6 @@ pub fn resolve_thrust_coefficient(
     }
 }
 
-fn number(x: &toml::Value) -> Option<f64> {
-    x.as_float().or_else(|| x.as_integer().map(|i| i as f64))
-}
-
 fn show(x: &toml::Value) -> String {
     x.to_string()
 }
@@ -321,22 +319,8 @@ pub fn parse_thrust_n(
         );
         return None;
     }
-    let list = |name: &str, v: &mut crate::model::input::Validator| -> Vec<f64> {
-        let Some(items) = table.get(name).and_then(toml::Value::as_array) else {
-            v.issue(&format!("{key}.{name}"), "", "missing: an array of numbers");
-            return Vec::new();
-        };
-        items
-            .iter()
-            .enumerate()
-            .filter_map(|(i, x)| {
-                let n = number(x);
-                if n.is_none() {
-                    v.issue(&format!("{key}.{name}[{i}]"), show(x), "must be a number");
-                }
-                n
-            })
-            .collect()
+    let list = |name: &str, v: &mut crate::model::input::Validator| {
+        crate::sweep::keypath::number_list(v, key, table, name, show)
     };
     let points = list(axis, v);
     let thrust_n = list("values", v);

@@ -8,13 +8,11 @@
 //! covered.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use crate::support::linear::trimmed_periodic_system;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par, c64};
-use tiltsweep::analysis::linearize::JacobianScratch;
-use tiltsweep::analysis::modes::{PointSettings, sample_state_matrices};
-use tiltsweep::analysis::trim::trim;
 use tiltsweep::model::aircraft::{AircraftSpec, InflowModelKind};
-use tiltsweep::model::system::{FlightCondition, Model};
+use tiltsweep::model::system::Model;
 use tiltsweep::stability::{
     FloquetMode, FloquetOptions, FloquetResult, FloquetWorkspace, FrequencyResolution, Integrator,
     MonodromyOptions, MonodromyWorkspace, SampledPeriodicSystem, StepControl, analyze,
@@ -29,21 +27,8 @@ fn beam_system(peters_he: bool, tilt: f64, speed: f64) -> (SampledPeriodicSystem
         spec.inflow.model = InflowModelKind::PetersHe;
     }
     let model = Model::new(&spec, &base).unwrap();
-    let settings = PointSettings::for_model(&model);
-    let cond = FlightCondition::steady(tilt, speed);
-    let sol = trim(
-        &model,
-        &cond,
-        spec.target_thrust_coefficient(),
-        &settings.trim,
-        None,
-    )
-    .unwrap();
-    let mut scratch = JacobianScratch::default();
-    let samples =
-        sample_state_matrices(&model, &sol, settings.azimuth_samples, &mut scratch).unwrap();
     (
-        SampledPeriodicSystem::from_samples(sol.period, &samples).unwrap(),
+        trimmed_periodic_system(&model, tilt, speed),
         model.rotor.omega_rad_s,
     )
 }

@@ -5,15 +5,13 @@
 //! helicopter mode (tilt 0) and 1.5 in airplane mode (tilt 90).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use crate::support::linear::trimmed_periodic_system;
 use faer::{Par, c64};
-use tiltsweep::analysis::linearize::JacobianScratch;
-use tiltsweep::analysis::modes::{PointSettings, sample_state_matrices};
-use tiltsweep::analysis::trim::trim;
 use tiltsweep::model::aircraft::{AircraftSpec, InflowModelKind};
-use tiltsweep::model::system::{FlightCondition, Model};
+use tiltsweep::model::system::Model;
 use tiltsweep::stability::{
     FloquetOptions, FloquetWorkspace, Integrator, MonodromyOptions, MonodromyWorkspace,
-    SampledPeriodicSystem, StepControl, analyze, monodromy,
+    StepControl, analyze, monodromy,
 };
 
 #[test]
@@ -30,24 +28,10 @@ fn default_steps_reach_the_exponent_tolerance() {
             spec.inflow.model = InflowModelKind::PetersHe;
         }
         let model = Model::new(&spec, &base).unwrap();
-        let settings = PointSettings::for_model(&model);
         let omega = model.rotor.omega_rad_s;
         let n = model.n_states();
         for (tilt, speed) in [(0.0, 0.6), (90.0, 1.5)] {
-            let cond = FlightCondition::steady(tilt, speed);
-            let sol = trim(
-                &model,
-                &cond,
-                spec.target_thrust_coefficient(),
-                &settings.trim,
-                None,
-            )
-            .unwrap();
-            let mut scratch = JacobianScratch::default();
-            let samples =
-                sample_state_matrices(&model, &sol, settings.azimuth_samples, &mut scratch)
-                    .unwrap();
-            let system = SampledPeriodicSystem::from_samples(sol.period, &samples).unwrap();
+            let system = trimmed_periodic_system(&model, tilt, speed);
             let mut mono = MonodromyWorkspace::new(n);
             let options = MonodromyOptions {
                 integrator: Integrator::Magnus6,

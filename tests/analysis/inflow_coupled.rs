@@ -11,6 +11,7 @@ use tiltsweep::analysis::simulate::Dynamics;
 use tiltsweep::analysis::trim::{TrimSettings, momentum_inflow, trim};
 use tiltsweep::model::aircraft::{AircraftSpec, InflowModelKind};
 use tiltsweep::model::system::{Controls, FlightCondition, Model};
+use tiltsweep::stability::mbc::MbcHarmonic;
 
 fn spec(harmonics: usize, shapes: usize, wake_bending: f64) -> (AircraftSpec, std::path::PathBuf) {
     let (mut spec, base) = load_baseline();
@@ -153,8 +154,8 @@ fn wake_bending_off_reproduces_the_no_bending_residual() {
     let n = off.n_states();
     let (mut r_off, mut r_on) = (vec![0.0; n], vec![0.0; n]);
     // Curvature zero: no tilt rate, no wing, beta_1c' = beta_1s' = 0.
-    for name in ["beta_1c", "beta_1s"] {
-        let i = off.layout.find(name).unwrap();
+    for harmonic in [MbcHarmonic::Cos(1), MbcHarmonic::Sin(1)] {
+        let i = off.layout.flap_index(harmonic).unwrap();
         x[off.layout.rate_index(i)] = 0.0;
     }
     let still = FlightCondition::steady(30.0, 0.3);
@@ -273,8 +274,7 @@ fn wake_bending_normalization_in_hover_through_the_residual() {
         let names = m.layout.state_names();
         let cosine = names.iter().position(|n| n == "inflow.alpha_2^1").unwrap();
         let sine = names.iter().position(|n| n == "inflow.beta_2^1").unwrap();
-        let n = sol.states.len() as f64;
-        let mean = |i: usize| sol.states.iter().map(|x| x[i]).sum::<f64>() / n;
+        let mean = |i: usize| sol.mean_state(i);
         results.push((
             mean(cosine) * 7.5f64.sqrt(),
             mean(sine) * 7.5f64.sqrt(),

@@ -137,7 +137,7 @@ fn disturbance_grows_at_the_least_damped_floquet_rate() {
 #[test]
 fn multi_direction_jacobian_equals_single_direction_duals_exactly() {
     use tiltsweep::analysis::linearize::jacobians;
-    use tiltsweep::model::scalar::Dual;
+    use tiltsweep::model::multidual::Dual;
     use tiltsweep::model::system::Controls;
     for file in [BASELINE, BASELINE_BEAM] {
         let (spec, base) = load_aircraft(file);
@@ -162,11 +162,11 @@ fn multi_direction_jacobian_equals_single_direction_duals_exactly() {
             let mut xds: Vec<Dual> = xd.iter().map(|&v| Dual::new(v, 0.0)).collect();
             let mut ud: Controls<Dual> = u.lift();
             match j {
-                j if j < n => xs[j].eps = 1.0,
-                j if j < 2 * n => xds[j - n].eps = 1.0,
-                j if j == 2 * n => ud.collective.eps = 1.0,
-                j if j == 2 * n + 1 => ud.cyclic_cos.eps = 1.0,
-                _ => ud.cyclic_sin.eps = 1.0,
+                j if j < n => xs[j].eps = [1.0],
+                j if j < 2 * n => xds[j - n].eps = [1.0],
+                j if j == 2 * n => ud.collective.eps = [1.0],
+                j if j == 2 * n + 1 => ud.cyclic_cos.eps = [1.0],
+                _ => ud.cyclic_sin.eps = [1.0],
             }
             let o = model
                 .residual(&cond, &ud, 0.7, &xs, &xds, &mut out)
@@ -178,14 +178,14 @@ fn multi_direction_jacobian_equals_single_direction_duals_exactly() {
                     j => jac.d_controls[(i, j - 2 * n)],
                 };
                 // Exact equality (0.0 == -0.0: the identity columns are written, not computed).
-                assert_eq!(got, o_i.eps, "{file}: ({i}, {j})");
+                assert_eq!(got, o_i.derivative(), "{file}: ({i}, {j})");
             }
             let ct = match j {
                 j if j < n => jac.thrust_d_state[j],
                 j if j < 2 * n => jac.thrust_d_rate[j - n],
                 j => jac.thrust_d_controls[j - 2 * n],
             };
-            assert_eq!(ct, o.thrust_coefficient.eps);
+            assert_eq!(ct, o.thrust_coefficient.derivative());
         }
     }
 }

@@ -14,6 +14,7 @@ use crate::support::rotor::{
 use faer::Mat;
 use tiltsweep::analysis::linearize::{PointJacobians, state_matrix};
 use tiltsweep::model::system::{Controls, FlightCondition, Model};
+use tiltsweep::stability::mbc::MbcHarmonic;
 use tiltsweep::stability::{
     ConstantSystem, FloquetOptions, FloquetWorkspace, Integrator, MonodromyWorkspace, analyze,
 };
@@ -202,9 +203,9 @@ fn flapping_responds_ninety_degrees_after_cyclic_pitch() {
     for cutout in [0.0, 0.15] {
         let model = rotor_with_cutout(cutout);
         let jac = hover_jacobians(&model);
-        let ic = model.layout.find("beta_1c").unwrap();
-        let is = model.layout.find("beta_1s").unwrap();
-        let i0 = model.layout.find("beta_0").unwrap();
+        let ic = model.layout.flap_index(MbcHarmonic::Cos(1)).unwrap();
+        let is = model.layout.flap_index(MbcHarmonic::Sin(1)).unwrap();
+        let i0 = model.layout.flap_index(MbcHarmonic::Collective).unwrap();
         let lu = jac.d_state.partial_piv_lu();
         for (u, theta_1c, theta_1s) in [(1usize, 1.0, 0.0), (2usize, 0.0, 1.0)] {
             let mut rhs = Mat::<f64>::zeros(model.n_states(), 1);

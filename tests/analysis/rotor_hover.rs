@@ -9,6 +9,7 @@ use tiltsweep::analysis::linearize::{
 use tiltsweep::analysis::trim::{TrimSettings, trim};
 use tiltsweep::model::aircraft::AircraftSpec;
 use tiltsweep::model::system::{Controls, FlightCondition, Model};
+use tiltsweep::stability::mbc::MbcHarmonic;
 
 fn isolated_rotor(extra: &str) -> AircraftSpec {
     TestRotor {
@@ -95,7 +96,7 @@ fn hover_trim_thrust_matches_blade_element_momentum() {
     let sigma = spec.solidity();
     let a = 5.7;
     let theta = sol.controls.collective;
-    let beta = sol.mean_state(model.layout.find("beta_0").unwrap());
+    let beta = sol.mean_state(model.layout.flap_index(MbcHarmonic::Collective).unwrap());
     let integrand = |s: f64| {
         let (u_t, u_p) = (s * beta.cos(), lam * beta.cos());
         let u = u_t.hypot(u_p);

@@ -221,8 +221,11 @@ fn every_bad_input_gets_its_exit_code_and_message() {
     let baseline = repo().join("assets/aircraft/baseline.toml");
     let baseline = baseline.to_str().unwrap();
     let a = ["--aircraft", baseline];
-    let cmd = |head: &[&str], tail: &[&str]| -> Vec<String> {
-        head.iter().chain(tail).map(|s| (*s).to_string()).collect()
+    // A row whose command line ends with `--aircraft <baseline>`.
+    let row_with_aircraft = |name, args: &[&str], code, fragments: &[&str]| {
+        let mut r = row(name, args, code, fragments);
+        r.args.extend(a.iter().map(|s| (*s).to_string()));
+        r
     };
     let rows = vec![
         // The table.
@@ -368,85 +371,58 @@ fn every_bad_input_gets_its_exit_code_and_message() {
             2,
             &["nodir", "not a results directory", "does not exist"],
         ),
-        row(
+        row_with_aircraft(
             "linearize --export a directory",
-            &cmd(
-                &[
-                    "linearize",
-                    "--tilt",
-                    "0",
-                    "--speed",
-                    "0.2",
-                    "--export",
-                    "outdir/",
-                ],
-                &a,
-            )
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
+            &[
+                "linearize",
+                "--tilt",
+                "0",
+                "--speed",
+                "0.2",
+                "--export",
+                "outdir/",
+            ],
             2,
             &["--export", "outdir/", "names a directory", "DIR/linear"],
         ),
-        row(
+        row_with_aircraft(
             "linearize --export into a missing directory",
-            &cmd(
-                &[
-                    "linearize",
-                    "--tilt",
-                    "0",
-                    "--speed",
-                    "0.2",
-                    "--export",
-                    "nowhere/linear",
-                ],
-                &a,
-            )
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
+            &[
+                "linearize",
+                "--tilt",
+                "0",
+                "--speed",
+                "0.2",
+                "--export",
+                "nowhere/linear",
+            ],
             2,
             &["--export", "nowhere", "does not exist"],
         ),
-        row(
+        row_with_aircraft(
             "linearize --json",
-            &cmd(
-                &[
-                    "linearize",
-                    "--tilt",
-                    "0",
-                    "--speed",
-                    "0.2",
-                    "--json",
-                    "--export",
-                    "lin",
-                ],
-                &a,
-            )
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
+            &[
+                "linearize",
+                "--tilt",
+                "0",
+                "--speed",
+                "0.2",
+                "--json",
+                "--export",
+                "lin",
+            ],
             2,
             &["--json", "linearize always writes JSON"],
         ),
-        row(
+        row_with_aircraft(
             "convert --wake-bending 1e9",
-            &cmd(&["convert", "--speed", "0.2", "--wake-bending", "1e9"], &a)
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>(),
+            &["convert", "--speed", "0.2", "--wake-bending", "1e9"],
             2,
             &["--wake-bending", "1000000000", "[-10, 10]"],
         ),
-        row(
+        row_with_aircraft(
             "convert --thrust-coefficient 0",
-            &cmd(
-                &["convert", "--speed", "0.2", "--thrust-coefficient", "0"],
-                &a,
-            )
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
+            &["convert", "--speed", "0.2", "--thrust-coefficient", "0"],
             2,
             &["--thrust-coefficient", "= 0", "must be > 0"],
         ),
@@ -463,53 +439,35 @@ fn every_bad_input_gets_its_exit_code_and_message() {
             ],
         ),
         // More bad inputs.
-        row(
+        row_with_aircraft(
             "point --tilt 150",
-            &cmd(&["point", "--tilt", "150", "--speed", "0.2"], &a)
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>(),
+            &["point", "--tilt", "150", "--speed", "0.2"],
             2,
             &["--tilt", "150", "[-10, 100] deg"],
         ),
-        row(
+        row_with_aircraft(
             "point --tilt NaN",
-            &cmd(&["point", "--tilt", "NaN", "--speed", "0.2"], &a)
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>(),
+            &["point", "--tilt", "NaN", "--speed", "0.2"],
             2,
             &["--tilt", "NaN"],
         ),
-        row(
+        row_with_aircraft(
             "point --speed -1",
-            &cmd(&["point", "--tilt", "0", "--speed=-1"], &a)
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>(),
+            &["point", "--tilt", "0", "--speed=-1"],
             2,
             &["--speed", "-1", "[0, 2]"],
         ),
-        row(
+        row_with_aircraft(
             "point --speed 3",
-            &cmd(&["point", "--tilt", "0", "--speed", "3"], &a)
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>(),
+            &["point", "--tilt", "0", "--speed", "3"],
             2,
             &["--speed", "3", "[0, 2]"],
         ),
-        row(
+        row_with_aircraft(
             "point --inflow vortex",
-            &cmd(
-                &[
-                    "point", "--tilt", "0", "--speed", "0.2", "--inflow", "vortex",
-                ],
-                &a,
-            )
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
+            &[
+                "point", "--tilt", "0", "--speed", "0.2", "--inflow", "vortex",
+            ],
             2,
             &["--inflow", "vortex", "peters_he"],
         ),
@@ -533,88 +491,61 @@ fn every_bad_input_gets_its_exit_code_and_message() {
             2,
             &["--speed"],
         ),
-        row(
+        row_with_aircraft(
             "linearize --samples 2",
-            &cmd(
-                &[
-                    "linearize",
-                    "--tilt",
-                    "0",
-                    "--speed",
-                    "0.2",
-                    "--samples",
-                    "2",
-                    "--export",
-                    "lin",
-                ],
-                &a,
-            )
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
+            &[
+                "linearize",
+                "--tilt",
+                "0",
+                "--speed",
+                "0.2",
+                "--samples",
+                "2",
+                "--export",
+                "lin",
+            ],
             2,
             &["--samples", "2", "[3, 720]"],
         ),
-        row(
+        row_with_aircraft(
             "convert --speed 3",
-            &cmd(&["convert", "--speed", "3"], &a)
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>(),
+            &["convert", "--speed", "3"],
             2,
             &["--speed", "3", "[0, 2]"],
         ),
-        row(
+        row_with_aircraft(
             "convert --rate 0",
-            &cmd(&["convert", "--speed", "0.2", "--rate", "0"], &a)
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>(),
+            &["convert", "--speed", "0.2", "--rate", "0"],
             2,
             &["--rate", "0", "(0, 360]"],
         ),
-        row(
+        row_with_aircraft(
             "convert --harmonics 20",
-            &cmd(&["convert", "--speed", "0.2", "--harmonics", "20"], &a)
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>(),
+            &["convert", "--speed", "0.2", "--harmonics", "20"],
             2,
             &["--harmonics", "20", "[0, 8]"],
         ),
-        row(
+        row_with_aircraft(
             "convert --shape-functions 0",
-            &cmd(&["convert", "--speed", "0.2", "--shape-functions", "0"], &a)
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>(),
+            &["convert", "--speed", "0.2", "--shape-functions", "0"],
             2,
             &["--shape-functions", "0", "[1, 8]"],
         ),
-        row(
+        row_with_aircraft(
             "convert --start-deg 200",
-            &cmd(&["convert", "--speed", "0.2", "--start-deg", "200"], &a)
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>(),
+            &["convert", "--speed", "0.2", "--start-deg", "200"],
             2,
             &["--start-deg", "200", "[-10, 100] deg"],
         ),
-        row(
+        row_with_aircraft(
             "convert --duration 0",
-            &cmd(&["convert", "--speed", "0.2", "--duration", "0"], &a)
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>(),
+            &["convert", "--speed", "0.2", "--duration", "0"],
             2,
             &["--duration", "0", "(0, 600] s"],
         ),
-        row(
+        row_with_aircraft(
             "convert --steps-per-rev 5",
-            &cmd(&["convert", "--speed", "0.2", "--steps-per-rev", "5"], &a)
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>(),
+            &["convert", "--speed", "0.2", "--steps-per-rev", "5"],
             2,
             &["--steps-per-rev", "5", "[12, 720]"],
         ),

@@ -7,7 +7,8 @@ use tiltsweep::model::airfoil::{
     Airfoil, C81Data, C81Table, Coefficient, CoefficientGrid, SyntheticAirfoil,
 };
 use tiltsweep::model::input::InputError;
-use tiltsweep::model::scalar::{Dual, Real};
+use tiltsweep::model::multidual::Dual;
+use tiltsweep::model::scalar::Real;
 
 /// A small table typed by hand in the fixed format (columns 1-30 name, then 6I2; fields of 7).
 /// Lift: 2 Mach x 4 alpha; drag: 1 Mach x 3 alpha (with a `D` exponent); moment: 2 Mach x 3
@@ -209,7 +210,7 @@ fn dual_derivatives_are_the_slopes_of_the_patch() {
         let d_alpha = table
             .coefficients(Dual::var(a_deg.to_radians()), Dual::cst(m))
             .lift
-            .eps;
+            .derivative();
         let slope_alpha = (edge(i + 1) - edge(i)) / (alpha[i + 1] - alpha[i]).to_radians();
         assert!(
             (d_alpha - slope_alpha).abs() < 1e-9 * (1.0 + slope_alpha.abs()),
@@ -218,7 +219,7 @@ fn dual_derivatives_are_the_slopes_of_the_patch() {
         let d_mach = table
             .coefficients(Dual::cst(a_deg.to_radians()), Dual::var(m))
             .lift
-            .eps;
+            .derivative();
         let slope_mach =
             (lift(a_deg, mach[j + 1]) - lift(a_deg, mach[j])) / (mach[j + 1] - mach[j]);
         assert!(
@@ -231,14 +232,17 @@ fn dual_derivatives_are_the_slopes_of_the_patch() {
     let d = table
         .coefficients(Dual::var(1.0_f64.to_radians()), Dual::cst(m))
         .lift
-        .eps;
+        .derivative();
     let above = (lift(3.0, m) - lift(1.0, m)) / 2.0_f64.to_radians();
     assert!(
         (d - above).abs() < 1e-9 * (1.0 + above.abs()),
         "{d} vs {above}"
     );
     // Beyond the Mach range the value is constant in Mach.
-    let d_clamped = table.coefficients(Dual::cst(0.1), Dual::var(1.2)).lift.eps;
+    let d_clamped = table
+        .coefficients(Dual::cst(0.1), Dual::var(1.2))
+        .lift
+        .derivative();
     assert_eq!(d_clamped, 0.0);
 }
 
@@ -277,8 +281,11 @@ fn angle_of_attack_wraps_at_180_deg() {
     let d_wrapped = table
         .coefficients(Dual::var(0.3 + 4.0 * PI), Dual::cst(0.45))
         .lift
-        .eps;
-    let d_plain = table.coefficients(Dual::var(0.3), Dual::cst(0.45)).lift.eps;
+        .derivative();
+    let d_plain = table
+        .coefficients(Dual::var(0.3), Dual::cst(0.45))
+        .lift
+        .derivative();
     assert!((d_wrapped - d_plain).abs() < 1e-9 * (1.0 + d_plain.abs()));
 }
 
@@ -492,7 +499,7 @@ fn analytic_airfoil_values_and_small_angle_slope() {
         airfoil
             .coefficients(Dual::var(alpha), Dual::cst(0.3))
             .lift
-            .eps
+            .derivative()
     };
     assert!((slope(0.0) - a).abs() < 1e-15);
     assert!((slope(PI) - a).abs() < 1e-14);
@@ -500,7 +507,7 @@ fn analytic_airfoil_values_and_small_angle_slope() {
     let d_mach = airfoil
         .coefficients(Dual::cst(0.1), Dual::var(0.3))
         .lift
-        .eps;
+        .derivative();
     assert_eq!(d_mach, 0.0);
     // Through `Real` with f64 as well.
     assert_eq!(

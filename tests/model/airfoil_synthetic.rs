@@ -10,7 +10,8 @@ use std::path::PathBuf;
 use tiltsweep::model::airfoil::{
     Airfoil, AirfoilSpec, C81Table, Coefficient, CoefficientGrid, SyntheticAirfoil,
 };
-use tiltsweep::model::scalar::{Dual, Real};
+use tiltsweep::model::multidual::Dual;
+use tiltsweep::model::scalar::Real;
 
 /// Every shipped synthetic table: file name in `assets/airfoils/` and its parameters.
 fn shipped() -> Vec<(&'static str, SyntheticAirfoil)> {
@@ -133,7 +134,7 @@ fn small_angle_slope_is_prandtl_glauert() {
     let d = table
         .coefficients(Dual::var(2.5_f64.to_radians()), Dual::cst(at_mach))
         .lift
-        .eps;
+        .derivative();
     let expected = model.lift_slope_per_rad / (1.0_f64 - at_mach * at_mach).sqrt();
     // One-degree patch [2, 3] deg: rounding of two values below 1 over 1 deg.
     assert!((d - expected).abs() < 2.0 * 5e-5 / 1.0_f64.to_radians());

@@ -5,7 +5,7 @@ use tiltsweep::model::inflow::{
     InflowError, MomentumState, momentum_inflow, momentum_inflow_rate, momentum_residual,
     momentum_time_constant,
 };
-use tiltsweep::model::scalar::Dual;
+use tiltsweep::model::multidual::Dual;
 
 const CT: f64 = 0.0065;
 
@@ -113,7 +113,11 @@ fn residual_vanishes_at_solution_and_has_exact_derivative() {
         - momentum_residual(lambda - h, CT, mu, mu_z))
         / (2.0 * h);
     // Central difference truncation ~ h^2 F''' ~ 1e-12.
-    assert!((d.eps - fd).abs() <= 1e-9 * fd.abs(), "{} vs {fd}", d.eps);
+    assert!(
+        (d.derivative() - fd).abs() <= 1e-9 * fd.abs(),
+        "{} vs {fd}",
+        d.derivative()
+    );
 }
 
 #[test]
@@ -121,7 +125,7 @@ fn one_state_dynamic_inflow_has_pitt_peters_time_constant() {
     let hover = (CT / 2.0).sqrt();
     // Linearization by dual numbers about the hover solution: d(rate)/d lambda = -1/tau.
     let rate = momentum_inflow_rate(Dual::var(hover), c(CT), c(0.0), c(0.0));
-    let tau = -1.0 / rate.eps;
+    let tau = -1.0 / rate.derivative();
     let expected = 8.0 / (3.0 * std::f64::consts::PI) / (4.0 * hover);
     assert!(
         (tau - expected).abs() <= 1e-10 * expected,

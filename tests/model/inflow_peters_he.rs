@@ -8,7 +8,7 @@
 use crate::support::inflow::steady_peters_he as steady;
 use std::f64::consts::PI;
 use tiltsweep::model::inflow::{FlowConditions, FlowParams, PetersHe, StateKind, momentum_inflow};
-use tiltsweep::model::scalar::Dual;
+use tiltsweep::model::multidual::Dual;
 
 /// Gauss-Legendre nodes and weights on [0, 1] (Newton on P_n, exact for degree 2n-1).
 fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
@@ -374,7 +374,7 @@ fn hover_time_constant_of_one_state_model() {
     model
         .state_derivative(&dual_states, &dual_tau, &flow, &mut scratch, &mut rate)
         .expect("regular");
-    let time_constant = -1.0 / rate[0].eps;
+    let time_constant = -1.0 / rate[0].derivative();
     let expected = 3.0 / (4.0 * PI * hover);
     assert!(rate[0].re.abs() < 1e-14);
     assert!(
@@ -436,9 +436,9 @@ fn dual_derivatives_of_the_rates_match_central_differences_in_skewed_flow() {
             let fd = (fp[i] - fm[i]) / (2.0 * h);
             // Central-difference error ~ h^2 f''' plus round-off ~ 1e-16 / h.
             assert!(
-                (out[i].eps - fd).abs() < 1e-7 * (1.0 + fd.abs()),
+                (out[i].derivative() - fd).abs() < 1e-7 * (1.0 + fd.abs()),
                 "d rate {i} / d a {column}: {} vs {fd}",
-                out[i].eps
+                out[i].derivative()
             );
         }
     }

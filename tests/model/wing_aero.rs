@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use crate::support::beam::UniformBeam;
-use tiltsweep::model::scalar::Dual;
+use tiltsweep::model::multidual::Dual;
 use tiltsweep::model::wing::{
     BeamWingSpec, ModalWingSpec, WingAeroSpec, WingModeSpec, WingShapeKind, WingSpec, WingStructure,
 };
@@ -78,7 +78,7 @@ fn dual_derivative(
         .collect();
     let mut out = vec![Dual::default(); wing.n_dofs()];
     wing.aero_generalized_forces(&qd, &qdd, Dual::new(SPEED, dspeed), DENSITY, &mut out);
-    out.iter().map(|d| d.eps).collect()
+    out.iter().map(|d| d.derivative()).collect()
 }
 
 fn close(a: f64, b: f64, rel: f64) -> bool {

@@ -3,10 +3,31 @@
 
 use faer::{Mat, c64};
 use tiltsweep::analysis::linearize::{JacobianScratch, PointJacobians, jacobians, state_matrix};
+use tiltsweep::analysis::modes::{PointSettings, sample_state_matrices};
+use tiltsweep::analysis::trim::trim;
 use tiltsweep::model::system::{Controls, FlightCondition, Model};
 use tiltsweep::stability::{
-    Integrator, MonodromyOptions, MonodromyWorkspace, PeriodicSystem, StepControl, monodromy,
+    Integrator, MonodromyOptions, MonodromyWorkspace, PeriodicSystem, SampledPeriodicSystem,
+    StepControl, monodromy,
 };
+
+/// The periodic system `x' = A(psi) x` about the trim of `model` at `(tilt_deg, speed_ratio)`
+/// to the aircraft's own thrust target, sampled as a sweep point samples it
+/// ([`PointSettings::for_model`]).
+pub fn trimmed_periodic_system(
+    model: &Model,
+    tilt_deg: f64,
+    speed_ratio: f64,
+) -> SampledPeriodicSystem {
+    let settings = PointSettings::for_model(model);
+    let cond = FlightCondition::steady(tilt_deg, speed_ratio);
+    let target = model.spec.target_thrust_coefficient();
+    let sol = trim(model, &cond, target, &settings.trim, None).unwrap();
+    let mut scratch = JacobianScratch::default();
+    let samples =
+        sample_state_matrices(model, &sol, settings.azimuth_samples, &mut scratch).unwrap();
+    SampledPeriodicSystem::from_samples(sol.period, &samples).unwrap()
+}
 
 /// The eigenvalues of a square matrix.
 pub fn eigenvalues(a: &Mat<f64>) -> Vec<c64> {

@@ -295,25 +295,21 @@ impl PetersHe {
         }
         let s = shapes_per_harmonic;
         let mut states = Vec::with_capacity(s * (2 * max_harmonic + 1));
-        for m in 0..=max_harmonic {
-            for k in 0..s {
-                states.push(InflowState {
-                    harmonic: m,
-                    index: m + 2 * k + 1,
-                    kind: StateKind::Cosine,
-                });
+        // Per harmonic m the `s` shape functions of index m + 1, m + 3, ...
+        let mut push = |kind: StateKind, harmonics: std::ops::RangeInclusive<usize>| {
+            for m in harmonics {
+                for k in 0..s {
+                    states.push(InflowState {
+                        harmonic: m,
+                        index: m + 2 * k + 1,
+                        kind,
+                    });
+                }
             }
-        }
-        let cosine_count = states.len();
-        for m in 1..=max_harmonic {
-            for k in 0..s {
-                states.push(InflowState {
-                    harmonic: m,
-                    index: m + 2 * k + 1,
-                    kind: StateKind::Sine,
-                });
-            }
-        }
+        };
+        push(StateKind::Cosine, 0..=max_harmonic);
+        push(StateKind::Sine, 1..=max_harmonic);
+        let cosine_count = s * (max_harmonic + 1);
         let shape_count = (max_harmonic + 1) * s;
         let mut shape_values = Vec::with_capacity(quadrature_radii.len() * shape_count);
         for &r in quadrature_radii {
@@ -789,7 +785,7 @@ impl PetersHe {
     /// `lambda_0`) by a secant iteration in `f64` with an iteration cap, then carries the
     /// derivative of `T` by one implicit-function step,
     /// `lambda_0 = lambda* + (g(lambda*) - lambda*) / (1 - g'(lambda*))` with `g` evaluated in
-    /// `T` (so a [`crate::model::scalar::Dual`] gets the exact implicit derivative; `g'` is a
+    /// `T` (so a [`crate::model::multidual::Dual`] gets the exact implicit derivative; `g'` is a
     /// central difference, relative accuracy about `1e-9`).
     pub fn flow_from_states<T: Real>(
         &self,

@@ -15,6 +15,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::model::quadrature::hermite;
+
 use super::aero::StripAero;
 use super::{
     BeamDampingSpec, BeamSectionSpec, BeamWingSpec, SpanShapes, WingError, WingMotion,
@@ -86,31 +88,6 @@ fn section_at(spec: &BeamWingSpec, y: f64) -> Section {
         inertia_cg: lerp(sa.inertia_cg, sb.inertia_cg, t),
         cg_aft: lerp(sa.cg_aft, sb.cg_aft, t),
     }
-}
-
-/// Hermite cubics on `[0, 1]` for an element of length `h`: values and second derivatives with
-/// respect to `y`, for the element DOFs `[w_a, w'_a, w_b, w'_b]`.
-fn hermite(xi: f64, h: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
-    let (x2, x3) = (xi * xi, xi * xi * xi);
-    let value = [
-        1.0 - 3.0 * x2 + 2.0 * x3,
-        h * (xi - 2.0 * x2 + x3),
-        3.0 * x2 - 2.0 * x3,
-        h * (x3 - x2),
-    ];
-    let slope = [
-        (-6.0 * xi + 6.0 * x2) / h,
-        1.0 - 4.0 * xi + 3.0 * x2,
-        (6.0 * xi - 6.0 * x2) / h,
-        3.0 * x2 - 2.0 * xi,
-    ];
-    let curvature = [
-        (-6.0 + 12.0 * xi) / (h * h),
-        (-4.0 + 6.0 * xi) / h,
-        (6.0 - 12.0 * xi) / (h * h),
-        (-2.0 + 6.0 * xi) / h,
-    ];
-    (value, slope, curvature)
 }
 
 /// Global index of coordinate `local` (0..6) at node `node`, or `None` at the clamped root.

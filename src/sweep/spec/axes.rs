@@ -162,8 +162,8 @@ pub(super) fn parse_grid(
         let values = raw_axis_values(v, &key, axis);
         for (i, x) in values.iter().enumerate() {
             if *unit == SpeedUnit::SpeedRatio {
-                if let Some(m) = ranges::outside(*x, ranges::SPEED_RATIO, "") {
-                    v.issue(&format!("{key}[{i}]"), x, format!("V/(Omega R) {m}"));
+                if let Some(m) = ranges::outside_speed_ratio(*x) {
+                    v.issue(&format!("{key}[{i}]"), x, m);
                 }
             } else {
                 v.non_negative(&format!("{key}[{i}]"), *x);

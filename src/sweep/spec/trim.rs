@@ -4,7 +4,7 @@
 
 use super::raw::RawTrim;
 use crate::model::input::Validator;
-use crate::sweep::keypath::show;
+use crate::sweep::keypath::{as_number, number_list, show};
 
 /// Which thrust quantity the trim targets.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -81,8 +81,7 @@ impl TrimSpec {
 
 /// A target value: a number, or `{ tilt_deg = [...], values = [...] }` interpolated in tilt.
 fn parse_schedule(v: &mut Validator, key: &str, value: &toml::Value) -> Option<TrimSchedule> {
-    let number = |x: &toml::Value| x.as_float().or_else(|| x.as_integer().map(|i| i as f64));
-    if let Some(x) = number(value) {
+    if let Some(x) = as_number(value) {
         v.positive(key, x);
         return Some(TrimSchedule::Fixed(x));
     }
@@ -103,23 +102,7 @@ fn parse_schedule(v: &mut Validator, key: &str, value: &toml::Value) -> Option<T
             );
         }
     }
-    let list = |name: &str, v: &mut Validator| -> Vec<f64> {
-        let Some(items) = table.get(name).and_then(toml::Value::as_array) else {
-            v.issue(&format!("{key}.{name}"), "", "missing: an array of numbers");
-            return Vec::new();
-        };
-        items
-            .iter()
-            .enumerate()
-            .filter_map(|(i, x)| {
-                let n = number(x);
-                if n.is_none() {
-                    v.issue(&format!("{key}.{name}[{i}]"), show(x), "must be a number");
-                }
-                n
-            })
-            .collect()
-    };
+    let list = |name: &str, v: &mut Validator| number_list(v, key, table, name, show);
     let tilt_deg = list("tilt_deg", v);
     let values = list("values", v);
     if tilt_deg.len() != values.len() {
