@@ -195,13 +195,20 @@ fn shards_merge_into_the_single_machine_result() {
     let (_, reloaded) = load_results(&root.path().join("merged")).unwrap();
     assert_eq!(reloaded, merged);
 
-    // Without shard 1 (and with shard 0 given twice): missing points name shard 1, duplicates
-    // name both copies.
-    let partial = vec![
-        shard_dirs[0].clone(),
-        shard_dirs[2].clone(),
-        shard_dirs[0].clone(),
-    ];
+    // Without shard 1 and with a copy of shard 0 in another directory: missing points name
+    // shard 1, duplicates name both copies.
+    let copy = root.path().join("shard0_copy");
+    std::fs::create_dir(&copy).unwrap();
+    for entry in std::fs::read_dir(&shard_dirs[0]).unwrap() {
+        let path = entry.unwrap().path();
+        assert!(
+            path.is_file(),
+            "a shard directory holds files only: {}",
+            path.display()
+        );
+        std::fs::copy(&path, copy.join(path.file_name().unwrap())).unwrap();
+    }
+    let partial = vec![shard_dirs[0].clone(), shard_dirs[2].clone(), copy.clone()];
     let (report, _, _) = merge_shards(&partial, &root.path().join("partial")).unwrap();
     let shard1 = g.shard_points(Some(Shard::new(1, n).unwrap()));
     assert_eq!(report.missing.len(), shard1.len());
@@ -215,7 +222,18 @@ fn shards_merge_into_the_single_machine_result() {
         report
             .duplicates
             .iter()
-            .all(|d| d.dirs == [shard_dirs[0].clone(), shard_dirs[0].clone()] && !d.differ)
+            .all(|d| d.dirs == [shard_dirs[0].clone(), copy.clone()] && !d.differ)
+    );
+    // The same directory given twice is refused, naming it.
+    let twice = vec![shard_dirs[0].clone(), shard_dirs[0].clone()];
+    let err = merge_shards(&twice, &root.path().join("twice")).unwrap_err();
+    assert!(matches!(err, StoreError::Merge(_)), "{err}");
+    assert!(
+        err.to_string().contains("given twice")
+            && err
+                .to_string()
+                .contains(&shard_dirs[0].display().to_string()),
+        "{err}"
     );
 
     // A shard of another sweep is refused.
