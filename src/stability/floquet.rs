@@ -717,6 +717,7 @@ fn match_seeds(
         for (i, lambda) in ws.seed_values.iter().enumerate() {
             let m = ((lambda.im - eta.im) / spacing).round();
             let distance = (lambda - c64::new(eta.re, eta.im + m * spacing)).norm() / spacing;
+            // Also skips a NaN distance.
             if distance.is_nan() || distance > SEED_DISTANCE {
                 continue;
             }
