@@ -90,6 +90,8 @@ pub enum PromptKind {
     Export,
     /// The file to save the study to.
     Save,
+    /// The file to save to exists: `y` overwrites it, anything else keeps it.
+    ConfirmOverwrite,
 }
 
 /// A line of text being typed.
@@ -154,6 +156,9 @@ pub enum Effect {
         path: PathBuf,
         /// The sweep text.
         text: String,
+        /// True when the user confirmed that an existing file is replaced; otherwise the
+        /// file must not exist.
+        overwrite: bool,
     },
     /// Leave the workstation.
     Quit,
@@ -209,6 +214,8 @@ pub struct App {
     pub colours: BTreeMap<String, usize>,
     /// Default export directory.
     pub export_dir: String,
+    /// The existing file a save waits to be allowed to overwrite.
+    pub pending_overwrite: Option<PathBuf>,
 }
 
 impl App {
@@ -233,6 +240,7 @@ impl App {
             notice: None,
             colours: BTreeMap::new(),
             export_dir: "tiltsweep-charts".into(),
+            pending_overwrite: None,
         }
     }
 
@@ -574,7 +582,12 @@ impl App {
             return;
         };
         match key.code {
-            KeyCode::Esc => self.prompt = None,
+            KeyCode::Esc => {
+                if self.prompt.as_ref().map(|p| p.kind) == Some(PromptKind::ConfirmOverwrite) {
+                    self.cancel_overwrite();
+                }
+                self.prompt = None;
+            }
             KeyCode::Backspace => {
                 prompt.buffer.pop();
             }
@@ -606,17 +619,57 @@ impl App {
                         effects.push(Effect::Export(PathBuf::from(prompt.buffer)));
                     }
                     PromptKind::Save => {
-                        match self.setup.to_sweep_text_at(&PathBuf::from(&prompt.buffer)) {
-                            Ok(text) => effects.push(Effect::Save {
-                                path: PathBuf::from(prompt.buffer),
-                                text,
-                            }),
-                            Err(e) => self.notice = Some(Notice::Error(e.to_string())),
+                        let path = PathBuf::from(prompt.buffer.trim());
+                        if path.exists() {
+                            // Never overwritten without asking.
+                            self.pending_overwrite = Some(path);
+                            self.notice = None;
+                            self.prompt = Some(Prompt {
+                                kind: PromptKind::ConfirmOverwrite,
+                                buffer: String::new(),
+                            });
+                        } else {
+                            self.save(path, false, effects);
+                        }
+                    }
+                    PromptKind::ConfirmOverwrite => {
+                        let yes = matches!(
+                            prompt.buffer.trim().to_ascii_lowercase().as_str(),
+                            "y" | "yes"
+                        );
+                        match self.pending_overwrite.take() {
+                            Some(path) if yes => self.save(path, true, effects),
+                            other => {
+                                self.pending_overwrite = other;
+                                self.cancel_overwrite();
+                            }
                         }
                     }
                 }
             }
             _ => {}
+        }
+    }
+
+    /// The study's text for `path`, as a save effect (or the error in the status line).
+    fn save(&mut self, path: PathBuf, overwrite: bool, effects: &mut Vec<Effect>) {
+        match self.setup.to_sweep_text_at(&path) {
+            Ok(text) => effects.push(Effect::Save {
+                path,
+                text,
+                overwrite,
+            }),
+            Err(e) => self.notice = Some(Notice::Error(e.to_string())),
+        }
+    }
+
+    /// A declined overwrite: nothing is written, and the status line says so.
+    fn cancel_overwrite(&mut self) {
+        if let Some(path) = self.pending_overwrite.take() {
+            self.notice = Some(Notice::Info(format!(
+                "not saved: {} kept as it was (press s for another name)",
+                path.display()
+            )));
         }
     }
 

@@ -145,8 +145,12 @@ fn event_loop(app: &mut App, terminal: &mut ratatui::DefaultTerminal) -> Result<
                         let result = app.export(&dir);
                         let _ = events.send(Message::Exported(result));
                     }
-                    Effect::Save { path, text } => {
-                        let result = save_new(&path, &text);
+                    Effect::Save {
+                        path,
+                        text,
+                        overwrite,
+                    } => {
+                        let result = save(&path, &text, overwrite);
                         let _ = events.send(Message::Saved(result));
                     }
                 }
@@ -158,10 +162,15 @@ fn event_loop(app: &mut App, terminal: &mut ratatui::DefaultTerminal) -> Result<
     }
 }
 
-/// Writes a saved study to `path`, which must not exist: the workstation never overwrites a
-/// file (a study opened from a file is saved under a new name by default).
-fn save_new(path: &Path, text: &str) -> Result<std::path::PathBuf, String> {
+/// Writes a saved study to `path`. Without `overwrite` the file must not exist (the workstation
+/// asks before it replaces a file, and a study opened from a file is saved under a new name by
+/// default); with it, the file is replaced whole (written beside it, then renamed over it).
+fn save(path: &Path, text: &str, overwrite: bool) -> Result<std::path::PathBuf, String> {
     use std::io::Write;
+    if overwrite {
+        crate::sweep::store::write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())?;
+        return Ok(path.to_path_buf());
+    }
     let mut file = std::fs::OpenOptions::new()
         .write(true)
         .create_new(true)
@@ -169,7 +178,7 @@ fn save_new(path: &Path, text: &str) -> Result<std::path::PathBuf, String> {
         .map_err(|e| {
             if e.kind() == std::io::ErrorKind::AlreadyExists {
                 format!(
-                    "{} exists: not overwritten; press s and give a new file name",
+                    "{} exists: not overwritten; press s and confirm, or give a new file name",
                     path.display()
                 )
             } else {
@@ -204,11 +213,11 @@ mod save_tests {
             dir.path().join("study-edited-2.toml").display().to_string()
         );
         // Saving onto an existing file is refused and leaves it as it was.
-        let err = save_new(&opened, "[grid]\n").unwrap_err();
+        let err = save(&opened, "[grid]\n", false).unwrap_err();
         assert!(err.contains("exists: not overwritten"), "{err}");
         assert_eq!(std::fs::read_to_string(&opened).unwrap(), "# my comments\n");
         assert_eq!(
-            save_new(Path::new(&second), "x").unwrap(),
+            save(Path::new(&second), "x", false).unwrap(),
             Path::new(&second)
         );
         assert_eq!(std::fs::read_to_string(&second).unwrap(), "x");

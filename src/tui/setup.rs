@@ -1,10 +1,11 @@
 //! The study being set up: the sweep document and the fields the workstation edits in place.
 //!
 //! The sweep file stays the one source of truth for how a grid point's inputs are formed: each
-//! edited field is written into the sweep document (a `toml::Table`), and the document is
-//! parsed and validated by [`SweepSpec::parse`] exactly as a file on disk would be. Fields the
-//! user did not touch leave the document as it was loaded, so saving an unedited study keeps
-//! its meaning.
+//! edited field is written into the sweep document, and the document is parsed and validated
+//! by [`SweepSpec::parse`] exactly as a file on disk would be. The document is kept as
+//! `toml_edit` holds it, with the file's comments, key order and layout: an edit changes only
+//! the value it sets (keeping that line's comment), so a saved study reads like the file it was
+//! opened from, and saving an unedited study writes the file back as it was.
 
 use crate::model::aircraft::InflowModelKind;
 use crate::model::input::{InputError, InputIssue};
@@ -12,6 +13,7 @@ use crate::sweep::keypath;
 use crate::sweep::spec::SweepSpec;
 use clap::ValueEnum;
 use std::path::{Path, PathBuf};
+use toml_edit::{DocumentMut, Item, TableLike};
 
 /// The built-in default study (`sweeps/default.toml`).
 pub const DEFAULT_STUDY: &str = include_str!("../../sweeps/default.toml");
@@ -24,6 +26,8 @@ const ROTOR_SPEED_KEY: &str = "rotor.rotor_speed_rad_s";
 const WING_BENDING_KEY: &str = "wing.modes.0.stiffness";
 /// Override key of the third wing mode's (torsion) stiffness.
 const WING_TORSION_KEY: &str = "wing.modes.2.stiffness";
+/// Override key of the inflow model in a case.
+const INFLOW_MODEL_KEY: &str = "inflow.model";
 /// The inflow model a case name names (the case then sets `inflow.model`): the model's file and
 /// command-line name (`uniform`, `momentum`, `peters_he`).
 fn inflow_model_named(name: &str) -> Option<InflowModelKind> {
@@ -100,20 +104,133 @@ impl Field {
     }
 }
 
+/// The value at flattened key path `path` of a case's `overrides` (keys joined by `.`, as
+/// [`keypath::flatten`] names them, so `"inflow.model" = ...` and `inflow.model = ...` agree).
+fn case_override<'a>(case: &'a toml::Value, path: &str) -> Option<&'a toml::Value> {
+    let overrides = case.get("overrides")?.as_table()?;
+    let mut found = None;
+    walk_flat(overrides, "", path, &mut found);
+    found
+}
+
+fn walk_flat<'a>(
+    table: &'a toml::Table,
+    prefix: &str,
+    path: &str,
+    found: &mut Option<&'a toml::Value>,
+) {
+    for (key, value) in table {
+        let full = join_path(prefix, key);
+        match value {
+            toml::Value::Table(t) => walk_flat(t, &full, path, found),
+            _ if full == path => *found = Some(value),
+            _ => {}
+        }
+    }
+}
+
+fn join_path(prefix: &str, key: &str) -> String {
+    if prefix.is_empty() {
+        key.to_string()
+    } else {
+        format!("{prefix}.{key}")
+    }
+}
+
 /// The cases of a sweep document whose overrides select the Peters-He inflow.
 fn peters_he_cases(document: &toml::Table) -> Vec<&toml::Value> {
     match document.get("case") {
         Some(toml::Value::Array(cases)) => cases
             .iter()
             .filter(|c| {
-                c.get("overrides")
-                    .and_then(|o| o.get("inflow.model"))
+                case_override(c, INFLOW_MODEL_KEY)
                     .and_then(toml::Value::as_str)
                     .and_then(inflow_model_named)
                     == Some(InflowModelKind::PetersHe)
             })
             .collect(),
         _ => Vec::new(),
+    }
+}
+
+/// The leaf at flattened key path `path` below `table` (`prefix` is the table's own path).
+fn leaf_mut<'a>(table: &'a mut dyn TableLike, prefix: &str, path: &str) -> Option<&'a mut Item> {
+    for (key, item) in table.iter_mut() {
+        let full = join_path(prefix, key.get());
+        if full == path && !item.is_table_like() {
+            return Some(item);
+        }
+        if path.starts_with(&format!("{full}."))
+            && let Some(inner) = item.as_table_like_mut()
+            && let Some(found) = leaf_mut(inner, &full, path)
+        {
+            return Some(found);
+        }
+    }
+    None
+}
+
+/// Replaces the value of `item`, keeping the comment and spacing around it.
+fn set_keeping_decor(item: &mut Item, value: impl Into<toml_edit::Value>) {
+    let mut value = value.into();
+    if let Some(old) = item.as_value() {
+        *value.decor_mut() = old.decor().clone();
+    }
+    *item = Item::Value(value);
+}
+
+/// Sets the leaf at flattened `path` of `table` where it is written (keeping its comment), or
+/// adds it as one quoted dotted key (`"rotor.rotor_speed_rad_s" = 40.0`).
+fn set_path(table: &mut dyn TableLike, path: &str, value: impl Into<toml_edit::Value>) {
+    if let Some(item) = leaf_mut(table, "", path) {
+        set_keeping_decor(item, value);
+    } else {
+        table.insert(path, Item::Value(value.into()));
+    }
+}
+
+/// The table `key` of the document's root, made a `[key]` table when missing; an error naming
+/// `field_key` when the document has `key` as something other than a table.
+fn root_table<'a>(
+    document: &'a mut DocumentMut,
+    key: &str,
+    file: &str,
+    field_key: &str,
+) -> Result<&'a mut dyn TableLike, InputError> {
+    let item = document
+        .as_table_mut()
+        .entry(key)
+        .or_insert_with(toml_edit::table);
+    item.as_table_like_mut().ok_or_else(|| {
+        issue(
+            file,
+            field_key,
+            "",
+            &format!("the study's `{key}` is not a table; edit the file"),
+        )
+    })
+}
+
+/// A number for an axis: an integer when it is one (so `0:90:5` writes `start = 0`).
+fn axis_number(x: f64) -> toml_edit::Value {
+    if x.fract() == 0.0 && x.abs() < 1e15 {
+        toml_edit::Value::from(x as i64)
+    } else {
+        toml_edit::Value::from(x)
+    }
+}
+
+/// Places `table` and its tables at positions `next`, `next + 1`, ... (in their order), so that
+/// tables moved in from another file are written after the document's own.
+fn place_after(table: &mut toml_edit::Table, next: &mut isize) {
+    table.set_position(Some(*next));
+    *next += 1;
+    for (_, item) in table.iter_mut() {
+        match item {
+            Item::Table(t) => place_after(t, next),
+            Item::ArrayOfTables(tables) => tables.iter_mut().for_each(|t| place_after(t, next)),
+            _ => {}
+        }
     }
 }
 
@@ -124,7 +241,9 @@ pub struct Setup {
     pub file: String,
     /// Directory relative aircraft paths resolve against.
     pub base_dir: PathBuf,
-    /// The current sweep document.
+    /// The current sweep document as written (comments and layout kept).
+    edit: DocumentMut,
+    /// The current sweep document as values (read by the fields).
     document: toml::Table,
     /// Field texts as shown and edited.
     texts: Vec<String>,
@@ -181,14 +300,15 @@ pub fn format_axis(values: &[f64]) -> String {
         .join(", ")
 }
 
-/// Parses axis text (`start:stop:step` or a comma list) into a sweep-file axis table.
-fn parse_axis(file: &str, key: &str, text: &str) -> Result<toml::Table, InputError> {
+/// Parses axis text (`start:stop:step` or a comma list) into a sweep-file axis
+/// (`{ start, stop, step }` or `{ values = [...] }`).
+fn parse_axis(file: &str, key: &str, text: &str) -> Result<toml_edit::InlineTable, InputError> {
     let number = |s: &str| -> Result<f64, InputError> {
         s.trim()
             .parse::<f64>()
             .map_err(|_| issue(file, key, format!("{text:?}"), "not a number list"))
     };
-    let mut table = toml::Table::new();
+    let mut table = toml_edit::InlineTable::new();
     if text.contains(':') {
         let parts: Vec<&str> = text.split(':').collect();
         let [start, stop, step] = parts.as_slice() else {
@@ -199,16 +319,16 @@ fn parse_axis(file: &str, key: &str, text: &str) -> Result<toml::Table, InputErr
                 "a range is start:stop:step",
             ));
         };
-        table.insert("start".into(), toml::Value::Float(number(start)?));
-        table.insert("stop".into(), toml::Value::Float(number(stop)?));
-        table.insert("step".into(), toml::Value::Float(number(step)?));
+        table.insert("start", axis_number(number(start)?));
+        table.insert("stop", axis_number(number(stop)?));
+        table.insert("step", axis_number(number(step)?));
     } else {
         let values = text
             .split(',')
             .filter(|s| !s.trim().is_empty())
-            .map(|s| number(s).map(toml::Value::Float))
-            .collect::<Result<Vec<_>, _>>()?;
-        table.insert("values".into(), toml::Value::Array(values));
+            .map(|s| number(s).map(axis_number))
+            .collect::<Result<toml_edit::Array, _>>()?;
+        table.insert("values", toml_edit::Value::Array(values));
     }
     Ok(table)
 }
@@ -217,12 +337,37 @@ impl Setup {
     /// The built-in default study with its aircraft inlined.
     pub fn default_study() -> Result<Self, InputError> {
         let file = "sweeps/default.toml (built in)";
-        let mut document: toml::Table = toml::from_str(DEFAULT_STUDY)
+        let mut edit: DocumentMut = DEFAULT_STUDY
+            .parse()
             .map_err(|e| issue(file, "", "", &format!("built-in study: {e}")))?;
-        let aircraft: toml::Table = toml::from_str(DEFAULT_AIRCRAFT)
+        let aircraft: DocumentMut = DEFAULT_AIRCRAFT
+            .parse()
             .map_err(|e| issue(file, "aircraft", "", &format!("built-in aircraft: {e}")))?;
-        document.insert("aircraft".into(), toml::Value::Table(aircraft));
-        Self::from_document(document, file, Path::new("."))
+        let mut aircraft = aircraft.as_table().clone();
+        place_after(&mut aircraft, &mut 1_000_000);
+        aircraft.set_implicit(false);
+        // The study's header comment stood above `aircraft = "..."`: it moves above [grid].
+        let header = edit
+            .key("aircraft")
+            .and_then(|k| k.leaf_decor().prefix())
+            .and_then(|p| p.as_str())
+            .unwrap_or("")
+            .to_string();
+        if let Some(Item::Table(grid)) = edit.get_mut("grid") {
+            let own = grid
+                .decor()
+                .prefix()
+                .and_then(|p| p.as_str())
+                .unwrap_or("")
+                .to_string();
+            grid.decor_mut().set_prefix(format!("{header}{own}"));
+        }
+        aircraft.decor_mut().set_prefix(
+            "\n# The built-in aircraft (assets/aircraft/baseline.toml), inlined so that the study \
+             runs from any directory.\n",
+        );
+        edit.insert("aircraft", Item::Table(aircraft));
+        Self::from_edit(edit, file, Path::new("."))
     }
 
     /// A study from a sweep file.
@@ -235,20 +380,21 @@ impl Setup {
 
     /// A study from sweep text named `file`, relative paths resolving against `base_dir`.
     pub fn from_text(text: &str, file: &str, base_dir: &Path) -> Result<Self, InputError> {
-        let document: toml::Table = toml::from_str(text)
+        // The schema's messages (with line numbers) first, then the layout-keeping document.
+        toml::from_str::<toml::Table>(text)
             .map_err(|e| crate::model::input::from_toml_error(file, text, &e))?;
-        Self::from_document(document, file, base_dir)
+        let edit: DocumentMut = text
+            .parse()
+            .map_err(|e| issue(file, "<document>", "", &format!("{e}")))?;
+        Self::from_edit(edit, file, base_dir)
     }
 
-    fn from_document(
-        document: toml::Table,
-        file: &str,
-        base_dir: &Path,
-    ) -> Result<Self, InputError> {
-        let spec = Self::validate(&document, file, base_dir)?;
+    fn from_edit(edit: DocumentMut, file: &str, base_dir: &Path) -> Result<Self, InputError> {
+        let (spec, document) = Self::validate(&edit, file, base_dir)?;
         let mut setup = Self {
             file: file.to_string(),
             base_dir: base_dir.to_path_buf(),
+            edit,
             document,
             texts: Vec::new(),
             spec,
@@ -257,16 +403,18 @@ impl Setup {
         Ok(setup)
     }
 
+    /// The document's specification (validated as a file on disk is) and its values.
     fn validate(
-        document: &toml::Table,
+        edit: &DocumentMut,
         file: &str,
         base_dir: &Path,
-    ) -> Result<SweepSpec, InputError> {
-        let text = toml::to_string(document)
-            .map_err(|e| issue(file, "", "", &format!("cannot write the study: {e}")))?;
+    ) -> Result<(SweepSpec, toml::Table), InputError> {
+        let text = edit.to_string();
+        let document: toml::Table = toml::from_str(&text)
+            .map_err(|e| crate::model::input::from_toml_error(file, &text, &e))?;
         let spec = SweepSpec::parse(&text, file, base_dir)?;
         spec.check_aircraft(crate::sweep::evaluator::ModelEvaluator::deserialize)?;
-        Ok(spec)
+        Ok((spec, document))
     }
 
     /// The validated specification of the study.
@@ -330,8 +478,7 @@ impl Setup {
             Field::WakeBending => peters_he_cases(&self.document)
                 .iter()
                 .find_map(|case| {
-                    case.get("overrides")?
-                        .get(WAKE_BENDING_KEY)
+                    case_override(case, WAKE_BENDING_KEY)
                         .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
                 })
                 .map_or_else(na, format_number),
@@ -350,12 +497,13 @@ impl Setup {
         }
     }
 
-    /// Sets a field to `text`: writes it into the sweep document and validates the whole study.
-    /// On error nothing changes and the error names the file, the key and the value.
+    /// Sets a field to `text`: writes it into the sweep document (where the file has the key,
+    /// keeping its comment; otherwise as a new key) and validates the whole study. On error
+    /// nothing changes and the error names the file, the key and the value.
     pub fn set(&mut self, field: Field, text: &str) -> Result<(), InputError> {
         let text = text.trim();
         let file = self.file.clone();
-        let mut document = self.document.clone();
+        let mut edit = self.edit.clone();
         let key = field.key();
         let number = |s: &str| -> Result<f64, InputError> {
             s.parse::<f64>()
@@ -363,47 +511,48 @@ impl Setup {
                 .filter(|x| x.is_finite())
                 .ok_or_else(|| issue(&file, key, format!("{s:?}"), "not a number"))
         };
-        let set_override = |document: &mut toml::Table, path: &str, value: f64| {
-            let mut flat: toml::Table = match document.get("overrides") {
-                Some(toml::Value::Table(t)) => keypath::flatten(t).into_iter().collect(),
-                _ => toml::Table::new(),
-            };
-            flat.insert(path.into(), toml::Value::Float(value));
-            document.insert("overrides".into(), toml::Value::Table(flat));
-        };
         match field {
             Field::Aircraft => {
                 if text.is_empty() {
                     return Err(issue(&file, key, "\"\"", "give an aircraft file"));
                 }
-                document.insert("aircraft".into(), toml::Value::String(text.into()));
+                let item = edit.as_table_mut().entry("aircraft").or_insert(Item::None);
+                set_keeping_decor(item, text);
             }
-            Field::RotorSpeed => set_override(&mut document, ROTOR_SPEED_KEY, number(text)?),
+            Field::RotorSpeed | Field::WingBendingStiffness | Field::WingTorsionStiffness => {
+                let path = match field {
+                    Field::RotorSpeed => ROTOR_SPEED_KEY,
+                    Field::WingBendingStiffness => WING_BENDING_KEY,
+                    _ => WING_TORSION_KEY,
+                };
+                let value = number(text)?;
+                set_path(root_table(&mut edit, "overrides", &file, key)?, path, value);
+            }
             Field::WakeBending => {
                 let value = number(text)?;
-                let Some(toml::Value::Array(cases)) = document.get_mut("case") else {
-                    return Err(issue(&file, key, text, "the study has no cases"));
-                };
                 let mut applied = 0;
-                for case in cases.iter_mut() {
-                    let Some(table) = case.as_table_mut() else {
-                        continue;
+                let mut apply = |case: &mut dyn TableLike| {
+                    let Some(overrides) =
+                        case.get_mut("overrides").and_then(Item::as_table_like_mut)
+                    else {
+                        return;
                     };
-                    let overrides = table
-                        .entry("overrides")
-                        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-                    let Some(overrides) = overrides.as_table_mut() else {
-                        continue;
-                    };
-                    if overrides
-                        .get("inflow.model")
-                        .and_then(toml::Value::as_str)
-                        .and_then(inflow_model_named)
-                        == Some(InflowModelKind::PetersHe)
-                    {
-                        overrides.insert(WAKE_BENDING_KEY.into(), toml::Value::Float(value));
+                    let model = leaf_mut(overrides, "", INFLOW_MODEL_KEY)
+                        .and_then(|item| item.as_str().and_then(inflow_model_named));
+                    if model == Some(InflowModelKind::PetersHe) {
+                        set_path(overrides, WAKE_BENDING_KEY, value);
                         applied += 1;
                     }
+                };
+                match edit.get_mut("case") {
+                    Some(Item::ArrayOfTables(cases)) => {
+                        cases.iter_mut().for_each(|c| apply(c));
+                    }
+                    Some(Item::Value(toml_edit::Value::Array(cases))) => cases
+                        .iter_mut()
+                        .filter_map(toml_edit::Value::as_inline_table_mut)
+                        .for_each(|c| apply(c)),
+                    _ => return Err(issue(&file, key, text, "the study has no cases")),
                 }
                 if applied == 0 {
                     return Err(issue(
@@ -414,12 +563,6 @@ impl Setup {
                     ));
                 }
             }
-            Field::WingBendingStiffness => {
-                set_override(&mut document, WING_BENDING_KEY, number(text)?);
-            }
-            Field::WingTorsionStiffness => {
-                set_override(&mut document, WING_TORSION_KEY, number(text)?);
-            }
             Field::ThrustTarget => {
                 let value = number(text)?;
                 let quantity = match self.spec.trim.quantity {
@@ -428,46 +571,24 @@ impl Setup {
                         "thrust_over_solidity"
                     }
                 };
-                let mut trim = toml::Table::new();
-                trim.insert(quantity.into(), toml::Value::Float(value));
-                document.insert("trim".into(), toml::Value::Table(trim));
-            }
-            Field::Cases => {
-                let existing: Vec<toml::Value> = match document.get("case") {
-                    Some(toml::Value::Array(a)) => a.clone(),
-                    _ => Vec::new(),
-                };
-                let mut cases = Vec::new();
-                for name in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-                    let known = existing
-                        .iter()
-                        .find(|c| c.get("name").and_then(toml::Value::as_str) == Some(name));
-                    if let Some(case) = known {
-                        cases.push(case.clone());
-                    } else if inflow_model_named(name).is_some() {
-                        let mut overrides = toml::Table::new();
-                        overrides.insert("inflow.model".into(), toml::Value::String(name.into()));
-                        let mut case = toml::Table::new();
-                        case.insert("name".into(), toml::Value::String(name.into()));
-                        case.insert("overrides".into(), toml::Value::Table(overrides));
-                        cases.push(toml::Value::Table(case));
-                    } else {
-                        return Err(issue(
-                            &file,
-                            key,
-                            format!("{name:?}"),
-                            &format!(
-                                "not a case of the study nor an inflow model ({})",
-                                inflow_model_names()
-                            ),
-                        ));
+                // A fixed target: the other trim keys (a schedule, a thrust demand) go.
+                let trim = root_table(&mut edit, "trim", &file, key)?;
+                let others: Vec<String> = trim
+                    .iter()
+                    .map(|(k, _)| k.to_string())
+                    .filter(|k| k != quantity)
+                    .collect();
+                for other in &others {
+                    trim.remove(other);
+                }
+                match trim.get_mut(quantity) {
+                    Some(item) => set_keeping_decor(item, value),
+                    None => {
+                        trim.insert(quantity, toml_edit::value(value));
                     }
                 }
-                if cases.is_empty() {
-                    return Err(issue(&file, key, "\"\"", "give at least one case"));
-                }
-                document.insert("case".into(), toml::Value::Array(cases));
             }
+            Field::Cases => self.set_cases(&mut edit, text)?,
             Field::Tilt | Field::Speed => {
                 let axis_key = if field == Field::Tilt {
                     "tilt_deg"
@@ -476,44 +597,142 @@ impl Setup {
                 };
                 let full_key = format!("grid.{axis_key}");
                 let axis = parse_axis(&file, &full_key, text)?;
-                let mut grid = match document.get("grid") {
-                    Some(toml::Value::Table(t)) => t.clone(),
-                    _ => toml::Table::new(),
-                };
-                grid.insert(axis_key.into(), toml::Value::Table(axis));
-                document.insert("grid".into(), toml::Value::Table(grid));
+                let grid = root_table(&mut edit, "grid", &file, &full_key)?;
+                match grid.get_mut(axis_key) {
+                    Some(Item::Table(table)) => {
+                        // Written as a `[grid.tilt_deg]` table: its keys are replaced.
+                        table.clear();
+                        for (k, v) in axis.iter() {
+                            table.insert(k, Item::Value(v.clone()));
+                        }
+                    }
+                    Some(item) => set_keeping_decor(item, axis),
+                    None => {
+                        grid.insert(axis_key, Item::Value(axis.into()));
+                    }
+                }
             }
             Field::Threads => {
-                let mut run = match document.get("run") {
-                    Some(toml::Value::Table(t)) => t.clone(),
-                    _ => toml::Table::new(),
-                };
-                if text == "auto" {
-                    run.remove("jobs");
+                let jobs = if text == "auto" {
+                    None
                 } else {
-                    let jobs = text
-                        .parse::<i64>()
-                        .ok()
-                        .filter(|j| *j >= 1)
-                        .ok_or_else(|| {
-                            issue(&file, key, format!("{text:?}"), "an integer >= 1 or `auto`")
-                        })?;
-                    run.insert("jobs".into(), toml::Value::Integer(jobs));
+                    Some(
+                        text.parse::<i64>()
+                            .ok()
+                            .filter(|j| *j >= 1)
+                            .ok_or_else(|| {
+                                issue(&file, key, format!("{text:?}"), "an integer >= 1 or `auto`")
+                            })?,
+                    )
+                };
+                match jobs {
+                    None => {
+                        if let Some(run) = edit.get_mut("run").and_then(Item::as_table_like_mut) {
+                            run.remove("jobs");
+                        }
+                    }
+                    Some(jobs) => {
+                        let run = root_table(&mut edit, "run", &file, key)?;
+                        match run.get_mut("jobs") {
+                            Some(item) => set_keeping_decor(item, jobs),
+                            None => {
+                                run.insert("jobs", toml_edit::value(jobs));
+                            }
+                        }
+                    }
                 }
-                document.insert("run".into(), toml::Value::Table(run));
             }
         }
-        let spec = Self::validate(&document, &self.file, &self.base_dir)?;
+        let (spec, document) = Self::validate(&edit, &self.file, &self.base_dir)?;
+        self.edit = edit;
         self.document = document;
         self.spec = spec;
         self.texts = Field::ALL.iter().map(|f| self.current_text(*f)).collect();
         Ok(())
     }
 
-    /// The study as sweep-file text (what `s` saves).
+    /// The cases by name: a case of the study is kept as written, a name that is an inflow
+    /// model adds a case with that model.
+    fn set_cases(&self, edit: &mut DocumentMut, text: &str) -> Result<(), InputError> {
+        let file = &self.file;
+        let key = Field::Cases.key();
+        let names: Vec<&str> = text
+            .split(',')
+            .map(str::trim)
+            .filter(|s| !s.is_empty())
+            .collect();
+        if names.is_empty() {
+            return Err(issue(file, key, "\"\"", "give at least one case"));
+        }
+        for name in &names {
+            let known = self.spec.cases.iter().any(|c| c.name == *name)
+                && self.document.contains_key("case");
+            if !known && inflow_model_named(name).is_none() {
+                return Err(issue(
+                    file,
+                    key,
+                    format!("{name:?}"),
+                    &format!(
+                        "not a case of the study nor an inflow model ({})",
+                        inflow_model_names()
+                    ),
+                ));
+            }
+        }
+        let new_case = |name: &str| {
+            let mut overrides = toml_edit::InlineTable::new();
+            overrides.insert(INFLOW_MODEL_KEY, name.into());
+            let mut case = toml_edit::InlineTable::new();
+            case.insert("name", name.into());
+            case.insert("overrides", toml_edit::Value::InlineTable(overrides));
+            case
+        };
+        let name_of =
+            |case: &dyn TableLike| case.get("name").and_then(Item::as_str).map(str::to_string);
+        match edit.get("case") {
+            Some(Item::Value(toml_edit::Value::Array(existing))) => {
+                // Written as `case = [{ ... }, ...]`: kept in that form.
+                let mut cases = toml_edit::Array::new();
+                for name in &names {
+                    let known = existing.iter().find(|c| {
+                        c.as_inline_table()
+                            .and_then(|t| name_of(t))
+                            .is_some_and(|n| n == *name)
+                    });
+                    cases.push_formatted(
+                        known
+                            .cloned()
+                            .unwrap_or_else(|| toml_edit::Value::InlineTable(new_case(name))),
+                    );
+                }
+                if let Some(item) = edit.get_mut("case") {
+                    set_keeping_decor(item, cases);
+                }
+            }
+            existing => {
+                let existing = existing.and_then(Item::as_array_of_tables);
+                let mut cases = toml_edit::ArrayOfTables::new();
+                for name in &names {
+                    let known = existing.and_then(|a| {
+                        a.iter()
+                            .find(|c| name_of(*c).is_some_and(|n| n == *name))
+                            .cloned()
+                    });
+                    let mut case = known.unwrap_or_else(|| new_case(name).into_table());
+                    // Written in the order given, where the first case stood.
+                    case.set_position(None);
+                    cases.push(case);
+                }
+                edit.insert("case", Item::ArrayOfTables(cases));
+            }
+        }
+        Ok(())
+    }
+
+    /// The study as sweep-file text (what `s` saves): the opened file with the edits, its
+    /// comments and layout kept.
     pub fn to_sweep_text(&self) -> Result<String, InputError> {
-        toml::to_string(&self.document)
-            .map_err(|e| issue(&self.file, "", "", &format!("cannot write the study: {e}")))
+        Ok(self.edit.to_string())
     }
 
     /// The study as sweep-file text to be written at `path`: a relative aircraft path is
@@ -538,13 +757,11 @@ impl Setup {
             {
                 let joined = self.base_dir.join(rel);
                 let absolute = joined.canonicalize().unwrap_or(joined);
-                let mut document = self.document.clone();
-                document.insert(
-                    "aircraft".into(),
-                    toml::Value::String(absolute.display().to_string()),
-                );
-                toml::to_string(&document)
-                    .map_err(|e| issue(&self.file, "", "", &format!("cannot write the study: {e}")))
+                let mut edit = self.edit.clone();
+                if let Some(item) = edit.get_mut("aircraft") {
+                    set_keeping_decor(item, absolute.display().to_string());
+                }
+                Ok(edit.to_string())
             }
             _ => self.to_sweep_text(),
         }

@@ -562,6 +562,12 @@ fn prompt_line(app: &App, frame: &mut Frame<'_>, area: Rect) {
         PromptKind::Edit(field) => format!("{}: ", app.setup.label(field)),
         PromptKind::Export => "export SVG charts to directory: ".into(),
         PromptKind::Save => "save the study to: ".into(),
+        PromptKind::ConfirmOverwrite => format!(
+            "{} exists: overwrite it? y + Enter overwrites, Enter or Esc keeps it: ",
+            app.pending_overwrite
+                .as_ref()
+                .map_or_else(String::new, |p| p.display().to_string())
+        ),
     };
     let line = Line::from(vec![
         Span::styled(what, Style::default().fg(Color::Yellow)),

@@ -272,7 +272,14 @@ fn prompts_produce_export_and_save_effects() {
     );
     app.update(key(KeyCode::Char('s')));
     let effects = app.update(key(KeyCode::Enter));
-    let [Effect::Save { path, text }] = effects.as_slice() else {
+    let [
+        Effect::Save {
+            path,
+            text,
+            overwrite: false,
+        },
+    ] = effects.as_slice()
+    else {
         panic!("{effects:?}");
     };
     assert_eq!(path.as_os_str(), "study.toml");
