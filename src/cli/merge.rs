@@ -42,11 +42,20 @@ pub fn exec(args: &MergeArgs) -> Result<(), CliError> {
         .map_err(CliError::analysis)?;
     render_sweep_charts(&out.join("charts"), &identity.grid, &records, &tracked)
         .map_err(CliError::analysis)?;
+    for read in &report.reads {
+        println!(
+            "{}: read {} points ({} lines skipped)",
+            read.file.display(),
+            read.read,
+            read.skipped
+        );
+    }
     println!(
-        "merged {} of {} points into {} ({} missing, {} duplicated)",
+        "merged {} of {} points into {} ({} lines skipped, {} points missing, {} duplicated)",
         report.found,
         report.total,
         out.display(),
+        report.skipped(),
         report.missing.len(),
         report.duplicates.len()
     );

@@ -366,9 +366,22 @@ pub struct DuplicatePoint {
     pub differ: bool,
 }
 
+/// What a merge read from one shard directory's `points.jsonl`.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ShardRead {
+    /// The points file.
+    pub file: PathBuf,
+    /// Point records read (one per point).
+    pub read: usize,
+    /// Lines skipped: a torn (or garbage) last line, repeated records of a point.
+    pub skipped: usize,
+}
+
 /// What a merge found.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MergeReport {
+    /// Each input directory's points file, with what was read and skipped, in input order.
+    pub reads: Vec<ShardRead>,
     /// Points in the grid.
     pub total: usize,
     /// Points found.
@@ -388,6 +401,12 @@ impl MergeReport {
     #[must_use]
     pub fn is_complete(&self) -> bool {
         self.missing.is_empty() && self.duplicates.is_empty()
+    }
+
+    /// Lines skipped in all the inputs.
+    #[must_use]
+    pub fn skipped(&self) -> usize {
+        self.reads.iter().map(|r| r.skipped).sum()
     }
 }
 
@@ -467,14 +486,25 @@ pub fn merge_shards(
     let Some(mut identity) = identity else {
         return Err(StoreError::Merge("no directories to merge".into()));
     };
-    if loaded.iter().all(|(_, p)| p.records.is_empty()) {
+    let reads: Vec<ShardRead> = loaded
+        .iter()
+        .map(|(dir, points)| ShardRead {
+            file: dir.join(POINTS_FILE),
+            read: points.records.len(),
+            skipped: points.duplicates + usize::from(points.torn_last_line),
+        })
+        .collect();
+    if reads.iter().all(|r| r.read == 0) {
         return Err(StoreError::Merge(format!(
-            "no points in {}: nothing to merge",
-            loaded
+            "no complete point record in {}: read 0 of {} points ({} lines skipped): nothing to \
+             merge (run the shards with `tiltsweep run SWEEP --shard K/N`, or --resume them)",
+            reads
                 .iter()
-                .map(|(d, _)| d.join(POINTS_FILE).display().to_string())
+                .map(|r| r.file.display().to_string())
                 .collect::<Vec<_>>()
-                .join(", ")
+                .join(", "),
+            identity.grid.len(),
+            reads.iter().map(|r| r.skipped).sum::<usize>()
         )));
     }
     let grid = identity.grid.clone();
@@ -504,6 +534,7 @@ pub fn merge_shards(
         }
     }
     let mut report = MergeReport {
+        reads,
         total: grid.len(),
         found: merged.iter().filter(|r| r.is_some()).count(),
         missing: Vec::new(),
