@@ -27,12 +27,12 @@ pub struct ModesArgs {
 
 /// Runs `modes`.
 pub fn exec(args: &ModesArgs) -> Result<(), CliError> {
-    if !(args.tilt.is_finite() && (-10.0..=100.0).contains(&args.tilt)) {
-        return Err(CliError::usage(
-            "--tilt",
-            args.tilt,
-            "must lie in [-10, 100] deg",
-        ));
+    if let Some(m) = crate::model::input::ranges::outside(
+        args.tilt,
+        crate::model::input::ranges::TILT_DEG,
+        " deg",
+    ) {
+        return Err(CliError::usage("--tilt", args.tilt, m));
     }
     let (spec, base) = load_aircraft(&args.aircraft, &args.set)?;
     let result = vacuum_modes(&spec, &base, args.tilt).map_err(|e| match e {

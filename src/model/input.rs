@@ -147,8 +147,16 @@ impl Validator {
 pub mod ranges {
     /// Pylon tilt (deg): 0 helicopter mode, 90 airplane mode, a little beyond either end.
     pub const TILT_DEG: (f64, f64) = (-10.0, 100.0);
-    /// Flight speed V/(Omega R) (`speed_ratio`).
+    /// Flight speed V/(Omega R) (`speed_ratio`, `point --speed`, `convert --speed`; a sweep's
+    /// `speed_m_s` and `speed_knots` values too, once divided by the case's tip speed).
     pub const SPEED_RATIO: (f64, f64) = (0.0, 2.0);
+    /// Flight speed in m/s (`grid.speed_m_s`, `trim.level_flight.torque_limit_speed_m_s`): up
+    /// to about the speed of sound at sea level, since the blade and wing aerodynamics are
+    /// incompressible.
+    pub const SPEED_M_S: (f64, f64) = (0.0, 340.0);
+    /// Flight speed in knots (`grid.speed_knots`, `trim.level_flight.torque_limit_speed_knots`):
+    /// [`SPEED_M_S`] in knots, rounded down (660 kt = 339.5 m/s).
+    pub const SPEED_KNOTS: (f64, f64) = (0.0, 660.0);
     /// Most worker threads a run accepts (`--jobs`, `run.jobs`, the TUI's threads): more
     /// threads than this only contend for the cores.
     pub const MAX_THREADS: usize = 256;

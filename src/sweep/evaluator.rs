@@ -144,6 +144,23 @@ impl PointEvaluator for ModelEvaluator<'_> {
         let radius = model.rotor.radius_m;
         let omega = model.rotor.omega_rad_s;
         let cond = FlightCondition::steady(point.tilt_deg, point.speed.speed_ratio(omega, radius));
+        // A speed in m/s or knots with this point's tip speed (a parameter axis may vary it).
+        if let Some(m) = crate::model::input::ranges::outside(
+            cond.speed_ratio,
+            crate::model::input::ranges::SPEED_RATIO,
+            "",
+        ) {
+            return Err(PointFailure::new(
+                "input",
+                format!(
+                    "{} = {} is V/(Omega R) = {:.4} at Omega R = {:.1} m/s: V/(Omega R) {m}",
+                    point.speed.unit.axis_name(),
+                    point.speed.value,
+                    cond.speed_ratio,
+                    omega * radius
+                ),
+            ));
+        }
         let mut settings = PointSettings::for_model(&model);
         if let Some(steps) = self.spec.run.integrator_steps {
             settings.steps = Some(steps);

@@ -369,6 +369,29 @@ pub fn parse_thrust_n(
     })
 }
 
+/// A torque-limit speed: > 0 and within the speeds a sweep's axis accepts in its unit.
+fn speed_in_range(v: &mut crate::model::input::Validator, key: &str, speed: f64, knots: bool) {
+    use crate::model::input::ranges;
+    let (range, unit) = if knots {
+        (ranges::SPEED_KNOTS, " kt")
+    } else {
+        (ranges::SPEED_M_S, " m/s")
+    };
+    if !(speed.is_finite() && speed > 0.0) {
+        v.issue(
+            key,
+            speed,
+            format!("must be > 0 and lie in {}{unit}", show_range(range)),
+        );
+    } else if let Some(m) = ranges::outside(speed, range, unit) {
+        v.issue(key, speed, m);
+    }
+}
+
+fn show_range((lo, hi): (f64, f64)) -> String {
+    format!("[{lo}, {hi}]")
+}
+
 /// Parses `trim.level_flight = { torque_limit_n_m = Q, torque_limit_speed_knots = V }` (or
 /// `torque_limit_speed_m_s`).
 pub fn parse_level_flight(
@@ -419,11 +442,11 @@ pub fn parse_level_flight(
         get("torque_limit_speed_m_s"),
     ) {
         (Some((Some(s), _)), None) => {
-            v.positive(&format!("{key}.torque_limit_speed_knots"), s);
+            speed_in_range(v, &format!("{key}.torque_limit_speed_knots"), s, true);
             s * M_S_PER_KNOT
         }
         (None, Some((Some(s), _))) => {
-            v.positive(&format!("{key}.torque_limit_speed_m_s"), s);
+            speed_in_range(v, &format!("{key}.torque_limit_speed_m_s"), s, false);
             s
         }
         _ => {

@@ -124,6 +124,60 @@ fn raw_axis_values(v: &mut Validator, key: &str, axis: &RawAxis) -> Vec<f64> {
     )
 }
 
+/// A speed axis in m/s or knots, checked as V/(Omega R) against [`ranges::SPEED_RATIO`] with
+/// each case's rotor speed and radius (the aircraft with the case's overrides), so that a speed
+/// is accepted in any unit exactly when `point --speed` accepts it as a speed ratio. A rotor
+/// speed or radius varied by a parameter axis is checked point by point when the sweep runs.
+pub(super) fn check_speed_ratio(
+    v: &mut Validator,
+    grid: &Grid,
+    aircraft: &toml::Value,
+    cases: &[CaseSpec],
+) {
+    if grid.speed_unit == SpeedUnit::SpeedRatio {
+        return;
+    }
+    let key = format!("grid.{}", grid.speed_unit.axis_name());
+    let mut reported = vec![false; grid.axes[1].values.len()];
+    for case in cases {
+        let mut probe = aircraft.clone();
+        for (path, value) in &case.overrides {
+            let _ = keypath::set_existing(&mut probe, path, value);
+        }
+        let omega = keypath::number_at(&probe, "rotor.rotor_speed_rad_s");
+        let radius = keypath::number_at(&probe, "rotor.radius_m");
+        let (Some(omega), Some(radius)) = (omega, radius) else {
+            continue;
+        };
+        if !(omega.is_finite() && omega > 0.0 && radius.is_finite() && radius > 0.0) {
+            continue;
+        }
+        for (i, x) in grid.axes[1].values.iter().enumerate() {
+            let ratio = crate::sweep::grid::Speed {
+                unit: grid.speed_unit,
+                value: *x,
+            }
+            .speed_ratio(omega, radius);
+            if !reported[i]
+                && let Some(m) = ranges::outside(ratio, ranges::SPEED_RATIO, "")
+            {
+                reported[i] = true;
+                v.issue(
+                    &format!("{key}[{i}]"),
+                    x,
+                    format!(
+                        "is V/(Omega R) = {ratio:.4} with the tip speed Omega R = {:.1} m/s of \
+                         case {:?} (rotor.rotor_speed_rad_s = {omega}, rotor.radius_m = {radius}); \
+                         V/(Omega R) {m}",
+                        omega * radius,
+                        case.name
+                    ),
+                );
+            }
+        }
+    }
+}
+
 /// The `[grid]` table, validated: a parameter axis must name an existing aircraft key (in
 /// `aircraft`, called `aircraft_name` in messages) that no override sets.
 pub(super) fn parse_grid(
@@ -161,12 +215,13 @@ pub(super) fn parse_grid(
         let key = format!("grid.{}", unit.axis_name());
         let values = raw_axis_values(v, &key, axis);
         for (i, x) in values.iter().enumerate() {
-            if *unit == SpeedUnit::SpeedRatio {
-                if let Some(m) = ranges::outside(*x, ranges::SPEED_RATIO, "") {
-                    v.issue(&format!("{key}[{i}]"), x, format!("V/(Omega R) {m}"));
-                }
-            } else {
-                v.non_negative(&format!("{key}[{i}]"), *x);
+            let (range, unit_text, what) = match unit {
+                SpeedUnit::SpeedRatio => (ranges::SPEED_RATIO, "", "V/(Omega R) "),
+                SpeedUnit::MetresPerSecond => (ranges::SPEED_M_S, " m/s", "speed "),
+                SpeedUnit::Knots => (ranges::SPEED_KNOTS, " kt", "speed "),
+            };
+            if let Some(m) = ranges::outside(*x, range, unit_text) {
+                v.issue(&format!("{key}[{i}]"), x, format!("{what}{m}"));
             }
         }
         (*unit, values)

@@ -135,6 +135,7 @@ impl SweepSpec {
             &overrides,
             &cases,
         );
+        axes::check_speed_ratio(&mut v, &grid, &aircraft, &cases);
         let axis_names: Vec<String> = grid.axes.iter().map(|a| a.name.clone()).collect();
         let trim = if let Some(t) = &raw.trim {
             trim::parse_trim(&mut v, t, &grid.axes[0].values, &axis_names)
