@@ -8,10 +8,12 @@
 //! - [`rotor`]: the isolated test rotor (three blades on a rigid hub) as aircraft TOML;
 //! - [`beam`]: a uniform cantilever beam wing;
 //! - [`inflow`]: the steady Peters-He inflow of given loads;
-//! - [`synthetic`]: a point evaluator with closed-form answers for the sweep engine and store.
+//! - [`synthetic`]: a point evaluator with closed-form answers for the sweep engine and store;
+//! - [`fuzz`]: mutations of input files and a hang watchdog for the proptest fuzz properties.
 #![allow(dead_code, clippy::unwrap_used, clippy::expect_used)]
 
 pub mod beam;
+pub mod fuzz;
 pub mod inflow;
 pub mod linear;
 pub mod rotor;

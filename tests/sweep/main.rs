@@ -8,6 +8,7 @@ mod support;
 mod boundaries;
 mod engine;
 mod files;
+mod fuzz_inputs;
 mod refine;
 mod spec;
 mod store;
