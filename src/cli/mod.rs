@@ -62,7 +62,7 @@ pub enum Command {
     Linearize(linearize::LinearizeArgs),
     /// Conversion time history with the auto-pilot, per inflow model (CSV, JSON, SVG).
     Convert(convert::ConvertArgs),
-    /// Validate an aircraft or C81 airfoil file and explain every problem.
+    /// Validate an aircraft, sweep or C81 airfoil file and explain every problem.
     Check(check::CheckArgs),
 }
 

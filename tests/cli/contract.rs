@@ -208,6 +208,63 @@ fn input_files(dir: &Path) {
             "[[case]]\nname = \"a\"\n[[case]]\nname = \"a\"\n",
         ),
     );
+    // Speeds in every unit a sweep accepts.
+    let speed =
+        |axis: &str| sweep_text("0", trim, "").replace("speed_ratio = { values = [0.2] }", axis);
+    write(
+        dir,
+        "speed_m_s400.toml",
+        &speed("speed_m_s = { values = [400] }"),
+    );
+    write(
+        dir,
+        "speed_m_s50.toml",
+        &speed("speed_m_s = { values = [50] }"),
+    );
+    write(
+        dir,
+        "knots700.toml",
+        &speed("speed_knots = { values = [700] }"),
+    );
+    write(
+        dir,
+        "knots_negative.toml",
+        &speed("speed_knots = { values = [-5] }"),
+    );
+    write(
+        dir,
+        "knots_slow_rotor.toml",
+        &format!(
+            "{}[overrides]\n\"rotor.rotor_speed_rad_s\" = 20.0\n",
+            speed("speed_knots = { values = [100, 400] }")
+        ),
+    );
+    write(
+        dir,
+        "two_speed_axes.toml",
+        &speed("speed_ratio = { values = [0.2] }\nspeed_knots = { values = [100] }"),
+    );
+    let level_flight = |v: &str| {
+        sweep_text(
+            "90",
+            &format!("[trim]\nlevel_flight = {{ torque_limit_n_m = 14688.0, {v} }}"),
+            "",
+        )
+        .replace(
+            "speed_ratio = { values = [0.2] }",
+            "speed_knots = { values = [200] }",
+        )
+    };
+    write(
+        dir,
+        "level_flight_fast.toml",
+        &level_flight("torque_limit_speed_knots = 1000.0"),
+    );
+    write(
+        dir,
+        "level_flight_zero.toml",
+        &level_flight("torque_limit_speed_m_s = 0.0"),
+    );
     write(dir, "afile", "not a directory");
     write(dir, "valid.toml", &sweep_text("0", trim, ""));
     std::fs::create_dir_all(dir.join("outdir")).unwrap();
@@ -709,6 +766,139 @@ fn every_bad_input_gets_its_exit_code_and_message() {
             &["outdir", "not a results directory", "tiltsweep run"],
         ),
         row("unknown command", &["frobnicate"], 2, &["frobnicate"]),
+        // Speeds in every unit, one set of ranges.
+        row(
+            "sweep speed_m_s = 400",
+            &["check", "speed_m_s400.toml"],
+            2,
+            &[
+                "speed_m_s400.toml",
+                "grid.speed_m_s[0] = 400",
+                "[0, 340] m/s",
+            ],
+        ),
+        row(
+            "sweep speed_m_s = 50",
+            &["check", "speed_m_s50.toml"],
+            0,
+            &["sweep OK", "speed_m_s x1"],
+        ),
+        row(
+            "sweep speed_knots = 700",
+            &["check", "knots700.toml"],
+            2,
+            &["knots700.toml", "grid.speed_knots[0] = 700", "[0, 660] kt"],
+        ),
+        row(
+            "sweep speed_knots = -5",
+            &["check", "knots_negative.toml"],
+            2,
+            &[
+                "knots_negative.toml",
+                "grid.speed_knots[0] = -5",
+                "[0, 660] kt",
+            ],
+        ),
+        row(
+            "sweep knots beyond V/(Omega R) = 2 with a slow rotor",
+            &["check", "knots_slow_rotor.toml"],
+            2,
+            &[
+                "knots_slow_rotor.toml",
+                "grid.speed_knots[1] = 400",
+                "V/(Omega R) = 2.69",
+                "case \"baseline\"",
+                "rotor.rotor_speed_rad_s = 20",
+                "[0, 2]",
+            ],
+        ),
+        row(
+            "two speed axes",
+            &["check", "two_speed_axes.toml"],
+            2,
+            &["two_speed_axes.toml", "grid", "exactly one speed axis"],
+        ),
+        row(
+            "level flight torque limit at 1000 kt",
+            &["check", "level_flight_fast.toml"],
+            2,
+            &[
+                "level_flight_fast.toml",
+                "trim.level_flight.torque_limit_speed_knots = 1000",
+                "[0, 660] kt",
+            ],
+        ),
+        row(
+            "level flight torque limit at 0 m/s",
+            &["check", "level_flight_zero.toml"],
+            2,
+            &[
+                "level_flight_zero.toml",
+                "trim.level_flight.torque_limit_speed_m_s = 0",
+                "> 0",
+                "[0, 340] m/s",
+            ],
+        ),
+        row(
+            "modes --tilt 150",
+            &cmd(&["modes", "--tilt", "150"], &a)
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            2,
+            &["--tilt", "150", "[-10, 100] deg"],
+        ),
+        row(
+            "point --wake-bending 20",
+            &cmd(
+                &[
+                    "point",
+                    "--tilt",
+                    "0",
+                    "--speed",
+                    "0.2",
+                    "--inflow",
+                    "peters_he",
+                    "--wake-bending",
+                    "20",
+                ],
+                &a,
+            )
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+            2,
+            &["wake_bending", "20", "[-10, 10]"],
+        ),
+        row(
+            "point --set of a missing key",
+            &cmd(
+                &[
+                    "point",
+                    "--tilt",
+                    "0",
+                    "--speed",
+                    "0.2",
+                    "--set",
+                    "rotor.colour=1",
+                ],
+                &a,
+            )
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+            2,
+            &["--set", "rotor.colour"],
+        ),
+        row(
+            "modes --set without a value",
+            &cmd(&["modes", "--set", "rotor.radius_m"], &a)
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            2,
+            &["--set", "rotor.radius_m", "KEY=VALUE"],
+        ),
     ];
     let n = check_rows(dir, &rows);
     let bad = rows.iter().filter(|r| r.code != 0).count();
@@ -833,6 +1023,43 @@ fn results_directories_are_read_with_counts_and_merged_with_clear_messages() {
             ],
         ),
         row(
+            "merge of a torn points file",
+            &["merge", "torn", "--out", "m5"],
+            1,
+            &[
+                "torn/points.jsonl: read 1 points (1 lines skipped)",
+                "merged 1 of 4 points",
+                "(1 lines skipped, 3 points missing, 0 duplicated)",
+            ],
+        ),
+        row(
+            "merge of a garbage points file",
+            &["merge", "garbage", "--out", "m6"],
+            2,
+            &[
+                "garbage/points.jsonl",
+                "no complete point record",
+                "read 0 of 4 points (1 lines skipped)",
+            ],
+        ),
+        row(
+            "merge of an empty points file",
+            &["merge", "empty", "--out", "m7"],
+            2,
+            &["empty/points.jsonl", "read 0 of 4 points (0 lines skipped)"],
+        ),
+        row(
+            "merge of every shard",
+            &["merge", "s0", "s1", "--out", "m8"],
+            0,
+            &[
+                "s0/points.jsonl: read 2 points (0 lines skipped)",
+                "s1/points.jsonl: read 2 points (0 lines skipped)",
+                "merged 4 of 4 points",
+                "(0 lines skipped, 0 points missing, 0 duplicated)",
+            ],
+        ),
+        row(
             "plot of a complete result",
             &["plot", "merged"],
             0,
@@ -915,38 +1142,114 @@ fn the_readme_stands_on_its_own() {
     }
 }
 
-/// Every flag docs/cli.md names under a command's heading exists in that command's `--help`.
+/// The flags named in code spans of `text` (`--tilt DEG`, `[--set KEY=VALUE]...`).
+fn flags_in_code_spans(text: &str) -> Vec<String> {
+    let mut flags = Vec::new();
+    for piece in text.split('`').skip(1).step_by(2) {
+        for word in piece.split([' ', ',', '[', ']', '|', '(', ')', '=']) {
+            let word = word.trim_end_matches('.');
+            if let Some(flag) = word.strip_prefix("--")
+                && !flag.is_empty()
+                && flag.chars().all(|c| c.is_ascii_lowercase() || c == '-')
+            {
+                flags.push(format!("--{flag}"));
+            }
+        }
+    }
+    flags
+}
+
+/// The flags a `--help` text lists (`--help` and `--version` aside).
+fn flags_in_help(help: &str) -> Vec<String> {
+    let mut flags: Vec<String> = help
+        .split(|c: char| !(c.is_ascii_lowercase() || c == '-'))
+        .filter(|w| w.starts_with("--") && w.len() > 2)
+        .filter(|w| *w != "--help" && *w != "--version")
+        .map(str::to_string)
+        .collect();
+    flags.sort();
+    flags.dedup();
+    flags
+}
+
+fn help_of(command: &[&str]) -> String {
+    let out = crate::support::tiltsweep()
+        .args(command)
+        .arg("--help")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "tiltsweep {command:?} --help");
+    String::from_utf8_lossy(&out.stdout).to_string()
+}
+
+/// docs/cli.md and `--help` agree: every command has a section (`## \`tiltsweep COMMAND ...`),
+/// every flag named in a command's sections (heading included) exists in its `--help`, and
+/// every flag of its `--help` is named there.
 #[test]
 fn every_documented_flag_exists_in_help() {
     let doc = std::fs::read_to_string(repo().join("docs/cli.md")).unwrap();
-    let mut checked = 0;
-    let mut problems = Vec::new();
+    let mut documented: std::collections::BTreeMap<String, Vec<String>> = Default::default();
     for section in doc.split("\n## `tiltsweep ").skip(1) {
         let command = section.split([' ', '`']).next().unwrap().to_string();
-        let body = section.split("\n## ").next().unwrap();
-        let out = crate::support::tiltsweep()
-            .args([command.as_str(), "--help"])
-            .output()
-            .unwrap();
-        assert!(out.status.success(), "tiltsweep {command} --help");
-        let help = String::from_utf8_lossy(&out.stdout).to_string();
-        // The heading's opening backtick was consumed by the split: code spans are pieces 2, 4, ...
-        for piece in body.split('`').skip(2).step_by(2) {
-            for word in piece.split([' ', ',']) {
-                if let Some(flag) = word.strip_prefix("--")
-                    && !flag.is_empty()
-                    && flag.chars().all(|c| c.is_ascii_lowercase() || c == '-')
-                {
-                    checked += 1;
-                    if !help.contains(&format!("--{flag}")) {
-                        problems.push(format!(
-                            "tiltsweep {command}: --{flag} is documented but not in --help"
-                        ));
-                    }
-                }
+        // Up to the next heading of any level.
+        let body = section.split("\n#").next().unwrap();
+        // The heading's opening backtick was consumed by the split: put it back.
+        let flags = flags_in_code_spans(&format!("`{body}"));
+        documented.entry(command).or_default().extend(flags);
+    }
+    // The commands, from `tiltsweep --help`.
+    let top = help_of(&[]);
+    let commands: Vec<String> = top
+        .split("Commands:")
+        .nth(1)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .take_while(|l| !l.trim().is_empty())
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|c| *c != "help")
+        .map(str::to_string)
+        .collect();
+    assert!(commands.len() >= 9, "{commands:?}");
+    let mut problems = Vec::new();
+    let mut checked = 0;
+    for command in &commands {
+        let Some(flags) = documented.get(command) else {
+            problems.push(format!("tiltsweep {command} has no section in docs/cli.md"));
+            continue;
+        };
+        let help = flags_in_help(&help_of(&[command.as_str()]));
+        for flag in flags {
+            checked += 1;
+            if !help.contains(flag) {
+                problems.push(format!(
+                    "tiltsweep {command}: {flag} is documented but not in --help"
+                ));
+            }
+        }
+        for flag in &help {
+            if !flags.contains(flag) {
+                problems.push(format!(
+                    "tiltsweep {command}: {flag} is in --help but not in docs/cli.md"
+                ));
             }
         }
     }
     assert!(problems.is_empty(), "{problems:#?}");
-    assert!(checked >= 25, "only {checked} documented flags found");
+    assert!(checked >= 40, "only {checked} documented flags found");
+    // The flags added last are covered by name.
+    for (command, flag) in [
+        ("modes", "--set"),
+        ("modes", "--tilt"),
+        ("point", "--set"),
+        ("point", "--wake-bending"),
+        ("linearize", "--set"),
+        ("linearize", "--wake-bending"),
+        ("convert", "--wake-bending"),
+    ] {
+        assert!(
+            documented[command].iter().any(|f| f == flag),
+            "{command} {flag} is not documented"
+        );
+    }
 }

@@ -195,3 +195,51 @@ fn a_bad_sweep_file_is_reported_before_the_terminal_is_touched() {
     // No alternate-screen or raw-mode sequences were written.
     assert!(!String::from_utf8_lossy(&out.stdout).contains("\u{1b}[?1049h"));
 }
+
+#[test]
+fn saving_writes_a_new_file_with_the_comments_and_asks_before_overwriting() {
+    let dir = tempfile::tempdir().unwrap();
+    let original = sweep_on_baseline(
+        "# my study, with comments\n\
+         [grid]\n\
+         tilt_deg = { values = [0, 90] }   # two tilts\n\
+         speed_ratio = { values = [0.2] }\n\
+         [trim]\n\
+         thrust_over_solidity = 0.08 # my trim\n",
+    );
+    std::fs::write(dir.path().join("mine.toml"), &original).unwrap();
+    let tmux = Tmux::start("save", dir.path());
+    tmux.keys(&[&format!("{BINARY} tui mine.toml; echo EXIT=$?"), "Enter"]);
+    tmux.wait_for("Setup: 2 points", Duration::from_secs(20));
+    // s proposes a new file; Enter writes it.
+    tmux.keys(&["s"]);
+    tmux.wait_for(
+        "save the study to: mine-edited.toml",
+        Duration::from_secs(10),
+    );
+    tmux.keys(&["Enter"]);
+    tmux.wait_for(
+        "saved the study to mine-edited.toml",
+        Duration::from_secs(10),
+    );
+    let saved = std::fs::read_to_string(dir.path().join("mine-edited.toml")).unwrap();
+    assert_eq!(saved, original, "an unedited study is written as it was");
+    // The opened file's own name: asked, and n keeps it.
+    tmux.keys(&["s"]);
+    tmux.wait_for("mine-edited-2.toml", Duration::from_secs(10));
+    let erase = vec!["BSpace"; "mine-edited-2.toml".len()];
+    tmux.keys(&erase);
+    tmux.keys(&["mine.toml", "Enter"]);
+    tmux.wait_for("mine.toml exists: overwrite it?", Duration::from_secs(10));
+    tmux.keys(&["n", "Enter"]);
+    tmux.wait_for(
+        "not saved: mine.toml kept as it was",
+        Duration::from_secs(10),
+    );
+    tmux.keys(&["q"]);
+    tmux.wait_for_exit_and_prompt();
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("mine.toml")).unwrap(),
+        original
+    );
+}
