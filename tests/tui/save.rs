@@ -217,3 +217,42 @@ fn an_existing_file_is_replaced_only_after_a_yes() {
         "{effects:?}"
     );
 }
+
+/// The workstation's fields are validated as a sweep file: the speed field takes the ranges of
+/// the sweep's speed axis in its unit (the ranges `point` and `convert` share).
+#[test]
+fn the_speed_and_tilt_fields_share_the_command_line_ranges() {
+    let knots = sweep_on_baseline(
+        "[grid]\ntilt_deg = { values = [90] }\nspeed_knots = { values = [100, 200] }\n\
+         [trim]\nthrust_over_solidity = 0.08\n",
+    );
+    let mut setup = Setup::from_text(&knots, "knots.toml", Path::new(".")).unwrap();
+    let err = setup.set(Field::Speed, "100, 700").unwrap_err().to_string();
+    assert!(
+        err.contains("knots.toml: grid.speed_knots[1] = 700") && err.contains("[0, 660] kt"),
+        "{err}"
+    );
+    setup.set(Field::Speed, "150, 250").unwrap();
+    // 250 kt with a slow rotor is beyond V/(Omega R) = 2.
+    let err = setup.set(Field::RotorSpeed, "15").unwrap_err().to_string();
+    assert!(
+        err.contains("V/(Omega R) = ") && err.contains("[0, 2]"),
+        "{err}"
+    );
+    let (_, mut setup) = commented();
+    let err = setup.set(Field::Speed, "0.2, 3").unwrap_err().to_string();
+    assert!(
+        err.contains("grid.speed_ratio[1] = 3") && err.contains("[0, 2]"),
+        "{err}"
+    );
+    let err = setup.set(Field::Tilt, "0, 150").unwrap_err().to_string();
+    assert!(
+        err.contains("grid.tilt_deg[1] = 150") && err.contains("[-10, 100] deg"),
+        "{err}"
+    );
+    let err = setup.set(Field::Threads, "100000").unwrap_err().to_string();
+    assert!(
+        err.contains("run.jobs = 100000") && err.contains("[1, 256]"),
+        "{err}"
+    );
+}
