@@ -602,7 +602,7 @@ impl Setup {
                     Some(Item::Table(table)) => {
                         // Written as a `[grid.tilt_deg]` table: its keys are replaced.
                         table.clear();
-                        for (k, v) in axis.iter() {
+                        for (k, v) in &axis {
                             table.insert(k, Item::Value(v.clone()));
                         }
                     }

@@ -1188,7 +1188,7 @@ fn help_of(command: &[&str]) -> String {
 #[test]
 fn every_documented_flag_exists_in_help() {
     let doc = std::fs::read_to_string(repo().join("docs/cli.md")).unwrap();
-    let mut documented: std::collections::BTreeMap<String, Vec<String>> = Default::default();
+    let mut documented = std::collections::BTreeMap::<String, Vec<String>>::new();
     for section in doc.split("\n## `tiltsweep ").skip(1) {
         let command = section.split([' ', '`']).next().unwrap().to_string();
         // Up to the next heading of any level.
