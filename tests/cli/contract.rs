@@ -770,63 +770,45 @@ fn every_bad_input_gets_its_exit_code_and_message() {
                 "[0, 340] m/s",
             ],
         ),
-        row(
+        row_with_aircraft(
             "modes --tilt 150",
-            &cmd(&["modes", "--tilt", "150"], &a)
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>(),
+            &["modes", "--tilt", "150"],
             2,
             &["--tilt", "150", "[-10, 100] deg"],
         ),
-        row(
+        row_with_aircraft(
             "point --wake-bending 20",
-            &cmd(
-                &[
-                    "point",
-                    "--tilt",
-                    "0",
-                    "--speed",
-                    "0.2",
-                    "--inflow",
-                    "peters_he",
-                    "--wake-bending",
-                    "20",
-                ],
-                &a,
-            )
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
+            &[
+                "point",
+                "--tilt",
+                "0",
+                "--speed",
+                "0.2",
+                "--inflow",
+                "peters_he",
+                "--wake-bending",
+                "20",
+            ],
             2,
             &["wake_bending", "20", "[-10, 10]"],
         ),
-        row(
+        row_with_aircraft(
             "point --set of a missing key",
-            &cmd(
-                &[
-                    "point",
-                    "--tilt",
-                    "0",
-                    "--speed",
-                    "0.2",
-                    "--set",
-                    "rotor.colour=1",
-                ],
-                &a,
-            )
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
+            &[
+                "point",
+                "--tilt",
+                "0",
+                "--speed",
+                "0.2",
+                "--set",
+                "rotor.colour=1",
+            ],
             2,
             &["--set", "rotor.colour"],
         ),
-        row(
+        row_with_aircraft(
             "modes --set without a value",
-            &cmd(&["modes", "--set", "rotor.radius_m"], &a)
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>(),
+            &["modes", "--set", "rotor.radius_m"],
             2,
             &["--set", "rotor.radius_m", "KEY=VALUE"],
         ),
