@@ -53,6 +53,7 @@ fn record(app: &App, id: usize) -> PointRecord {
                 shape: vec![[1.0, 0.0]],
                 frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
                 multiplier_at_roundoff: false,
+                participation_groups: Vec::new(),
             }
         })
         .collect();

@@ -102,6 +102,11 @@ pub struct ModeReport {
     /// lower bound and whose frequency and shape are noise): not a physical mode.
     #[serde(default)]
     pub multiplier_at_roundoff: bool,
+    /// Kinetic-energy participation summed per coordinate group ([`participation_groups`]):
+    /// `(group, share)`, largest first, shares of at least 0.5 %. Tracked branches are named
+    /// from these shares summed along the branch. Empty in records written before it existed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub participation_groups: Vec<(String, f64)>,
 }
 
 /// Timings of one point (s).
@@ -230,6 +235,7 @@ pub fn analyze_point(
                 .collect();
             let (label, label_share) =
                 mode_label(&coordinates, &participation, m.frequency_per_rev);
+            let groups = participation_groups(&coordinates, &participation, m.frequency_per_rev);
             let n2 = model.layout.n_second();
             let n1 = model.layout.n_first();
             let shape = m
@@ -250,6 +256,7 @@ pub fn analyze_point(
                 shape,
                 frequency_resolution: m.frequency_resolution,
                 multiplier_at_roundoff: m.multiplier_at_roundoff,
+                participation_groups: groups,
             }
         })
         .collect();
@@ -347,6 +354,51 @@ pub fn mode_label(
                 Group::Single(i) => (coordinates[i].name.clone(), share),
             },
         )
+}
+
+/// Smallest participation share kept in [`ModeReport::participation_groups`].
+pub const GROUP_SHARE_FLOOR: f64 = 0.005;
+
+/// The participation of a mode summed per coordinate group, largest first (shares of at least
+/// [`GROUP_SHARE_FLOOR`]). Groups as in [`mode_label`], except that the inflow states are
+/// grouped by azimuthal harmonic `m` (`inflow^0` holds the momentum model's `lambda_0` and the
+/// Peters-He `alpha_j^0`; `inflow^1` the `alpha_j^1` and `beta_j^1`, ...): one radial shape
+/// function or another dominates a dynamic-wake mode by a small margin that moves with the
+/// grid, the harmonic does not. Names: `beta_1reg`, `xi_1prog` (cyclic pairs, whirl from
+/// `frequency_per_rev`), `beta_0`, `wing.q2`, `inflow^1`, ...
+#[must_use]
+pub fn participation_groups(
+    coordinates: &[&Coordinate],
+    participation: &[f64],
+    frequency_per_rev: f64,
+) -> Vec<(String, f64)> {
+    let whirl = if frequency_per_rev < 1.0 {
+        "reg"
+    } else {
+        "prog"
+    };
+    let mut groups: Vec<(String, f64)> = Vec::new();
+    for (c, &share) in coordinates.iter().zip(participation) {
+        let name = match c.id {
+            CoordinateId::Flap(MbcHarmonic::Cos(n) | MbcHarmonic::Sin(n)) => {
+                format!("beta_{n}{whirl}")
+            }
+            CoordinateId::Lag(MbcHarmonic::Cos(n) | MbcHarmonic::Sin(n)) => {
+                format!("xi_{n}{whirl}")
+            }
+            CoordinateId::InflowMean => "inflow^0".to_string(),
+            CoordinateId::Inflow(state) => format!("inflow^{}", state.harmonic),
+            _ => c.name.clone(),
+        };
+        match groups.iter_mut().find(|g| g.0 == name) {
+            Some(g) => g.1 += share,
+            None => groups.push((name, share)),
+        }
+    }
+    groups.retain(|g| g.1 >= GROUP_SHARE_FLOOR);
+    // Stable sort: equal shares keep the layout's order.
+    groups.sort_by(|a, b| b.1.total_cmp(&a.1));
+    groups
 }
 
 /// The group of coordinates a mode's label names. Labels are text in stored records (charts

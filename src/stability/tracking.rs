@@ -17,7 +17,7 @@
 //! not (coupling so weak that neighbouring points differ by more than 45 degrees of rotation),
 //! the label follows the shape across the gap as for a crossing.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 use super::row_major::{flat_index, multi_index};
 
@@ -294,6 +294,19 @@ pub struct WeakMatch {
     pub similarity: f64,
 }
 
+/// How well one label (one tracked branch) was followed.
+#[derive(Clone, Copy, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct BranchQuality {
+    /// The lowest MAC (shape alone, without the frequency weight) of the matches along the
+    /// tracking tree that carried the label; `None` for a label on one point only.
+    pub lowest_mac: Option<f64>,
+    /// Matches along the tracking tree that carried the label.
+    pub tree_matches: usize,
+    /// Cross-line checks in which the label's mode was matched to a mode with another label:
+    /// places where following the grid along another path would have reassigned it.
+    pub reassignments: usize,
+}
+
 /// Labels over the grid and what the checks found.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Tracked {
@@ -306,6 +319,9 @@ pub struct Tracked {
     pub disagreements: Vec<Disagreement>,
     /// Weak matches along the tracking tree.
     pub weak_matches: Vec<WeakMatch>,
+    /// Per label (each label is one tracked branch: a label is never given twice), how well
+    /// it was followed.
+    pub quality: BTreeMap<String, BranchQuality>,
 }
 
 /// The tracking tree's parent of `index`: one step toward the seed along the line axis, or, on
@@ -463,6 +479,10 @@ pub fn track_grid(
         {
             for (i, j, s) in match_modes(from_modes, modes, options)? {
                 labels[j] = Some(from_labels[i].clone());
+                let shape_mac = mac(from_modes[i].shape, modes[j].shape);
+                let q = tracked.quality.entry(from_labels[i].clone()).or_default();
+                q.tree_matches += 1;
+                q.lowest_mac = Some(q.lowest_mac.map_or(shape_mac, |m| m.min(shape_mac)));
                 if s < options.weak_similarity {
                     tracked.weak_matches.push(WeakMatch {
                         from: multi_index(a, shape),
@@ -479,6 +499,10 @@ pub fn track_grid(
             .map(|(l, m)| l.unwrap_or_else(|| fresh_label(m, &mut used_labels)))
             .collect();
         tracked.labels[flat] = Some(labels);
+    }
+
+    for label in tracked.labels.iter().flatten().flatten() {
+        tracked.quality.entry(label.clone()).or_default();
     }
 
     // Check every neighbouring pair that is not a tree edge.
@@ -502,6 +526,13 @@ pub fn track_grid(
             };
             for (i, j, s) in match_modes(ma, mb, options)? {
                 if la[i] != lb[j] {
+                    for label in [&la[i], &lb[j]] {
+                        tracked
+                            .quality
+                            .entry(label.clone())
+                            .or_default()
+                            .reassignments += 1;
+                    }
                     tracked.disagreements.push(Disagreement {
                         point_a: index.clone(),
                         point_b: next.clone(),

@@ -74,7 +74,7 @@ pub fn crossings_along(values: &[f64], damping: &[Option<f64>]) -> Vec<LineCross
 pub struct Crossing {
     /// Case name.
     pub case: String,
-    /// Tracked mode label.
+    /// The tracked branch's name (as in `modes.csv` and `summary.json` `tracking.branches`).
     pub mode: String,
     /// The axis the line runs along.
     pub axis: String,
@@ -92,8 +92,9 @@ pub struct Crossing {
     pub refined: bool,
 }
 
-/// Every zero crossing of every tracked mode of every case, along every grid line of every
-/// axis with more than one value.
+/// Every zero crossing of every tracked branch of every case, along every grid line of every
+/// axis with more than one value. Each crossing names its branch; modes at round-off
+/// ([`TrackedSweep::is_roundoff`]) are left out (a line is broken at them as at a failed point).
 #[must_use]
 pub fn find_boundaries(
     grid: &Grid,
@@ -127,6 +128,10 @@ pub fn find_boundaries(
                 .as_ref()?
                 .iter()
                 .position(|l| l == label)?;
+            // A mode at round-off has no physical damping to cross zero with.
+            if tracked.is_roundoff(id, k) {
+                return None;
+            }
             record.modes().get(k).map(|m| m.damping_per_s)
         };
         for (axis, axis_spec) in grid.axes.iter().enumerate() {

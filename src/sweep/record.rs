@@ -179,6 +179,7 @@ mod tests {
                     shape: vec![[1.0, 0.0], [0.0, 0.1]],
                     frequency_resolution: crate::stability::FrequencyResolution::HarmonicContent,
                     multiplier_at_roundoff: false,
+                    participation_groups: Vec::new(),
                 }],
                 timings_s: BTreeMap::from([("total".into(), 0.01)]),
                 warm_start: vec![0.1, 0.2],

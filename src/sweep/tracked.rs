@@ -1,12 +1,95 @@
-//! Mode tracking applied to a sweep's records: one tracking per case over the grid's axes.
+//! Mode tracking applied to a sweep's records: one tracking per case over the grid's axes, then
+//! one name per tracked branch.
+//!
+//! The tracker ([`track_grid`]) follows each mode's shape from point to point and gives every
+//! branch it finds a provisional key. A branch is then named from its participation summed over
+//! all its points ([`ModeReport::participation_groups`]), never point by point: by its leading
+//! coordinate group (`wing.q2`, `beta_1reg`, `inflow^1`) when that group dominates, by its two
+//! leading groups (`wing.q2+xi_1reg`) when neither does. The inflow harmonics count as one
+//! group against the others (a dynamic-wake mode spreads over several), and an inflow branch
+//! is named by its leading harmonic. Names are unique within a case, so two modes of one point
+//! never carry the same name: of the branches a name would fit, the one it fits best (largest
+//! share of that group summed along the branch) keeps it; the others take the suffixes `#2`,
+//! `#3`, ... in order of fit (round-off branches in the tracker's order).
+//!
+//! Modes at round-off ([`mode_at_roundoff`]: a multiplier at round-off, or damping beyond any
+//! physical range) carry no physical information: they do not count toward a branch's name, a
+//! branch made of them only is named `roundoff` (`roundoff#2`, ...), and they are flagged for
+//! the boundaries and the charts to leave out.
+
+use std::collections::{BTreeMap, BTreeSet};
 
 use serde::{Deserialize, Serialize};
 
 use super::grid::Grid;
-use super::record::PointRecord;
+use super::record::{ModeReport, PointRecord};
 use crate::stability::tracking::{
     Disagreement, ModeSample, TrackingError, TrackingOptions, WeakMatch, track_grid,
 };
+
+/// A mode whose multiplier over one rotor revolution is below `exp(-ROUNDOFF_DECAY_PER_REV)`
+/// (its damping times the rotor period at least this) is outside the physical range: at
+/// 48 rad/s that is damping above 153 1/s, against a few 1/s for the rotor and wing modes.
+/// Such a mode decays by more than a factor 10^8 in one revolution; its damping is poorly
+/// resolved and plays no part in stability.
+pub const ROUNDOFF_DECAY_PER_REV: f64 = 20.0;
+
+/// A group holding at least this mean share of a branch's participation names it alone.
+pub const DOMINANT_SHARE: f64 = 0.5;
+
+/// Below [`DOMINANT_SHARE`], a second group with at least this fraction of the first's share
+/// makes the branch a coupled mode named by both (`wing.q2+xi_1reg`).
+pub const COUPLED_FRACTION: f64 = 0.5;
+
+/// Name of branches whose every point is at round-off.
+pub const ROUNDOFF_NAME: &str = "roundoff";
+
+/// The rotor's revolution frequency in Hz at a point, read from its modes (`frequency_hz /
+/// frequency_per_rev` of the first mode with a nonzero frequency); `None` if there is none.
+#[must_use]
+pub fn revolution_hz(modes: &[ModeReport]) -> Option<f64> {
+    modes
+        .iter()
+        .find(|m| m.frequency_per_rev > 1e-9 && m.frequency_hz.is_finite())
+        .map(|m| m.frequency_hz / m.frequency_per_rev)
+        .filter(|f| f.is_finite() && *f > 0.0)
+}
+
+/// True when `mode` carries no physical information: its Floquet multiplier is at round-off,
+/// its damping is not finite, or it decays by more than `exp(-ROUNDOFF_DECAY_PER_REV)` per
+/// revolution of a rotor turning at `revolution_hz`.
+#[must_use]
+pub fn mode_at_roundoff(mode: &ModeReport, revolution_hz: Option<f64>) -> bool {
+    mode.multiplier_at_roundoff
+        || !mode.damping_per_s.is_finite()
+        || revolution_hz.is_some_and(|f| mode.damping_per_s / f >= ROUNDOFF_DECAY_PER_REV)
+}
+
+/// One tracked branch of a case: its name, what it is made of, and how well it was tracked.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BranchSummary {
+    /// The branch's name (unique in the case), as in `modes.csv` and the boundaries.
+    pub name: String,
+    /// Points the branch has a mode at.
+    pub points: usize,
+    /// Of those, points where its mode is at round-off.
+    pub roundoff_points: usize,
+    /// Every point of the branch is at round-off: not a physical mode. Charts and boundaries
+    /// leave such a branch out.
+    pub roundoff: bool,
+    /// The leading participation groups: mean share over the branch's points that are not at
+    /// round-off (at most three, largest first).
+    pub components: Vec<(String, f64)>,
+    /// Least and largest damping (1/s) over the points not at round-off (`None` for a
+    /// round-off branch).
+    pub damping_range_per_s: Option<[f64; 2]>,
+    /// The lowest MAC of the matches that carried the branch from point to point (`None` on
+    /// one point only).
+    pub lowest_mac: Option<f64>,
+    /// Cross-line checks that matched the branch's mode to another branch's: the number of
+    /// places where following another path through the grid would have reassigned it.
+    pub reassignments: usize,
+}
 
 /// What tracking found in one case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -15,32 +98,194 @@ pub struct CaseTracking {
     pub case: String,
     /// Grid index of the point where labels were seeded.
     pub seed: Option<Vec<usize>>,
-    /// Neighbouring points across lines whose matched modes disagree in label.
+    /// The case's branches, by name.
+    pub branches: Vec<BranchSummary>,
+    /// Neighbouring points across lines whose matched modes belong to different branches.
     pub disagreements: Vec<Disagreement>,
     /// Weak matches along the tracking tree.
     pub weak_matches: Vec<WeakMatch>,
 }
 
-/// Tracked labels for a whole sweep.
+/// Tracked names for a whole sweep.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct TrackedSweep {
-    /// By flat point id: the tracked label of each mode of the record (in record order).
+    /// By flat point id: the branch name of each mode of the record (in record order).
     pub labels: Vec<Option<Vec<String>>>,
+    /// By flat point id: whether each mode of the record is at round-off ([`mode_at_roundoff`]).
+    pub roundoff: Vec<Option<Vec<bool>>>,
     /// Per case, what the tracking found.
     pub cases: Vec<CaseTracking>,
 }
 
 impl TrackedSweep {
-    /// The tracked label of mode `mode` of point `id`.
+    /// The branch name of mode `mode` of point `id`.
     #[must_use]
     pub fn label(&self, id: usize, mode: usize) -> Option<&str> {
         self.labels.get(id)?.as_ref()?.get(mode).map(String::as_str)
     }
+
+    /// True when mode `mode` of point `id` is at round-off ([`mode_at_roundoff`]): leave it out
+    /// of charts and boundaries. False for a mode that is not tracked.
+    #[must_use]
+    pub fn is_roundoff(&self, id: usize, mode: usize) -> bool {
+        self.roundoff
+            .get(id)
+            .and_then(Option::as_ref)
+            .and_then(|r| r.get(mode))
+            .copied()
+            .unwrap_or(false)
+    }
+}
+
+/// The participation groups of a mode: [`ModeReport::participation_groups`], or for a record
+/// written before they existed, its point-local label with its share.
+fn groups_of(mode: &ModeReport) -> Vec<(String, f64)> {
+    if mode.participation_groups.is_empty() {
+        vec![(mode.label.clone(), mode.label_share)]
+    } else {
+        mode.participation_groups.clone()
+    }
+}
+
+/// The groups a branch is named by, largest first: `components` with the inflow harmonics
+/// (`inflow...`) gathered into one entry named by the largest of them.
+fn naming_groups(components: &[(String, f64)]) -> Vec<(String, f64)> {
+    let mut out: Vec<(String, f64)> = Vec::new();
+    let mut inflow: Option<(String, f64)> = None;
+    for (name, share) in components {
+        if name.starts_with("inflow") {
+            // `components` is sorted, so the first inflow group is the largest.
+            match &mut inflow {
+                Some(entry) => entry.1 += share,
+                None => inflow = Some((name.clone(), *share)),
+            }
+        } else {
+            out.push((name.clone(), *share));
+        }
+    }
+    out.extend(inflow);
+    out.sort_by(|a, b| b.1.total_cmp(&a.1));
+    out
+}
+
+/// The name a branch's mean participation `components` (largest first) gives it before
+/// disambiguation: the leading group, or the two leading groups joined by `+` when the first
+/// holds less than [`DOMINANT_SHARE`] and the second at least [`COUPLED_FRACTION`] of it.
+#[must_use]
+pub fn branch_base_name(components: &[(String, f64)]) -> Option<String> {
+    let groups = naming_groups(components);
+    let (first, s1) = groups.first()?;
+    match groups.get(1) {
+        Some((second, s2)) if *s1 < DOMINANT_SHARE && *s2 >= COUPLED_FRACTION * s1 => {
+            Some(format!("{first}+{second}"))
+        }
+        _ => Some(first.clone()),
+    }
+}
+
+/// A branch while its case is being named.
+struct Branch {
+    /// Sum of the participation shares over its physical points, by group.
+    share_sums: BTreeMap<String, f64>,
+    points: usize,
+    roundoff_points: usize,
+    damping: Option<[f64; 2]>,
+    damping_sum: f64,
+}
+
+impl Branch {
+    fn physical_points(&self) -> usize {
+        self.points - self.roundoff_points
+    }
+
+    /// Mean shares, largest first (ties by group name).
+    fn components(&self) -> Vec<(String, f64)> {
+        let n = self.physical_points().max(1) as f64;
+        let mut c: Vec<(String, f64)> = self
+            .share_sums
+            .iter()
+            .map(|(g, s)| (g.clone(), s / n))
+            .collect();
+        c.sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+        c
+    }
+}
+
+/// Names the branches (tracker keys `keys`, in first-seen order) of one case: returns the name
+/// of each key, unique. See the module documentation for the rules.
+fn name_branches(keys: &[String], branches: &BTreeMap<String, Branch>) -> BTreeMap<String, String> {
+    struct Candidate<'a> {
+        key: &'a String,
+        base: String,
+        /// The leading group's share summed over the branch's physical points.
+        lead_share: f64,
+        mean_damping: f64,
+        order: usize,
+    }
+    let mut candidates: Vec<Candidate<'_>> = Vec::new();
+    for (order, key) in keys.iter().enumerate() {
+        let b = &branches[key];
+        if b.physical_points() == 0 {
+            candidates.push(Candidate {
+                key,
+                base: ROUNDOFF_NAME.to_string(),
+                lead_share: 0.0,
+                mean_damping: f64::INFINITY,
+                order,
+            });
+            continue;
+        }
+        let components = b.components();
+        let groups = naming_groups(&components);
+        let base = branch_base_name(&components).unwrap_or_else(|| ROUNDOFF_NAME.to_string());
+        candidates.push(Candidate {
+            key,
+            base,
+            // Summed along the branch: a fragment on a few points does not outweigh a branch
+            // across the grid.
+            lead_share: groups.first().map_or(0.0, |g| g.1) * b.physical_points() as f64,
+            mean_damping: b.damping_sum / b.physical_points() as f64,
+            order,
+        });
+    }
+    // Best fit first: largest leading share summed along the branch, then least damped, then
+    // first seen.
+    candidates.sort_by(|a, b| {
+        a.base
+            .cmp(&b.base)
+            .then(b.lead_share.total_cmp(&a.lead_share))
+            .then(a.mean_damping.total_cmp(&b.mean_damping))
+            .then(a.order.cmp(&b.order))
+    });
+    let mut taken: BTreeSet<String> = candidates.iter().map(|c| c.base.clone()).collect();
+    let mut names = BTreeMap::new();
+    let mut previous: Option<&str> = None;
+    let mut runners_up = Vec::new();
+    for c in &candidates {
+        if previous == Some(c.base.as_str()) {
+            runners_up.push(c);
+        } else {
+            previous = Some(c.base.as_str());
+            names.insert(c.key.clone(), c.base.clone());
+        }
+    }
+    // Runners-up in order of fit: the first free `#k` (a base name could itself end in `#k`
+    // only by coincidence, which `taken` covers).
+    for c in runners_up {
+        let name = (2..)
+            .map(|k| format!("{}#{k}", c.base))
+            .find(|n| !taken.contains(n))
+            .unwrap_or_default();
+        taken.insert(name.clone());
+        names.insert(c.key.clone(), name);
+    }
+    names
 }
 
 /// Tracks the modes of `records` (by flat id; `None` or failed points have no modes) over the
-/// grid, case by case, along the grid's line axis. The evaluator's `label` of a mode is the
-/// candidate and its largest participation share (`dominant_states[0]`) its dominance.
+/// grid, case by case, along the grid's line axis, and names the branches. The evaluator's
+/// `label` of a mode and its share seed the tracker; the names come from the branches'
+/// participation ([`BranchSummary`]).
 pub fn track_sweep(
     grid: &Grid,
     records: &[Option<PointRecord>],
@@ -50,18 +295,21 @@ pub fn track_sweep(
     let shape = grid.shape();
     let mut out = TrackedSweep {
         labels: vec![None; grid.len()],
+        roundoff: vec![None; grid.len()],
         cases: Vec::with_capacity(grid.cases.len()),
     };
     for (case, name) in grid.cases.iter().enumerate() {
         let offset = case * per_case;
+        let ok_record = |k: usize| {
+            records
+                .get(offset + k)
+                .and_then(Option::as_ref)
+                .filter(|r| r.is_ok())
+        };
         let points: Vec<Option<Vec<ModeSample<'_>>>> = (0..per_case)
             .map(|k| {
-                let record = records.get(offset + k)?.as_ref()?;
-                if !record.is_ok() {
-                    return None;
-                }
                 Some(
-                    record
+                    ok_record(k)?
                         .modes()
                         .iter()
                         .map(|m| ModeSample {
@@ -75,15 +323,181 @@ pub fn track_sweep(
             })
             .collect();
         let tracked = track_grid(&shape, grid.line_axis(), &points, options)?;
-        for (k, labels) in tracked.labels.into_iter().enumerate() {
-            out.labels[offset + k] = labels;
+
+        // Gather each branch over the case, in first-seen order of the tracker's keys.
+        let mut keys: Vec<String> = Vec::new();
+        let mut branches: BTreeMap<String, Branch> = BTreeMap::new();
+        let mut flags: Vec<Option<Vec<bool>>> = vec![None; per_case];
+        for (k, labels) in tracked.labels.iter().enumerate() {
+            let (Some(labels), Some(record)) = (labels, ok_record(k)) else {
+                continue;
+            };
+            let rev_hz = revolution_hz(record.modes());
+            let mut point_flags = Vec::with_capacity(labels.len());
+            for (key, mode) in labels.iter().zip(record.modes()) {
+                let roundoff = mode_at_roundoff(mode, rev_hz);
+                point_flags.push(roundoff);
+                let b = branches.entry(key.clone()).or_insert_with(|| {
+                    keys.push(key.clone());
+                    Branch {
+                        share_sums: BTreeMap::new(),
+                        points: 0,
+                        roundoff_points: 0,
+                        damping: None,
+                        damping_sum: 0.0,
+                    }
+                });
+                b.points += 1;
+                if roundoff {
+                    b.roundoff_points += 1;
+                    continue;
+                }
+                for (group, share) in groups_of(mode) {
+                    *b.share_sums.entry(group).or_insert(0.0) += share;
+                }
+                let d = mode.damping_per_s;
+                b.damping_sum += d;
+                b.damping = Some(b.damping.map_or([d, d], |[lo, hi]| [lo.min(d), hi.max(d)]));
+            }
+            flags[k] = Some(point_flags);
         }
+        let names = name_branches(&keys, &branches);
+        let rename = |key: &String| names.get(key).cloned().unwrap_or_else(|| key.clone());
+
+        for (k, labels) in tracked.labels.into_iter().enumerate() {
+            out.labels[offset + k] = labels.map(|l| l.iter().map(rename).collect());
+        }
+        for (k, f) in flags.into_iter().enumerate() {
+            out.roundoff[offset + k] = f;
+        }
+        let mut summaries: Vec<BranchSummary> = keys
+            .iter()
+            .map(|key| {
+                let b = &branches[key];
+                let quality = tracked.quality.get(key).copied().unwrap_or_default();
+                BranchSummary {
+                    name: rename(key),
+                    points: b.points,
+                    roundoff_points: b.roundoff_points,
+                    roundoff: b.physical_points() == 0,
+                    components: b.components().into_iter().take(3).collect(),
+                    damping_range_per_s: b.damping,
+                    lowest_mac: quality.lowest_mac,
+                    reassignments: quality.reassignments,
+                }
+            })
+            .collect();
+        summaries.sort_by(|a, b| a.name.cmp(&b.name));
         out.cases.push(CaseTracking {
             case: name.clone(),
             seed: tracked.seed,
-            disagreements: tracked.disagreements,
-            weak_matches: tracked.weak_matches,
+            branches: summaries,
+            disagreements: tracked
+                .disagreements
+                .into_iter()
+                .map(|d| Disagreement {
+                    label_a: rename(&d.label_a),
+                    label_b: rename(&d.label_b),
+                    ..d
+                })
+                .collect(),
+            weak_matches: tracked
+                .weak_matches
+                .into_iter()
+                .map(|w| WeakMatch {
+                    label: rename(&w.label),
+                    ..w
+                })
+                .collect(),
         });
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn c(list: &[(&str, f64)]) -> Vec<(String, f64)> {
+        list.iter().map(|(n, s)| ((*n).to_string(), *s)).collect()
+    }
+
+    #[test]
+    fn dominant_group_names_alone_and_coupled_modes_by_two() {
+        assert_eq!(
+            branch_base_name(&c(&[("wing.q2", 0.7), ("xi_1reg", 0.2)])).as_deref(),
+            Some("wing.q2")
+        );
+        assert_eq!(
+            branch_base_name(&c(&[("wing.q2", 0.45), ("xi_1reg", 0.4), ("wing.p", 0.1)]))
+                .as_deref(),
+            Some("wing.q2+xi_1reg")
+        );
+        // Below half, but the second is much smaller: still one name.
+        assert_eq!(
+            branch_base_name(&c(&[("beta_0", 0.45), ("wing.q1", 0.2), ("xi_0", 0.2)])).as_deref(),
+            Some("beta_0")
+        );
+    }
+
+    #[test]
+    fn inflow_harmonics_count_as_one_group() {
+        // 0.3 + 0.25 of inflow outweighs the flap's 0.4; named by the leading harmonic.
+        assert_eq!(
+            branch_base_name(&c(&[
+                ("beta_1reg", 0.4),
+                ("inflow^1", 0.3),
+                ("inflow^0", 0.25)
+            ]))
+            .as_deref(),
+            Some("inflow^1+beta_1reg")
+        );
+        assert_eq!(
+            branch_base_name(&c(&[("inflow^2", 0.5), ("inflow^0", 0.3), ("beta_0", 0.2)]))
+                .as_deref(),
+            Some("inflow^2")
+        );
+    }
+
+    fn branch(groups: &[(&str, f64)], damping: f64, roundoff: bool) -> Branch {
+        Branch {
+            share_sums: groups.iter().map(|(g, s)| ((*g).to_string(), *s)).collect(),
+            points: 1,
+            roundoff_points: usize::from(roundoff),
+            damping: Some([damping, damping]),
+            damping_sum: damping,
+        }
+    }
+
+    #[test]
+    fn names_are_unique_and_go_to_the_best_fit() {
+        let keys: Vec<String> = ["a", "b", "c", "d", "e", "f"].map(String::from).to_vec();
+        let branches = BTreeMap::from([
+            (
+                "a".to_string(),
+                branch(&[("beta_1reg", 0.6), ("inflow^0", 0.4)], 30.0, false),
+            ),
+            (
+                "b".to_string(),
+                branch(&[("beta_1reg", 0.95), ("wing.q2", 0.05)], 4.0, false),
+            ),
+            (
+                "c".to_string(),
+                branch(&[("beta_1reg", 0.7), ("inflow^0", 0.3)], 60.0, false),
+            ),
+            ("d".to_string(), branch(&[("wing.q1", 1.0)], 1.0, false)),
+            ("e".to_string(), branch(&[], 900.0, true)),
+            ("f".to_string(), branch(&[], 800.0, true)),
+        ]);
+        let names = name_branches(&keys, &branches);
+        assert_eq!(names["b"], "beta_1reg");
+        // c fits less well than b (share 0.7), a least (0.6).
+        assert_eq!(names["c"], "beta_1reg#2");
+        assert_eq!(names["a"], "beta_1reg#3");
+        assert_eq!(names["d"], "wing.q1");
+        assert_eq!(names["e"], "roundoff");
+        assert_eq!(names["f"], "roundoff#2");
+        let unique: BTreeSet<&String> = names.values().collect();
+        assert_eq!(unique.len(), keys.len());
+    }
 }

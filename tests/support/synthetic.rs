@@ -177,6 +177,7 @@ impl PointEvaluator for Synthetic {
                 shape: shape(phase, 0),
                 frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
                 multiplier_at_roundoff: false,
+                participation_groups: Vec::new(),
             },
             ModeReport {
                 label: "wing.q1".into(),
@@ -189,6 +190,7 @@ impl PointEvaluator for Synthetic {
                 shape: shape(phase, 1),
                 frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
                 multiplier_at_roundoff: false,
+                participation_groups: Vec::new(),
             },
         ];
         Ok(PointSolution {

@@ -42,6 +42,7 @@ impl PointEvaluator for Curved {
             shape,
             frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
             multiplier_at_roundoff: false,
+            participation_groups: Vec::new(),
         };
         Ok(PointSolution {
             trim: TrimRecord {

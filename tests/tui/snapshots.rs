@@ -68,6 +68,7 @@ fn mode(label: &str, frequency_hz: f64, damping_per_s: f64, share: f64) -> ModeR
         shape: vec![[1.0, 0.0]],
         frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
         multiplier_at_roundoff: false,
+        participation_groups: Vec::new(),
     }
 }
 

@@ -654,12 +654,14 @@ pub struct Summary {
     pub failures: Vec<FailureEntry>,
     /// Zero-damping crossings found.
     pub boundaries: Vec<super::boundaries::Crossing>,
-    /// What mode tracking found, per case.
+    /// What mode tracking found, per case: the branches with their names, round-off flags
+    /// and tracking quality, and the checks' findings.
     pub tracking: Vec<super::tracked::CaseTracking>,
 }
 
 /// Writes the tidy mode table: one row per (point, mode) of the successful points, with the
-/// case, every axis coordinate, the tracked mode label, frequency and damping.
+/// case, every axis coordinate, the tracked branch name, frequency, damping, and `roundoff`
+/// (`true` for a mode at round-off, which charts and boundaries leave out).
 pub fn write_modes_csv(
     path: &Path,
     grid: &Grid,
@@ -680,6 +682,7 @@ pub fn write_modes_csv(
             "frequency_per_rev",
             "damping_per_s",
             "damping_ratio",
+            "roundoff",
         ]
         .map(String::from),
     );
@@ -704,6 +707,7 @@ pub fn write_modes_csv(
             ] {
                 row.push(format!("{value}"));
             }
+            row.push(tracked.is_roundoff(id, k).to_string());
             writer.write_record(&row).map_err(encode)?;
         }
     }
