@@ -1,5 +1,6 @@
 //! The `tiltsweep` binary as a user runs it: commands, exit codes and messages, `convert`,
-//! the contract for bad input (every row of a table of bad inputs), `check` of C81 tables, a
+//! the contract for bad input (every row of a table of bad inputs), `check` of C81 tables, one
+//! name per tracked branch on the wing variants, a
 //! SIGKILLed and resumed `run`, bit-identical results for any `--jobs`, resume or shards, and a
 //! Slurm array on a single-node
 //! cluster (skipped when Slurm is not installed).
@@ -11,6 +12,7 @@ mod check_c81;
 mod commands;
 mod contract;
 mod convert;
+mod mode_names;
 mod modes_overrides;
 mod reproducible;
 mod run_kill_resume;

@@ -70,6 +70,17 @@ fn failed(records: &BTreeMap<PointKey, String>) -> usize {
 }
 
 /// Number of points whose records differ.
+/// What is derived from the records and must follow them bit for bit: `modes.csv` (branch
+/// names, round-off flags) and the tracking and boundaries of `summary.json`.
+fn derived(dir: &Path) -> (String, String) {
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    (
+        std::fs::read_to_string(dir.join("modes.csv")).unwrap(),
+        serde_json::to_string(&(&summary["tracking"], &summary["boundaries"])).unwrap(),
+    )
+}
+
 fn differing(a: &BTreeMap<PointKey, String>, b: &BTreeMap<PointKey, String>) -> usize {
     assert_eq!(
         a.keys().collect::<Vec<_>>(),
@@ -102,6 +113,10 @@ fn thread_count_kill_resume_and_shards_leave_every_record_bit_identical() {
             0,
             "--jobs {jobs} vs --jobs 1"
         );
+        assert!(
+            derived(&out) == derived(&reference_dir),
+            "names or boundaries: --jobs {jobs} vs --jobs 1"
+        );
     }
 
     // Four shards, two threads each, merged.
@@ -126,6 +141,10 @@ fn thread_count_kill_resume_and_shards_leave_every_record_bit_identical() {
         differing(&reference, &records(&merged)),
         0,
         "4 shards merged"
+    );
+    assert!(
+        derived(&merged) == derived(&reference_dir),
+        "names or boundaries: 4 shards merged"
     );
 
     // Killed (SIGKILL) part-way through a segment, then resumed with another thread count.
@@ -164,5 +183,9 @@ fn thread_count_kill_resume_and_shards_leave_every_record_bit_identical() {
         differing(&reference, &records(&killed)),
         0,
         "killed and resumed"
+    );
+    assert!(
+        derived(&killed) == derived(&reference_dir),
+        "names or boundaries: killed and resumed"
     );
 }

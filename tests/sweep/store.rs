@@ -289,7 +289,7 @@ fn finalize_writes_the_mode_table_and_the_summary() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "case,tilt_deg,speed_ratio,mode,frequency_hz,frequency_per_rev,damping_per_s,damping_ratio"
+        "case,tilt_deg,speed_ratio,mode,frequency_hz,frequency_per_rev,damping_per_s,damping_ratio,roundoff"
     );
     let rows: Vec<Vec<String>> = lines
         .map(|l| l.split(',').map(String::from).collect())
@@ -302,6 +302,7 @@ fn finalize_writes_the_mode_table_and_the_summary() {
     for row in &rows {
         let (tilt, mu): (f64, f64) = (row[1].parse().unwrap(), row[2].parse().unwrap());
         let damping: f64 = row[6].parse().unwrap();
+        assert_eq!(row[8], "false", "no synthetic mode is at round-off");
         match row[3].as_str() {
             "flap" => assert!((damping - damping_a(tilt, mu)).abs() <= 1e-16),
             "wing.q1" => assert_eq!(damping, 1.0),
