@@ -270,9 +270,9 @@ fn name_branches(keys: &[String], branches: &BTreeMap<String, Branch>) -> BTreeM
         }
     }
     // Runners-up in order of fit: the first free `#k` (a base name could itself end in `#k`
-    // only by coincidence, which `taken` covers).
+    // only by coincidence, which `taken` covers). Of `taken.len() + 1` suffixes one is free.
     for c in runners_up {
-        let name = (2..)
+        let name = (2..taken.len() + 3)
             .map(|k| format!("{}#{k}", c.base))
             .find(|n| !taken.contains(n))
             .unwrap_or_default();
