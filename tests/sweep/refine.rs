@@ -62,6 +62,7 @@ impl PointEvaluator for Curved {
             ],
             warm: WarmStart(vec![]),
             timings_s: BTreeMap::new(),
+            floquet: None,
         })
     }
 }
