@@ -9,8 +9,10 @@
 //! group against the others (a dynamic-wake mode spreads over several), and an inflow branch
 //! is named by its leading harmonic. Names are unique within a case, so two modes of one point
 //! never carry the same name: of the branches a name would fit, the one it fits best (largest
-//! share of that group summed along the branch) keeps it; the others take the suffixes `#2`,
-//! `#3`, ... in order of fit (round-off branches in the tracker's order).
+//! share of that group summed along the branch) keeps it; of the others, in order of fit, one
+//! whose second group holds at least [`COUPLED_FRACTION`] of the first's share takes the two
+//! names (`xi_1prog+beta_1prog`) if no branch has them, and the rest take the suffixes `#2`,
+//! `#3`, ... (round-off branches in the tracker's order).
 //!
 //! Modes at round-off ([`mode_at_roundoff`]: a multiplier at round-off, or damping beyond any
 //! physical range) carry no physical information: they do not count toward a branch's name, a
@@ -217,6 +219,9 @@ fn name_branches(keys: &[String], branches: &BTreeMap<String, Branch>) -> BTreeM
     struct Candidate<'a> {
         key: &'a String,
         base: String,
+        /// The two-group name of a single-named branch whose second group holds at least
+        /// [`COUPLED_FRACTION`] of the first's share.
+        coupled: Option<String>,
         /// The leading group's share summed over the branch's physical points.
         lead_share: f64,
         mean_damping: f64,
@@ -229,6 +234,7 @@ fn name_branches(keys: &[String], branches: &BTreeMap<String, Branch>) -> BTreeM
             candidates.push(Candidate {
                 key,
                 base: ROUNDOFF_NAME.to_string(),
+                coupled: None,
                 lead_share: 0.0,
                 mean_damping: f64::INFINITY,
                 order,
@@ -238,9 +244,16 @@ fn name_branches(keys: &[String], branches: &BTreeMap<String, Branch>) -> BTreeM
         let components = b.components();
         let groups = naming_groups(&components);
         let base = branch_base_name(&components).unwrap_or_else(|| ROUNDOFF_NAME.to_string());
+        let coupled = match groups.as_slice() {
+            [(g1, s1), (g2, s2), ..] if base == *g1 && *s2 >= COUPLED_FRACTION * s1 => {
+                Some(format!("{g1}+{g2}"))
+            }
+            _ => None,
+        };
         candidates.push(Candidate {
             key,
             base,
+            coupled,
             // Summed along the branch: a fragment on a few points does not outweigh a branch
             // across the grid.
             lead_share: groups.first().map_or(0.0, |g| g.1) * b.physical_points() as f64,
@@ -269,9 +282,20 @@ fn name_branches(keys: &[String], branches: &BTreeMap<String, Branch>) -> BTreeM
             names.insert(c.key.clone(), c.base.clone());
         }
     }
-    // Runners-up in order of fit: the first free `#k` (a base name could itself end in `#k`
-    // only by coincidence, which `taken` covers). Of `taken.len() + 1` suffixes one is free.
+    // Runners-up in order of fit: a strongly coupled one by its two groups when no branch has
+    // that name, else the first free `#k` (a base name could itself end in `#k` only by
+    // coincidence, which `taken` covers). Of `taken.len() + 1` suffixes one is free.
+    let mut suffixed = Vec::new();
     for c in runners_up {
+        match &c.coupled {
+            Some(name) if !taken.contains(name) => {
+                taken.insert(name.clone());
+                names.insert(c.key.clone(), name.clone());
+            }
+            _ => suffixed.push(c),
+        }
+    }
+    for c in suffixed {
         let name = (2..taken.len() + 3)
             .map(|k| format!("{}#{k}", c.base))
             .find(|n| !taken.contains(n))
@@ -442,12 +466,13 @@ mod tests {
 
     #[test]
     fn inflow_harmonics_count_as_one_group() {
-        // 0.3 + 0.25 of inflow outweighs the flap's 0.4; named by the leading harmonic.
+        // 0.3 + 0.15 of inflow outweighs the flap's 0.42, and neither dominates: both
+        // name it, the inflow by its leading harmonic.
         assert_eq!(
             branch_base_name(&c(&[
-                ("beta_1reg", 0.4),
+                ("beta_1reg", 0.42),
                 ("inflow^1", 0.3),
-                ("inflow^0", 0.25)
+                ("inflow^0", 0.15)
             ]))
             .as_deref(),
             Some("inflow^1+beta_1reg")
@@ -483,7 +508,7 @@ mod tests {
             ),
             (
                 "c".to_string(),
-                branch(&[("beta_1reg", 0.7), ("inflow^0", 0.3)], 60.0, false),
+                branch(&[("beta_1reg", 0.7), ("inflow^0", 0.1)], 60.0, false),
             ),
             ("d".to_string(), branch(&[("wing.q1", 1.0)], 1.0, false)),
             ("e".to_string(), branch(&[], 900.0, true)),
@@ -491,9 +516,10 @@ mod tests {
         ]);
         let names = name_branches(&keys, &branches);
         assert_eq!(names["b"], "beta_1reg");
-        // c fits less well than b (share 0.7), a least (0.6).
+        // c fits less well than b (share 0.7) and is barely coupled: numbered. a fits least
+        // (0.6) and its inflow holds more than half as much: a coupled name.
         assert_eq!(names["c"], "beta_1reg#2");
-        assert_eq!(names["a"], "beta_1reg#3");
+        assert_eq!(names["a"], "beta_1reg+inflow^0");
         assert_eq!(names["d"], "wing.q1");
         assert_eq!(names["e"], "roundoff");
         assert_eq!(names["f"], "roundoff#2");
