@@ -9,6 +9,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -216,12 +217,14 @@ fn variants_c_and_d_name_every_branch_and_every_boundary() {
          speed_ratio = { start = 0.1, stop = 1.2, step = 0.1 }\n",
     );
     for (variant, overrides) in [("C", VARIANT_C), ("D", VARIANT_D)] {
-        body.push_str(&format!(
+        write!(
+            body,
             "[[case]]\nname = \"{variant} wake bending\"\noverrides = {{ {overrides}, \
              \"inflow.model\" = \"peters_he\", \"inflow.wake_bending\" = 1.0 }}\n\
              [[case]]\nname = \"{variant} uniform\"\noverrides = {{ {overrides}, \
              \"inflow.model\" = \"uniform\" }}\n"
-        ));
+        )
+        .unwrap();
     }
     body.push_str(
         "[trim]\nthrust_over_solidity = 0.08\n\
