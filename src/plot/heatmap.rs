@@ -10,6 +10,7 @@ use super::layout::{
     LegendEntry, LegendSample, TickFormat, X_LABELS, Y_LABELS, check_size, draw_legend, drawing,
     font, hatch_lines, text_width_px,
 };
+use super::numbers::robust_range;
 use super::style::{DivergingScale, RenderOptions};
 
 /// A scalar sampled on a rectilinear grid, e.g. the least-damped mode's damping over pylon
@@ -35,8 +36,14 @@ pub struct HeatMap {
     pub contour_level: Option<f64>,
     /// Legend label of the contour, e.g. `"zero damping"`.
     pub contour_label: String,
-    /// Half-width of the symmetric colour scale; by default the largest |value|.
+    /// Half-width of the symmetric colour scale; by default the largest |value| of the bulk
+    /// ([`crate::plot::numbers::robust_range`]: outliers saturate instead of washing the map
+    /// out).
     pub colour_limit: Option<f64>,
+    /// Per cell (same order as `values`), the name of what the value belongs to (the least
+    /// damped mode): cells with different names are separated by a line, and each connected
+    /// region carries its name.
+    pub regions: Option<Vec<Option<String>>>,
 }
 
 impl HeatMap {
@@ -62,16 +69,21 @@ impl HeatMap {
             contour_level: Some(0.0),
             contour_label: "zero damping".to_owned(),
             colour_limit: None,
+            regions: None,
         }
     }
 
     /// The colour scale used for the cells.
     #[must_use]
     pub fn scale(&self) -> DivergingScale {
-        match self.colour_limit {
+        let scale = match self.colour_limit {
             Some(limit) => DivergingScale::new(limit),
-            None => DivergingScale::covering(self.values.iter().filter_map(|v| *v)),
-        }
+            None => {
+                let bulk = robust_range(self.values.iter().filter_map(|v| *v));
+                DivergingScale::covering(bulk.into_iter().flat_map(|(lo, hi)| [lo, hi]))
+            }
+        };
+        scale.compressed()
     }
 
     fn value(&self, ix: usize, iy: usize) -> Option<f64> {
@@ -234,6 +246,9 @@ pub fn render_heat_map(map: &HeatMap, options: &RenderOptions) -> Result<String,
             }))
             .map_err(drawing)?;
         }
+        if let Some(regions) = &map.regions {
+            draw_regions(&mut ctx, map, regions, &x_edges, &y_edges, font_px)?;
+        }
         ctx.draw_series(std::iter::once(Rectangle::new(
             [(x_range.0, y_range.0), (x_range.1, y_range.1)],
             fg.plotters().stroke_width(1),
@@ -314,9 +329,146 @@ pub fn render_heat_map(map: &HeatMap, options: &RenderOptions) -> Result<String,
     Ok(svg)
 }
 
+type MapCtx<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Connected regions of equal name (4-neighbour), each as its cells `(ix, iy)`, in row-major
+/// order of their first cell.
+pub(crate) fn connected_regions(
+    nx: usize,
+    ny: usize,
+    names: &[Option<String>],
+) -> Vec<(String, Vec<(usize, usize)>)> {
+    let mut seen = vec![false; nx * ny];
+    let mut out = Vec::new();
+    for start in 0..nx * ny {
+        let Some(name) = names.get(start).cloned().flatten() else {
+            continue;
+        };
+        if seen[start] {
+            continue;
+        }
+        seen[start] = true;
+        let mut cells = Vec::new();
+        let mut stack = vec![start];
+        while let Some(k) = stack.pop() {
+            let (ix, iy) = (k % nx, k / nx);
+            cells.push((ix, iy));
+            let mut neighbours = Vec::new();
+            if ix > 0 {
+                neighbours.push(k - 1);
+            }
+            if ix + 1 < nx {
+                neighbours.push(k + 1);
+            }
+            if iy > 0 {
+                neighbours.push(k - nx);
+            }
+            if iy + 1 < ny {
+                neighbours.push(k + nx);
+            }
+            for n in neighbours {
+                if !seen[n] && names[n].as_deref() == Some(name.as_str()) {
+                    seen[n] = true;
+                    stack.push(n);
+                }
+            }
+        }
+        cells.sort_by_key(|&(ix, iy)| (iy, ix));
+        out.push((name, cells));
+    }
+    out
+}
+
+/// Lines between cells whose names differ, and each region's name at its most central cell
+/// (on a white halo so it reads over any colour).
+fn draw_regions(
+    ctx: &mut MapCtx<'_, '_>,
+    map: &HeatMap,
+    regions: &[Option<String>],
+    x_edges: &[f64],
+    y_edges: &[f64],
+    font_px: f64,
+) -> Result<(), PlotError> {
+    let (nx, ny) = (map.x.len(), map.y.len());
+    if regions.len() != nx * ny {
+        return Err(PlotError::InvalidData(format!(
+            "heat map {:?}: {} region names for {} cells",
+            map.title,
+            regions.len(),
+            nx * ny
+        )));
+    }
+    let ink = RGBColor(0x30, 0x30, 0x30);
+    let mut borders = Vec::new();
+    for iy in 0..ny {
+        for ix in 0..nx {
+            let here = &regions[iy * nx + ix];
+            if ix + 1 < nx && regions[iy * nx + ix + 1] != *here {
+                let x = x_edges[ix + 1];
+                borders.push(vec![(x, y_edges[iy]), (x, y_edges[iy + 1])]);
+            }
+            if iy + 1 < ny && regions[(iy + 1) * nx + ix] != *here {
+                let y = y_edges[iy + 1];
+                borders.push(vec![(x_edges[ix], y), (x_edges[ix + 1], y)]);
+            }
+        }
+    }
+    ctx.draw_series(
+        borders
+            .into_iter()
+            .map(|b| PathElement::new(b, ink.stroke_width(1))),
+    )
+    .map_err(drawing)?;
+    for (name, cells) in connected_regions(nx, ny, regions) {
+        let n = cells.len() as f64;
+        let (cx, cy) = cells.iter().fold((0.0, 0.0), |(a, b), &(ix, iy)| {
+            (a + ix as f64 / n, b + iy as f64 / n)
+        });
+        let &(ix, iy) = cells
+            .iter()
+            .min_by(|a, b| {
+                let d = |c: &(usize, usize)| (c.0 as f64 - cx).powi(2) + (c.1 as f64 - cy).powi(2);
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap_or(&cells[0]);
+        let at = (map.x[ix], map.y[iy]);
+        let px = font_px * 0.8;
+        // A white halo (the text offset by one pixel each way) under black text.
+        let halo: [(i32, i32); 4] = [(-1, 0), (1, 0), (0, -1), (0, 1)];
+        for (colour, offsets) in [(CONTOUR_HALO, &halo[..]), (CONTOUR_INK, &[(0, 0)][..])] {
+            let style = font(px, colour).pos(Pos::new(HPos::Center, VPos::Center));
+            ctx.draw_series(
+                offsets
+                    .iter()
+                    .map(|&o| EmptyElement::at(at) + Text::new(name.clone(), o, style.clone())),
+            )
+            .map_err(drawing)?;
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn regions_are_connected_components() {
+        let a = Some("a".to_owned());
+        let b = Some("b".to_owned());
+        // a a b
+        // b a b
+        let names = vec![a.clone(), a.clone(), b.clone(), b.clone(), a, b];
+        let regions = connected_regions(3, 2, &names);
+        assert_eq!(regions.len(), 3);
+        assert_eq!(regions[0].1, vec![(0, 0), (1, 0), (1, 1)]);
+        assert_eq!(regions[1].1, vec![(2, 0), (2, 1)]);
+        assert_eq!(regions[2].1, vec![(0, 1)]);
+    }
 
     #[test]
     fn cells_surround_their_nodes() {

@@ -6,7 +6,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::PlotError;
-use super::style::{LineStyle, RenderOptions, Rgb, Theme};
+use super::style::{LineStyle, Marker, RenderOptions, Rgb, Theme};
 
 /// The drawing area type every renderer uses.
 pub(crate) type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
@@ -138,12 +138,16 @@ pub(crate) fn padded_range(values: impl IntoIterator<Item = f64>, pad: bool) -> 
 /// What a legend entry shows beside its label.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) enum LegendSample {
-    /// A short line in a colour and style, with a marker dot if the series has markers.
+    /// A short line in a colour and style, with the series' marker if it has markers.
     Line {
         colour: Rgb,
         style: LineStyle,
-        marker: bool,
+        marker: Option<Marker>,
     },
+    /// No sample: the label is a group heading (`rotor`, `wing`, `inflow`).
+    Heading,
+    /// A triangle at an edge: a value beyond the axis.
+    OffScale { colour: Rgb },
     /// A filled square (a shaded region).
     Swatch { colour: Rgb, opacity: f64 },
     /// A ring marker (an instability crossing).
@@ -242,14 +246,29 @@ pub(crate) fn draw_legend(
                     2,
                     *style,
                 )?;
-                if *marker {
-                    area.draw(&Circle::new(
-                        (left + sample / 2, y),
-                        3,
-                        colour.plotters().filled(),
-                    ))
-                    .map_err(drawing)?;
+                if let Some(marker) = marker {
+                    draw_marker_px(area, *marker, (left + sample / 2, y), *colour)?;
                 }
+            }
+            LegendSample::Heading => {
+                let mut style = TextStyle::from(
+                    ("sans-serif", font_px * 1.24)
+                        .into_font()
+                        .style(FontStyle::Bold),
+                );
+                style.color = theme.foreground().plotters().to_backend_color();
+                let style = style.pos(Pos::new(HPos::Left, VPos::Center));
+                area.draw(&Text::new(entry.label.clone(), (left, y), style))
+                    .map_err(drawing)?;
+                continue;
+            }
+            LegendSample::OffScale { colour } => {
+                let (cx, top) = (left + sample / 2, y - 5);
+                area.draw(&Polygon::new(
+                    vec![(cx, top), (cx - 6, top + 9), (cx + 6, top + 9)],
+                    colour.plotters().filled(),
+                ))
+                .map_err(drawing)?;
             }
             LegendSample::Swatch { colour, opacity } => {
                 area.draw(&Rectangle::new(
@@ -291,6 +310,33 @@ pub(crate) fn draw_legend(
         .map_err(drawing)?;
     }
     Ok(())
+}
+
+/// One marker of a shape centred at a pixel.
+pub(crate) fn draw_marker_px(
+    area: &Area<'_>,
+    marker: Marker,
+    (x, y): (i32, i32),
+    colour: Rgb,
+) -> Result<(), PlotError> {
+    let fill = colour.plotters().filled();
+    let stroke = colour.plotters().stroke_width(2);
+    match marker {
+        Marker::Circle => area.draw(&Circle::new((x, y), 3, fill)),
+        Marker::Square => area.draw(&Rectangle::new([(x - 3, y - 3), (x + 3, y + 3)], fill)),
+        Marker::Triangle => area.draw(&Polygon::new(
+            vec![(x, y - 4), (x - 4, y + 3), (x + 4, y + 3)],
+            fill,
+        )),
+        Marker::Diamond => area.draw(&Polygon::new(
+            vec![(x, y - 4), (x + 4, y), (x, y + 4), (x - 4, y)],
+            fill,
+        )),
+        Marker::Cross => area
+            .draw(&PathElement::new(vec![(x - 3, y - 3), (x + 3, y + 3)], stroke))
+            .and_then(|()| area.draw(&PathElement::new(vec![(x - 3, y + 3), (x + 3, y - 3)], stroke))),
+    }
+    .map_err(drawing)
 }
 
 /// A grey hatched rectangle between two pixel corners.

@@ -11,7 +11,8 @@ use super::layout::{
     Area, LegendEntry, LegendSample, TickFormat, X_LABELS, Y_LABELS, check_size, draw_legend,
     drawing, font, legend_width_px, padded_range, text_width_px,
 };
-use super::style::{ColourKey, LineStyle, RenderOptions, Rgb, Theme};
+use super::numbers::robust_range;
+use super::style::{ColourKey, LineStyle, Marker, RenderOptions, Rgb, SeriesStyle, Theme};
 
 /// One curve of a line chart.
 #[derive(Clone, Debug, PartialEq)]
@@ -22,8 +23,13 @@ pub struct Series {
     pub colour: ColourKey,
     /// Line style; tells cases apart on one chart.
     pub line: LineStyle,
-    /// Draw a dot at every point (useful on coarse sweep grids).
+    /// Draw a marker at every point (useful on coarse sweep grids).
     pub markers: bool,
+    /// The marker's shape (with the colour, what tells branches apart past eight colours).
+    pub marker: Marker,
+    /// Legend group the series is listed under (`rotor`, `wing`, `inflow`); series without
+    /// one are listed first, without a heading.
+    pub group: Option<String>,
     /// Points `(x, y)`; `None` (or a non-finite y) is a failed point and breaks the line.
     /// An isolated point between two breaks is drawn as a dot.
     pub points: Vec<(f64, Option<f64>)>,
@@ -42,8 +48,30 @@ impl Series {
             colour,
             line: LineStyle::Solid,
             markers: false,
+            marker: Marker::Circle,
+            group: None,
             points,
         }
+    }
+
+    /// A series drawn in a branch's style (its colour and marker, markers shown).
+    #[must_use]
+    pub fn styled(
+        name: impl Into<String>,
+        style: SeriesStyle,
+        points: Vec<(f64, Option<f64>)>,
+    ) -> Self {
+        let mut series = Self::new(name, style.colour, points);
+        series.marker = style.marker;
+        series.markers = true;
+        series
+    }
+
+    /// The same series listed under a legend group.
+    #[must_use]
+    pub fn in_group(mut self, group: impl Into<String>) -> Self {
+        self.group = Some(group.into());
+        self
     }
 
     /// The same series with another line style.
@@ -116,6 +144,14 @@ pub struct LineChart {
     /// Fixed y range; by default the data's extent padded by 5 % (including 0 when the zero
     /// line or the unstable region is drawn).
     pub y_range: Option<(f64, f64)>,
+    /// Scale the y axis to the bulk of the values ([`crate::plot::numbers::robust_range`]):
+    /// outliers do not widen it and are marked by a triangle at the edge they lie beyond.
+    pub robust_y: bool,
+    /// Horizontal reference lines `(y, label)`, e.g. the integer per-rev frequencies.
+    pub reference_y: Vec<(f64, String)>,
+    /// Root-locus convention: a vertical zero line and the region x > 0 shaded as unstable
+    /// (with this legend label), instead of the region below y = 0.
+    pub unstable_right: Option<String>,
 }
 
 impl LineChart {
@@ -136,6 +172,9 @@ impl LineChart {
             unstable_region: None,
             x_range: None,
             y_range: None,
+            robust_y: false,
+            reference_y: Vec::new(),
+            unstable_right: None,
         }
     }
 
@@ -149,6 +188,7 @@ impl LineChart {
         let mut chart = Self::new(title, x_label, y_label);
         chart.zero_line = true;
         chart.unstable_region = Some("unstable (damping < 0)".to_owned());
+        chart.robust_y = true;
         chart
     }
 
@@ -203,32 +243,50 @@ impl LineChart {
             .flat_map(|s| s.points.iter())
             .filter(|p| p.0 >= x_range.0 && p.0 <= x_range.1)
             .filter_map(|p| p.1)
-            .chain(include_zero.then_some(0.0));
-        padded_range(ys, true).unwrap_or((0.0, 1.0))
+            .filter(|y| y.is_finite());
+        if self.robust_y {
+            let bulk = robust_range(ys);
+            let ends = bulk.into_iter().flat_map(|(lo, hi)| [lo, hi]);
+            return padded_range(ends.chain(include_zero.then_some(0.0)), true)
+                .unwrap_or((0.0, 1.0));
+        }
+        padded_range(ys.chain(include_zero.then_some(0.0)), true)
+            .unwrap_or((0.0, 1.0))
     }
 
-    /// Legend rows of this chart (series in order, without repeats, then region and marks).
-    fn legend(&self) -> Vec<LegendEntry> {
-        let mut entries: Vec<LegendEntry> = Vec::new();
+    /// Legend rows of this chart: series in order without repeats, those of a group listed
+    /// together under the group's heading (groups in order of first appearance).
+    fn legend(&self) -> Vec<(Option<String>, LegendEntry)> {
+        let mut entries: Vec<(Option<String>, LegendEntry)> = Vec::new();
         for s in &self.series {
             let entry = LegendEntry {
                 label: s.name.clone(),
                 sample: LegendSample::Line {
                     colour: s.colour.colour(),
                     style: s.line,
-                    marker: s.markers,
+                    marker: s.markers.then_some(s.marker),
                 },
             };
-            if !entries.contains(&entry) {
-                entries.push(entry);
+            let row = (s.group.clone(), entry);
+            if !entries.contains(&row) {
+                entries.push(row);
             }
         }
         entries
     }
 
+    /// Whether a point lies beyond the y window (drawn as an off-scale mark).
+    fn has_outliers(&self, x_range: (f64, f64), y_range: (f64, f64)) -> bool {
+        self.series.iter().flat_map(|s| s.points.iter()).any(|p| {
+            p.0 >= x_range.0
+                && p.0 <= x_range.1
+                && p.1.is_some_and(|y| y.is_finite() && (y < y_range.0 || y > y_range.1))
+        })
+    }
+
     fn region_legend(&self, theme: Theme) -> Vec<LegendEntry> {
         let mut entries = Vec::new();
-        if let Some(label) = &self.unstable_region {
+        if let Some(label) = self.unstable_region.as_ref().or(self.unstable_right.as_ref()) {
             entries.push(LegendEntry {
                 label: label.clone(),
                 sample: LegendSample::Swatch {
@@ -338,20 +396,39 @@ pub fn render_stacked(
         padded_range(ranges.iter().flat_map(|r| [r.0, r.1]), false).unwrap_or((0.0, 1.0))
     });
 
-    let mut legend: Vec<LegendEntry> = Vec::new();
+    let mut rows: Vec<(Option<String>, LegendEntry)> = Vec::new();
     for panel in &stacked.panels {
-        for entry in panel.legend() {
-            if !legend.contains(&entry) {
-                legend.push(entry);
+        for row in panel.legend() {
+            if !rows.contains(&row) {
+                rows.push(row);
             }
         }
     }
+    let mut legend = grouped_legend(&rows);
+    let y_ranges: Vec<(f64, f64)> = stacked
+        .panels
+        .iter()
+        .map(|p| p.data_y_range(x_range))
+        .collect();
     for panel in &stacked.panels {
         for entry in panel.region_legend(theme) {
             if !legend.contains(&entry) {
                 legend.push(entry);
             }
         }
+    }
+    if stacked
+        .panels
+        .iter()
+        .zip(&y_ranges)
+        .any(|(p, r)| p.has_outliers(x_range, *r))
+    {
+        legend.push(LegendEntry {
+            label: "off scale (value beyond the edge)".to_owned(),
+            sample: LegendSample::OffScale {
+                colour: theme.foreground(),
+            },
+        });
     }
 
     let mut svg = String::new();
@@ -367,11 +444,6 @@ pub fn render_stacked(
         };
         let legend_px = legend_width_px(&legend, font_px, options.width_px);
         let (plots, legend_area) = body.split_horizontally(options.width_px - legend_px);
-        let y_ranges: Vec<(f64, f64)> = stacked
-            .panels
-            .iter()
-            .map(|p| p.data_y_range(x_range))
-            .collect();
         let y_label_px = y_label_area_px(&y_ranges, font_px);
         let panel_areas = plots.split_evenly((stacked.panels.len(), 1));
         let last = stacked.panels.len() - 1;
@@ -393,6 +465,33 @@ pub fn render_stacked(
         root.present().map_err(drawing)?;
     }
     Ok(svg)
+}
+
+/// Legend rows with each group's entries gathered under a heading row, groups in order of
+/// first appearance; ungrouped entries first.
+fn grouped_legend(rows: &[(Option<String>, LegendEntry)]) -> Vec<LegendEntry> {
+    let mut groups: Vec<Option<&String>> = Vec::new();
+    for (group, _) in rows {
+        if !groups.contains(&group.as_ref()) {
+            groups.push(group.as_ref());
+        }
+    }
+    groups.sort_by_key(Option::is_some);
+    let mut out = Vec::new();
+    for group in groups {
+        if let Some(name) = group {
+            out.push(LegendEntry {
+                label: name.clone(),
+                sample: LegendSample::Heading,
+            });
+        }
+        out.extend(
+            rows.iter()
+                .filter(|(g, _)| g.as_ref() == group)
+                .map(|(_, e)| e.clone()),
+        );
+    }
+    out
 }
 
 /// Width of the y label area: the widest tick label plus the rotated axis label.
@@ -450,6 +549,17 @@ fn draw_panel(chart: &LineChart, area: &Area<'_>, layout: PanelLayout) -> Result
         .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)
         .map_err(drawing)?;
 
+    if chart.unstable_right.is_some() && x_range.1 > 0.0 {
+        ctx.draw_series(std::iter::once(Rectangle::new(
+            [(x_range.0.max(0.0), y_range.0), (x_range.1, y_range.1)],
+            theme
+                .unstable_tint()
+                .plotters()
+                .mix(theme.unstable_opacity())
+                .filled(),
+        )))
+        .map_err(drawing)?;
+    }
     if let Some(_label) = &chart.unstable_region {
         if y_range.0 < 0.0 {
             ctx.draw_series(std::iter::once(Rectangle::new(
@@ -500,6 +610,34 @@ fn draw_panel(chart: &LineChart, area: &Area<'_>, layout: PanelLayout) -> Result
         )))
         .map_err(drawing)?;
     }
+    if chart.unstable_right.is_some() && window_x.0 < 0.0 && window_x.1 > 0.0 {
+        ctx.draw_series(std::iter::once(PathElement::new(
+            vec![(0.0, window_y.0), (0.0, window_y.1)],
+            fg.plotters().stroke_width(1),
+        )))
+        .map_err(drawing)?;
+    }
+    for (y, label) in &chart.reference_y {
+        if *y <= window_y.0 || *y >= window_y.1 {
+            continue;
+        }
+        ctx.draw_series(std::iter::once(DashedPathElement::new(
+            vec![(window_x.0, *y), (window_x.1, *y)],
+            6.0,
+            4.0,
+            theme.grid_major().plotters().mix(1.0).stroke_width(1),
+        )))
+        .map_err(drawing)?;
+        ctx.draw_series(std::iter::once(
+            EmptyElement::at((window_x.1, *y))
+                + Text::new(
+                    label.clone(),
+                    (-4, -3),
+                    font(font_px * 0.8, fg).pos(Pos::new(HPos::Right, VPos::Bottom)),
+                ),
+        ))
+        .map_err(drawing)?;
+    }
 
     let columns = ctx.plotting_area().dim_in_pixel().0 as usize;
     let mut reduced = Vec::new();
@@ -524,11 +662,38 @@ fn draw_panel(chart: &LineChart, area: &Area<'_>, layout: PanelLayout) -> Result
                 .map_err(drawing)?;
             }
             if series.markers {
-                let inside = run.iter().copied().filter(|p| {
-                    p.0 >= window_x.0 && p.0 <= window_x.1 && p.1 >= window_y.0 && p.1 <= window_y.1
-                });
-                ctx.draw_series(inside.map(|p| Circle::new(p, 3, stroke.filled())))
-                    .map_err(drawing)?;
+                let inside: Vec<(f64, f64)> = run
+                    .iter()
+                    .copied()
+                    .filter(|p| {
+                        p.0 >= window_x.0
+                            && p.0 <= window_x.1
+                            && p.1 >= window_y.0
+                            && p.1 <= window_y.1
+                    })
+                    .collect();
+                draw_markers(&mut ctx, series.marker, &inside, colour)?;
+            }
+            // Points beyond the y window: a triangle at the edge, pointing outwards.
+            let (above, below): (Vec<f64>, Vec<f64>) = (
+                run.iter()
+                    .filter(|p| p.0 >= window_x.0 && p.0 <= window_x.1 && p.1 > window_y.1)
+                    .map(|p| p.0)
+                    .collect(),
+                run.iter()
+                    .filter(|p| p.0 >= window_x.0 && p.0 <= window_x.1 && p.1 < window_y.0)
+                    .map(|p| p.0)
+                    .collect(),
+            );
+            for (xs, edge, dir) in [(above, window_y.1, -1), (below, window_y.0, 1)] {
+                ctx.draw_series(xs.into_iter().map(|x| {
+                    EmptyElement::at((x, edge))
+                        + Polygon::new(
+                            vec![(0, -dir * 2), (-6, dir * 9), (6, dir * 9)],
+                            colour.plotters().filled(),
+                        )
+                }))
+                .map_err(drawing)?;
             }
         }
     }
@@ -572,6 +737,37 @@ fn draw_panel(chart: &LineChart, area: &Area<'_>, layout: PanelLayout) -> Result
     )))
     .map_err(drawing)?;
     Ok(())
+}
+
+/// Markers of one shape at data points.
+fn draw_markers(
+    ctx: &mut Ctx<'_, '_>,
+    marker: Marker,
+    points: &[(f64, f64)],
+    colour: Rgb,
+) -> Result<(), PlotError> {
+    let fill = colour.plotters().filled();
+    let stroke = colour.plotters().stroke_width(2);
+    let at = points.iter().copied();
+    match marker {
+        Marker::Circle => ctx.draw_series(at.map(|p| Circle::new(p, 3, fill))),
+        Marker::Square => {
+            ctx.draw_series(at.map(|p| EmptyElement::at(p) + Rectangle::new([(-3, -3), (3, 3)], fill)))
+        }
+        Marker::Triangle => ctx.draw_series(
+            at.map(|p| EmptyElement::at(p) + Polygon::new(vec![(0, -4), (-4, 3), (4, 3)], fill)),
+        ),
+        Marker::Diamond => ctx.draw_series(at.map(|p| {
+            EmptyElement::at(p) + Polygon::new(vec![(0, -4), (4, 0), (0, 4), (-4, 0)], fill)
+        })),
+        Marker::Cross => ctx.draw_series(at.map(|p| {
+            EmptyElement::at(p)
+                + PathElement::new(vec![(-3, -3), (3, 3)], stroke)
+                + PathElement::new(vec![(-3, 3), (3, -3)], stroke)
+        })),
+    }
+    .map(|_| ())
+    .map_err(drawing)
 }
 
 type Ctx<'a, 'b> = ChartContext<

@@ -48,6 +48,7 @@ mod decimate;
 mod heatmap;
 mod layout;
 mod line;
+pub mod numbers;
 mod style;
 
 use std::path::{Path, PathBuf};
@@ -59,8 +60,8 @@ pub use line::{
     render_stacked,
 };
 pub use style::{
-    ColourKey, ColourTracker, DivergingScale, LineStyle, PALETTE, RenderOptions, Rgb, Theme,
-    contrast_ratio, relative_luminance,
+    ColourKey, ColourTracker, DivergingScale, LineStyle, Marker, PALETTE, RenderOptions, Rgb,
+    SeriesStyle, Theme, contrast_ratio, relative_luminance,
 };
 
 /// Why a chart could not be drawn or written.

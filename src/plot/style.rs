@@ -104,6 +104,71 @@ impl ColourTracker {
     }
 }
 
+/// The shape drawn at a series' points. Together with the colour it tells branches apart past
+/// the eight palette colours ([`SeriesStyle::of_index`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, PartialOrd, Ord)]
+pub enum Marker {
+    /// A filled disc.
+    #[default]
+    Circle,
+    /// A filled square.
+    Square,
+    /// A filled triangle pointing up.
+    Triangle,
+    /// A filled diamond.
+    Diamond,
+    /// A diagonal cross.
+    Cross,
+}
+
+impl Marker {
+    /// Every marker, in the order [`SeriesStyle::of_index`] uses them.
+    pub const ALL: [Marker; 5] = [
+        Marker::Circle,
+        Marker::Square,
+        Marker::Triangle,
+        Marker::Diamond,
+        Marker::Cross,
+    ];
+
+    /// The marker's name as SVG class text and in tests (`circle`, `square`, ...).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Circle => "circle",
+            Self::Square => "square",
+            Self::Triangle => "triangle",
+            Self::Diamond => "diamond",
+            Self::Cross => "cross",
+        }
+    }
+}
+
+/// How one branch (a tracked mode) is drawn wherever it appears: colour and marker. Cases are
+/// told apart by the line's dash ([`LineStyle`]) on top of this.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct SeriesStyle {
+    /// The colour.
+    pub colour: ColourKey,
+    /// The marker shape.
+    pub marker: Marker,
+}
+
+impl SeriesStyle {
+    /// Number of distinct styles: every colour with every marker.
+    pub const DISTINCT: usize = PALETTE.len() * Marker::ALL.len();
+
+    /// The `index`-th style: colours cycle fastest, then markers, so the first eight styles
+    /// differ in colour and the first [`SeriesStyle::DISTINCT`] are all distinct.
+    #[must_use]
+    pub fn of_index(index: usize) -> Self {
+        Self {
+            colour: ColourKey(index % PALETTE.len()),
+            marker: Marker::ALL[(index / PALETTE.len()) % Marker::ALL.len()],
+        }
+    }
+}
+
 /// How a series' line is drawn; cases compared on one chart use different styles (e.g. solid
 /// for wake-bending inflow, dashed for uniform inflow).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -251,6 +316,9 @@ impl Default for RenderOptions {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DivergingScale {
     limit: f64,
+    /// Colour position is `(|v| / limit)^exponent`: 1 is linear; below 1 small values take
+    /// visibly more colour ([`DivergingScale::compressed`]).
+    exponent: f64,
 }
 
 /// Anchors of the positive (blue) half, from zero to the limit, equally spaced in |v|/limit.
@@ -270,7 +338,19 @@ impl DivergingScale {
         } else {
             1.0
         };
-        Self { limit }
+        Self {
+            limit,
+            exponent: 1.0,
+        }
+    }
+
+    /// The same scale with colour growing as the square root of |value| / limit, so that a
+    /// damping of 0.06 1/s on a +-2 1/s map is a clear tint, not near white. Still
+    /// monotonic and mirrored about zero.
+    #[must_use]
+    pub fn compressed(mut self) -> Self {
+        self.exponent = 0.5;
+        self
     }
 
     /// The symmetric scale covering all finite `values`: limit = max |v| (1 if none is
@@ -300,7 +380,9 @@ impl DivergingScale {
     /// The colour of `value` (clamped to the scale's range).
     #[must_use]
     pub fn colour(&self, value: f64) -> Rgb {
-        let magnitude = (value.abs() / self.limit).clamp(0.0, 1.0);
+        let magnitude = (value.abs() / self.limit)
+            .clamp(0.0, 1.0)
+            .powf(self.exponent);
         let segments = (BLUE_HALF.len() - 1) as f64;
         let s = magnitude * segments;
         let i = (s.floor() as usize).min(BLUE_HALF.len() - 2);
