@@ -2,7 +2,7 @@
 
 use super::error::CliError;
 use crate::stability::tracking::TrackingOptions;
-use crate::sweep::charts::render_sweep_charts;
+use crate::sweep::charts::{ChartInputs, render_sweep_charts};
 use crate::sweep::store::{StoreError, finalize, merge_shards};
 use crate::sweep::tracked::track_sweep;
 use std::path::PathBuf;
@@ -36,12 +36,22 @@ pub fn exec(args: &MergeArgs) -> Result<(), CliError> {
         | StoreError::Io { .. } => CliError::usage("DIR", "", e.to_string()),
         other => CliError::analysis(other),
     })?;
-    finalize(out, &identity, &records, None, &TrackingOptions::default())
+    let summary = finalize(out, &identity, &records, None, &TrackingOptions::default())
         .map_err(CliError::analysis)?;
     let tracked = track_sweep(&identity.grid, &records, &TrackingOptions::default())
         .map_err(CliError::analysis)?;
-    render_sweep_charts(&out.join("charts"), &identity.grid, &records, &tracked)
-        .map_err(CliError::analysis)?;
+    let charts = identity.charts_spec();
+    render_sweep_charts(
+        &out.join("charts"),
+        &ChartInputs {
+            grid: &identity.grid,
+            records: &records,
+            tracked: &tracked,
+            boundaries: &summary.boundaries,
+            charts: &charts,
+        },
+    )
+    .map_err(CliError::analysis)?;
     println!(
         "merged {} of {} points into {} ({} missing, {} duplicated)",
         report.found,

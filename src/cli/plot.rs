@@ -2,8 +2,9 @@
 
 use super::error::CliError;
 use crate::stability::tracking::TrackingOptions;
-use crate::sweep::charts::render_sweep_charts;
-use crate::sweep::store::{POINTS_FILE, StoreError, load_results_counted};
+use crate::sweep::boundaries::find_boundaries;
+use crate::sweep::charts::{ChartInputs, render_sweep_charts};
+use crate::sweep::store::{POINTS_FILE, StoreError, load_results_counted, read_summary};
 use crate::sweep::tracked::track_sweep;
 use std::path::{Path, PathBuf};
 
@@ -49,8 +50,24 @@ pub fn exec(args: &PlotArgs) -> Result<(), CliError> {
     let tracked = track_sweep(&identity.grid, &records, &TrackingOptions::default())
         .map_err(CliError::analysis)?;
     let out = to.map_or_else(|| dir.join("charts"), Path::to_path_buf);
-    let charts = render_sweep_charts(&out, &identity.grid, &records, &tracked)
-        .map_err(CliError::analysis)?;
+    // The summary's boundaries (refined where the run refined them); found again from the
+    // records when the directory has no readable summary.
+    let boundaries = read_summary(dir).map_or_else(
+        || find_boundaries(&identity.grid, &records, &tracked),
+        |s| s.boundaries,
+    );
+    let spec = identity.charts_spec();
+    let charts = render_sweep_charts(
+        &out,
+        &ChartInputs {
+            grid: &identity.grid,
+            records: &records,
+            tracked: &tracked,
+            boundaries: &boundaries,
+            charts: &spec,
+        },
+    )
+    .map_err(CliError::analysis)?;
     println!("{} charts in {}", charts.len(), out.display());
     Ok(())
 }

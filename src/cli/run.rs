@@ -4,7 +4,7 @@
 use super::error::CliError;
 use crate::model::input::ranges;
 use crate::stability::tracking::TrackingOptions;
-use crate::sweep::charts::render_sweep_charts;
+use crate::sweep::charts::{ChartInputs, render_sweep_charts};
 use crate::sweep::engine::{EngineOptions, Progress, run_sweep};
 use crate::sweep::evaluator::ModelEvaluator;
 use crate::sweep::grid::Shard;
@@ -209,9 +209,13 @@ pub fn exec(args: &RunArgs) -> Result<(), CliError> {
     }
     let charts = render_sweep_charts(
         &out_dir.join("charts"),
-        &spec.grid,
-        &result.records,
-        &tracked,
+        &ChartInputs {
+            grid: &spec.grid,
+            records: &result.records,
+            tracked: &tracked,
+            boundaries: &summary.boundaries,
+            charts: &spec.charts,
+        },
     )
     .map_err(CliError::analysis)?;
     eprintln!(

@@ -440,7 +440,15 @@ fn draw_regions(
         // A white halo (the text offset by one pixel each way) under black text.
         let halo: [(i32, i32); 4] = [(-1, 0), (1, 0), (0, -1), (0, 1)];
         for (colour, offsets) in [(CONTOUR_HALO, &halo[..]), (CONTOUR_INK, &[(0, 0)][..])] {
-            let style = font(px, colour).pos(Pos::new(HPos::Center, VPos::Center));
+            // Labels at the map's side edges grow inwards.
+            let h = if ix == 0 && nx > 1 {
+                HPos::Left
+            } else if ix + 1 == nx && nx > 1 {
+                HPos::Right
+            } else {
+                HPos::Center
+            };
+            let style = font(px, colour).pos(Pos::new(h, VPos::Center));
             ctx.draw_series(
                 offsets
                     .iter()

@@ -333,8 +333,16 @@ pub(crate) fn draw_marker_px(
             fill,
         )),
         Marker::Cross => area
-            .draw(&PathElement::new(vec![(x - 3, y - 3), (x + 3, y + 3)], stroke))
-            .and_then(|()| area.draw(&PathElement::new(vec![(x - 3, y + 3), (x + 3, y - 3)], stroke))),
+            .draw(&PathElement::new(
+                vec![(x - 3, y - 3), (x + 3, y + 3)],
+                stroke,
+            ))
+            .and_then(|()| {
+                area.draw(&PathElement::new(
+                    vec![(x - 3, y + 3), (x + 3, y - 3)],
+                    stroke,
+                ))
+            }),
     }
     .map_err(drawing)
 }

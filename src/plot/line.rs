@@ -30,6 +30,9 @@ pub struct Series {
     /// Legend group the series is listed under (`rotor`, `wing`, `inflow`); series without
     /// one are listed first, without a heading.
     pub group: Option<String>,
+    /// Whether the series has a legend row (a branch drawn once per case is listed once, the
+    /// cases' dashes in [`LineChart::dash_legend`]).
+    pub in_legend: bool,
     /// Points `(x, y)`; `None` (or a non-finite y) is a failed point and breaks the line.
     /// An isolated point between two breaks is drawn as a dot.
     pub points: Vec<(f64, Option<f64>)>,
@@ -50,6 +53,7 @@ impl Series {
             markers: false,
             marker: Marker::Circle,
             group: None,
+            in_legend: true,
             points,
         }
     }
@@ -65,6 +69,13 @@ impl Series {
         series.marker = style.marker;
         series.markers = true;
         series
+    }
+
+    /// The same series without a legend row.
+    #[must_use]
+    pub fn without_legend(mut self) -> Self {
+        self.in_legend = false;
+        self
     }
 
     /// The same series listed under a legend group.
@@ -152,6 +163,8 @@ pub struct LineChart {
     /// Root-locus convention: a vertical zero line and the region x > 0 shaded as unstable
     /// (with this legend label), instead of the region below y = 0.
     pub unstable_right: Option<String>,
+    /// Legend rows under the heading `cases` explaining the dashes: `(case name, dash)`.
+    pub dash_legend: Vec<(String, LineStyle)>,
 }
 
 impl LineChart {
@@ -175,6 +188,7 @@ impl LineChart {
             robust_y: false,
             reference_y: Vec::new(),
             unstable_right: None,
+            dash_legend: Vec::new(),
         }
     }
 
@@ -250,15 +264,14 @@ impl LineChart {
             return padded_range(ends.chain(include_zero.then_some(0.0)), true)
                 .unwrap_or((0.0, 1.0));
         }
-        padded_range(ys.chain(include_zero.then_some(0.0)), true)
-            .unwrap_or((0.0, 1.0))
+        padded_range(ys.chain(include_zero.then_some(0.0)), true).unwrap_or((0.0, 1.0))
     }
 
     /// Legend rows of this chart: series in order without repeats, those of a group listed
     /// together under the group's heading (groups in order of first appearance).
     fn legend(&self) -> Vec<(Option<String>, LegendEntry)> {
         let mut entries: Vec<(Option<String>, LegendEntry)> = Vec::new();
-        for s in &self.series {
+        for s in self.series.iter().filter(|s| s.in_legend) {
             let entry = LegendEntry {
                 label: s.name.clone(),
                 sample: LegendSample::Line {
@@ -275,18 +288,42 @@ impl LineChart {
         entries
     }
 
+    fn dash_rows(&self, theme: Theme) -> Vec<(Option<String>, LegendEntry)> {
+        self.dash_legend
+            .iter()
+            .map(|(name, dash)| {
+                (
+                    Some("cases".to_owned()),
+                    LegendEntry {
+                        label: name.clone(),
+                        sample: LegendSample::Line {
+                            colour: theme.foreground(),
+                            style: *dash,
+                            marker: None,
+                        },
+                    },
+                )
+            })
+            .collect()
+    }
+
     /// Whether a point lies beyond the y window (drawn as an off-scale mark).
     fn has_outliers(&self, x_range: (f64, f64), y_range: (f64, f64)) -> bool {
         self.series.iter().flat_map(|s| s.points.iter()).any(|p| {
             p.0 >= x_range.0
                 && p.0 <= x_range.1
-                && p.1.is_some_and(|y| y.is_finite() && (y < y_range.0 || y > y_range.1))
+                && p.1
+                    .is_some_and(|y| y.is_finite() && (y < y_range.0 || y > y_range.1))
         })
     }
 
     fn region_legend(&self, theme: Theme) -> Vec<LegendEntry> {
         let mut entries = Vec::new();
-        if let Some(label) = self.unstable_region.as_ref().or(self.unstable_right.as_ref()) {
+        if let Some(label) = self
+            .unstable_region
+            .as_ref()
+            .or(self.unstable_right.as_ref())
+        {
             entries.push(LegendEntry {
                 label: label.clone(),
                 sample: LegendSample::Swatch {
@@ -399,6 +436,13 @@ pub fn render_stacked(
     let mut rows: Vec<(Option<String>, LegendEntry)> = Vec::new();
     for panel in &stacked.panels {
         for row in panel.legend() {
+            if !rows.contains(&row) {
+                rows.push(row);
+            }
+        }
+    }
+    for panel in &stacked.panels {
+        for row in panel.dash_rows(theme) {
             if !rows.contains(&row) {
                 rows.push(row);
             }
@@ -751,9 +795,9 @@ fn draw_markers(
     let at = points.iter().copied();
     match marker {
         Marker::Circle => ctx.draw_series(at.map(|p| Circle::new(p, 3, fill))),
-        Marker::Square => {
-            ctx.draw_series(at.map(|p| EmptyElement::at(p) + Rectangle::new([(-3, -3), (3, 3)], fill)))
-        }
+        Marker::Square => ctx.draw_series(
+            at.map(|p| EmptyElement::at(p) + Rectangle::new([(-3, -3), (3, 3)], fill)),
+        ),
         Marker::Triangle => ctx.draw_series(
             at.map(|p| EmptyElement::at(p) + Polygon::new(vec![(0, -4), (-4, 3), (4, 3)], fill)),
         ),

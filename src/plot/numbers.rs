@@ -113,7 +113,10 @@ mod tests {
         values.push(98.0);
         values.push(-950.0);
         let (lo, hi) = robust_range(values).unwrap_or((0.0, 0.0));
-        assert!((lo + 0.06).abs() < 1e-12 && (hi - 0.12).abs() < 1e-12, "{lo} {hi}");
+        assert!(
+            (lo + 0.06).abs() < 1e-12 && (hi - 0.12).abs() < 1e-12,
+            "{lo} {hi}"
+        );
         assert_eq!(robust_range([1.0, 1.0, 1.0]), Some((1.0, 1.0)));
         assert_eq!(robust_range([f64::NAN]), None);
     }

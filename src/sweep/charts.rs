@@ -1,15 +1,29 @@
-//! The charts of a sweep, drawn from its records and tracked labels (no recomputation):
-//! frequency and damping against tilt or speed along every grid line (all cases on one chart,
-//! modes coloured by tracked label, cases by line style, zero crossings marked), the tilt x
-//! speed map of the least-damped mode's damping with its zero contour, and the trim controls.
+//! The charts of a sweep, drawn from its records, tracked branches and stability boundaries (no
+//! recomputation), through the chart-data layer ([`super::chart_data`]):
+//!
+//! | file | chart |
+//! |---|---|
+//! | `vs_AXIS[_at_KEY_VALUE...].svg` | frequency above the damping of rotor flap modes and of lag and wing modes, along one grid line; all cases on one chart |
+//! | `per_rev_vs_AXIS[...].svg` | frequency per rev along the line, with the integer per-rev lines |
+//! | `locus_vs_AXIS[...].svg` | root locus along the line: frequency against the real part `-damping` |
+//! | `trim_vs_AXIS[...].svg` | trim controls along the line |
+//! | `map_CASE[_KEY_VALUE...].svg` | tilt x speed map of the least damping, regions labelled by the least-damped branch, zero contour |
+//!
+//! `AXIS` is the axis key the line runs along; the fixed coordinates follow as `KEY_VALUE`,
+//! values printed at the grid's precision. Branches keep their style (colour and marker) in every
+//! chart; cases are told apart by dash. Zero crossings are the summary's boundaries (refined
+//! values where the run refined them), drawn with their values.
 
-use super::boundaries::crossings_along;
+use super::boundaries::{Crossing as Boundary, CrossingDirection};
+use super::chart_data::{Branch, DampingUnit, ModeStyles, branches_along, least_damped, line_ids};
 use super::grid::{Grid, SpeedUnit};
 use super::record::PointRecord;
+use super::spec::ChartsSpec;
 use super::tracked::TrackedSweep;
 use crate::analysis::modes::ModeFamily;
+use crate::plot::numbers::{format_decimals, format_grid_value, grid_decimals, robust_range};
 use crate::plot::{
-    ColourTracker, Crossing, HeatMap, LineChart, LineStyle, PlotError, RenderOptions, Series,
+    ColourKey, Crossing, HeatMap, LineChart, LineStyle, PlotError, RenderOptions, Series,
     StackedChart, render_heat_map, render_stacked, write_svg,
 };
 use std::path::{Path, PathBuf};
@@ -20,10 +34,18 @@ type TrimPick = fn(&super::record::TrimRecord) -> f64;
 /// Line styles of the cases, in case order.
 const CASE_STYLES: [LineStyle; 3] = [LineStyle::Solid, LineStyle::Dashed, LineStyle::Dotted];
 
-/// Which damping panel a mode label belongs to (the paper's Fig. 12/13 split: flap modes,
-/// then lag and wing modes), or none for inflow modes.
-fn panel_of(label: &str) -> Option<usize> {
-    match ModeFamily::of_label(label) {
+/// The styles of a sweep's tracked branches: the one assignment every chart, the report and
+/// the workstation's export use.
+#[must_use]
+pub fn mode_styles(records: &[Option<PointRecord>], tracked: &TrackedSweep) -> ModeStyles {
+    ModeStyles::of_records(records, &|id, k| tracked.label(id, k).map(str::to_owned))
+}
+
+/// Which damping panel a branch is drawn in (the paper's Fig. 12/13 split: flap modes, then
+/// lag and wing modes), or none for inflow branches, which the frequency and damping charts
+/// leave out as the paper does.
+fn panel_of(family: ModeFamily) -> Option<usize> {
+    match family {
         ModeFamily::Inflow => None,
         ModeFamily::Flap => Some(0),
         ModeFamily::Lag | ModeFamily::Wing => Some(1),
@@ -31,7 +53,8 @@ fn panel_of(label: &str) -> Option<usize> {
 }
 
 /// Axis label with unit for grid axis `axis`.
-fn axis_label(grid: &Grid, axis: usize) -> String {
+#[must_use]
+pub fn axis_label(grid: &Grid, axis: usize) -> String {
     match axis {
         0 => "pylon tilt alpha_p (deg)".to_string(),
         1 => match grid.speed_unit {
@@ -40,6 +63,19 @@ fn axis_label(grid: &Grid, axis: usize) -> String {
             SpeedUnit::Knots => "flight speed V (kt)".to_string(),
         },
         k => grid.axes[k].name.clone(),
+    }
+}
+
+/// The unit of axis `axis` after a value (`deg`, `m/s`, `kt`, or nothing).
+fn axis_unit(grid: &Grid, axis: usize) -> &'static str {
+    match axis {
+        0 => " deg",
+        1 => match grid.speed_unit {
+            SpeedUnit::SpeedRatio => "",
+            SpeedUnit::MetresPerSecond => " m/s",
+            SpeedUnit::Knots => " kt",
+        },
+        _ => "",
     }
 }
 
@@ -64,289 +100,451 @@ fn lines_along(shape: &[usize], along: usize) -> Vec<Vec<usize>> {
     lines
 }
 
-/// One fixed coordinate as a title shows it: `alpha_p = 30 deg`, `V/(Omega R) = 0.3`,
-/// `V = 50 m/s`, `V = 100 kt`, or `key = value` for a parameter axis.
-fn coordinate_title(grid: &Grid, axis: usize, value: f64) -> String {
+/// One fixed coordinate as a title shows it, at the grid's precision: `alpha_p = 30 deg`,
+/// `V/(Omega R) = 0.3`, `V = 50 m/s`, `V = 100 kt`, or `key = value` for a parameter axis.
+#[must_use]
+pub fn coordinate_title(grid: &Grid, axis: usize, value: f64) -> String {
+    let v = format_grid_value(&grid.axes[axis].values, value);
     match axis {
-        0 => format!("alpha_p = {value} deg"),
+        0 => format!("alpha_p = {v} deg"),
         1 => match grid.speed_unit {
-            SpeedUnit::SpeedRatio => format!("V/(Omega R) = {value}"),
-            SpeedUnit::MetresPerSecond => format!("V = {value} m/s"),
-            SpeedUnit::Knots => format!("V = {value} kt"),
+            SpeedUnit::SpeedRatio => format!("V/(Omega R) = {v}"),
+            SpeedUnit::MetresPerSecond => format!("V = {v} m/s"),
+            SpeedUnit::Knots => format!("V = {v} kt"),
         },
-        k => format!("{} = {value}", grid.axes[k].name),
+        k => format!("{} = {v}", grid.axes[k].name),
     }
 }
 
-/// The fixed coordinates of a line (all axes but `along`, those in `skip` left out), each as
-/// `describe(axis, value)` gives it, joined by commas.
-fn line_name(
-    grid: &Grid,
-    index: &[usize],
-    along: usize,
-    skip: &[usize],
-    describe: impl Fn(usize, f64) -> String,
-) -> String {
-    grid.axes
-        .iter()
-        .enumerate()
-        .filter(|(k, _)| *k != along && !skip.contains(k))
-        .map(|(k, a)| describe(k, a.values[index[k]]))
-        .collect::<Vec<_>>()
-        .join(", ")
+/// The axes of a line other than `along` and those in `skip`: the fixed ones a name shows.
+fn fixed_axes(grid: &Grid, along: usize, skip: &[usize]) -> Vec<usize> {
+    (0..grid.axes.len())
+        .filter(|k| *k != along && !skip.contains(k))
+        .collect()
 }
 
 /// A line's fixed coordinates for chart titles (`alpha_p = 30 deg, V/(Omega R) = 0.3`).
 fn line_title(grid: &Grid, index: &[usize], along: usize, skip: &[usize]) -> String {
-    line_name(grid, index, along, skip, |k, v| {
-        coordinate_title(grid, k, v)
-    })
+    fixed_axes(grid, along, skip)
+        .into_iter()
+        .map(|k| coordinate_title(grid, k, grid.axes[k].values[index[k]]))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
-/// A line's fixed coordinates for file names, by axis key (`speed_ratio = 0.3`).
-fn line_key(grid: &Grid, index: &[usize], along: usize, skip: &[usize]) -> String {
-    line_name(grid, index, along, skip, |k, v| {
-        format!("{} = {v}", grid.axes[k].name)
-    })
-}
-
+/// A file-name part: ASCII letters, digits, `.`, `-` and `_` kept, anything else `_`.
 fn file_part(text: &str) -> String {
     text.chars()
         .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '.' || c == '-' {
+            if c.is_ascii_alphanumeric() || c == '.' || c == '-' || c == '_' {
                 c
             } else {
                 '_'
             }
         })
-        .collect::<String>()
-        .replace("__", "_")
+        .collect()
+}
+
+/// A line's fixed coordinates for file names: `speed_ratio_0.35` per axis, joined by `_`, the
+/// values at the grid's precision.
+fn line_key(grid: &Grid, index: &[usize], along: usize, skip: &[usize]) -> String {
+    fixed_axes(grid, along, skip)
+        .into_iter()
+        .map(|k| {
+            let axis = &grid.axes[k];
+            file_part(&format!(
+                "{}_{}",
+                axis.name,
+                format_grid_value(&axis.values, axis.values[index[k]])
+            ))
+        })
+        .collect::<Vec<_>>()
+        .join("_")
+}
+
+/// The file stem of the charts along `along` through `line`: `vs_tilt_deg_at_speed_ratio_0.3`
+/// (no `_at_...` when the grid has no other axis).
+#[must_use]
+pub fn line_stem(grid: &Grid, line: &[usize], along: usize) -> String {
+    let key = line_key(grid, line, along, &[]);
+    if key.is_empty() {
+        format!("vs_{}", file_part(&grid.axes[along].name))
+    } else {
+        format!("vs_{}_at_{key}", file_part(&grid.axes[along].name))
+    }
+}
+
+/// The file name of a case's map on a parameter slice: `map_wake_bending.svg`,
+/// `map_uniform_wing.modes.q1.mass_4640.svg`.
+#[must_use]
+pub fn map_file_name(grid: &Grid, case_name: &str, slice: &[usize]) -> String {
+    let extra = line_key(grid, slice, usize::MAX, &[0, 1]);
+    if extra.is_empty() {
+        format!("map_{}.svg", file_part(case_name))
+    } else {
+        format!("map_{}_{extra}.svg", file_part(case_name))
+    }
+}
+
+/// The boundaries of the summary on one line of one case along `along` for branch `mode`.
+fn line_boundaries<'b>(
+    boundaries: &'b [Boundary],
+    grid: &Grid,
+    case_name: &str,
+    mode: &str,
+    line: &[usize],
+    along: usize,
+) -> impl Iterator<Item = &'b Boundary> {
+    let axis = grid.axes[along].name.clone();
+    let fixed: Vec<(String, f64)> = (0..grid.axes.len())
+        .filter(|k| *k != along)
+        .map(|k| (grid.axes[k].name.clone(), grid.axes[k].values[line[k]]))
+        .collect();
+    let case_name = case_name.to_owned();
+    let mode = mode.to_owned();
+    boundaries.iter().filter(move |b| {
+        b.case == case_name
+            && b.mode == mode
+            && b.axis == axis
+            && fixed.iter().all(|(k, v)| b.line.get(k) == Some(v))
+    })
+}
+
+/// The label of a crossing mark: branch and coordinate, refined values with the digits the
+/// refinement resolved (a thousandth of the grid spacing), interpolated ones with `~` and one
+/// digit more than the grid.
+fn crossing_label(grid: &Grid, along: usize, boundary: &Boundary, case: Option<&str>) -> String {
+    let decimals = grid_decimals(&grid.axes[along].values);
+    let value = if boundary.refined {
+        format_decimals(boundary.coordinate, decimals + 3)
+    } else {
+        format!("~{}", format_decimals(boundary.coordinate, decimals + 1))
+    };
+    let direction = match boundary.direction {
+        CrossingDirection::StableToUnstable => "",
+        CrossingDirection::UnstableToStable => " (restabilizes)",
+    };
+    let case = case.map_or_else(String::new, |c| format!(" ({c})"));
+    format!(
+        "{}{case} {value}{}{direction}",
+        boundary.mode,
+        axis_unit(grid, along)
+    )
+}
+
+/// Everything the charts of a study are drawn from.
+#[derive(Clone, Copy, Debug)]
+pub struct ChartInputs<'a> {
+    /// The grid.
+    pub grid: &'a Grid,
+    /// Records by flat id.
+    pub records: &'a [Option<PointRecord>],
+    /// Tracked branch names.
+    pub tracked: &'a TrackedSweep,
+    /// The stability boundaries (the summary's, refined where the run refined them).
+    pub boundaries: &'a [Boundary],
+    /// Which charts, in which units.
+    pub charts: &'a ChartsSpec,
 }
 
 /// Renders every chart of a sweep into `out_dir` and returns the files written.
 pub fn render_sweep_charts(
     out_dir: &Path,
-    grid: &Grid,
-    records: &[Option<PointRecord>],
-    tracked: &TrackedSweep,
+    inputs: &ChartInputs<'_>,
 ) -> Result<Vec<PathBuf>, PlotError> {
     std::fs::create_dir_all(out_dir).map_err(|e| PlotError::Io {
         path: out_dir.to_path_buf(),
         source: e,
     })?;
-    let mut colours = ColourTracker::new();
+    let grid = inputs.grid;
+    let styles = mode_styles(inputs.records, inputs.tracked);
     let mut written = Vec::new();
     let shape = grid.shape();
-    let options = RenderOptions::new(1000, 1100);
-    for along in 0..2.min(shape.len()) {
-        if shape[along] < 2 {
+    for along in 0..shape.len() {
+        if shape[along] < 2 || !inputs.charts.vs.contains(&grid.axes[along].name) {
             continue;
         }
-        let xs = &grid.axes[along].values;
         for line in lines_along(&shape, along) {
-            let name = line_title(grid, &line, along, &[]);
-            let x_label = axis_label(grid, along);
-            let mut freq =
-                LineChart::new(format!("Frequencies, {name}"), &x_label, "frequency (Hz)");
-            let mut damp = [
-                LineChart::damping(
-                    format!("Damping of flap modes, {name}"),
-                    &x_label,
-                    "damping (1/s)",
-                ),
-                LineChart::damping(
-                    format!("Damping of lag and wing modes, {name}"),
-                    &x_label,
-                    "damping (1/s)",
-                ),
-            ];
-            let mut trim =
-                LineChart::new(format!("Trim controls, {name}"), &x_label, "pitch (deg)");
-            for (case, case_name) in grid.cases.iter().enumerate() {
-                let style = CASE_STYLES[case % CASE_STYLES.len()];
-                let ids: Vec<Option<usize>> = (0..xs.len())
-                    .map(|i| {
-                        let mut idx = line.clone();
-                        idx[along] = i;
-                        grid.id_of(case, &idx)
-                    })
-                    .collect();
-                // Labels seen on this line, in order of first appearance.
-                let mut labels: Vec<String> = Vec::new();
-                for id in ids.iter().flatten() {
-                    if let Some(rec) = &records[*id] {
-                        for k in 0..rec.modes().len() {
-                            if let Some(l) = tracked.label(*id, k)
-                                && !labels.iter().any(|x| x == l)
-                            {
-                                labels.push(l.to_string());
-                            }
-                        }
-                    }
-                }
-                for label in &labels {
-                    // The panel follows what the mode is at its points (their own labels):
-                    // inflow-dominated modes are left out, as in the paper's figures.
-                    let panels: Vec<Option<usize>> = ids
-                        .iter()
-                        .flatten()
-                        .filter_map(|&id| {
-                            let rec = records[id].as_ref()?;
-                            let k = (0..rec.modes().len())
-                                .find(|&k| tracked.label(id, k) == Some(label.as_str()))?;
-                            Some(panel_of(&rec.modes()[k].label))
-                        })
-                        .collect();
-                    if panels.iter().any(Option::is_none) {
-                        continue;
-                    }
-                    let Some(panel) = panels.first().copied().flatten() else {
-                        continue;
-                    };
-                    let value =
-                        |f: &dyn Fn(&super::record::ModeReport) -> f64| -> Vec<Option<f64>> {
-                            ids.iter()
-                                .map(|id| {
-                                    let id = (*id)?;
-                                    let rec = records[id].as_ref()?;
-                                    let k = (0..rec.modes().len())
-                                        .find(|&k| tracked.label(id, k) == Some(label.as_str()))?;
-                                    Some(f(&rec.modes()[k]))
-                                })
-                                .collect()
-                        };
-                    let series_name = if grid.cases.len() > 1 {
-                        format!("{label} ({case_name})")
-                    } else {
-                        label.clone()
-                    };
-                    let colour = colours.key(label);
-                    let f = value(&|m| m.frequency_hz);
-                    let d = value(&|m| m.damping_per_s);
-                    for c in crossings_along(xs, &d) {
-                        damp[panel].crossings.push(Crossing {
-                            x: c.coordinate,
-                            label: format!("{label} {:.3}", c.coordinate),
-                            colour,
-                        });
-                    }
-                    let pts = |v: Vec<Option<f64>>| xs.iter().copied().zip(v).collect::<Vec<_>>();
-                    freq.series.push(
-                        Series::new(&series_name, colour, pts(f))
-                            .with_line(style)
-                            .with_markers(),
-                    );
-                    damp[panel].series.push(
-                        Series::new(&series_name, colour, pts(d))
-                            .with_line(style)
-                            .with_markers(),
-                    );
-                }
-                let controls: [(&str, TrimPick); 3] = [
-                    ("theta_0", |t| t.collective_deg),
-                    ("theta_1c", |t| t.cyclic_cos_deg),
-                    ("theta_1s", |t| t.cyclic_sin_deg),
-                ];
-                for (control, pick) in controls {
-                    let v: Vec<(f64, Option<f64>)> = xs
-                        .iter()
-                        .zip(&ids)
-                        .map(|(&x, id)| {
-                            (x, id.and_then(|id| records[id].as_ref()?.trim().map(pick)))
-                        })
-                        .collect();
-                    let series_name = if grid.cases.len() > 1 {
-                        format!("{control} ({case_name})")
-                    } else {
-                        control.to_string()
-                    };
-                    trim.series.push(
-                        Series::new(series_name, colours.key(control), v)
-                            .with_line(style)
-                            .with_markers(),
-                    );
-                }
-            }
-            let stem = format!(
-                "vs_{}_{}",
-                grid.axes[along].name,
-                file_part(&line_key(grid, &line, along, &[]))
-            );
-            let [d0, d1] = damp;
-            let chart = StackedChart {
-                title: format!("Frequency and damping, {name}"),
-                panels: vec![freq, d0, d1],
-            };
-            let path = out_dir.join(format!("{stem}.svg"));
-            write_svg(&path, &render_stacked(&chart, &options)?)?;
-            written.push(path);
-            let path = out_dir.join(format!("trim_{stem}.svg"));
-            let trim_chart = StackedChart {
-                title: format!("Trim, {name}"),
-                panels: vec![trim],
-            };
-            write_svg(
-                &path,
-                &render_stacked(&trim_chart, &RenderOptions::new(1000, 500))?,
-            )?;
-            written.push(path);
+            written.extend(render_line(out_dir, inputs, &styles, &line, along)?);
         }
     }
-    // Maps of the least-damped mode over tilt x speed, per case and parameter slice.
-    if shape.len() >= 2 && shape[0] >= 2 && shape[1] >= 2 {
+    if inputs.charts.map && shape.len() >= 2 && shape[0] >= 2 && shape[1] >= 2 {
         let mut slice_shape = shape.clone();
         slice_shape[0] = 1;
         slice_shape[1] = 1;
         for slice in lines_along(&slice_shape, usize::MAX) {
-            for (case, case_name) in grid.cases.iter().enumerate() {
-                let mut values = Vec::with_capacity(shape[0] * shape[1]);
-                for iy in 0..shape[1] {
-                    for ix in 0..shape[0] {
-                        let mut idx = slice.clone();
-                        idx[0] = ix;
-                        idx[1] = iy;
-                        let v = grid.id_of(case, &idx).and_then(|id| {
-                            let rec = records[id].as_ref()?;
-                            rec.modes()
-                                .iter()
-                                .map(|m| m.damping_per_s)
-                                .min_by(f64::total_cmp)
-                        });
-                        values.push(v);
-                    }
-                }
-                let extra = line_title(grid, &slice, usize::MAX, &[0, 1]);
-                let extra_key = line_key(grid, &slice, usize::MAX, &[0, 1]);
-                let title = if extra.is_empty() {
-                    format!("Least damping over the grid, case {case_name}")
-                } else {
-                    format!("Least damping over the grid, case {case_name}, {extra}")
-                };
-                let map = HeatMap::new(
-                    title,
-                    axis_label(grid, 0),
-                    axis_label(grid, 1),
-                    "least damping (1/s)",
-                    grid.axes[0].values.clone(),
-                    grid.axes[1].values.clone(),
-                    values,
-                );
-                let path = out_dir.join(format!(
-                    "map_{}{}.svg",
-                    file_part(case_name),
-                    if extra_key.is_empty() {
-                        String::new()
-                    } else {
-                        format!("_{}", file_part(&extra_key))
-                    }
-                ));
-                write_svg(
-                    &path,
-                    &render_heat_map(&map, &RenderOptions::new(1000, 700))?,
-                )?;
-                written.push(path);
+            for case in 0..grid.cases.len() {
+                written.push(render_map(out_dir, inputs, &slice, case)?);
             }
         }
     }
     Ok(written)
+}
+
+/// The charts along one grid line.
+fn render_line(
+    out_dir: &Path,
+    inputs: &ChartInputs<'_>,
+    styles: &ModeStyles,
+    line: &[usize],
+    along: usize,
+) -> Result<Vec<PathBuf>, PlotError> {
+    let grid = inputs.grid;
+    let records = inputs.records;
+    let (damping_unit, frequency_unit) = (inputs.charts.damping, inputs.charts.frequency);
+    let xs = &grid.axes[along].values;
+    let name = line_title(grid, line, along, &[]);
+    let titled = |what: &str| {
+        if name.is_empty() {
+            what.to_owned()
+        } else {
+            format!("{what}, {name}")
+        }
+    };
+    let x_label = axis_label(grid, along);
+    let mut freq = LineChart::new("", &x_label, frequency_unit.axis_label());
+    freq.robust_y = true;
+    let mut damp = [
+        LineChart::damping("Rotor flap modes", &x_label, damping_unit.axis_label()),
+        LineChart::damping("Lag and wing modes", &x_label, damping_unit.axis_label()),
+    ];
+    let mut per_rev = LineChart::new("", &x_label, "frequency (per rev)");
+    per_rev.robust_y = true;
+    per_rev.reference_y = (1..=6)
+        .map(|n| (f64::from(n), format!("{n}/rev")))
+        .collect();
+    let mut locus = LineChart::new("", "real part -damping (1/s)", "frequency (Hz)");
+    locus.robust_y = true;
+    locus.unstable_right = Some("unstable (real part > 0)".to_owned());
+    let mut locus_x: Vec<f64> = Vec::new();
+    let mut trim = LineChart::new("", &x_label, "pitch (deg)");
+    let several_cases = grid.cases.len() > 1;
+    let mut listed: Vec<String> = Vec::new();
+    let label_of = |id: usize, k: usize| inputs.tracked.label(id, k).map(str::to_owned);
+    for (case, case_name) in grid.cases.iter().enumerate() {
+        let dash = CASE_STYLES[case % CASE_STYLES.len()];
+        let ids = line_ids(grid, case, line, along);
+        let series_name = |label: &str| {
+            if several_cases {
+                format!("{label} ({case_name})")
+            } else {
+                label.to_owned()
+            }
+        };
+        for branch in branches_along(records, &ids, styles, &label_of) {
+            let group = branch.info.group().name();
+            let style = branch.info.style;
+            // One legend row per branch; the cases' dashes have their own rows.
+            let first = !listed.contains(&branch.label);
+            if first {
+                listed.push(branch.label.clone());
+            }
+            let make = |points| {
+                let series = Series::styled(&branch.label, style, points)
+                    .with_line(dash)
+                    .in_group(group);
+                if first {
+                    series
+                } else {
+                    series.without_legend()
+                }
+            };
+            // The root locus shows the rotor and wing branches, as the other charts do.
+            let locus_points: Vec<(f64, Option<f64>)> = branch
+                .modes
+                .iter()
+                .flatten()
+                .map(|m| (-m.damping_per_s, Some(m.frequency_hz)))
+                .filter(|p| p.0.is_finite() && p.1.is_some_and(f64::is_finite))
+                .collect();
+            let Some(panel) = panel_of(branch.info.family) else {
+                continue;
+            };
+            locus_x.extend(locus_points.iter().map(|p| p.0));
+            locus.series.push(make(locus_points));
+            freq.series
+                .push(make(branch.points(xs, |m| frequency_unit.value(m))));
+            per_rev
+                .series
+                .push(make(branch.points(xs, |m| m.frequency_per_rev)));
+            damp[panel]
+                .series
+                .push(make(branch.points(xs, |m| damping_unit.value(m))));
+            add_crossings(&mut damp[panel], inputs, &branch, case, line, along);
+        }
+        let controls: [(&str, TrimPick); 3] = [
+            ("theta_0", |t| t.collective_deg),
+            ("theta_1c", |t| t.cyclic_cos_deg),
+            ("theta_1s", |t| t.cyclic_sin_deg),
+        ];
+        for (k, (control, pick)) in controls.into_iter().enumerate() {
+            let v: Vec<(f64, Option<f64>)> = xs
+                .iter()
+                .zip(&ids)
+                .map(|(&x, id)| (x, id.and_then(|id| records[id].as_ref()?.trim().map(pick))))
+                .collect();
+            trim.series.push(
+                Series::new(series_name(control), ColourKey(k), v)
+                    .with_line(dash)
+                    .with_markers(),
+            );
+        }
+    }
+    if several_cases {
+        let dashes: Vec<(String, LineStyle)> = grid
+            .cases
+            .iter()
+            .enumerate()
+            .map(|(k, c)| (c.clone(), CASE_STYLES[k % CASE_STYLES.len()]))
+            .collect();
+        for chart in [&mut freq, &mut per_rev, &mut locus] {
+            chart.dash_legend.clone_from(&dashes);
+        }
+        damp[1].dash_legend.clone_from(&dashes);
+    }
+    if let Some((lo, hi)) = robust_range(locus_x.iter().copied().chain([0.0])) {
+        let pad = 0.05 * (hi - lo).max(1e-9);
+        locus.x_range = Some((lo - pad, hi + pad));
+    }
+    let stem = line_stem(grid, line, along);
+    let mut written = Vec::new();
+    let mut write = |file: String, chart: StackedChart, height: u32| -> Result<(), PlotError> {
+        let path = out_dir.join(file);
+        write_svg(
+            &path,
+            &render_stacked(&chart, &RenderOptions::new(1000, height))?,
+        )?;
+        written.push(path);
+        Ok(())
+    };
+    if inputs.charts.frequency_damping {
+        let [d0, d1] = damp;
+        write(
+            format!("{stem}.svg"),
+            StackedChart {
+                title: titled("Frequency and damping"),
+                panels: vec![freq, d0, d1],
+            },
+            1100,
+        )?;
+        let first = format_grid_value(xs, xs[0]);
+        let last = format_grid_value(xs, xs[xs.len() - 1]);
+        write(
+            format!("locus_{stem}.svg"),
+            StackedChart {
+                title: titled(&format!(
+                    "Root locus along {} {first} to {last}{}",
+                    grid.axes[along].name,
+                    axis_unit(grid, along)
+                )),
+                panels: vec![locus],
+            },
+            800,
+        )?;
+        write(
+            format!("per_rev_{stem}.svg"),
+            StackedChart {
+                title: titled("Frequency per rev"),
+                panels: vec![per_rev],
+            },
+            700,
+        )?;
+    }
+    if inputs.charts.trim {
+        write(
+            format!("trim_{stem}.svg"),
+            StackedChart {
+                title: titled("Trim controls"),
+                panels: vec![trim],
+            },
+            500,
+        )?;
+    }
+    Ok(written)
+}
+
+/// The summary's crossings of `branch` on this line, drawn in its colour with their values.
+fn add_crossings(
+    chart: &mut LineChart,
+    inputs: &ChartInputs<'_>,
+    branch: &Branch<'_>,
+    case: usize,
+    line: &[usize],
+    along: usize,
+) {
+    let grid = inputs.grid;
+    let case_name = &grid.cases[case];
+    let shown_case = (grid.cases.len() > 1).then_some(case_name.as_str());
+    for boundary in line_boundaries(
+        inputs.boundaries,
+        grid,
+        case_name,
+        &branch.label,
+        line,
+        along,
+    ) {
+        if !boundary.coordinate.is_finite() {
+            continue;
+        }
+        chart.crossings.push(Crossing {
+            x: boundary.coordinate,
+            label: crossing_label(grid, along, boundary, shown_case),
+            colour: branch.info.style.colour,
+        });
+    }
+}
+
+/// The map of the least damping of one case on one parameter slice.
+fn render_map(
+    out_dir: &Path,
+    inputs: &ChartInputs<'_>,
+    slice: &[usize],
+    case: usize,
+) -> Result<PathBuf, PlotError> {
+    let grid = inputs.grid;
+    let shape = grid.shape();
+    let unit: DampingUnit = inputs.charts.damping;
+    let case_name = &grid.cases[case];
+    let mut values = Vec::with_capacity(shape[0] * shape[1]);
+    let mut regions = Vec::with_capacity(shape[0] * shape[1]);
+    for iy in 0..shape[1] {
+        for ix in 0..shape[0] {
+            let mut idx = slice.to_vec();
+            idx[0] = ix;
+            idx[1] = iy;
+            let least = grid.id_of(case, &idx).and_then(|id| {
+                let rec = inputs.records[id].as_ref()?;
+                let (k, d) = least_damped(rec, unit)?;
+                let label = inputs
+                    .tracked
+                    .label(id, k)
+                    .map_or_else(|| rec.modes()[k].label.clone(), str::to_owned);
+                Some((d, label))
+            });
+            values.push(least.as_ref().map(|l| l.0));
+            regions.push(least.map(|l| l.1));
+        }
+    }
+    let extra = line_title(grid, slice, usize::MAX, &[0, 1]);
+    let title = if extra.is_empty() {
+        format!("Least damping and least-damped mode, {case_name}")
+    } else {
+        format!("Least damping and least-damped mode, {case_name}, {extra}")
+    };
+    let mut map = HeatMap::new(
+        title,
+        axis_label(grid, 0),
+        axis_label(grid, 1),
+        format!("least damping ({})", unit.unit()),
+        grid.axes[0].values.clone(),
+        grid.axes[1].values.clone(),
+        values,
+    );
+    map.regions = Some(regions);
+    let path = out_dir.join(map_file_name(grid, case_name, slice));
+    write_svg(
+        &path,
+        &render_heat_map(&map, &RenderOptions::new(1000, 700))?,
+    )?;
+    Ok(path)
 }

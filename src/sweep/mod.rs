@@ -11,6 +11,7 @@
 //! [`store::merge_shards`] joins their directories.
 
 pub mod boundaries;
+pub mod chart_data;
 pub mod charts;
 pub mod engine;
 pub mod evaluator;

@@ -631,8 +631,18 @@ impl App {
             None => track_sweep(grid, &self.records, &TrackingOptions::default())
                 .map_err(|e| e.to_string())?,
         };
-        crate::sweep::charts::render_sweep_charts(dir, grid, &self.records, &tracked)
-            .map_err(|e| e.to_string())
+        let boundaries = crate::sweep::boundaries::find_boundaries(grid, &self.records, &tracked);
+        crate::sweep::charts::render_sweep_charts(
+            dir,
+            &crate::sweep::charts::ChartInputs {
+                grid,
+                records: &self.records,
+                tracked: &tracked,
+                boundaries: &boundaries,
+                charts: &self.setup.spec().charts,
+            },
+        )
+        .map_err(|e| e.to_string())
     }
 }
 

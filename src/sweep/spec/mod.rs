@@ -22,6 +22,7 @@ mod trim;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use super::chart_data::{DampingUnit, FrequencyUnit};
 use super::grid::{Grid, GridPoint, Speed};
 use super::keypath;
 use crate::model::input::{InputError, InputIssue, Validator, from_toml_error, ranges};
@@ -38,8 +39,8 @@ pub struct CaseSpec {
     pub overrides: Vec<(String, toml::Value)>,
 }
 
-/// The `[charts]` table: which charts to draw.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+/// The `[charts]` table: which charts to draw, and in which units.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ChartsSpec {
     /// Axes to draw frequency, damping (and trim) against.
     pub vs: Vec<String>,
@@ -49,6 +50,35 @@ pub struct ChartsSpec {
     pub map: bool,
     /// Trim controls against the axes.
     pub trim: bool,
+    /// Damping in 1/s or as a damping ratio in percent.
+    #[serde(default)]
+    pub damping: DampingUnit,
+    /// Frequency in Hz or per rotor revolution.
+    #[serde(default)]
+    pub frequency: FrequencyUnit,
+}
+
+impl ChartsSpec {
+    /// The defaults for a grid: against every varied axis, all charts, the map when tilt and
+    /// speed both vary, damping in 1/s and frequency in Hz.
+    #[must_use]
+    pub fn for_grid(grid: &Grid) -> Self {
+        Self {
+            vs: grid
+                .axes
+                .iter()
+                .filter(|a| a.values.len() > 1)
+                .map(|a| a.name.clone())
+                .collect(),
+            frequency_damping: true,
+            map: grid.axes.len() > 1
+                && grid.axes[0].values.len() > 1
+                && grid.axes[1].values.len() > 1,
+            trim: true,
+            damping: DampingUnit::default(),
+            frequency: FrequencyUnit::default(),
+        }
+    }
 }
 
 /// The `[run]` table: defaults of the run.
@@ -428,11 +458,35 @@ fn parse_charts(v: &mut Validator, raw: &raw::RawCharts, grid: &Grid) -> ChartsS
             "a tilt x speed map needs more than one tilt and more than one speed",
         );
     }
+    let damping = match raw.damping.as_deref() {
+        None => DampingUnit::default(),
+        Some(key) => DampingUnit::from_key(key).unwrap_or_else(|| {
+            v.issue(
+                "charts.damping",
+                format!("{key:?}"),
+                "must be \"per_s\" (damping in 1/s) or \"ratio_percent\" (damping ratio in %)",
+            );
+            DampingUnit::default()
+        }),
+    };
+    let frequency = match raw.frequency.as_deref() {
+        None => FrequencyUnit::default(),
+        Some(key) => FrequencyUnit::from_key(key).unwrap_or_else(|| {
+            v.issue(
+                "charts.frequency",
+                format!("{key:?}"),
+                "must be \"hz\" (frequency in Hz) or \"per_rev\" (per rotor revolution)",
+            );
+            FrequencyUnit::default()
+        }),
+    };
     ChartsSpec {
         vs,
         frequency_damping: raw.frequency_damping.unwrap_or(true),
         map,
         trim: raw.trim.unwrap_or(true),
+        damping,
+        frequency,
     }
 }
 

@@ -77,6 +77,8 @@ pub(super) struct RawCharts {
     pub(super) frequency_damping: Option<bool>,
     pub(super) map: Option<bool>,
     pub(super) trim: Option<bool>,
+    pub(super) damping: Option<String>,
+    pub(super) frequency: Option<String>,
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -44,6 +44,16 @@ impl StoreIdentity {
 }
 
 impl StoreIdentity {
+    /// The `[charts]` choices stored with the inputs; the grid's defaults for results written
+    /// before they were stored.
+    #[must_use]
+    pub fn charts_spec(&self) -> crate::sweep::spec::ChartsSpec {
+        self.inputs
+            .get("charts")
+            .and_then(|c| serde_json::from_value(c.clone()).ok())
+            .unwrap_or_else(|| crate::sweep::spec::ChartsSpec::for_grid(&self.grid))
+    }
+
     /// The identity of the results of `spec` (or of one shard's).
     #[must_use]
     pub fn of_sweep(spec: &SweepSpec, shard: Option<Shard>) -> Self {

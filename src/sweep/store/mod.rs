@@ -801,6 +801,13 @@ pub fn finalize(
     Ok(summary)
 }
 
+/// Reads a results directory's `summary.json`, `None` when it is missing or unreadable.
+#[must_use]
+pub fn read_summary(dir: &Path) -> Option<Summary> {
+    let text = fs::read_to_string(dir.join(SUMMARY_FILE)).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
 /// Whether two paths name the same directory (compared after resolving links).
 fn same_dir(a: &Path, b: &Path) -> bool {
     match (fs::canonicalize(a), fs::canonicalize(b)) {
