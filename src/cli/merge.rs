@@ -3,6 +3,7 @@
 use super::error::CliError;
 use crate::stability::tracking::TrackingOptions;
 use crate::sweep::charts::{ChartInputs, render_sweep_charts};
+use crate::sweep::report::write_report;
 use crate::sweep::store::{StoreError, finalize, merge_shards};
 use crate::sweep::tracked::track_sweep;
 use std::path::PathBuf;
@@ -41,7 +42,7 @@ pub fn exec(args: &MergeArgs) -> Result<(), CliError> {
     let tracked = track_sweep(&identity.grid, &records, &TrackingOptions::default())
         .map_err(CliError::analysis)?;
     let charts = identity.charts_spec();
-    render_sweep_charts(
+    let chart_files = render_sweep_charts(
         &out.join("charts"),
         &ChartInputs {
             grid: &identity.grid,
@@ -52,6 +53,8 @@ pub fn exec(args: &MergeArgs) -> Result<(), CliError> {
         },
     )
     .map_err(CliError::analysis)?;
+    let summary_json = serde_json::to_value(&summary).map_err(CliError::analysis)?;
+    write_report(out, &summary_json, &chart_files).map_err(CliError::analysis)?;
     println!(
         "merged {} of {} points into {} ({} missing, {} duplicated)",
         report.found,

@@ -4,6 +4,7 @@ use super::error::CliError;
 use crate::stability::tracking::TrackingOptions;
 use crate::sweep::boundaries::find_boundaries;
 use crate::sweep::charts::{ChartInputs, render_sweep_charts};
+use crate::sweep::report::write_report;
 use crate::sweep::store::{POINTS_FILE, StoreError, load_results_counted, read_summary};
 use crate::sweep::tracked::track_sweep;
 use std::path::{Path, PathBuf};
@@ -52,9 +53,10 @@ pub fn exec(args: &PlotArgs) -> Result<(), CliError> {
     let out = to.map_or_else(|| dir.join("charts"), Path::to_path_buf);
     // The summary's boundaries (refined where the run refined them); found again from the
     // records when the directory has no readable summary.
-    let boundaries = read_summary(dir).map_or_else(
+    let summary = read_summary(dir);
+    let boundaries = summary.as_ref().map_or_else(
         || find_boundaries(&identity.grid, &records, &tracked),
-        |s| s.boundaries,
+        |s| s.boundaries.clone(),
     );
     let spec = identity.charts_spec();
     let charts = render_sweep_charts(
@@ -69,5 +71,18 @@ pub fn exec(args: &PlotArgs) -> Result<(), CliError> {
     )
     .map_err(CliError::analysis)?;
     println!("{} charts in {}", charts.len(), out.display());
+    // The report beside the results, from the summary (or, without one, the identity alone).
+    let summary_json = match &summary {
+        Some(s) => serde_json::to_value(s).map_err(CliError::analysis)?,
+        None => serde_json::json!({
+            "sweep_hash": identity.sweep_hash,
+            "crate_version": env!("CARGO_PKG_VERSION"),
+            "results_version": identity.crate_version,
+            "inputs": identity.inputs,
+            "boundaries": boundaries,
+        }),
+    };
+    let report = write_report(dir, &summary_json, &charts).map_err(CliError::analysis)?;
+    println!("report: {}", report.display());
     Ok(())
 }

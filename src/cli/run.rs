@@ -10,6 +10,7 @@ use crate::sweep::evaluator::ModelEvaluator;
 use crate::sweep::grid::Shard;
 use crate::sweep::record::PointRecord;
 use crate::sweep::refine::refine_boundaries;
+use crate::sweep::report::write_report;
 use crate::sweep::spec::SweepSpec;
 use crate::sweep::store::{
     Durability, POINTS_FILE, ResultsStore, RunInfo, SUMMARY_FILE, StoreError, StoreIdentity,
@@ -218,6 +219,9 @@ pub fn exec(args: &RunArgs) -> Result<(), CliError> {
         },
     )
     .map_err(CliError::analysis)?;
+    let summary_json = serde_json::to_value(&summary).map_err(CliError::analysis)?;
+    let report = write_report(&out_dir, &summary_json, &charts).map_err(CliError::analysis)?;
+    eprintln!("report: {}", report.display());
     eprintln!(
         "done: {} evaluated, {} failed, {} resumed in {:.1} s on {} threads; {} stability boundaries; {} charts in {}",
         result.evaluated,

@@ -20,6 +20,7 @@ pub mod hash;
 pub mod keypath;
 pub mod record;
 pub mod refine;
+pub mod report;
 pub mod spec;
 pub mod store;
 pub mod thrust_schedule;

@@ -6,6 +6,7 @@
 mod support;
 
 mod boundaries;
+mod charts;
 mod engine;
 mod files;
 mod refine;

@@ -1,0 +1,422 @@
+//! `report.html`: one self-contained page per results directory, for a reviewer. It shows the
+//! inputs, the point counts, failures with their reasons, the stability boundaries (refined
+//! values marked), what tracking reports, the timings, every chart inline and links to the
+//! data files. Charts are embedded as `data:` images and the page loads nothing from the
+//! network and runs no script, so it opens from disk, also when copied elsewhere on its own.
+//!
+//! The page is written from `summary.json`'s value, so fields the summary gains later (per-branch
+//! tracking quality, say) appear without a change here: tracking entries are shown field by
+//! field.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+use super::store::{IDENTITY_FILE, MODES_FILE, POINTS_FILE, SUMMARY_FILE, write_atomic};
+
+/// The report's file name inside a results directory.
+pub const REPORT_FILE: &str = "report.html";
+
+/// Most failures listed one by one (the rest are counted).
+const MAX_FAILURE_ROWS: usize = 500;
+
+/// Text with `&`, `<`, `>`, `"` and `'` escaped for HTML.
+#[must_use]
+pub fn escape_html(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// Standard base64 (RFC 4648, with padding) of `bytes`.
+#[must_use]
+pub fn base64(bytes: &[u8]) -> String {
+    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for chunk in bytes.chunks(3) {
+        let b = [
+            chunk[0],
+            chunk.get(1).copied().unwrap_or(0),
+            chunk.get(2).copied().unwrap_or(0),
+        ];
+        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
+        for k in 0..4 {
+            if k <= chunk.len() {
+                out.push(ALPHABET[((n >> (18 - 6 * k)) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
+}
+
+/// A JSON scalar as a table cell shows it (numbers with up to 6 significant digits).
+fn cell(value: &Value) -> String {
+    match value {
+        Value::Null => "-".to_owned(),
+        Value::Bool(b) => b.to_string(),
+        Value::Number(n) => n.as_f64().map_or_else(|| n.to_string(), short_number),
+        Value::String(s) => s.clone(),
+        Value::Array(items) if items.iter().all(|v| !v.is_object() && !v.is_array()) => {
+            items.iter().map(cell).collect::<Vec<_>>().join(", ")
+        }
+        Value::Array(items) => format!("{} entries", items.len()),
+        Value::Object(map) => map
+            .iter()
+            .map(|(k, v)| format!("{k} = {}", cell(v)))
+            .collect::<Vec<_>>()
+            .join(", "),
+    }
+}
+
+fn short_number(x: f64) -> String {
+    if x.fract() == 0.0 && x.abs() < 1e15 {
+        format!("{x:.0}")
+    } else {
+        crate::plot::numbers::format_significant(x, 6)
+    }
+}
+
+fn table(out: &mut String, header: &[&str], rows: &[Vec<String>]) {
+    out.push_str("<table><thead><tr>");
+    for h in header {
+        let _ = write!(out, "<th>{}</th>", escape_html(h));
+    }
+    out.push_str("</tr></thead><tbody>");
+    for row in rows {
+        out.push_str("<tr>");
+        for c in row {
+            let _ = write!(out, "<td>{}</td>", escape_html(c));
+        }
+        out.push_str("</tr>");
+    }
+    out.push_str("</tbody></table>\n");
+}
+
+/// A link target for `path` from `dir`: relative when inside it, else the absolute path.
+fn link_from(dir: &Path, path: &Path) -> String {
+    path.strip_prefix(dir)
+        .map_or_else(|_| path.display().to_string(), |p| p.display().to_string())
+}
+
+/// Writes `report.html` into `dir` from the summary's JSON and the chart files, and returns
+/// its path.
+pub fn write_report(
+    dir: &Path,
+    summary: &Value,
+    charts: &[PathBuf],
+) -> Result<PathBuf, super::store::StoreError> {
+    let html = render_report(dir, summary, charts);
+    let path = dir.join(REPORT_FILE);
+    write_atomic(&path, html.as_bytes())?;
+    Ok(path)
+}
+
+/// The report page's HTML (see the module documentation).
+#[must_use]
+pub fn render_report(dir: &Path, summary: &Value, charts: &[PathBuf]) -> String {
+    let inputs = &summary["inputs"];
+    let sweep_file = inputs["sweep_file"].as_str().unwrap_or("sweep");
+    let mut out = String::new();
+    let _ = write!(
+        out,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\
+         <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\
+         <title>tiltsweep report: {}</title><style>{STYLE}</style></head><body>\n",
+        escape_html(sweep_file)
+    );
+    let _ = writeln!(
+        out,
+        "<h1>Stability study <code>{}</code></h1><p>sweep hash <code>{}</code>, written by \
+         tiltsweep {} (results started by {})</p>",
+        escape_html(sweep_file),
+        escape_html(summary["sweep_hash"].as_str().unwrap_or("?")),
+        escape_html(summary["crate_version"].as_str().unwrap_or("?")),
+        escape_html(summary["results_version"].as_str().unwrap_or("?")),
+    );
+    out.push_str(
+        "<nav><a href=\"#inputs\">inputs</a> · <a href=\"#counts\">counts</a> · \
+         <a href=\"#failures\">failures</a> · <a href=\"#boundaries\">boundaries</a> · \
+         <a href=\"#tracking\">tracking</a> · <a href=\"#timings\">timings</a> · \
+         <a href=\"#charts\">charts</a> · <a href=\"#files\">data files</a></nav>\n",
+    );
+
+    // Inputs.
+    out.push_str("<h2 id=\"inputs\">Inputs</h2>\n");
+    let mut rows = vec![
+        vec!["sweep file".to_owned(), sweep_file.to_owned()],
+        vec!["aircraft".to_owned(), {
+            let a = cell(&inputs["aircraft_file"]);
+            if a == "-" {
+                "inline [aircraft]".to_owned()
+            } else {
+                a
+            }
+        }],
+    ];
+    if let Some(map) = inputs["overrides"].as_object() {
+        for (k, v) in map {
+            rows.push(vec![format!("override {k}"), cell(v)]);
+        }
+    }
+    if let Some(axes) = inputs["grid"]["axes"].as_array() {
+        for axis in axes {
+            let values = axis["values"].as_array().map_or(0, Vec::len);
+            rows.push(vec![
+                format!("axis {}", cell(&axis["name"])),
+                format!("{values} values: {}", cell(&axis["values"])),
+            ]);
+        }
+    }
+    if let Some(cases) = inputs["cases"].as_array() {
+        for case in cases {
+            rows.push(vec![
+                format!("case {}", cell(&case["name"])),
+                match cell(&case["overrides"]) {
+                    s if s.is_empty() => "no overrides".to_owned(),
+                    s => s,
+                },
+            ]);
+        }
+    }
+    rows.push(vec!["trim".to_owned(), cell(&inputs["trim"])]);
+    rows.push(vec!["charts".to_owned(), cell(&inputs["charts"])]);
+    rows.push(vec!["run".to_owned(), cell(&inputs["run"])]);
+    table(&mut out, &["input", "value"], &rows);
+
+    // Counts.
+    out.push_str("<h2 id=\"counts\">Points</h2>\n");
+    let counts = &summary["counts"];
+    table(
+        &mut out,
+        &["points", "ok", "failed", "missing"],
+        &[["points", "ok", "failed", "missing"]
+            .iter()
+            .map(|k| cell(&counts[*k]))
+            .collect()],
+    );
+
+    // Failures.
+    out.push_str("<h2 id=\"failures\">Failures</h2>\n");
+    let failures = summary["failures"].as_array().cloned().unwrap_or_default();
+    if failures.is_empty() {
+        out.push_str("<p>No point failed.</p>\n");
+    } else {
+        let rows: Vec<Vec<String>> = failures
+            .iter()
+            .take(MAX_FAILURE_ROWS)
+            .map(|f| {
+                vec![
+                    cell(&f["case"]),
+                    cell(&f["coords"]),
+                    cell(&f["stage"]),
+                    cell(&f["reason"]),
+                ]
+            })
+            .collect();
+        table(&mut out, &["case", "point", "stage", "reason"], &rows);
+        if failures.len() > MAX_FAILURE_ROWS {
+            let _ = writeln!(
+                out,
+                "<p>... and {} more (all in summary.json).</p>",
+                failures.len() - MAX_FAILURE_ROWS
+            );
+        }
+    }
+
+    // Boundaries.
+    out.push_str("<h2 id=\"boundaries\">Stability boundaries</h2>\n");
+    let boundaries = summary["boundaries"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default();
+    if boundaries.is_empty() {
+        out.push_str("<p>No damping crosses zero on the grid.</p>\n");
+    } else {
+        let rows: Vec<Vec<String>> = boundaries
+            .iter()
+            .map(|b| {
+                vec![
+                    cell(&b["case"]),
+                    cell(&b["mode"]),
+                    cell(&b["axis"]),
+                    cell(&b["line"]),
+                    cell(&b["coordinate"]),
+                    if b["refined"].as_bool() == Some(true) {
+                        "refined (bisection)".to_owned()
+                    } else {
+                        "interpolated on the grid".to_owned()
+                    },
+                    cell(&b["direction"]).replace('_', " "),
+                    cell(&b["damping_per_s"]),
+                ]
+            })
+            .collect();
+        table(
+            &mut out,
+            &[
+                "case",
+                "mode",
+                "along",
+                "line",
+                "zero damping at",
+                "value",
+                "direction",
+                "damping at the bracket (1/s)",
+            ],
+            &rows,
+        );
+    }
+
+    // Tracking.
+    out.push_str("<h2 id=\"tracking\">Mode tracking</h2>\n");
+    match summary["tracking"].as_array() {
+        Some(cases) if !cases.is_empty() => {
+            for case in cases {
+                let _ = writeln!(out, "<h3>{}</h3>", escape_html(&cell(&case["case"])));
+                let mut rows = Vec::new();
+                if let Some(map) = case.as_object() {
+                    for (key, value) in map {
+                        if key == "case" {
+                            continue;
+                        }
+                        let shown = match value {
+                            Value::Array(items) => {
+                                let mut text = format!("{}", items.len());
+                                if let Some(first) = items.first() {
+                                    let _ = write!(text, " (first: {})", cell(first));
+                                }
+                                text
+                            }
+                            other => cell(other),
+                        };
+                        rows.push(vec![key.replace('_', " "), shown]);
+                    }
+                }
+                table(&mut out, &["quantity", "value"], &rows);
+            }
+        }
+        _ => out.push_str("<p>The summary has no tracking report.</p>\n"),
+    }
+
+    // Timings.
+    out.push_str("<h2 id=\"timings\">Timings</h2>\n");
+    if let Some(map) = summary["timings"].as_object() {
+        let rows: Vec<Vec<String>> = map
+            .iter()
+            .map(|(stage, t)| {
+                vec![
+                    stage.clone(),
+                    cell(&t["total_s"]),
+                    cell(&t["mean_s"]),
+                    cell(&t["points"]),
+                ]
+            })
+            .collect();
+        table(
+            &mut out,
+            &["stage", "total (s)", "mean per point (s)", "points"],
+            &rows,
+        );
+    }
+    if let Some(run) = summary["run"].as_object() {
+        let rows: Vec<Vec<String>> = run
+            .iter()
+            .filter(|(k, _)| k.as_str() != "worker_busy_s")
+            .map(|(k, v)| vec![k.replace('_', " "), cell(v)])
+            .collect();
+        out.push_str("<h3>Last run</h3>\n");
+        table(&mut out, &["quantity", "value"], &rows);
+    }
+
+    // Charts.
+    let _ = writeln!(out, "<h2 id=\"charts\">Charts ({})</h2>", charts.len());
+    for chart in charts {
+        let name = chart
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().to_string());
+        let Ok(bytes) = std::fs::read(chart) else {
+            let _ = writeln!(
+                out,
+                "<p class=\"missing\">{} could not be read.</p>",
+                escape_html(&name)
+            );
+            continue;
+        };
+        let _ = writeln!(
+            out,
+            "<figure><img alt=\"{alt}\" src=\"data:image/svg+xml;base64,{data}\">\
+             <figcaption><a href=\"{href}\">{alt}</a></figcaption></figure>",
+            alt = escape_html(&name),
+            data = base64(&bytes),
+            href = escape_html(&link_from(dir, chart)),
+        );
+    }
+
+    // Data files.
+    out.push_str("<h2 id=\"files\">Data files</h2>\n<ul>\n");
+    for (file, what) in [
+        (
+            POINTS_FILE,
+            "one record per point (inputs, trim, modes, timings)",
+        ),
+        (MODES_FILE, "one row per point and mode, tracked names"),
+        (
+            SUMMARY_FILE,
+            "counts, failures, boundaries, tracking, timings",
+        ),
+        (IDENTITY_FILE, "the sweep's identity and resolved inputs"),
+    ] {
+        let _ = writeln!(
+            out,
+            "<li><a href=\"{file}\">{file}</a>: {}</li>",
+            escape_html(what)
+        );
+    }
+    out.push_str("</ul>\n</body></html>\n");
+    out
+}
+
+const STYLE: &str = "body{font-family:sans-serif;margin:1.5em auto;max-width:1100px;\
+padding:0 1em;color:#1a1a1a;background:#fff}h1{font-size:1.5em}h2{border-bottom:1px solid #ccc;\
+margin-top:1.6em}table{border-collapse:collapse;margin:0.5em 0;font-size:0.9em}\
+th,td{border:1px solid #ccc;padding:0.25em 0.6em;text-align:left;vertical-align:top}\
+th{background:#f2f2f2}figure{margin:1em 0}figure img{max-width:100%;height:auto;\
+border:1px solid #ddd}code{background:#f4f4f4;padding:0 0.2em}nav{margin:0.5em 0}\
+.missing{color:#b00}";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn base64_matches_rfc_4648_vectors() {
+        for (plain, encoded) in [
+            ("", ""),
+            ("f", "Zg=="),
+            ("fo", "Zm8="),
+            ("foo", "Zm9v"),
+            ("foob", "Zm9vYg=="),
+            ("fooba", "Zm9vYmE="),
+            ("foobar", "Zm9vYmFy"),
+        ] {
+            assert_eq!(base64(plain.as_bytes()), encoded);
+        }
+    }
+
+    #[test]
+    fn html_is_escaped() {
+        assert_eq!(escape_html("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");
+    }
+}
