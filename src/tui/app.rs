@@ -6,12 +6,13 @@ use super::setup::{Field, Setup};
 use super::worker::{Generational, RunRequest, WorkerEvent};
 use crate::stability::row_major::multi_index;
 use crate::stability::tracking::TrackingOptions;
+use crate::sweep::chart_data::ModeStyles;
 use crate::sweep::engine::Progress;
 use crate::sweep::record::PointRecord;
 use crate::sweep::store::sweep_hash;
 use crate::sweep::tracked::{TrackedSweep, track_sweep};
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
-use std::collections::{BTreeMap, HashMap};
+use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -205,8 +206,9 @@ pub struct App {
     pub help: bool,
     /// The latest notice.
     pub notice: Option<Notice>,
-    /// Colour index of every mode label seen (stable for the session).
-    pub colours: BTreeMap<String, usize>,
+    /// The branches seen and how each is drawn (the same assignment as the SVG charts once the
+    /// run is tracked).
+    pub styles: ModeStyles,
     /// Default export directory.
     pub export_dir: String,
 }
@@ -231,7 +233,7 @@ impl App {
             prompt: None,
             help: false,
             notice: None,
-            colours: BTreeMap::new(),
+            styles: ModeStyles::new(),
             export_dir: "tiltsweep-charts".into(),
         }
     }
@@ -318,14 +320,17 @@ impl App {
             .min(self.parameter_combinations().saturating_sub(1));
     }
 
+    /// Adds a point's modes to the branches (point-local names until the run is tracked).
     fn assign_colours(&mut self, id: usize) {
-        let labels: Vec<String> = (0..self.records[id].as_ref().map_or(0, |r| r.modes().len()))
-            .filter_map(|m| self.mode_label(id, m).map(str::to_string))
-            .collect();
-        for label in labels {
-            let next = self.colours.len();
-            self.colours.entry(label).or_insert(next);
-        }
+        let Some(record) = self.records.get(id).and_then(Option::as_ref) else {
+            return;
+        };
+        let mut styles = std::mem::take(&mut self.styles);
+        styles.add_point(id, record, &|id, k| {
+            self.mode_label(id, k).map(str::to_owned)
+        });
+        styles.assign();
+        self.styles = styles;
     }
 
     fn retrack(&mut self) {
@@ -335,9 +340,16 @@ impl App {
             &TrackingOptions::default(),
         )
         .ok();
-        for id in 0..self.records.len() {
-            self.assign_colours(id);
-        }
+        self.styles = ModeStyles::of_records(&self.records, &|id, k| {
+            self.mode_label(id, k).map(str::to_owned)
+        });
+    }
+
+    /// The branch of the mode selected in the mode table, at the cursor's point.
+    #[must_use]
+    pub fn selected_branch(&self) -> Option<&str> {
+        let id = self.cursor_id()?;
+        self.mode_label(id, self.mode_row)
     }
 
     /// Starts a new generation after the study changed: results in flight become stale.

@@ -6,13 +6,16 @@
 
 use super::app::{App, ChartAxis, Notice, Pane, PromptKind, RunState};
 use super::setup::{Field, format_number};
+use crate::plot::numbers::robust_range;
+use crate::sweep::chart_data::{ModeGroup, branches_along, least_damped, line_ids};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{
-    Axis, Block, Borders, Cell, Chart, Clear, Dataset, GraphType, Paragraph, Row, Table, Wrap,
+    Axis, Block, Borders, Cell, Chart, Clear, Dataset, GraphType, LegendPosition, Paragraph, Row,
+    Table, Wrap,
 };
 use std::fmt::Write as _;
 
@@ -21,19 +24,15 @@ pub const MIN_WIDTH: u16 = 80;
 /// The smallest terminal height.
 pub const MIN_HEIGHT: u16 = 24;
 
-/// Mode colours, by the label's colour index (readable on dark and light backgrounds).
-const PALETTE: [Color; 10] = [
-    Color::Rgb(31, 119, 180),
-    Color::Rgb(255, 127, 14),
-    Color::Rgb(44, 160, 44),
-    Color::Rgb(214, 39, 40),
-    Color::Rgb(148, 103, 189),
-    Color::Rgb(140, 86, 75),
-    Color::Rgb(227, 119, 194),
-    Color::Rgb(127, 127, 127),
-    Color::Rgb(188, 189, 34),
-    Color::Rgb(23, 190, 207),
-];
+/// The terminal colour of a branch: the SVG charts' palette colour of its style, so one mode
+/// has one colour in the terminal and in the exported charts.
+fn branch_colour(app: &App, label: &str) -> Color {
+    let rgb = app
+        .styles
+        .get(label)
+        .map_or(crate::plot::PALETTE[0], |b| b.style.colour.colour());
+    Color::Rgb(rgb.0, rgb.1, rgb.2)
+}
 
 /// The key help.
 pub const KEYS: [(&str, &str); 18] = [
@@ -58,7 +57,7 @@ pub const KEYS: [(&str, &str); 18] = [
     ("axes", "tilt 0 = helicopter, 90 = airplane mode"),
     ("ranges", "start:stop:step or a comma list"),
     ("cases", "names; an inflow model name makes a case"),
-    ("map", "least damping (1/s): red unstable, green stable"),
+    ("map", "least damping: green █ stable, red ▒ unstable"),
     ("map marks", "[] cursor, . pending, x failed"),
     ("threads", "a number or auto (one per core)"),
 ];
@@ -144,61 +143,61 @@ fn setup_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
     frame.render_widget(table, area);
 }
 
-/// One chart's series: (label, colour index, points).
-type Series = (String, usize, Vec<(f64, f64)>);
+/// One chart's series: (label, colour, points).
+type Series = (String, Color, Vec<(f64, f64)>);
 
-/// Frequency and damping series along the cursor's grid line.
+/// Frequency and damping series along the cursor's grid line, from the chart-data layer the
+/// SVG charts use (the same branches, names, round-off filter and units); the branch selected
+/// in the mode table comes last, so it is drawn on top.
 fn line_series(app: &App) -> (Vec<Series>, Vec<Series>) {
-    let grid = &app.setup.spec().grid;
+    let spec = app.setup.spec();
+    let grid = &spec.grid;
     let along = app.axis.index();
     let Some(axis) = grid.axes.get(along) else {
         return (Vec::new(), Vec::new());
     };
-    let mut index = app.cursor_index();
+    let ids = line_ids(grid, app.cursor.case, &app.cursor_index(), along);
+    let label_of = |id: usize, k: usize| app.mode_label(id, k).map(str::to_owned);
     let mut frequency: Vec<Series> = Vec::new();
     let mut damping: Vec<Series> = Vec::new();
-    for (position, x) in axis.values.iter().enumerate() {
-        index[along] = position;
-        let Some(id) = grid.id_of(app.cursor.case, &index) else {
-            continue;
+    let mut branches = branches_along(&app.records, &ids, &app.styles, &label_of);
+    // Inflow branches (damping of tens to hundreds per second) are left out, as in the SVG
+    // charts; they stay in the mode table.
+    branches.retain(|b| b.info.group() != ModeGroup::Inflow);
+    let selected = app.selected_branch();
+    branches.sort_by_key(|b| Some(b.label.as_str()) == selected);
+    for branch in &branches {
+        let colour = branch_colour(app, &branch.label);
+        let pick = |value: &dyn Fn(&crate::sweep::record::ModeReport) -> f64| -> Vec<(f64, f64)> {
+            branch
+                .points(&axis.values, value)
+                .into_iter()
+                .filter_map(|(x, y)| Some((x, y?)))
+                .collect()
         };
-        let Some(record) = app.records.get(id).and_then(Option::as_ref) else {
-            continue;
-        };
-        for (m, mode) in record.modes().iter().enumerate() {
-            // Inflow-dominated modes (damping of tens to hundreds per second) are left out, as
-            // in the SVG charts; they stay in the mode table.
-            if mode.label.starts_with("inflow") {
-                continue;
-            }
-            let label = app.mode_label(id, m).unwrap_or(&mode.label);
-            let colour = app.colours.get(label).copied().unwrap_or(0);
-            for (list, y) in [
-                (&mut frequency, mode.frequency_hz),
-                (&mut damping, mode.damping_per_s),
-            ] {
-                if !y.is_finite() {
-                    continue;
-                }
-                match list.iter_mut().find(|s| s.0 == label) {
-                    Some(series) => series.2.push((*x, y)),
-                    None => list.push((label.to_string(), colour, vec![(*x, y)])),
-                }
-            }
-        }
+        frequency.push((
+            branch.label.clone(),
+            colour,
+            pick(&|m| spec.charts.frequency.value(m)),
+        ));
+        damping.push((
+            branch.label.clone(),
+            colour,
+            pick(&|m| spec.charts.damping.value(m)),
+        ));
     }
     (frequency, damping)
 }
 
+/// The y bounds of a chart: the bulk of the values (outliers beyond the edge, as in the SVG
+/// charts), with zero when asked.
 fn bounds(series: &[Series], include_zero: bool) -> [f64; 2] {
-    let mut lo = f64::INFINITY;
-    let mut hi = f64::NEG_INFINITY;
-    for (_, _, points) in series {
-        for (_, y) in points {
-            lo = lo.min(*y);
-            hi = hi.max(*y);
-        }
-    }
+    let (mut lo, mut hi) = robust_range(
+        series
+            .iter()
+            .flat_map(|(_, _, points)| points.iter().map(|p| p.1)),
+    )
+    .unwrap_or((f64::INFINITY, f64::NEG_INFINITY));
     if include_zero {
         lo = lo.min(0.0);
         hi = hi.max(0.0);
@@ -218,8 +217,10 @@ fn line_chart<'a>(
     x_bounds: [f64; 2],
     x_title: &'a str,
     focused: bool,
+    highlight: Option<&str>,
 ) -> Chart<'a> {
     let y_bounds = bounds(series, !zero_line.is_empty());
+    let highlight = highlight.filter(|h| series.iter().any(|s| s.0 == *h));
     let mut datasets: Vec<Dataset<'a>> = Vec::new();
     if !zero_line.is_empty() {
         datasets.push(
@@ -231,12 +232,24 @@ fn line_chart<'a>(
         );
     }
     for (label, colour, points) in series {
+        // The selected branch stands out: bold, named first in the legend with a marker;
+        // the others are dimmed while one is selected.
+        let style = match highlight {
+            Some(h) if h == label => Style::default().fg(*colour).add_modifier(Modifier::BOLD),
+            Some(_) => Style::default().fg(*colour).add_modifier(Modifier::DIM),
+            None => Style::default().fg(*colour),
+        };
+        let name = if highlight == Some(label.as_str()) {
+            format!("> {label}")
+        } else {
+            label.clone()
+        };
         datasets.push(
             Dataset::default()
-                .name(label.as_str())
+                .name(name)
                 .marker(Marker::Braille)
                 .graph_type(GraphType::Line)
-                .style(Style::default().fg(PALETTE[colour % PALETTE.len()]))
+                .style(style)
                 .data(points),
         );
     }
@@ -255,7 +268,8 @@ fn line_chart<'a>(
                 .bounds(y_bounds)
                 .labels([label(y_bounds[0]), label(y_bounds[1])]),
         )
-        .hidden_legend_constraints((Constraint::Percentage(40), Constraint::Percentage(60)))
+        .legend_position(Some(LegendPosition::TopRight))
+        .hidden_legend_constraints((Constraint::Percentage(45), Constraint::Percentage(90)))
 }
 
 fn charts_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
@@ -298,41 +312,44 @@ fn charts_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
     let [f_area, d_area] =
         Layout::vertical([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(area);
     let x_title = axis.name.as_str();
+    let units = &spec.charts;
+    let highlight = app.selected_branch();
+    let selected = highlight.map_or_else(String::new, |h| format!(", selected {h}"));
     frame.render_widget(
         line_chart(
-            format!(" Frequency (Hz) vs {x_title}, {case}, {fixed} "),
-            "Hz",
+            format!(
+                " {} vs {x_title}, {case}, {fixed}{selected} ",
+                units.frequency.axis_label()
+            ),
+            units.frequency.unit(),
             &frequency,
             &[],
             x_bounds,
             x_title,
             focused,
+            highlight,
         ),
         f_area,
     );
     frame.render_widget(
         line_chart(
-            format!(" Damping (1/s) vs {x_title} "),
-            "1/s",
+            format!(" {} vs {x_title} ", units.damping.axis_label()),
+            units.damping.unit(),
             &damping,
             &zero,
             x_bounds,
             x_title,
             focused,
+            highlight,
         ),
         d_area,
     );
 }
 
-/// The least damping (1/s) of a point's modes.
+/// The least damping of a point's charted modes, in the charts' unit.
 fn least_damping(app: &App, id: usize) -> Option<f64> {
     let record = app.records.get(id)?.as_ref()?;
-    record
-        .modes()
-        .iter()
-        .map(|m| m.damping_per_s)
-        .filter(|d| d.is_finite())
-        .reduce(f64::min)
+    least_damped(record, app.setup.spec().charts.damping).map(|(_, d)| d)
 }
 
 fn damping_colour(d: f64, scale: f64) -> Color {
@@ -351,7 +368,13 @@ fn map_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
     let shape = grid.shape();
     let (n_tilt, n_speed) = (shape[0], shape.get(1).copied().unwrap_or(1));
     let case = grid.cases.get(app.cursor.case).map_or("", String::as_str);
-    let block = focused_block(format!(" Least damping (1/s), {case} "), focused);
+    let block = focused_block(
+        format!(
+            " Least damping ({}), {case}: █ stable ▒ unstable ",
+            app.setup.spec().charts.damping.unit()
+        ),
+        focused,
+    );
     let inner = block.inner(area);
     frame.render_widget(block, area);
     if inner.width < 4 || inner.height < 3 || n_tilt == 0 || n_speed == 0 {
@@ -410,6 +433,10 @@ fn map_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
             let at_cursor = t == app.cursor.tilt && s == app.cursor.speed;
             let k = s * n_tilt + t;
             let (text, style) = match values[k] {
+                // Stable and unstable differ in glyph as well as colour.
+                Some(d) if d < 0.0 => {
+                    ("▒", Style::default().fg(damping_colour(d, scale.max(1e-9))))
+                }
                 Some(d) => ("█", Style::default().fg(damping_colour(d, scale.max(1e-9)))),
                 None if failed[k] => ("x", Style::default().fg(Color::Magenta)),
                 None => ("·", Style::default().fg(Color::DarkGray)),
@@ -442,9 +469,10 @@ fn map_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
         let tilt = tilt.get(app.cursor.tilt).copied().unwrap_or(0.0);
         match least_damping(app, id) {
             Some(d) => format!(
-                "cursor: tilt {} deg, least damping {:.3} 1/s",
+                "cursor: tilt {} deg, least damping {:.3} {}",
                 format_number(tilt),
-                d
+                d,
+                app.setup.spec().charts.damping.unit()
             ),
             None => format!("cursor: tilt {} deg, not computed", format_number(tilt)),
         }
@@ -511,7 +539,7 @@ fn modes_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
         .enumerate()
         .map(|(m, mode)| {
             let label = app.mode_label(id, m).unwrap_or(&mode.label).to_string();
-            let colour = PALETTE[app.colours.get(&label).copied().unwrap_or(0) % PALETTE.len()];
+            let colour = branch_colour(app, &label);
             let dominant = mode
                 .dominant_states
                 .iter()

@@ -12,6 +12,7 @@ mod commands;
 mod contract;
 mod convert;
 mod modes_overrides;
+mod report_browser;
 mod reproducible;
 mod run_kill_resume;
 mod slurm_cluster;
