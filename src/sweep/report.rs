@@ -82,9 +82,13 @@ fn cell(value: &Value) -> String {
 
 fn short_number(x: f64) -> String {
     if x.fract() == 0.0 && x.abs() < 1e15 {
-        format!("{x:.0}")
+        return format!("{x:.0}");
+    }
+    let text = crate::plot::numbers::format_significant(x, 6);
+    if text.contains('.') && !text.contains('e') {
+        text.trim_end_matches('0').trim_end_matches('.').to_owned()
     } else {
-        crate::plot::numbers::format_significant(x, 6)
+        text
     }
 }
 
@@ -292,7 +296,9 @@ pub fn render_report(dir: &Path, summary: &Value, charts: &[PathBuf]) -> String 
                             continue;
                         }
                         let shown = match value {
-                            Value::Array(items) => {
+                            Value::Array(items)
+                                if items.iter().any(|v| v.is_object() || v.is_array()) =>
+                            {
                                 let mut text = format!("{}", items.len());
                                 if let Some(first) = items.first() {
                                     let _ = write!(text, " (first: {})", cell(first));

@@ -14,8 +14,7 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{
-    Axis, Block, Borders, Cell, Chart, Clear, Dataset, GraphType, LegendPosition, Paragraph, Row,
-    Table, Wrap,
+    Axis, Block, Borders, Cell, Chart, Clear, Dataset, GraphType, Paragraph, Row, Table, Wrap,
 };
 use std::fmt::Write as _;
 
@@ -268,8 +267,7 @@ fn line_chart<'a>(
                 .bounds(y_bounds)
                 .labels([label(y_bounds[0]), label(y_bounds[1])]),
         )
-        .legend_position(Some(LegendPosition::TopRight))
-        .hidden_legend_constraints((Constraint::Percentage(45), Constraint::Percentage(90)))
+        .legend_position(None)
 }
 
 fn charts_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
@@ -309,11 +307,16 @@ fn charts_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
     };
     let case = grid.cases.get(app.cursor.case).map_or("", String::as_str);
     let zero = [(x_bounds[0], 0.0), (x_bounds[1], 0.0)];
+    let [plots_area, legend_area] =
+        Layout::horizontal([Constraint::Min(30), Constraint::Length(20)]).areas(area);
     let [f_area, d_area] =
-        Layout::vertical([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(area);
+        Layout::vertical([Constraint::Percentage(50), Constraint::Percentage(50)])
+            .areas(plots_area);
     let x_title = axis.name.as_str();
     let units = &spec.charts;
-    let highlight = app.selected_branch();
+    // The mode selected in the mode table is highlighted while that table has the focus.
+    let highlight = app.selected_branch().filter(|_| app.focus == Pane::Modes);
+    legend_pane(app, frame, legend_area, &damping, highlight);
     let selected = highlight.map_or_else(String::new, |h| format!(", selected {h}"));
     frame.render_widget(
         line_chart(
@@ -343,6 +346,47 @@ fn charts_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
             highlight,
         ),
         d_area,
+    );
+}
+
+/// The charts' legend: each branch in its colour, grouped as rotor and wing; the selected one
+/// reversed and marked.
+fn legend_pane(
+    app: &App,
+    frame: &mut Frame<'_>,
+    area: Rect,
+    series: &[Series],
+    highlight: Option<&str>,
+) {
+    let mut lines: Vec<Line> = Vec::new();
+    for group in [ModeGroup::Rotor, ModeGroup::Wing] {
+        let mut members: Vec<&Series> = series
+            .iter()
+            .filter(|s| app.styles.get(&s.0).is_some_and(|b| b.group() == group))
+            .collect();
+        members.sort_by_key(|s| app.styles.get(&s.0).map_or(usize::MAX, |b| b.order));
+        if members.is_empty() {
+            continue;
+        }
+        lines.push(Line::from(Span::styled(
+            group.name(),
+            Style::default().add_modifier(Modifier::BOLD),
+        )));
+        for (label, colour, _) in members {
+            let selected = highlight == Some(label.as_str());
+            let mut style = Style::default().fg(*colour);
+            if selected {
+                style = style.add_modifier(Modifier::REVERSED | Modifier::BOLD);
+            }
+            lines.push(Line::from(vec![
+                Span::styled(if selected { "> " } else { "  " }, style),
+                Span::styled(format!("── {label}"), style),
+            ]));
+        }
+    }
+    frame.render_widget(
+        Paragraph::new(lines).block(Block::default().borders(Borders::ALL).title(" Modes ")),
+        area,
     );
 }
 
