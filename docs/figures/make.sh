@@ -31,7 +31,7 @@ copy_one() { # results_dir pattern destination
 
 # Stability (docs/VALIDATION.md, the paper's Fig. 11-24): each figure sweep with its
 # zero-damping crossings refined; the frequency/damping chart along the sweep's one line
-# (vs_<axis>_<fixed axis>__<value>.svg, not the trim chart trim_vs_...).
+# (vs_<axis>_at_<fixed axis>_<value>.svg, not trim_vs_..., locus_vs_... or per_rev_vs_...).
 rm -rf "$figures/stability"
 mkdir -p "$figures/stability"
 for sweep in sweeps/fig*.toml; do
