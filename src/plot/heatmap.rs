@@ -76,13 +76,13 @@ impl HeatMap {
     /// The colour scale used for the cells.
     #[must_use]
     pub fn scale(&self) -> DivergingScale {
-        let scale = match self.colour_limit {
-            Some(limit) => DivergingScale::new(limit),
-            None => {
+        let scale = self.colour_limit.map_or_else(
+            || {
                 let bulk = robust_range(self.values.iter().filter_map(|v| *v));
                 DivergingScale::covering(bulk.into_iter().flat_map(|(lo, hi)| [lo, hi]))
-            }
-        };
+            },
+            DivergingScale::new,
+        );
         scale.compressed()
     }
 

@@ -16,7 +16,7 @@ pub fn grid_decimals(values: &[f64]) -> usize {
         .unwrap_or(12)
 }
 
-/// `value` with `decimals` decimals, never `-0` (`format_decimals(0.35000000000000003, 2)` is
+/// `value` with `decimals` decimals, never `-0` (`format_decimals((7.0 * 0.05), 2)` is
 /// `0.35`).
 #[must_use]
 pub fn format_decimals(value: f64, decimals: usize) -> String {
@@ -92,10 +92,10 @@ mod tests {
 
     #[test]
     fn grid_precision() {
-        assert_eq!(grid_decimals(&[0.1, 0.2, 0.35000000000000003]), 2);
+        assert_eq!(grid_decimals(&[0.1, 0.2, (7.0 * 0.05)]), 2);
         assert_eq!(grid_decimals(&[0.0, 5.0, 90.0]), 0);
-        assert_eq!(format_grid_value(&[0.3, 0.35], 0.35000000000000003), "0.35");
-        assert_eq!(format_grid_value(&[0.3, 0.4], 0.30000000000000004), "0.3");
+        assert_eq!(format_grid_value(&[0.3, 0.35], 7.0 * 0.05), "0.35");
+        assert_eq!(format_grid_value(&[0.3, 0.4], 0.1 + 0.2), "0.3");
         assert_eq!(format_decimals(-0.0001, 2), "0.00");
     }
 

@@ -182,6 +182,13 @@ pub struct BranchInfo {
 }
 
 impl BranchInfo {
+    /// The branch's colour as sRGB channels (the SVG palette colour, for other renderers).
+    #[must_use]
+    pub fn rgb(&self) -> (u8, u8, u8) {
+        let c = self.style.colour.colour();
+        (c.0, c.1, c.2)
+    }
+
     /// The legend group.
     #[must_use]
     pub fn group(&self) -> ModeGroup {
@@ -411,4 +418,11 @@ pub fn least_damped(record: &PointRecord, unit: DampingUnit) -> Option<(usize, f
         .map(|(k, m)| (k, unit.value(m)))
         .filter(|(_, d)| d.is_finite())
         .min_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// The extent of the bulk of `values` (outliers left out), as the SVG charts scale their axes:
+/// for other renderers of the same data.
+#[must_use]
+pub fn bulk_range(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
+    crate::plot::numbers::robust_range(values)
 }

@@ -6,8 +6,7 @@
 
 use super::app::{App, ChartAxis, Notice, Pane, PromptKind, RunState};
 use super::setup::{Field, format_number};
-use crate::plot::numbers::robust_range;
-use crate::sweep::chart_data::{ModeGroup, branches_along, least_damped, line_ids};
+use crate::sweep::chart_data::{ModeGroup, branches_along, bulk_range, least_damped, line_ids};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Color, Modifier, Style};
@@ -26,11 +25,10 @@ pub const MIN_HEIGHT: u16 = 24;
 /// The terminal colour of a branch: the SVG charts' palette colour of its style, so one mode
 /// has one colour in the terminal and in the exported charts.
 fn branch_colour(app: &App, label: &str) -> Color {
-    let rgb = app
-        .styles
-        .get(label)
-        .map_or(crate::plot::PALETTE[0], |b| b.style.colour.colour());
-    Color::Rgb(rgb.0, rgb.1, rgb.2)
+    app.styles.get(label).map_or(Color::Gray, |b| {
+        let (r, g, b) = b.rgb();
+        Color::Rgb(r, g, b)
+    })
 }
 
 /// The key help.
@@ -191,7 +189,7 @@ fn line_series(app: &App) -> (Vec<Series>, Vec<Series>) {
 /// The y bounds of a chart: the bulk of the values (outliers beyond the edge, as in the SVG
 /// charts), with zero when asked.
 fn bounds(series: &[Series], include_zero: bool) -> [f64; 2] {
-    let (mut lo, mut hi) = robust_range(
+    let (mut lo, mut hi) = bulk_range(
         series
             .iter()
             .flat_map(|(_, _, points)| points.iter().map(|p| p.1)),

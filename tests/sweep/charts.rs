@@ -42,12 +42,12 @@ fn mode(label: &str, frequency_hz: f64, damping_per_s: f64, roundoff: bool) -> M
         dominant_states: vec![(label.to_owned(), 0.9)],
         label_share: 0.9,
         shape: vec![[1.0, 0.0]],
-        frequency_resolution: Default::default(),
+        frequency_resolution: tiltsweep::stability::FrequencyResolution::default(),
         multiplier_at_roundoff: roundoff,
     }
 }
 
-/// A 10 x 2 grid, speeds written with round-off (0.35000000000000003), one case. The wing.q1
+/// A 10 x 2 grid, speeds written with round-off (7 x 0.05 = 0.35000000000000003), one case. The wing.q1
 /// damping crosses zero at 50 deg; beta_0 has one wild value (98 1/s) at 40 deg; every point
 /// has a mode at round-off (`roundoff.mode`, 900 1/s).
 fn study() -> (Grid, Vec<Option<PointRecord>>, TrackedSweep) {
@@ -62,7 +62,7 @@ fn study() -> (Grid, Vec<Option<PointRecord>>, TrackedSweep) {
             },
             Axis {
                 name: "speed_ratio".into(),
-                values: vec![0.3, 0.35000000000000003],
+                values: vec![0.3, (7.0 * 0.05)],
             },
         ],
     };
@@ -187,7 +187,7 @@ fn every_branch_has_its_own_style_and_round_off_modes_are_left_out() {
 fn charts_have_paper_titles_precise_names_refined_crossings_and_robust_axes() {
     let (grid, records, tracked) = study();
     let dir = tempfile::tempdir().unwrap();
-    let boundaries = vec![refined_crossing(0.35000000000000003)];
+    let boundaries = vec![refined_crossing(7.0 * 0.05)];
     let spec = ChartsSpec::for_grid(&grid);
     let files = render_sweep_charts(
         dir.path(),

@@ -307,6 +307,27 @@ fn charts_are_checked_against_the_grid() {
     let text = with_inline(&BODY.replace("values = [0.3, 0.5]", "values = [0.5]"))
         + "\n[charts]\nmap = true\n";
     assert!(one_error(&text).contains("charts.map = true: a tilt x speed map needs"));
+    // Units: named values only, the error naming the file, key and value.
+    let text = with_inline(&format!("{BODY}\n[charts]\ndamping = \"percent\"\n"));
+    let error = one_error(&text);
+    assert!(
+        error.contains("charts.damping = \"percent\"") && error.contains("ratio_percent"),
+        "{error}"
+    );
+    let text = with_inline(&format!("{BODY}\n[charts]\nfrequency = \"rpm\"\n"));
+    assert!(one_error(&text).contains("charts.frequency = \"rpm\""));
+    let text = with_inline(&format!(
+        "{BODY}\n[charts]\ndamping = \"ratio_percent\"\nfrequency = \"per_rev\"\n"
+    ));
+    let spec = parse(&text).unwrap();
+    assert_eq!(
+        spec.charts.damping,
+        tiltsweep::sweep::chart_data::DampingUnit::RatioPercent
+    );
+    assert_eq!(
+        spec.charts.frequency,
+        tiltsweep::sweep::chart_data::FrequencyUnit::PerRev
+    );
 }
 
 #[test]

@@ -310,3 +310,64 @@ fn parameter_axes_are_reached_with_brackets() {
         vec![("rotor.rotor_speed_rad_s".to_string(), 52.0)]
     );
 }
+
+/// The screen as plain text, one line per row.
+fn screen_text(terminal: &Terminal<TestBackend>) -> String {
+    let buffer = terminal.backend().buffer();
+    let width = buffer.area.width as usize;
+    buffer
+        .content
+        .chunks(width)
+        .map(|row| {
+            row.iter()
+                .map(ratatui::buffer::Cell::symbol)
+                .collect::<String>()
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn legend_marks_the_mode_selected_in_the_table_in_its_chart_colour() {
+    let mut app = small_app();
+    start_run(&mut app);
+    deliver(&mut app, 0..16);
+    let message = worker(
+        &app,
+        WorkerEvent::Finished {
+            evaluated: 16,
+            failed: 0,
+            wall_s: 8.0,
+            cancelled: false,
+        },
+    );
+    app.update(message);
+    // Before the mode table has the focus nothing is marked.
+    assert!(!screen_text(&draw(&app)).contains("> ──"));
+    for _ in 0..3 {
+        app.update(key(KeyCode::Tab));
+    }
+    app.update(key(KeyCode::Char('j')));
+    let selected = app.selected_branch().unwrap().to_owned();
+    let terminal = draw(&app);
+    let text = screen_text(&terminal);
+    assert!(text.contains(&format!("> ── {selected}")), "{text}");
+    // The legend's colour is the SVG palette colour of the branch's style.
+    let style = app.styles.get(&selected).unwrap().style;
+    let rgb = style.colour.colour();
+    let buffer = terminal.backend().buffer();
+    let width = buffer.area.width as usize;
+    let row = text
+        .lines()
+        .position(|l| l.contains(&format!("> ── {selected}")))
+        .unwrap();
+    let column = text
+        .lines()
+        .nth(row)
+        .unwrap()
+        .chars()
+        .position(|c| c == '>')
+        .unwrap();
+    let cell = &buffer.content[row * width + column];
+    assert_eq!(cell.fg, ratatui::style::Color::Rgb(rgb.0, rgb.1, rgb.2));
+}
