@@ -165,23 +165,22 @@ fn line_series(app: &App) -> (Vec<Series>, Vec<Series>) {
     branches.sort_by_key(|b| Some(b.label.as_str()) == selected);
     for branch in &branches {
         let colour = branch_colour(app, &branch.label);
-        let pick = |value: &dyn Fn(&crate::sweep::record::ModeReport) -> f64| -> Vec<(f64, f64)> {
+        let units = &spec.charts;
+        let pick = |frequency_wanted: bool| -> Vec<(f64, f64)> {
             branch
-                .points(&axis.values, value)
+                .points(&axis.values, |m| {
+                    if frequency_wanted {
+                        units.frequency.value(m)
+                    } else {
+                        units.damping.value(m)
+                    }
+                })
                 .into_iter()
                 .filter_map(|(x, y)| Some((x, y?)))
                 .collect()
         };
-        frequency.push((
-            branch.label.clone(),
-            colour,
-            pick(&|m| spec.charts.frequency.value(m)),
-        ));
-        damping.push((
-            branch.label.clone(),
-            colour,
-            pick(&|m| spec.charts.damping.value(m)),
-        ));
+        frequency.push((branch.label.clone(), colour, pick(true)));
+        damping.push((branch.label.clone(), colour, pick(false)));
     }
     (frequency, damping)
 }
