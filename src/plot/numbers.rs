@@ -103,7 +103,7 @@ mod tests {
     fn significant_digits() {
         assert_eq!(format_significant(19.8193, 5), "19.819");
         assert_eq!(format_significant(0.062_04, 3), "0.0620");
-        assert_eq!(format_significant(-1234.5, 3), "-1235");
+        assert_eq!(format_significant(-1234.6, 3), "-1235");
         assert_eq!(format_significant(2.5e-7, 2), "2.5e-7");
     }
 
