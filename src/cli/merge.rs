@@ -2,7 +2,8 @@
 
 use super::error::CliError;
 use crate::stability::tracking::TrackingOptions;
-use crate::sweep::charts::render_sweep_charts;
+use crate::sweep::charts::{ChartInputs, render_sweep_charts};
+use crate::sweep::report::write_report;
 use crate::sweep::store::{StoreError, finalize, merge_shards};
 use crate::sweep::tracked::track_sweep;
 use std::path::PathBuf;
@@ -36,12 +37,24 @@ pub fn exec(args: &MergeArgs) -> Result<(), CliError> {
         | StoreError::Io { .. } => CliError::usage("DIR", "", e.to_string()),
         other => CliError::analysis(other),
     })?;
-    finalize(out, &identity, &records, None, &TrackingOptions::default())
+    let summary = finalize(out, &identity, &records, None, &TrackingOptions::default())
         .map_err(CliError::analysis)?;
     let tracked = track_sweep(&identity.grid, &records, &TrackingOptions::default())
         .map_err(CliError::analysis)?;
-    render_sweep_charts(&out.join("charts"), &identity.grid, &records, &tracked)
-        .map_err(CliError::analysis)?;
+    let charts = identity.charts_spec();
+    let chart_files = render_sweep_charts(
+        &out.join("charts"),
+        &ChartInputs {
+            grid: &identity.grid,
+            records: &records,
+            tracked: &tracked,
+            boundaries: &summary.boundaries,
+            charts: &charts,
+        },
+    )
+    .map_err(CliError::analysis)?;
+    let summary_json = serde_json::to_value(&summary).map_err(CliError::analysis)?;
+    write_report(out, &summary_json, &chart_files).map_err(CliError::analysis)?;
     for read in &report.reads {
         println!(
             "{}: read {} points ({} lines skipped)",

@@ -4,12 +4,13 @@
 use super::error::CliError;
 use crate::model::input::ranges;
 use crate::stability::tracking::TrackingOptions;
-use crate::sweep::charts::render_sweep_charts;
+use crate::sweep::charts::{ChartInputs, render_sweep_charts};
 use crate::sweep::engine::{EngineOptions, Progress, run_sweep};
 use crate::sweep::evaluator::ModelEvaluator;
 use crate::sweep::grid::Shard;
 use crate::sweep::record::PointRecord;
 use crate::sweep::refine::refine_boundaries;
+use crate::sweep::report::write_report;
 use crate::sweep::spec::SweepSpec;
 use crate::sweep::store::{
     Durability, POINTS_FILE, ResultsStore, RunInfo, SUMMARY_FILE, StoreError, StoreIdentity,
@@ -209,11 +210,18 @@ pub fn exec(args: &RunArgs) -> Result<(), CliError> {
     }
     let charts = render_sweep_charts(
         &out_dir.join("charts"),
-        &spec.grid,
-        &result.records,
-        &tracked,
+        &ChartInputs {
+            grid: &spec.grid,
+            records: &result.records,
+            tracked: &tracked,
+            boundaries: &summary.boundaries,
+            charts: &spec.charts,
+        },
     )
     .map_err(CliError::analysis)?;
+    let summary_json = serde_json::to_value(&summary).map_err(CliError::analysis)?;
+    let report = write_report(&out_dir, &summary_json, &charts).map_err(CliError::analysis)?;
+    eprintln!("report: {}", report.display());
     eprintln!(
         "done: {} evaluated, {} failed, {} resumed in {:.1} s on {} threads; {} stability boundaries; {} charts in {}",
         result.evaluated,

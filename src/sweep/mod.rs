@@ -11,6 +11,7 @@
 //! [`store::merge_shards`] joins their directories.
 
 pub mod boundaries;
+pub mod chart_data;
 pub mod charts;
 pub mod engine;
 pub mod evaluator;
@@ -19,6 +20,7 @@ pub mod hash;
 pub mod keypath;
 pub mod record;
 pub mod refine;
+pub mod report;
 pub mod spec;
 pub mod store;
 pub mod thrust_schedule;

@@ -14,6 +14,7 @@ mod contract;
 mod convert;
 mod mode_names;
 mod modes_overrides;
+mod report_browser;
 mod reproducible;
 mod run_kill_resume;
 mod slurm_cluster;
