@@ -9,16 +9,19 @@ use serde::{Deserialize, Serialize};
 
 use super::grid::Grid;
 use super::record::{ModeReport, PointRecord};
+use super::tracked::{mode_at_roundoff, revolution_hz};
 use crate::analysis::modes::ModeFamily;
 use crate::plot::SeriesStyle;
 
-/// Whether a mode is drawn at all. A mode whose Floquet multiplier is at round-off is not a
-/// physical mode (its damping is only a lower bound, its frequency noise) and is kept out of
-/// every chart and map. This is the one place the filter is applied; when tracking flags whole
-/// branches at round-off, the branch flag goes here.
+/// Whether a mode is drawn at all: not when it is at round-off by the tracker's own test
+/// ([`mode_at_roundoff`]: multiplier at round-off, damping not finite, or decaying by more than
+/// `exp(-20)` per revolution), since such a mode is not a physical mode (its damping is only a
+/// lower bound, its frequency noise). `revolution_hz` is the point's
+/// ([`revolution_hz`] of its modes). This is the one place the chart filter is applied, and it
+/// agrees with the `roundoff` column of `modes.csv` and the boundaries.
 #[must_use]
-pub fn charted(mode: &ModeReport) -> bool {
-    !mode.multiplier_at_roundoff
+pub fn charted(mode: &ModeReport, revolution_hz: Option<f64>) -> bool {
+    !mode_at_roundoff(mode, revolution_hz)
 }
 
 /// The legend group of a branch: rotor (flap and lag), wing, inflow.
@@ -247,8 +250,9 @@ impl ModeStyles {
         record: &PointRecord,
         label_of: &dyn Fn(usize, usize) -> Option<String>,
     ) {
+        let rev_hz = revolution_hz(record.modes());
         for (k, mode) in record.modes().iter().enumerate() {
-            if !charted(mode) {
+            if !charted(mode, rev_hz) {
                 continue;
             }
             let Some(label) = label_of(id, k) else {
@@ -378,8 +382,9 @@ pub fn branches_along<'a>(
         let Some(record) = records.get(id).and_then(Option::as_ref) else {
             continue;
         };
+        let rev_hz = revolution_hz(record.modes());
         for (k, mode) in record.modes().iter().enumerate() {
-            if !charted(mode) {
+            if !charted(mode, rev_hz) {
                 continue;
             }
             let Some(label) = label_of(id, k) else {
@@ -410,11 +415,12 @@ pub fn branches_along<'a>(
 /// The least-damped charted mode of a point, in `unit`, with its index: what the maps show.
 #[must_use]
 pub fn least_damped(record: &PointRecord, unit: DampingUnit) -> Option<(usize, f64)> {
+    let rev_hz = revolution_hz(record.modes());
     record
         .modes()
         .iter()
         .enumerate()
-        .filter(|(_, m)| charted(m))
+        .filter(|(_, m)| charted(m, rev_hz))
         .map(|(k, m)| (k, unit.value(m)))
         .filter(|(_, d)| d.is_finite())
         .min_by(|a, b| a.1.total_cmp(&b.1))

@@ -12,7 +12,7 @@ use tiltsweep::sweep::charts::{ChartInputs, mode_styles, render_sweep_charts};
 use tiltsweep::sweep::grid::{Axis, Grid, SpeedUnit};
 use tiltsweep::sweep::record::{ModeReport, PointOutcome, PointRecord, TrimRecord};
 use tiltsweep::sweep::spec::ChartsSpec;
-use tiltsweep::sweep::tracked::TrackedSweep;
+use tiltsweep::sweep::tracked::{TrackedSweep, mode_at_roundoff, revolution_hz};
 
 /// Labels of the synthetic modes: twelve rotor and wing branches, one inflow branch.
 const LABELS: [&str; 13] = [
@@ -44,6 +44,7 @@ fn mode(label: &str, frequency_hz: f64, damping_per_s: f64, roundoff: bool) -> M
         shape: vec![[1.0, 0.0]],
         frequency_resolution: tiltsweep::stability::FrequencyResolution::default(),
         multiplier_at_roundoff: roundoff,
+        participation_groups: vec![(label.to_owned(), 0.9)],
     }
 }
 
@@ -104,11 +105,25 @@ fn study() -> (Grid, Vec<Option<PointRecord>>, TrackedSweep) {
                 modes,
                 timings_s: BTreeMap::new(),
                 warm_start: Vec::new(),
+                floquet: None,
             },
         });
     }
+    let roundoff = records
+        .iter()
+        .map(|r| {
+            r.as_ref().map(|r| {
+                let rev_hz = revolution_hz(r.modes());
+                r.modes()
+                    .iter()
+                    .map(|m| mode_at_roundoff(m, rev_hz))
+                    .collect()
+            })
+        })
+        .collect();
     let tracked = TrackedSweep {
         labels,
+        roundoff,
         cases: Vec::new(),
     };
     (grid, records, tracked)
@@ -164,6 +179,7 @@ fn every_branch_has_its_own_style_and_round_off_modes_are_left_out() {
     let reversed: Vec<Option<PointRecord>> = records.iter().rev().cloned().collect();
     let reversed_labels = TrackedSweep {
         labels: tracked.labels.iter().rev().cloned().collect(),
+        roundoff: tracked.roundoff.iter().rev().cloned().collect(),
         cases: Vec::new(),
     };
     assert_eq!(mode_styles(&reversed, &reversed_labels), styles);
@@ -179,7 +195,8 @@ fn every_branch_has_its_own_style_and_round_off_modes_are_left_out() {
     let mut sorted = order.clone();
     sorted.sort_by_key(|g| ["rotor", "wing", "inflow"].iter().position(|x| x == g));
     assert_eq!(order, sorted);
-    assert!(!charted(&records[0].as_ref().unwrap().modes()[13]));
+    let modes = records[0].as_ref().unwrap().modes();
+    assert!(!charted(&modes[13], revolution_hz(modes)));
     let _ = ModeStyles::new();
 }
 
