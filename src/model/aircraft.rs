@@ -74,6 +74,11 @@ pub struct RotorSpec {
     /// Lag hinge spring (N m/rad). Default: the blade table's equivalent spring, or 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lag_spring_n_m_per_rad: Option<f64>,
+    /// Elastic flap-lag coupling of explicit hinge springs (Ormiston and Hodges' `R`, 0 to 1):
+    /// the fraction of the flap and lag springs' flexibility outboard of the pitch bearing,
+    /// whose principal axes turn with the blade pitch (docs/MODEL.md). Default: none (0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub elastic_coupling: Option<f64>,
     /// Lag damper (N m s/rad).
     #[serde(default)]
     pub lag_damper_n_m_s_per_rad: f64,
@@ -357,6 +362,50 @@ impl AircraftSpec {
             v.non_negative("rotor.lag_spring_n_m_per_rad", k);
         }
         v.non_negative("rotor.lag_damper_n_m_s_per_rad", r.lag_damper_n_m_s_per_rad);
+        if let Some(coupling) = r.elastic_coupling {
+            v.in_range("rotor.elastic_coupling", coupling, 0.0, 1.0);
+            if coupling > 0.0 {
+                if r.blade_table.is_some() {
+                    v.issue(
+                        "rotor.elastic_coupling",
+                        coupling,
+                        "a blade table has its own coupling: use rotor.blade_table.flap_lag_coupling",
+                    );
+                }
+                for (key, spring) in [
+                    ("rotor.flap_spring_n_m_per_rad", r.flap_spring_n_m_per_rad),
+                    ("rotor.lag_spring_n_m_per_rad", r.lag_spring_n_m_per_rad),
+                ] {
+                    if coupling < 1.0 && !spring.is_some_and(|k| k > 0.0) {
+                        v.issue(
+                            key,
+                            spring.map_or("missing".to_string(), |k| k.to_string()),
+                            format!(
+                                "rotor.elastic_coupling = {coupling} (below 1) puts springs in \
+                                 series: both hinge springs must be given and positive"
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+        if let Some(table) = &r.blade_table {
+            if table.uses_pitched_springs() {
+                for (key, spring) in [
+                    ("rotor.flap_spring_n_m_per_rad", r.flap_spring_n_m_per_rad),
+                    ("rotor.lag_spring_n_m_per_rad", r.lag_spring_n_m_per_rad),
+                ] {
+                    if let Some(k) = spring {
+                        v.issue(
+                            key,
+                            k,
+                            "an explicit spring overrides the blade table's, which \
+                             rotor.blade_table.springs_at_blade_pitch / flap_lag_coupling need",
+                        );
+                    }
+                }
+            }
+        }
         match (r.flap_inertia_kg_m2, r.mass_per_length_kg_m, &r.blade_table) {
             (Some(i), None, None) => v.positive("rotor.flap_inertia_kg_m2", i),
             (None, Some(m), None) => v.positive("rotor.mass_per_length_kg_m", m),

@@ -83,6 +83,22 @@ pub struct BladeTableSpec {
     /// sections do not pitch.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pitch_bearing_r_over_r: Option<f64>,
+    /// Evaluate the equivalent springs in the residual at the blade's commanded pitch (the
+    /// trimmed collective plus cyclic at the collective reference station) instead of once at
+    /// `structural_collective_deg` (default false).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub springs_at_blade_pitch: bool,
+    /// Elastic flap-lag coupling: the rigid blade gets the full 2 x 2 hinge-spring matrix
+    /// (with the flap-lag cross stiffness) whose two rotating modes are the cantilever's first
+    /// two coupled modes, frequencies and flap-lag mix, instead of two diagonal springs that
+    /// reproduce the frequencies only (default false).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub flap_lag_coupling: bool,
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)]
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 fn default_elements_per_segment() -> usize {
@@ -183,6 +199,30 @@ impl BladeTableSpec {
                 "must be between 1 and 50",
             );
         }
+    }
+
+    /// Does the residual take its springs from [`PitchedSprings`] (pitch-dependent or coupled)?
+    #[must_use]
+    pub fn uses_pitched_springs(&self) -> bool {
+        self.springs_at_blade_pitch || self.flap_lag_coupling
+    }
+
+    /// The springs of this table's blade as a function of the collective
+    /// ([`BladeDistribution::pitched_springs`]); arguments as for [`Self::equivalent_hinges`].
+    pub fn pitched_springs(
+        &self,
+        radius_m: f64,
+        omega_rad_s: f64,
+        twist_deg: f64,
+        reference_r_over_r: f64,
+        flap_hinge_m: f64,
+        lag_hinge_m: f64,
+    ) -> Result<PitchedSprings, BladeError> {
+        let blade = self.to_distribution(radius_m);
+        let bearing = self.pitch_bearing_r_over_r.unwrap_or(self.r_over_r[0]) * radius_m;
+        blade.pitched_springs(omega_rad_s, flap_hinge_m, lag_hinge_m, bearing, |x| {
+            (twist_deg * (x / radius_m - reference_r_over_r)).to_radians()
+        })
     }
 
     /// The distribution in SI units for a rotor of radius `radius_m` (the table must be valid).
@@ -598,6 +638,35 @@ impl BladeDistribution {
         pitch_rad: impl Fn(f64) -> f64,
         modes: usize,
     ) -> Result<Vec<(f64, f64)>, BladeError> {
+        let (k_red, m_red) = self.coupled_matrices(omega_rad_s, pitch_bearing_m, pitch_rad)?;
+        let n = k_red.nrows();
+        let eig = self.coupled_eigen(&k_red, &m_red, omega_rad_s)?;
+        let mut out: Vec<(f64, f64)> = Vec::new();
+        for (omega_sq, x) in &eig {
+            let mx = &m_red * x;
+            let (mut ew, mut total) = (0.0, 0.0);
+            for i in 0..n {
+                let e = x[i] * mx[i];
+                total += e;
+                if (i % 4) < 2 {
+                    ew += e;
+                }
+            }
+            out.push((omega_sq.max(0.0).sqrt(), ew / total));
+        }
+        out.truncate(modes);
+        Ok(out)
+    }
+
+    /// Stiffness and mass matrices of the coupled flap-lag rotating cantilever (root node
+    /// removed): dofs `[w, w', v, v']` per node from the second, `w` out of plane (up), `v` in
+    /// plane (toward the leading edge); sections pitched as in [`Self::coupled_modes`].
+    fn coupled_matrices(
+        &self,
+        omega_rad_s: f64,
+        pitch_bearing_m: f64,
+        pitch_rad: impl Fn(f64) -> f64,
+    ) -> Result<(DMatrix<f64>, DMatrix<f64>), BladeError> {
         let nseg = self.stations_m.len() - 1;
         let per = self.elements_per_segment.max(1);
         let n_nodes = nseg * per + 1;
@@ -671,16 +740,28 @@ impl BladeDistribution {
         let n = ndof - 4;
         let k_red = k_mat.view((4, 4), (n, n)).clone_owned();
         let m_red = m_mat.view((4, 4), (n, n)).clone_owned();
+        Ok((k_red, m_red))
+    }
+
+    /// All modes `(omega^2, shape)` of `k_red x = omega^2 m_red x`, ascending (shifted inverse
+    /// form as in [`Self::rotating_eigenvalues`]; positive `mu` only).
+    fn coupled_eigen(
+        &self,
+        k_red: &DMatrix<f64>,
+        m_red: &DMatrix<f64>,
+        omega_rad_s: f64,
+    ) -> Result<Vec<(f64, nalgebra::DVector<f64>)>, BladeError> {
+        let om2 = omega_rad_s * omega_rad_s;
         let length = self.tip_m() - self.stations_m[0];
         let nst = self.stations_m.len() as f64;
         let mean_m = self.mass_per_length_kg_m.iter().sum::<f64>() / nst;
         let mean_ei = self.flap_stiffness_n_m2.iter().sum::<f64>() / nst;
         let sigma = om2 + mean_ei / (mean_m.max(f64::MIN_POSITIVE) * length.powi(4));
-        let chol = nalgebra::Cholesky::new(&k_red + &m_red * sigma)
+        let chol = nalgebra::Cholesky::new(k_red + m_red * sigma)
             .ok_or(BladeError::MassNotPositiveDefinite)?;
         let l = chol.l();
         let y = l
-            .solve_lower_triangular(&m_red)
+            .solve_lower_triangular(m_red)
             .ok_or(BladeError::MassNotPositiveDefinite)?;
         let bmat = l
             .solve_lower_triangular(&y.transpose())
@@ -691,27 +772,251 @@ impl BladeDistribution {
             .transpose()
             .solve_upper_triangular(&eig.eigenvectors)
             .ok_or(BladeError::MassNotPositiveDefinite)?;
-        let mut out: Vec<(f64, f64)> = Vec::new();
+        let mut out: Vec<(f64, nalgebra::DVector<f64>)> = Vec::new();
         for (j, mu) in eig.eigenvalues.iter().enumerate() {
             if *mu <= 0.0 {
                 continue;
             }
-            let omega_sq = 1.0 / mu - sigma;
-            let x = shapes.column(j);
-            let mx = &m_red * x;
-            let (mut ew, mut total) = (0.0, 0.0);
-            for i in 0..n {
-                let e = x[i] * mx[i];
-                total += e;
-                if (i % 4) < 2 {
-                    ew += e;
-                }
-            }
-            out.push((omega_sq.max(0.0).sqrt(), ew / total));
+            out.push((1.0 / mu - sigma, shapes.column(j).clone_owned()));
         }
         out.sort_by(|a, b| a.0.total_cmp(&b.0));
-        out.truncate(modes);
         Ok(out)
+    }
+
+    /// The equivalent hinge-spring matrix of the rigid blade as a function of the collective
+    /// ([`PitchedSprings`]): the coupled modes of the rotating cantilever whose sections outboard
+    /// of `pitch_bearing_m` are pitched by `theta_0 + twist_rad(x)`, at every whole degree of
+    /// `theta_0` over a half turn, reduced to the two-degree-of-freedom rigid blade with hinges
+    /// at `flap_hinge_m`, `lag_hinge_m`.
+    pub fn pitched_springs(
+        &self,
+        omega_rad_s: f64,
+        flap_hinge_m: f64,
+        lag_hinge_m: f64,
+        pitch_bearing_m: f64,
+        twist_rad: impl Fn(f64) -> f64,
+    ) -> Result<PitchedSprings, BladeError> {
+        use nalgebra::DVector;
+        let pitched = |theta0: f64| {
+            self.coupled_matrices(omega_rad_s, pitch_bearing_m, |x| theta0 + twist_rad(x))
+        };
+        // K(theta_0) = A + cos(2 theta_0) B + sin(2 theta_0) C exactly (every entry is linear in
+        // cos 2(theta_0 + tau) and sin 2(theta_0 + tau)).
+        let (k0, m_red) = pitched(0.0)?;
+        let (k45, _) = pitched(std::f64::consts::FRAC_PI_4)?;
+        let (k90, _) = pitched(std::f64::consts::FRAC_PI_2)?;
+        let a = (&k0 + &k90) * 0.5;
+        let b = (&k0 - &k90) * 0.5;
+        let c = &k45 - &a;
+        // Ritz basis: the first RITZ_MODES modes at theta_0 = 0, 60 and 120 deg, made
+        // orthonormal in the mass.
+        let mut basis: Vec<DVector<f64>> = Vec::new();
+        for deg in [0.0f64, 60.0, 120.0] {
+            let (sn, cs) = (2.0 * deg.to_radians()).sin_cos();
+            let k = &a + &b * cs + &c * sn;
+            for (_, x) in self
+                .coupled_eigen(&k, &m_red, omega_rad_s)?
+                .into_iter()
+                .take(RITZ_MODES)
+            {
+                let mut v = x;
+                let norm0 = v.dot(&(&m_red * &v)).sqrt();
+                for _ in 0..2 {
+                    for u in &basis {
+                        let p = u.dot(&(&m_red * &v));
+                        v -= u * p;
+                    }
+                }
+                let norm = v.dot(&(&m_red * &v)).sqrt();
+                if norm > 1e-6 * norm0 {
+                    basis.push(v / norm);
+                }
+            }
+        }
+        let vmat = nalgebra::DMatrix::from_columns(&basis);
+        let reduce = |k: &DMatrix<f64>| {
+            let r = vmat.transpose() * k * &vmat;
+            (&r + r.transpose()) * 0.5
+        };
+        let (a_r, b_r, c_r) = (reduce(&a), reduce(&b), reduce(&c));
+        // Rigid rotations about the hinges (free dofs from the second node): flap `w = x - e_f`,
+        // lag back `v = -(x - e_l)`.
+        let n = m_red.nrows();
+        let nodes = self.node_positions();
+        let mut r_flap = DVector::<f64>::zeros(n);
+        let mut r_lag = DVector::<f64>::zeros(n);
+        for (node, x) in nodes.iter().enumerate().skip(1) {
+            let i = 4 * (node - 1);
+            r_flap[i] = x - flap_hinge_m;
+            r_flap[i + 1] = 1.0;
+            r_lag[i + 2] = -(x - lag_hinge_m);
+            r_lag[i + 3] = -1.0;
+        }
+        let p_flap = vmat.transpose() * (&m_red * &r_flap) / r_flap.dot(&(&m_red * &r_flap));
+        let p_lag = vmat.transpose() * (&m_red * &r_lag) / r_lag.dot(&(&m_red * &r_lag));
+        let i_f = self.flap_inertia(flap_hinge_m);
+        let s_f = self.first_moment(flap_hinge_m);
+        let i_l = self.flap_inertia(lag_hinge_m);
+        let s_l = self.first_moment(lag_hinge_m);
+        let om2 = omega_rad_s * omega_rad_s;
+        let mut grid = Vec::with_capacity(PITCH_GRID);
+        for g in 0..PITCH_GRID {
+            let theta0 = std::f64::consts::PI * g as f64 / PITCH_GRID as f64;
+            let (sn, cs) = (2.0 * theta0).sin_cos();
+            let k = &a_r + &b_r * cs + &c_r * sn;
+            let eig = nalgebra::SymmetricEigen::new(k);
+            let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+            order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+            let (j1, j2) = (order[0], order[1]);
+            let (w1, w2) = (eig.eigenvalues[j1], eig.eigenvalues[j2]);
+            let y1 = eig.eigenvectors.column(j1);
+            let y2 = eig.eigenvectors.column(j2);
+            // The lowest mode's rigid-blade content, scaled by the square roots of the
+            // inertias (kinetic-energy coordinates).
+            let z_f = i_f.sqrt() * p_flap.dot(&y1);
+            let z_l = i_l.sqrt() * p_lag.dot(&y1);
+            let zn = (z_f * z_f + z_l * z_l).sqrt();
+            let (cu, su) = (z_f / zn, z_l / zn);
+            let total = [
+                i_f * (w1 * cu * cu + w2 * su * su),
+                (i_f * i_l).sqrt() * (w1 - w2) * cu * su,
+                i_l * (w1 * su * su + w2 * cu * cu),
+            ];
+            let coupled = [
+                total[0] - om2 * (i_f + flap_hinge_m * s_f),
+                total[1],
+                total[2] - om2 * lag_hinge_m * s_l,
+            ];
+            // Frequencies only: the mode with the larger out-of-plane share is the flap mode.
+            let share = |y: nalgebra::DVectorView<'_, f64>| {
+                let x = &vmat * y;
+                let mx = &m_red * &x;
+                let (mut ew, mut tot) = (0.0, 0.0);
+                for i in 0..n {
+                    tot += x[i] * mx[i];
+                    if (i % 4) < 2 {
+                        ew += x[i] * mx[i];
+                    }
+                }
+                ew / tot
+            };
+            let (s1, s2) = (share(y1), share(y2));
+            let (nu_f, nu_l, sh_f, sh_l) = if s1 >= s2 {
+                (w1.max(0.0).sqrt(), w2.max(0.0).sqrt(), s1, s2)
+            } else {
+                (w2.max(0.0).sqrt(), w1.max(0.0).sqrt(), s2, s1)
+            };
+            let hinges = EquivalentHinges {
+                flap_frequency_per_rev: nu_f / omega_rad_s,
+                lag_frequency_per_rev: nu_l / omega_rad_s,
+                flap_out_of_plane_share: sh_f,
+                lag_out_of_plane_share: sh_l,
+                flap_spring_n_m_per_rad: equivalent_flap_spring(
+                    nu_f / omega_rad_s,
+                    i_f,
+                    s_f,
+                    flap_hinge_m,
+                    omega_rad_s,
+                ),
+                lag_spring_n_m_per_rad: equivalent_lag_spring(
+                    nu_l / omega_rad_s,
+                    i_l,
+                    s_l,
+                    lag_hinge_m,
+                    omega_rad_s,
+                ),
+            };
+            grid.push(PitchedSpringPoint { coupled, hinges });
+        }
+        Ok(PitchedSprings { grid })
+    }
+
+    /// Radii of the beam model's nodes (m).
+    fn node_positions(&self) -> Vec<f64> {
+        let per = self.elements_per_segment.max(1);
+        let mut out = vec![self.stations_m[0]];
+        for seg in 0..self.stations_m.len() - 1 {
+            let (a, b) = (self.stations_m[seg], self.stations_m[seg + 1]);
+            let h = (b - a) / per as f64;
+            for e in 1..=per {
+                out.push(a + h * e as f64);
+            }
+        }
+        out
+    }
+}
+
+/// Modes per pitch in the Ritz basis of [`BladeDistribution::pitched_springs`].
+const RITZ_MODES: usize = 6;
+/// Collectives in the half turn of [`PitchedSprings`] (one per degree).
+pub const PITCH_GRID: usize = 180;
+
+/// One collective of [`PitchedSprings`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PitchedSpringPoint {
+    /// The rigid blade's structural spring matrix `[K_bb, K_bx, K_xx]` (N m/rad; flap `beta`
+    /// up, lag `xi` back) whose two rotating modes are the cantilever's first two coupled
+    /// modes: both frequencies and the lower mode's flap-lag mix.
+    pub coupled: [f64; 3],
+    /// Frequencies only: the diagonal springs of [`BladeDistribution::equivalent_hinges`].
+    pub hinges: EquivalentHinges,
+}
+
+/// The blade's equivalent hinge springs as a function of the collective `theta_0` (the pitch
+/// at the collective reference station), tabulated at every degree over the half turn (the
+/// springs have period 180 deg) and interpolated by periodic cubic Hermite (Catmull-Rom)
+/// polynomials in the residual.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PitchedSprings {
+    /// Grid points at `theta_0 = k` deg, `k = 0 .. PITCH_GRID - 1`.
+    pub grid: Vec<PitchedSpringPoint>,
+}
+
+impl PitchedSprings {
+    /// The grid point nearest `theta0_rad`.
+    #[must_use]
+    pub fn nearest(&self, theta0_rad: f64) -> &PitchedSpringPoint {
+        let n = self.grid.len() as f64;
+        let u = theta0_rad / std::f64::consts::PI * n;
+        let k = (u.round().rem_euclid(n)) as usize % self.grid.len();
+        &self.grid[k]
+    }
+
+    /// The spring matrix `[K_bb, K_bx, K_xx]` at collective `theta0` (rad): the coupled matrix,
+    /// or with `coupled = false` the diagonal frequency-only springs (cross term zero).
+    pub fn at<T: crate::model::scalar::Real>(&self, theta0: T, coupled: bool) -> [T; 3] {
+        let n = self.grid.len();
+        let h = std::f64::consts::PI / n as f64;
+        let u = theta0.re() / h;
+        let k0 = u.floor();
+        let t = (theta0 - T::cst(k0 * h)) * (1.0 / h);
+        let idx = |d: i64| ((k0 as i64 + d).rem_euclid(n as i64)) as usize;
+        let value = |p: &PitchedSpringPoint, e: usize| {
+            if coupled {
+                p.coupled[e]
+            } else {
+                match e {
+                    0 => p.hinges.flap_spring_n_m_per_rad,
+                    2 => p.hinges.lag_spring_n_m_per_rad,
+                    _ => 0.0,
+                }
+            }
+        };
+        let (t2, t3) = (t * t, t * t * t);
+        let h00 = t3 * 2.0 - t2 * 3.0 + 1.0;
+        let h10 = t3 - t2 * 2.0 + t;
+        let h01 = t2 * 3.0 - t3 * 2.0;
+        let h11 = t3 - t2;
+        let mut out = [T::zero(); 3];
+        for (e, o) in out.iter_mut().enumerate() {
+            let pm = value(&self.grid[idx(-1)], e);
+            let p0 = value(&self.grid[idx(0)], e);
+            let p1 = value(&self.grid[idx(1)], e);
+            let p2 = value(&self.grid[idx(2)], e);
+            let (m0, m1) = (0.5 * (p1 - pm), 0.5 * (p2 - p0));
+            *o = h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1;
+        }
+        out
     }
 }
 

@@ -318,3 +318,91 @@ fn unpitched_coupled_blade_separates_into_flap_and_lag() {
     );
     let _ = lag;
 }
+
+/// A uniform untwisted blade pitched by `theta` everywhere (bearing at the root) has, nearly
+/// non-rotating, the principal cantilever modes turned by the pitch: the equivalent spring
+/// matrix is then Ormiston and Hodges' fully outboard (`R = 1`) matrix
+/// `[K_f c^2 + K_l s^2, (K_f - K_l) s c, K_f s^2 + K_l c^2]` (flap up, lag back, pitch nose up),
+/// with `K = I omega^2` from the unpitched frequencies. Checks the section rotation of the beam
+/// model and the rigid blade's flap-lag signs against each other.
+#[test]
+fn pitched_uniform_blade_springs_are_the_rotated_principal_springs() {
+    let (length, ef, el) = (5.0, 1.0e5, 6.0e5);
+    let blade = BladeDistribution::uniform(0.0, length, 10.0, ef, el, 12);
+    let omega = 1e-3;
+    let springs = blade
+        .pitched_springs(omega, 0.0, 0.0, 0.0, |_| 0.0)
+        .unwrap();
+    let i_b = blade.flap_inertia(0.0);
+    let root = tiltsweep::model::blade::BladeRoot::Clamped;
+    let w_f = blade
+        .rotating_frequencies(omega, tiltsweep::model::blade::BendingPlane::Flap, root, 1)
+        .unwrap()[0];
+    let w_l = blade
+        .rotating_frequencies(omega, tiltsweep::model::blade::BendingPlane::Lag, root, 1)
+        .unwrap()[0];
+    let (k_f, k_l) = (i_b * w_f * w_f, i_b * w_l * w_l);
+    for deg in [0usize, 20, 35, 60, 90, 135] {
+        let (s, c) = (deg as f64).to_radians().sin_cos();
+        let expected = [
+            k_f * c * c + k_l * s * s,
+            (k_f - k_l) * s * c,
+            k_f * s * s + k_l * c * c,
+        ];
+        let got = springs.grid[deg].coupled;
+        println!("theta = {deg} deg: {got:?} vs {expected:?}");
+        for e in 0..3 {
+            // Round-off of the eigen-solutions relative to the largest spring.
+            assert!(
+                (got[e] - expected[e]).abs() < 1e-7 * k_l,
+                "theta {deg}, entry {e}: {} vs {}",
+                got[e],
+                expected[e]
+            );
+        }
+        // Interpolated at a grid point it is the grid value.
+        let at = springs.at(f64::to_radians(deg as f64), true);
+        assert!((at[1] - got[1]).abs() < 1e-9 * k_l);
+    }
+}
+
+/// The Ritz reduction of the pitched-springs table against the full beam model at collectives
+/// between its basis pitches (0, 60, 120 deg): Rayleigh-Ritz, so never below and here within
+/// 1e-6 (relative) of the full model's first two frequencies.
+#[test]
+fn pitched_springs_reduction_matches_the_full_cantilever() {
+    let table = xv15_table();
+    let radius = 12.5 * 0.3048;
+    let omega = 458.0 * std::f64::consts::PI / 30.0;
+    let blade = table.to_distribution(radius);
+    let bearing = 0.06 * radius;
+    let twist = |x: f64| f64::to_radians(-41.0 * (x / radius - 0.75));
+    let springs = blade
+        .pitched_springs(omega, 0.0, 0.0, bearing, twist)
+        .unwrap();
+    for deg in [10usize, 31, 45, 50, 60, 85] {
+        let theta0 = (deg as f64).to_radians();
+        let full = blade
+            .coupled_modes(omega, bearing, |x| theta0 + twist(x), 2)
+            .unwrap();
+        let h = springs.grid[deg].hinges;
+        let mut reduced = [h.flap_frequency_per_rev, h.lag_frequency_per_rev];
+        reduced.sort_by(f64::total_cmp);
+        println!(
+            "{deg} deg: full {:.7} {:.7}, reduced {:.7} {:.7} /rev",
+            full[0].0 / omega,
+            full[1].0 / omega,
+            reduced[0],
+            reduced[1]
+        );
+        for k in 0..2 {
+            let f = full[k].0 / omega;
+            assert!(reduced[k] >= f * (1.0 - 1e-12), "{deg} deg mode {k}");
+            assert!(
+                (reduced[k] - f) / f < 1e-6,
+                "{deg} deg mode {k}: {} vs {f}",
+                reduced[k]
+            );
+        }
+    }
+}

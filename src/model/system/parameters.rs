@@ -4,12 +4,13 @@
 use super::Model;
 use crate::model::aircraft::{AircraftSpec, InflowModelKind};
 use crate::model::airfoil::Airfoil;
-use crate::model::blade::EquivalentHinges;
+use crate::model::blade::{EquivalentHinges, PitchedSprings};
 use crate::model::gimbal::{HubFlapProperties, HubKind};
 use crate::model::inflow::{InflowModel, PetersHe};
 use crate::model::input::{InputError, InputIssue};
 use crate::model::layout::{Coordinate, CoordinateId, StateLayout};
 use crate::model::quadrature::gauss_legendre;
+use crate::model::scalar::Real;
 use crate::model::wing::WingStructure;
 use crate::stability::mbc::MultiBlade;
 use nalgebra::DMatrix;
@@ -51,6 +52,9 @@ pub struct RotorModel {
     /// The blade table's rotating modes and equivalent hinge springs, when the blade is given
     /// as tables (`model::blade`).
     pub blade_hinges: Option<EquivalentHinges>,
+    /// Pitch-dependent or coupled flap-lag hinge springs (elastic coupling), when asked for:
+    /// they then replace the flap bending and lag springs above in the residual.
+    pub elastic: Option<ElasticSprings>,
     /// Pitch-lag coupling.
     pub pitch_lag: f64,
     /// Blade mass moments about the lag hinge: int m ds, int m s ds, int m s^2 ds.
@@ -69,6 +73,74 @@ pub struct RotorModel {
     pub unsteady: bool,
     /// Lock number gamma = rho a c R^4 / I_b.
     pub lock_number: f64,
+}
+
+/// Flap-lag hinge springs that depend on the blade pitch (docs/MODEL.md, "Elastic flap-lag
+/// coupling"). Flap `beta` up, lag `xi` back, pitch `theta` nose up; the matrix
+/// `[K_bb, K_bx, K_xx]` acts on the blade's bending flap (all flap coordinates but a gimbal's
+/// cyclic ones) and its lag.
+#[derive(Clone, Debug)]
+pub enum ElasticSprings {
+    /// Explicit principal springs `K_f`, `K_l`, the fraction `R` of their flexibility
+    /// outboard of the pitch bearing turned by the pitch (Ormiston and Hodges): compliance
+    /// `(1 - R) diag(1/K_f, 1/K_l) + R T(theta) diag(1/K_f, 1/K_l) T(theta)`,
+    /// `T = [[cos, sin], [sin, -cos]]`, stiffness its inverse.
+    Rotated {
+        /// `R`, in (0, 1].
+        outboard_fraction: f64,
+        /// Principal flap (flapwise) spring `K_f` (N m/rad).
+        flap: f64,
+        /// Principal lag (chordwise) spring `K_l` (N m/rad).
+        lag: f64,
+    },
+    /// The blade table's springs as a function of the collective.
+    Table {
+        /// Tabulated springs.
+        springs: PitchedSprings,
+        /// The full matrix (true) or the diagonal frequency-only springs (false).
+        coupled: bool,
+        /// A fixed collective (rad) instead of the blade's commanded pitch.
+        fixed_collective_rad: Option<f64>,
+    },
+}
+
+impl ElasticSprings {
+    /// The spring matrix `[K_bb, K_bx, K_xx]` (N m/rad) at the commanded pitch `theta`
+    /// (rad, at the collective reference station).
+    pub fn matrix<T: Real>(&self, theta: T) -> [T; 3] {
+        match self {
+            Self::Rotated {
+                outboard_fraction: r,
+                flap,
+                lag,
+            } => {
+                let (s, c) = theta.sin_cos();
+                let (ss, cc, sc) = (s * s, c * c, s * c);
+                if *r >= 1.0 {
+                    [
+                        cc * *flap + ss * *lag,
+                        sc * (*flap - *lag),
+                        ss * *flap + cc * *lag,
+                    ]
+                } else {
+                    let (cf, cl) = (1.0 / flap, 1.0 / lag);
+                    let c11 = (cc * cf + ss * cl) * *r + (1.0 - r) * cf;
+                    let c12 = sc * ((cf - cl) * r);
+                    let c22 = (ss * cf + cc * cl) * *r + (1.0 - r) * cl;
+                    let det = c11 * c22 - c12 * c12;
+                    [c22 / det, -(c12 / det), c11 / det]
+                }
+            }
+            Self::Table {
+                springs,
+                coupled,
+                fixed_collective_rad,
+            } => match fixed_collective_rad {
+                Some(v) => springs.at(T::cst(*v), *coupled),
+                None => springs.at(theta, *coupled),
+            },
+        }
+    }
 }
 
 /// The rigid pylon's derived parameters.
@@ -135,44 +207,72 @@ impl Model {
         let flap_hinge_m = r.flap_hinge_offset * radius;
         let blade_length = radius - lag_hinge_m;
         let hinge_gap = lag_hinge_m - flap_hinge_m;
-        let (mass_moments, flap_inertia, blade_hinges) = if let Some(table) = &r.blade_table {
-            // Mass moments about the lag hinge by quadrature of the table; the flap inertia
-            // adds the hinge gap; the springs from the rotating beam's coupled modes.
-            let blade = table.to_distribution(radius);
-            let m = blade.mass_moments_about(lag_hinge_m);
-            let i = m[2] + 2.0 * hinge_gap * m[1] + hinge_gap * hinge_gap * m[0];
-            let hinges = table
-                .equivalent_hinges(
-                    radius,
-                    r.rotor_speed_rad_s,
-                    r.twist_deg,
-                    r.collective_reference_station,
-                    flap_hinge_m,
-                    lag_hinge_m,
-                )
-                .map_err(|e| {
-                    InputError::single(InputIssue::new(
-                        "<aircraft>",
-                        "rotor.blade_table",
-                        "",
-                        format!("cannot compute the blade's rotating modes: {e}"),
-                    ))
-                })?;
-            (m, i, Some(hinges))
-        } else {
-            let mass_per_length = match (r.mass_per_length_kg_m, r.flap_inertia_kg_m2) {
-                (Some(m), _) => m,
-                (None, Some(i)) => {
-                    3.0 * i / ((blade_length + hinge_gap).powi(3) - hinge_gap.powi(3))
-                }
-                (None, None) => 0.0,
+        let (mass_moments, flap_inertia, blade_hinges, table_elastic) =
+            if let Some(table) = &r.blade_table {
+                // Mass moments about the lag hinge by quadrature of the table; the flap inertia
+                // adds the hinge gap; the springs from the rotating beam's coupled modes.
+                let blade = table.to_distribution(radius);
+                let m = blade.mass_moments_about(lag_hinge_m);
+                let i = m[2] + 2.0 * hinge_gap * m[1] + hinge_gap * hinge_gap * m[0];
+                let hinges = table
+                    .equivalent_hinges(
+                        radius,
+                        r.rotor_speed_rad_s,
+                        r.twist_deg,
+                        r.collective_reference_station,
+                        flap_hinge_m,
+                        lag_hinge_m,
+                    )
+                    .map_err(|e| {
+                        InputError::single(InputIssue::new(
+                            "<aircraft>",
+                            "rotor.blade_table",
+                            "",
+                            format!("cannot compute the blade's rotating modes: {e}"),
+                        ))
+                    })?;
+                let elastic = if table.uses_pitched_springs() {
+                    let springs = table
+                        .pitched_springs(
+                            radius,
+                            r.rotor_speed_rad_s,
+                            r.twist_deg,
+                            r.collective_reference_station,
+                            flap_hinge_m,
+                            lag_hinge_m,
+                        )
+                        .map_err(|e| {
+                            InputError::single(InputIssue::new(
+                                "<aircraft>",
+                                "rotor.blade_table",
+                                "",
+                                format!("cannot compute the blade's pitched springs: {e}"),
+                            ))
+                        })?;
+                    Some(ElasticSprings::Table {
+                        springs,
+                        coupled: table.flap_lag_coupling,
+                        fixed_collective_rad: (!table.springs_at_blade_pitch)
+                            .then(|| table.structural_collective_deg.to_radians()),
+                    })
+                } else {
+                    None
+                };
+                (m, i, Some(hinges), elastic)
+            } else {
+                let mass_per_length = match (r.mass_per_length_kg_m, r.flap_inertia_kg_m2) {
+                    (Some(m), _) => m,
+                    (None, Some(i)) => {
+                        3.0 * i / ((blade_length + hinge_gap).powi(3) - hinge_gap.powi(3))
+                    }
+                    (None, None) => 0.0,
+                };
+                let s0 = mass_per_length * blade_length;
+                let s1 = mass_per_length * blade_length.powi(2) / 2.0;
+                let s2 = mass_per_length * blade_length.powi(3) / 3.0;
+                let i = s2 + 2.0 * hinge_gap * s1 + hinge_gap * hinge_gap * s0;
+                ([s0, s1, s2], i, None, None)
             };
-            let s0 = mass_per_length * blade_length;
-            let s1 = mass_per_length * blade_length.powi(2) / 2.0;
-            let s2 = mass_per_length * blade_length.powi(3) / 3.0;
-            let i = s2 + 2.0 * hinge_gap * s1 + hinge_gap * hinge_gap * s0;
-            ([s0, s1, s2], i, None)
-        };
         let [s0, s1, s2] = mass_moments;
         // Explicit springs win; otherwise the blade table's equivalent springs; otherwise 0.
         let flap_spring = r
@@ -183,6 +283,14 @@ impl Model {
             .lag_spring_n_m_per_rad
             .or(blade_hinges.map(|h| h.lag_spring_n_m_per_rad))
             .unwrap_or(0.0);
+        let elastic = match r.elastic_coupling {
+            Some(fraction) if fraction > 0.0 => Some(ElasticSprings::Rotated {
+                outboard_fraction: fraction,
+                flap: flap_spring,
+                lag: lag_spring,
+            }),
+            _ => table_elastic,
+        };
         let hub = match r.hub {
             HubKind::Articulated => {
                 HubFlapProperties::articulated(r.blades, flap_spring, r.pitch_flap_coupling)
@@ -226,6 +334,7 @@ impl Model {
             pitch_flap: r.pitch_flap_coupling,
             hub,
             blade_hinges,
+            elastic,
             pitch_lag: r.pitch_lag_coupling,
             mass_moments: [s0, s1, s2],
             flap_inertia,

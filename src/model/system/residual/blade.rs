@@ -149,15 +149,50 @@ pub(super) fn add_blade_loads<T: Real>(
     }
     force = force + blade_aero_force;
     moment_lag = moment_lag + blade_aero_moment;
+    // Hinge spring moments: flap (before the sign of the generalized force), lag, and with
+    // elastic coupling the bending flap moment that acts on the bending coordinates only.
+    let (flap_spring_moment, lag_spring_moment, bending_spring_moment) = match &rot.elastic {
+        None => (
+            spring_moment - rot.hub.bending_spring_n_m_per_rad * rot.precone_rad,
+            xi[0] * rot.lag_spring,
+            None,
+        ),
+        Some(elastic) => {
+            // The spring matrix at the commanded pitch acts on the bending flap (relaxed at
+            // the precone) and the lag: the energy `(1/2) [b, x] K [b, x]^T` of the blade's
+            // flexure. A gimbal's cyclic tilt does not strain the flexure, so the bending
+            // moment is projected on the bending coordinates only, and the gimbal keeps its
+            // own spring.
+            let [k_bb, k_bx, k_xx] = elastic.matrix(theta_controls);
+            let bending = bending_flap(model, layout.flap, blade, inputs);
+            let bent = bending - rot.precone_rad;
+            (
+                spring_moment - bending * rot.hub.bending_spring_n_m_per_rad,
+                k_bx * bent + k_xx * xi[0],
+                Some(k_bb * bent + k_bx * xi[0]),
+            )
+        }
+    };
     // Hinge generalized forces.
     let q_lag = -(lag_origin.orientation.col(2).dot(moment_lag))
-        - (xi[0] * rot.lag_spring + xi[1] * (rot.lag_damper * omega));
+        - (lag_spring_moment + xi[1] * (rot.lag_damper * omega));
     let moment_flap = moment_lag + (lag_origin.position - flap_origin.position).cross(force);
-    let q_flap = -(flap_origin.orientation.col(1).dot(moment_flap))
-        - (spring_moment - rot.hub.bending_spring_n_m_per_rad * rot.precone_rad);
+    let q_flap = -(flap_origin.orientation.col(1).dot(moment_flap)) - flap_spring_moment;
     for c in 0..fcount {
         let (b, _, _) = model.basis.basis_with_derivatives(c, blade, psi);
-        gen_force[fstart + c] += q_flap * (b * model.basis.projection_weight(c));
+        let q = match bending_spring_moment {
+            Some(m)
+                if !rot
+                    .hub
+                    .is_gimbal(crate::model::gimbal::MultiBladeKind::from(
+                        model.basis.coordinate(c),
+                    )) =>
+            {
+                q_flap - m
+            }
+            _ => q_flap,
+        };
+        gen_force[fstart + c] += q * (b * model.basis.projection_weight(c));
     }
     for c in 0..lcount {
         let (b, _, _) = model.basis.basis_with_derivatives(c, blade, psi);
@@ -216,6 +251,27 @@ fn flap_spring_and_coupling<T: Real>(
         pitch_rate += (v[k] * b + q[k] * db) * kp;
     }
     (spring, pitch, pitch_rate)
+}
+
+/// Blade `blade`'s bending flap angle: `sum_c beta_c T_c(psi_i)` over the flap coordinates
+/// that bend the blade (all but a gimbal's cyclic pair).
+fn bending_flap<T: Real>(
+    model: &Model,
+    (start, count): (usize, usize),
+    blade: usize,
+    inputs: &BladeInputs<'_, T>,
+) -> T {
+    let hub = &model.rotor.hub;
+    let mut angle = T::zero();
+    for c in 0..count {
+        let kind = crate::model::gimbal::MultiBladeKind::from(model.basis.coordinate(c));
+        if hub.is_gimbal(kind) {
+            continue;
+        }
+        let (b, _, _) = model.basis.basis_with_derivatives(c, blade, inputs.psi);
+        angle += inputs.q[start + c] * b;
+    }
+    angle
 }
 
 /// One blade section: its frame, span position and pitch.
