@@ -367,8 +367,8 @@ fn pitched_uniform_blade_springs_are_the_rotated_principal_springs() {
 }
 
 /// The Ritz reduction of the pitched-springs table against the full beam model at collectives
-/// between its basis pitches (0, 60, 120 deg): Rayleigh-Ritz, so never below and here within
-/// 1e-6 (relative) of the full model's first two frequencies.
+/// between its basis pitches (0, 60, 120 deg): Rayleigh-Ritz, so never below (up to round-off)
+/// and here within 1e-6 (relative) of the full model's first two frequencies.
 #[test]
 fn pitched_springs_reduction_matches_the_full_cantilever() {
     let table = xv15_table();
@@ -397,7 +397,12 @@ fn pitched_springs_reduction_matches_the_full_cantilever() {
         );
         for k in 0..2 {
             let f = full[k].0 / omega;
-            assert!(reduced[k] >= f * (1.0 - 1e-12), "{deg} deg mode {k}");
+            // Upper bound up to the full model's round-off (its shifted inverse solution).
+            assert!(
+                reduced[k] >= f * (1.0 - 1e-9),
+                "{deg} deg mode {k}: {} vs {f}",
+                reduced[k]
+            );
             assert!(
                 (reduced[k] - f) / f < 1e-6,
                 "{deg} deg mode {k}: {} vs {f}",
