@@ -71,6 +71,23 @@ fn cell(value: &Value) -> String {
         Value::Array(items) if items.iter().all(|v| !v.is_object() && !v.is_array()) => {
             items.iter().map(cell).collect::<Vec<_>>().join(", ")
         }
+        // Pairs such as a branch's `components` ([name, share], ...): one `name share` each.
+        Value::Array(items)
+            if items.iter().all(|v| {
+                v.as_array()
+                    .is_some_and(|a| a.iter().all(|x| !x.is_object() && !x.is_array()))
+            }) =>
+        {
+            items
+                .iter()
+                .map(|v| {
+                    v.as_array()
+                        .map(|a| a.iter().map(cell).collect::<Vec<_>>().join(" "))
+                        .unwrap_or_default()
+                })
+                .collect::<Vec<_>>()
+                .join("; ")
+        }
         Value::Array(items) => format!("{} entries", items.len()),
         Value::Object(map) => map
             .iter()
@@ -106,6 +123,45 @@ fn table(out: &mut String, header: &[&str], rows: &[Vec<String>]) {
         out.push_str("</tr>");
     }
     out.push_str("</tbody></table>\n");
+}
+
+/// Most rows a list of records shows; the rest are counted.
+const MAX_RECORD_ROWS: usize = 60;
+
+/// A list of JSON records as a table under a caption: one column per field (`name` first),
+/// at most [`MAX_RECORD_ROWS`] rows.
+fn record_table(out: &mut String, caption: &str, items: &[Value]) {
+    let mut columns: Vec<&str> = Vec::new();
+    for item in items {
+        if let Some(map) = item.as_object() {
+            for key in map.keys() {
+                if !columns.contains(&key.as_str()) {
+                    columns.push(key);
+                }
+            }
+        }
+    }
+    // The record's name leads (JSON objects come back with their keys sorted).
+    if let Some(i) = columns.iter().position(|c| *c == "name") {
+        let name = columns.remove(i);
+        columns.insert(0, name);
+    }
+    let _ = writeln!(out, "<h4>{} ({})</h4>", escape_html(caption), items.len());
+    let rows: Vec<Vec<String>> = items
+        .iter()
+        .take(MAX_RECORD_ROWS)
+        .map(|item| columns.iter().map(|c| cell(&item[*c])).collect())
+        .collect();
+    let header: Vec<String> = columns.iter().map(|c| c.replace('_', " ")).collect();
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    table(out, &header, &rows);
+    if items.len() > MAX_RECORD_ROWS {
+        let _ = writeln!(
+            out,
+            "<p>and {} more (summary.json holds them all)</p>",
+            items.len() - MAX_RECORD_ROWS
+        );
+    }
 }
 
 /// A link target for `path` from `dir`: relative when inside it, else the absolute path.
@@ -290,27 +346,27 @@ pub fn render_report(dir: &Path, summary: &Value, charts: &[PathBuf]) -> String 
             for case in cases {
                 let _ = writeln!(out, "<h3>{}</h3>", escape_html(&cell(&case["case"])));
                 let mut rows = Vec::new();
+                // Lists of records (the branches with their tracking quality, the tracker's
+                // disagreements and weak matches): one table each, a column per field.
+                let mut lists: Vec<(&String, &Vec<Value>)> = Vec::new();
                 if let Some(map) = case.as_object() {
                     for (key, value) in map {
                         if key == "case" {
                             continue;
                         }
-                        let shown = match value {
-                            Value::Array(items)
-                                if items.iter().any(|v| v.is_object() || v.is_array()) =>
-                            {
-                                let mut text = format!("{}", items.len());
-                                if let Some(first) = items.first() {
-                                    let _ = write!(text, " (first: {})", cell(first));
-                                }
-                                text
+                        match value {
+                            Value::Array(items) if items.iter().any(Value::is_object) => {
+                                lists.push((key, items));
+                                rows.push(vec![key.replace('_', " "), items.len().to_string()]);
                             }
-                            other => cell(other),
-                        };
-                        rows.push(vec![key.replace('_', " "), shown]);
+                            other => rows.push(vec![key.replace('_', " "), cell(other)]),
+                        }
                     }
                 }
                 table(&mut out, &["quantity", "value"], &rows);
+                for (key, items) in lists {
+                    record_table(&mut out, &key.replace('_', " "), items);
+                }
             }
         }
         _ => out.push_str("<p>The summary has no tracking report.</p>\n"),
@@ -424,5 +480,31 @@ mod tests {
     #[test]
     fn html_is_escaped() {
         assert_eq!(escape_html("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");
+    }
+
+    #[test]
+    fn tracked_branches_are_a_table_with_their_quality() {
+        let branches: Vec<Value> = (0..MAX_RECORD_ROWS + 2)
+            .map(|k| {
+                serde_json::json!({
+                    "name": format!("wing.q{k}"),
+                    "components": [["wing.q1", 0.75], ["xi_1reg", 0.25]],
+                    "lowest_mac": 0.91,
+                    "reassignments": k,
+                })
+            })
+            .collect();
+        let mut out = String::new();
+        record_table(&mut out, "branches", &branches);
+        assert!(
+            out.contains(
+                "<th>name</th><th>components</th><th>lowest mac</th><th>reassignments</th>"
+            ),
+            "{out}"
+        );
+        assert!(out.contains("<td>wing.q1 0.75; xi_1reg 0.25</td>"), "{out}");
+        assert!(out.contains("<td>wing.q3</td>"), "{out}");
+        assert!(!out.contains(&format!("wing.q{MAX_RECORD_ROWS}<")), "{out}");
+        assert!(out.contains("and 2 more"), "{out}");
     }
 }
