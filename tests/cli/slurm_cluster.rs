@@ -413,7 +413,7 @@ fn slurm_array_and_merge_equal_a_single_machine_run() {
     assert!(!out.status.success(), "{}", text(&out));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
-        stderr.contains("7 points missing") && stderr.contains("rerun shards [2]"),
+        stderr.contains("7 points missing") && stderr.contains("rerun --shard 2/4"),
         "{stderr}"
     );
 
