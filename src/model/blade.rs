@@ -219,10 +219,15 @@ impl BladeTableSpec {
         lag_hinge_m: f64,
     ) -> Result<PitchedSprings, BladeError> {
         let blade = self.to_distribution(radius_m);
-        let bearing = self.pitch_bearing_r_over_r.unwrap_or(self.r_over_r[0]) * radius_m;
+        let bearing = self.pitch_bearing_m(radius_m);
         blade.pitched_springs(omega_rad_s, flap_hinge_m, lag_hinge_m, bearing, |x| {
             (twist_deg * (x / radius_m - reference_r_over_r)).to_radians()
         })
+    }
+
+    /// The pitch bearing's radius (m): `pitch_bearing_r_over_r`, else the table's first station.
+    fn pitch_bearing_m(&self, radius_m: f64) -> f64 {
+        self.pitch_bearing_r_over_r.unwrap_or(self.r_over_r[0]) * radius_m
     }
 
     /// The distribution in SI units for a rotor of radius `radius_m` (the table must be valid).
@@ -263,7 +268,7 @@ impl BladeTableSpec {
         lag_hinge_m: f64,
     ) -> Result<EquivalentHinges, BladeError> {
         let blade = self.to_distribution(radius_m);
-        let bearing = self.pitch_bearing_r_over_r.unwrap_or(self.r_over_r[0]) * radius_m;
+        let bearing = self.pitch_bearing_m(radius_m);
         let collective = self.structural_collective_deg;
         blade.equivalent_hinges(omega_rad_s, flap_hinge_m, lag_hinge_m, bearing, |x| {
             (collective + twist_deg * (x / radius_m - reference_r_over_r)).to_radians()

@@ -223,14 +223,7 @@ impl Model {
                         flap_hinge_m,
                         lag_hinge_m,
                     )
-                    .map_err(|e| {
-                        InputError::single(InputIssue::new(
-                            "<aircraft>",
-                            "rotor.blade_table",
-                            "",
-                            format!("cannot compute the blade's rotating modes: {e}"),
-                        ))
-                    })?;
+                    .map_err(|e| blade_table_error("rotating modes", &e))?;
                 let elastic = if table.uses_pitched_springs() {
                     let springs = table
                         .pitched_springs(
@@ -241,14 +234,7 @@ impl Model {
                             flap_hinge_m,
                             lag_hinge_m,
                         )
-                        .map_err(|e| {
-                            InputError::single(InputIssue::new(
-                                "<aircraft>",
-                                "rotor.blade_table",
-                                "",
-                                format!("cannot compute the blade's pitched springs: {e}"),
-                            ))
-                        })?;
+                        .map_err(|e| blade_table_error("pitched springs", &e))?;
                     Some(ElasticSprings::Table {
                         springs,
                         coupled: table.flap_lag_coupling,
@@ -497,4 +483,15 @@ fn build_wing(spec: &AircraftSpec, radius: f64) -> Result<WingDynamics, InputErr
         tip_motion: structure.tip_motion_matrix.clone(),
         structure: Some(structure),
     })
+}
+
+/// The input error of a blade table whose rotating-beam analysis (`what`: rotating modes,
+/// pitched springs) failed.
+fn blade_table_error(what: &str, e: &crate::model::blade::BladeError) -> InputError {
+    InputError::single(InputIssue::new(
+        "<aircraft>",
+        "rotor.blade_table",
+        "",
+        format!("cannot compute the blade's {what}: {e}"),
+    ))
 }
