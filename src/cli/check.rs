@@ -1,4 +1,4 @@
-//! `tiltsweep check`: validates an aircraft, a sweep or a C81 airfoil file.
+//! `tiltsweep check`: validates an aircraft, a sweep, a fit or a C81 airfoil file.
 
 use super::error::CliError;
 use crate::model::aircraft::AircraftSpec;
@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 /// Arguments of `check`.
 #[derive(Debug, clap::Args)]
 pub struct CheckArgs {
-    /// The file to check: an aircraft or sweep `.toml` (a sweep has a `[grid]`), or a `.c81`.
+    /// The file to check: an aircraft, sweep or fit `.toml` (a sweep has a `[grid]`, a fit
+    /// `[[vary]]` or `[[target]]`), or a `.c81`.
     pub file: PathBuf,
 }
 
@@ -19,8 +20,11 @@ pub fn exec(args: &CheckArgs) -> Result<(), CliError> {
     let file = args.file.as_path();
     let name = file.display().to_string();
     let is_toml = file.extension().is_some_and(|e| e == "toml");
-    if is_toml && is_sweep(file) {
+    if is_toml && has_top_level(file, &["grid"]) {
         return check_sweep(file);
+    }
+    if is_toml && has_top_level(file, &crate::sweep::fit::spec::FIT_FILE_KEYS) {
+        return check_fit(file);
     }
     if is_toml {
         let (spec, base) = AircraftSpec::load(file)?;
@@ -63,17 +67,37 @@ pub fn exec(args: &CheckArgs) -> Result<(), CliError> {
     Err(CliError::usage(
         "FILE",
         name,
-        "unknown file type: expected an aircraft or sweep .toml or a C81 airfoil table .c81",
+        "unknown file type: expected an aircraft, sweep or fit .toml or a C81 airfoil table .c81",
     ))
 }
 
-/// Whether a TOML file is a sweep (it has a top-level `grid`); unreadable or unparsable files
-/// are not, and get the aircraft reader's message.
-fn is_sweep(file: &Path) -> bool {
+/// Whether a TOML file has one of the top-level `keys` (a sweep's `grid`, a fit's `vary` or
+/// `target`); unreadable or unparsable files have none, and get the aircraft reader's message.
+fn has_top_level(file: &Path, keys: &[&str]) -> bool {
     std::fs::read_to_string(file)
         .ok()
         .and_then(|t| t.parse::<toml::Table>().ok())
-        .is_some_and(|t| t.contains_key("grid"))
+        .is_some_and(|t| keys.iter().any(|k| t.contains_key(*k)))
+}
+
+/// Validates a fit file: the file itself, and every target's aircraft built into a model at
+/// the start values and with each fitted key at each of its bounds.
+fn check_fit(file: &Path) -> Result<(), CliError> {
+    let spec = crate::sweep::fit::FitSpec::from_file(file)?;
+    super::fit::check_models(&spec)?;
+    println!(
+        "{}: fit OK ({} keys: {}; {} targets; {} starts)",
+        file.display(),
+        spec.keys.len(),
+        spec.keys
+            .iter()
+            .map(|k| format!("{} in [{}, {}]", k.key, k.min, k.max))
+            .collect::<Vec<_>>()
+            .join(", "),
+        spec.targets.len(),
+        spec.options.starts
+    );
+    Ok(())
 }
 
 /// Validates a sweep file: the file itself, and every case's aircraft built into a model with

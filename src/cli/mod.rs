@@ -11,6 +11,7 @@
 //! | [`modes`] | `modes` | [`crate::analysis::vacuum_modes::vacuum_modes`] |
 //! | [`linearize`] | `linearize` | [`crate::analysis::modes::sample_state_matrices`] |
 //! | [`convert`] | `convert` | [`crate::analysis::simulate`], [`crate::plot::render_history_comparison`] |
+//! | [`fit`] | `fit FIT` | [`crate::sweep::fit`]: spec, search, outputs |
 //! | [`check`] | `check FILE` | [`crate::model`] validation |
 //!
 //! Every command returns a [`CliError`] ([`error`]); commands import only `error` and, for
@@ -19,6 +20,7 @@
 pub mod check;
 pub mod convert;
 pub mod error;
+pub mod fit;
 pub mod linearize;
 pub mod merge;
 pub mod modes;
@@ -62,7 +64,10 @@ pub enum Command {
     Linearize(linearize::LinearizeArgs),
     /// Conversion time history with the auto-pilot, per inflow model (CSV, JSON, SVG).
     Convert(convert::ConvertArgs),
-    /// Validate an aircraft, sweep or C81 airfoil file and explain every problem.
+    /// Fit aircraft keys within bounds to stability targets (crossings, dampings,
+    /// frequencies); writes the fitted aircraft, fit.json, a convergence chart and sweep files.
+    Fit(fit::FitArgs),
+    /// Validate an aircraft, sweep, fit or C81 airfoil file and explain every problem.
     Check(check::CheckArgs),
 }
 
@@ -78,6 +83,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Modes(args)) => modes::exec(&args),
         Some(Command::Linearize(args)) => linearize::exec(&args),
         Some(Command::Convert(args)) => convert::exec(&args),
+        Some(Command::Fit(args)) => fit::exec(&args),
         Some(Command::Check(args)) => check::exec(&args),
     }
 }

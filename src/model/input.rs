@@ -124,6 +124,12 @@ impl Validator {
         }
     }
 
+    /// Issues recorded so far.
+    #[must_use]
+    pub fn issue_count(&self) -> usize {
+        self.issues.len()
+    }
+
     /// The file name used in messages.
     #[must_use]
     pub fn file(&self) -> &str {

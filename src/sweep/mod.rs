@@ -15,6 +15,7 @@ pub mod chart_data;
 pub mod charts;
 pub mod engine;
 pub mod evaluator;
+pub mod fit;
 pub mod grid;
 pub mod hash;
 pub mod keypath;

@@ -1,0 +1,271 @@
+//! Measuring a target on one candidate: its small sweep run through the sweep engine
+//! ([`run_sweep`]: continuation segments, warm-started trims along a line), its modes tracked
+//! and named by [`track_sweep`] and its zero-damping crossings found by [`find_boundaries`],
+//! exactly as `tiltsweep run` does, then the wanted quantity read off.
+
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+use serde::{Deserialize, Serialize};
+
+use super::super::boundaries::find_boundaries;
+use super::super::engine::{EngineOptions, run_sweep};
+use super::super::evaluator::ModelEvaluator;
+use super::super::keypath;
+use super::super::record::PointRecord;
+use super::super::spec::SweepSpec;
+use super::super::tracked::{TrackedSweep, track_sweep};
+use super::spec::{FittedKey, ModeQuantity, Target, TargetKind};
+use crate::stability::tracking::TrackingOptions;
+
+/// What one target gave on one candidate.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TargetOutcome {
+    /// The measured value (`None` when the target could not be measured).
+    pub value: Option<f64>,
+    /// (value - wanted) / tolerance (`None` when not measured).
+    pub residual: Option<f64>,
+    /// What the target adds to the objective: weight x residual^2, or weight x the failure
+    /// penalty (plus a guide, see [`evaluate_target`]) when it could not be measured.
+    pub contribution: f64,
+    /// Why it could not be measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
+}
+
+/// The target's sweep with the candidate's values of the fitted keys.
+pub fn candidate_sweep(
+    target: &Target,
+    keys: &[FittedKey],
+    values: &[f64],
+) -> Result<SweepSpec, String> {
+    let mut sweep = target.sweep.clone();
+    for (key, x) in keys.iter().zip(values) {
+        keypath::set_existing(&mut sweep.aircraft, &key.key, &toml::Value::Float(*x))
+            .map_err(|reason| format!("{}: {reason}", key.key))?;
+    }
+    Ok(sweep)
+}
+
+/// Runs a sweep on one thread and tracks its modes; `None` records are points that failed.
+pub fn run_small_sweep(sweep: &SweepSpec) -> Result<(Vec<Option<PointRecord>>, TrackedSweep), String> {
+    let evaluator = ModelEvaluator::new(sweep, Path::new(""));
+    let options = EngineOptions {
+        threads: 1,
+        ..EngineOptions::default()
+    };
+    let cancel = AtomicBool::new(false);
+    let run = run_sweep(
+        &evaluator,
+        &sweep.grid,
+        &options,
+        &[],
+        &cancel,
+        &|_| Ok(()),
+        &|_| {},
+    )
+    .map_err(|e| e.to_string())?;
+    let tracked = track_sweep(&sweep.grid, &run.records, &TrackingOptions::default())
+        .map_err(|e| format!("tracking: {e}"))?;
+    Ok((run.records, tracked))
+}
+
+/// Measures `target` with the fitted keys at `values`. A target that cannot be measured (no
+/// trim, no mode of that name, no crossing) is a failure that adds `weight x failure_penalty`;
+/// a crossing that is not found adds the square of the named mode's damping nearest zero on
+/// the line (1/s) on top, so that the search is led toward a crossing.
+#[must_use]
+pub fn evaluate_target(
+    target: &Target,
+    keys: &[FittedKey],
+    values: &[f64],
+    failure_penalty: f64,
+) -> TargetOutcome {
+    let failed = |reason: String, guide: f64| TargetOutcome {
+        value: None,
+        residual: None,
+        contribution: target.weight * (failure_penalty + guide),
+        failure: Some(reason),
+    };
+    let sweep = match candidate_sweep(target, keys, values) {
+        Ok(s) => s,
+        Err(reason) => return failed(reason, 0.0),
+    };
+    let (records, tracked) = match run_small_sweep(&sweep) {
+        Ok(r) => r,
+        Err(reason) => return failed(reason, 0.0),
+    };
+    let measured = match &target.kind {
+        TargetKind::Crossing {
+            mode,
+            axis,
+            direction,
+            value,
+        } => measure_crossing(&sweep, &records, &tracked, mode, axis, *direction, *value),
+        TargetKind::Mode { mode, quantity, .. } => {
+            measure_mode(&records, &tracked, mode, *quantity).map_err(|r| (r, 0.0))
+        }
+        TargetKind::FrequencyOrder { modes } => {
+            measure_order(&records, &tracked, modes).map_err(|r| (r, 0.0))
+        }
+    };
+    match measured {
+        Ok(x) => {
+            let r = (x - target.kind.wanted()) / target.tolerance;
+            TargetOutcome {
+                value: Some(x),
+                residual: Some(r),
+                contribution: target.weight * r * r,
+                failure: None,
+            }
+        }
+        Err((reason, guide)) => failed(reason, guide),
+    }
+}
+
+/// The first point's record, or why it failed.
+fn first_point(records: &[Option<PointRecord>]) -> Result<&PointRecord, String> {
+    let record = records
+        .first()
+        .and_then(Option::as_ref)
+        .ok_or_else(|| "the point was not evaluated".to_string())?;
+    match &record.outcome {
+        super::super::record::PointOutcome::Failed { stage, reason } => {
+            Err(format!("{stage}: {reason}"))
+        }
+        super::super::record::PointOutcome::Ok { .. } => Ok(record),
+    }
+}
+
+/// The index of the mode named `name` at point `id`, or a failure listing the names there.
+fn mode_index(tracked: &TrackedSweep, id: usize, name: &str) -> Result<usize, String> {
+    let labels = tracked
+        .labels
+        .get(id)
+        .and_then(Option::as_ref)
+        .ok_or_else(|| "no tracked modes at the point".to_string())?;
+    labels.iter().position(|l| l == name).ok_or_else(|| {
+        let mut names: Vec<&str> = labels
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| !tracked.is_roundoff(id, *k))
+            .map(|(_, l)| l.as_str())
+            .collect();
+        names.sort_unstable();
+        format!("no mode named {name:?} (modes: {})", names.join(", "))
+    })
+}
+
+fn measure_mode(
+    records: &[Option<PointRecord>],
+    tracked: &TrackedSweep,
+    name: &str,
+    quantity: ModeQuantity,
+) -> Result<f64, String> {
+    let record = first_point(records)?;
+    let k = mode_index(tracked, 0, name)?;
+    let mode = &record.modes()[k];
+    let x = match quantity {
+        ModeQuantity::DampingPerS => mode.damping_per_s,
+        ModeQuantity::DampingRatio => mode.damping_ratio,
+        ModeQuantity::FrequencyHz => mode.frequency_hz,
+        ModeQuantity::FrequencyPerRev => mode.frequency_per_rev,
+    };
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(format!("{name}: {} is not finite", quantity.key()))
+    }
+}
+
+/// The ordering's violation in Hz: the sum over neighbouring names of how far the first's
+/// frequency lies above the second's (0 when the order holds).
+fn measure_order(
+    records: &[Option<PointRecord>],
+    tracked: &TrackedSweep,
+    names: &[String],
+) -> Result<f64, String> {
+    let record = first_point(records)?;
+    let mut frequencies = Vec::with_capacity(names.len());
+    for name in names {
+        let k = mode_index(tracked, 0, name)?;
+        frequencies.push(record.modes()[k].frequency_hz);
+    }
+    Ok(frequencies
+        .windows(2)
+        .map(|w| (w[0] - w[1]).max(0.0))
+        .sum())
+}
+
+/// The crossing of `name` along `axis` nearest the wanted coordinate; when there is none, the
+/// reason and the square of the mode's damping nearest zero on the line (1/s).
+fn measure_crossing(
+    sweep: &SweepSpec,
+    records: &[Option<PointRecord>],
+    tracked: &TrackedSweep,
+    name: &str,
+    axis: &str,
+    direction: Option<super::super::boundaries::CrossingDirection>,
+    wanted: f64,
+) -> Result<f64, (String, f64)> {
+    let crossings = find_boundaries(&sweep.grid, records, tracked);
+    let best = crossings
+        .iter()
+        .filter(|c| c.mode == name && c.axis == axis)
+        .filter(|c| direction.is_none_or(|d| c.direction == d))
+        .min_by(|a, b| {
+            (a.coordinate - wanted)
+                .abs()
+                .total_cmp(&(b.coordinate - wanted).abs())
+        });
+    if let Some(c) = best {
+        return Ok(c.coordinate);
+    }
+    let failed = records.iter().flatten().filter(|r| !r.is_ok()).count();
+    let mut nearest: Option<f64> = None;
+    for (id, record) in records.iter().enumerate() {
+        let Some(record) = record.as_ref().filter(|r| r.is_ok()) else {
+            continue;
+        };
+        if let Ok(k) = mode_index(tracked, id, name)
+            && !tracked.is_roundoff(id, k)
+        {
+            let d = record.modes()[k].damping_per_s;
+            if d.is_finite() && nearest.is_none_or(|n| d.abs() < n.abs()) {
+                nearest = Some(d);
+            }
+        }
+    }
+    let line = sweep
+        .grid
+        .axes
+        .iter()
+        .find(|a| a.name == axis)
+        .map(|a| {
+            format!(
+                "{}..{}",
+                a.values.first().copied().unwrap_or(f64::NAN),
+                a.values.last().copied().unwrap_or(f64::NAN)
+            )
+        })
+        .unwrap_or_default();
+    let reason = match nearest {
+        Some(d) => format!(
+            "{name} does not cross zero damping along {axis} {line} (damping nearest zero {d:.4} 1/s{})",
+            if failed > 0 {
+                format!(", {failed} points failed")
+            } else {
+                String::new()
+            }
+        ),
+        None => format!(
+            "no mode named {name:?} along {axis} {line}{}",
+            if failed > 0 {
+                format!(" ({failed} points failed)")
+            } else {
+                String::new()
+            }
+        ),
+    };
+    Err((reason, nearest.map_or(0.0, |d| d * d)))
+}
