@@ -84,10 +84,8 @@ pub fn exec(args: &FitArgs) -> Result<(), CliError> {
     let bar = std::io::stderr().is_terminal().then(|| {
         let bar = indicatif::ProgressBar::new_spinner();
         bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{spinner} {elapsed} {pos} evaluations  {msg}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+            indicatif::ProgressStyle::with_template("{spinner} {elapsed} {pos} evaluations  {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
         );
         bar
     });
@@ -124,7 +122,12 @@ pub fn exec(args: &FitArgs) -> Result<(), CliError> {
     );
     write_outputs(&spec, &result, &out)?;
     print!("{}", table(&spec, &result));
-    if result.best_start().targets.iter().all(|t| t.failure.is_some()) {
+    if result
+        .best_start()
+        .targets
+        .iter()
+        .all(|t| t.failure.is_some())
+    {
         return Err(CliError::Analysis(format!(
             "no target could be measured at the best candidate; reasons in {}",
             out.join(FIT_JSON_FILE).display()
@@ -185,7 +188,8 @@ pub fn check_models(spec: &FitSpec) -> Result<(), CliError> {
 fn write_outputs(spec: &FitSpec, result: &FitResult, out: &Path) -> Result<(), CliError> {
     let best = result.best_start();
     let fit_json_path = out.join(FIT_JSON_FILE);
-    let fitted = fitted_aircraft_text(spec, &best.values, &fit_json_path).map_err(CliError::analysis)?;
+    let fitted =
+        fitted_aircraft_text(spec, &best.values, &fit_json_path).map_err(CliError::analysis)?;
     let fitted_path = write_file(out, FITTED_AIRCRAFT_FILE, &fitted).map_err(CliError::analysis)?;
     let json = serde_json::to_string_pretty(&fit_json(spec, result)).map_err(CliError::analysis)?;
     write_file(out, FIT_JSON_FILE, &format!("{json}\n")).map_err(CliError::analysis)?;
@@ -197,8 +201,8 @@ fn write_outputs(spec: &FitSpec, result: &FitResult, out: &Path) -> Result<(), C
     }
     // The fitted file must read back as an aircraft; relative files it names (airfoil tables)
     // resolve against its new directory.
-    if let Err(e) = AircraftSpec::load(&fitted_path)
-        .and_then(|(a, base)| Model::new(&a, &base).map(|_| ()))
+    if let Err(e) =
+        AircraftSpec::load(&fitted_path).and_then(|(a, base)| Model::new(&a, &base).map(|_| ()))
     {
         eprintln!(
             "warning: {} does not load from {}: {e}\n  (relative paths in the aircraft resolve against the file's directory: copy it next to {})",

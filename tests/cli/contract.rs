@@ -1166,3 +1166,232 @@ fn every_documented_flag_exists_in_help() {
         );
     }
 }
+
+/// A fit file on the baseline with `vary` and `target` tables (and `extra` before them).
+fn fit_text(extra: &str, vary: &str, target: &str) -> String {
+    format!(
+        "aircraft = {:?}\n{extra}\n[trim]\nthrust_over_solidity = 0.08\n[[vary]]\n{vary}\n[[target]]\n{target}\n",
+        repo()
+            .join("assets/aircraft/baseline.toml")
+            .display()
+            .to_string()
+    )
+}
+
+#[test]
+fn fit_files_are_checked_and_bad_ones_named_by_file_key_and_value() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let vary = "key = \"wing.modes.q1.mass\"\nmin = 2000.0\nmax = 10000.0\nscale = \"log\"";
+    let target = "kind = \"damping_per_s\"\nmode = \"wing.p\"\ntilt_deg = 90\nspeed_ratio = 0.3\nvalue = 0.0\ntolerance = 0.01";
+    let crossing = "kind = \"crossing\"\nmode = \"wing.p\"\ntilt_deg = 90\nspeed_ratio = { start = 0.1, stop = 0.5, step = 0.1 }\nvalue = 0.3\ntolerance = 0.01";
+    write(d, "fit_ok.toml", &fit_text("", vary, target));
+    write(d, "fit_crossing.toml", &fit_text("", vary, crossing));
+    write(
+        d,
+        "fit_unknown.toml",
+        &fit_text("[fit]\ncolour = 1", vary, target),
+    );
+    write(
+        d,
+        "fit_missing_key.toml",
+        &fit_text("", &vary.replace("q1", "q3"), target),
+    );
+    write(
+        d,
+        "fit_log_zero.toml",
+        &fit_text("", &vary.replace("min = 2000.0", "min = 0.0"), target),
+    );
+    write(
+        d,
+        "fit_start_outside.toml",
+        &fit_text("", &format!("{vary}\nstart = 50000.0"), target),
+    );
+    write(
+        d,
+        "fit_integer.toml",
+        &fit_text("", "key = \"rotor.blades\"\nmin = 2.0\nmax = 5.0", target),
+    );
+    write(
+        d,
+        "fit_kind.toml",
+        &fit_text("", vary, &target.replace("damping_per_s", "flutter")),
+    );
+    write(
+        d,
+        "fit_no_line.toml",
+        &fit_text("", vary, &target.replace("damping_per_s", "crossing")),
+    );
+    write(
+        d,
+        "fit_point_line.toml",
+        &fit_text(
+            "",
+            vary,
+            &target.replace("tilt_deg = 90", "tilt_deg = [80, 90]"),
+        ),
+    );
+    write(
+        d,
+        "fit_tolerance.toml",
+        &fit_text(
+            "",
+            vary,
+            &target.replace("tolerance = 0.01", "tolerance = 0.0"),
+        ),
+    );
+    write(
+        d,
+        "fit_speed.toml",
+        &fit_text(
+            "",
+            vary,
+            &target.replace("speed_ratio = 0.3", "speed_ratio = 5.0"),
+        ),
+    );
+    write(
+        d,
+        "fit_notrim.toml",
+        &fit_text("", vary, target).replace("[trim]\nthrust_over_solidity = 0.08\n", ""),
+    );
+    write(
+        d,
+        "fit_noaircraft.toml",
+        &fit_text("", vary, target).replace("baseline.toml", "nope.toml"),
+    );
+    write(
+        d,
+        "fit_bad_bound.toml",
+        &fit_text(
+            "",
+            "key = \"wing.modes.q1.mass\"\nmin = -100.0\nmax = 10000.0",
+            target,
+        ),
+    );
+    write(d, "results_file", "not a directory");
+    let rows = vec![
+        row(
+            "check a fit file",
+            &["check", "fit_ok.toml"],
+            0,
+            &["fit OK", "wing.modes.q1.mass in [2000, 10000]"],
+        ),
+        row(
+            "check a crossing fit",
+            &["check", "fit_crossing.toml"],
+            0,
+            &["fit OK"],
+        ),
+        row(
+            "unknown fit key",
+            &["check", "fit_unknown.toml"],
+            2,
+            &["fit_unknown.toml", "colour"],
+        ),
+        row(
+            "vary key not in the aircraft",
+            &["fit", "fit_missing_key.toml"],
+            2,
+            &[
+                "fit_missing_key.toml",
+                "vary[0].key",
+                "wing.modes.q3.mass",
+                "neither an index",
+            ],
+        ),
+        row(
+            "log scale from zero",
+            &["check", "fit_log_zero.toml"],
+            2,
+            &["fit_log_zero.toml", "vary[0].min", "0", "log scale"],
+        ),
+        row(
+            "start outside the bounds",
+            &["check", "fit_start_outside.toml"],
+            2,
+            &[
+                "fit_start_outside.toml",
+                "vary[0].start",
+                "50000",
+                "outside the bounds",
+            ],
+        ),
+        row(
+            "integer key varied",
+            &["check", "fit_integer.toml"],
+            2,
+            &["fit_integer.toml", "vary[0].key", "rotor.blades", "integer"],
+        ),
+        row(
+            "unknown target kind",
+            &["check", "fit_kind.toml"],
+            2,
+            &["fit_kind.toml", "target[0].kind", "\"flutter\"", "crossing"],
+        ),
+        row(
+            "crossing without a line",
+            &["check", "fit_no_line.toml"],
+            2,
+            &["fit_no_line.toml", "target[0]", "along one line"],
+        ),
+        row(
+            "point target on a line",
+            &["check", "fit_point_line.toml"],
+            2,
+            &[
+                "fit_point_line.toml",
+                "target[0].tilt_deg",
+                "one flight condition",
+            ],
+        ),
+        row(
+            "zero tolerance",
+            &["check", "fit_tolerance.toml"],
+            2,
+            &["fit_tolerance.toml", "target[0].tolerance", "0", "> 0"],
+        ),
+        row(
+            "target speed out of range",
+            &["check", "fit_speed.toml"],
+            2,
+            &["fit_speed.toml", "target[0].speed_ratio", "5"],
+        ),
+        row(
+            "fit without [trim]",
+            &["fit", "fit_notrim.toml"],
+            2,
+            &["fit_notrim.toml", "trim", "missing [trim]"],
+        ),
+        row(
+            "fit of a missing aircraft",
+            &["check", "fit_noaircraft.toml"],
+            2,
+            &[
+                "fit_noaircraft.toml",
+                "aircraft",
+                "nope.toml",
+                "cannot read",
+            ],
+        ),
+        row(
+            "bound that makes no aircraft",
+            &["check", "fit_bad_bound.toml"],
+            2,
+            &["target[0]", "wing.modes.q1.mass = -100", "mass", "-100"],
+        ),
+        row(
+            "fit --jobs 0",
+            &["fit", "fit_ok.toml", "--jobs", "0"],
+            2,
+            &["--jobs", "0", "[1, 256]"],
+        ),
+        row(
+            "fit --out a file",
+            &["fit", "fit_ok.toml", "--out", "results_file"],
+            2,
+            &["--out", "results_file", "existing file"],
+        ),
+    ];
+    let n = check_rows(d, &rows);
+    assert_eq!(n, rows.len());
+}

@@ -3,7 +3,8 @@
 //! name per tracked branch on the wing variants, a
 //! SIGKILLed and resumed `run`, bit-identical results for any `--jobs`, resume or shards, and a
 //! Slurm array on a single-node
-//! cluster (skipped when Slurm is not installed).
+//! cluster (skipped when Slurm is not installed); `fit` recovering a known answer and resuming
+//! after SIGKILL to the uninterrupted result.
 
 #[path = "../support/mod.rs"]
 mod support;
@@ -12,6 +13,7 @@ mod check_c81;
 mod commands;
 mod contract;
 mod convert;
+mod fit;
 mod mode_names;
 mod modes_overrides;
 mod report_browser;

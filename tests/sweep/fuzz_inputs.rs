@@ -13,6 +13,7 @@ use std::sync::OnceLock;
 use std::sync::atomic::AtomicBool;
 use tiltsweep::sweep::engine::{EngineOptions, run_sweep};
 use tiltsweep::sweep::evaluator::ModelEvaluator;
+use tiltsweep::sweep::fit::FitSpec;
 use tiltsweep::sweep::spec::SweepSpec;
 use tiltsweep::sweep::store::{
     Durability, IDENTITY_FILE, POINTS_FILE, ResultsStore, StoreIdentity, load_results_counted,
@@ -61,6 +62,24 @@ fn read_sweep(text: String, base: PathBuf) -> Result<(), String> {
     })?
 }
 
+/// Reads mutated fit text as `tiltsweep fit` and `check` do: parse and validate (the aircraft
+/// and figure files relative to `base`); an error names the fit file or the aircraft file.
+fn read_fit(text: String, base: PathBuf) -> Result<(), String> {
+    const FILE: &str = "fuzzed-fit.toml";
+    within(move || match FitSpec::parse(&text, FILE, &base) {
+        Ok(_) => Ok(()),
+        Err(e)
+            if !e.issues.is_empty()
+                && e.issues
+                    .iter()
+                    .all(|i| i.file.contains(FILE) || i.file.contains("assets/aircraft")) =>
+        {
+            Ok(())
+        }
+        Err(e) => Err(format!("an issue names no input file: {e}")),
+    })?
+}
+
 fn seed(path: &str) -> String {
     std::fs::read_to_string(repo().join(path)).unwrap()
 }
@@ -82,6 +101,12 @@ fn the_sweep_seeds_are_valid() {
         let spec = SweepSpec::parse(&text, "seed.toml", &base).unwrap();
         spec.check_aircraft(ModelEvaluator::deserialize).unwrap();
     }
+    FitSpec::parse(
+        &seed("sweeps/fit/paper_targets.toml"),
+        "seed.toml",
+        &repo().join("sweeps/fit"),
+    )
+    .unwrap();
 }
 
 /// A results directory of a synthetic sweep (2 cases, 3 x 2 points): its `sweep.json` and
@@ -137,6 +162,13 @@ proptest! {
         };
         let text = apply(&seed, &m);
         prop_assert_eq!(read_sweep(text, repo().join("sweeps/xv15")), Ok(()));
+    }
+
+    /// The shipped fit file: crossings along tilt and speed, a damping target, figures.
+    #[test]
+    fn fit_file(m in mutations()) {
+        let text = apply(&seed("sweeps/fit/paper_targets.toml"), &m);
+        prop_assert_eq!(read_fit(text, repo().join("sweeps/fit")), Ok(()));
     }
 
     /// `points.jsonl` (and now and then `sweep.json`) mutated, read as `plot` and `merge` read

@@ -28,7 +28,11 @@ enum Slot<'a> {
 }
 
 /// The element of an array of tables that `segment` names: an index, or the `name` key.
-fn element_of<'a>(mut names: impl Iterator<Item = Option<&'a str>>, count: usize, segment: &str) -> Option<usize> {
+fn element_of<'a>(
+    mut names: impl Iterator<Item = Option<&'a str>>,
+    count: usize,
+    segment: &str,
+) -> Option<usize> {
     segment
         .parse::<usize>()
         .ok()
@@ -96,21 +100,32 @@ fn set_marked(document: &mut DocumentMut, path: &str, new: Value, mark: &str) ->
         Slot::Line(item) => {
             let mut new = new;
             if let Some(old) = item.as_value() {
-                let prefix = old.decor().prefix().and_then(|p| p.as_str()).unwrap_or(" ").to_string();
+                let prefix = old
+                    .decor()
+                    .prefix()
+                    .and_then(|p| p.as_str())
+                    .unwrap_or(" ")
+                    .to_string();
                 let old_suffix = old
                     .decor()
                     .suffix()
                     .and_then(|s| s.as_str())
                     .unwrap_or("")
                     .to_string();
-                let old_text = old.to_string();
+                let mut bare = old.clone();
+                bare.decor_mut().clear();
+                let old_text = bare.to_string();
                 let old_text = old_text.trim();
                 let comment = old_suffix.trim().trim_start_matches('#').trim();
                 let padding: String = old_suffix
                     .chars()
                     .take_while(|c| c.is_whitespace())
                     .collect();
-                let padding = if padding.is_empty() { " ".to_string() } else { padding };
+                let padding = if padding.is_empty() {
+                    " ".to_string()
+                } else {
+                    padding
+                };
                 let suffix = if comment.is_empty() {
                     format!("{padding}# {mark}; was {old_text}")
                 } else {
@@ -150,7 +165,11 @@ fn bound_text(min: f64, max: f64, scale: Scale) -> String {
 /// The fitted aircraft file: the input aircraft text with the fit's fixed overrides and the
 /// fitted keys at `values`, each marked on its line (`# FITTED (bound lo..hi)`), and a header
 /// listing them.
-pub fn fitted_aircraft_text(spec: &FitSpec, values: &[f64], fit_json: &Path) -> Result<String, String> {
+pub fn fitted_aircraft_text(
+    spec: &FitSpec,
+    values: &[f64],
+    fit_json: &Path,
+) -> Result<String, String> {
     let mut document: DocumentMut = spec
         .aircraft_text
         .parse()
@@ -165,12 +184,23 @@ pub fn fitted_aircraft_text(spec: &FitSpec, values: &[f64], fit_json: &Path) -> 
         if !set_marked(&mut document, path, new, "SET BY FIT (fixed override)") {
             return Err(format!("{path}: not in {}", spec.aircraft_file.display()));
         }
-        header.push_str(&format!("#   {path} = {value} (fixed override of the fit)\n"));
+        header.push_str(&format!(
+            "#   {path} = {value} (fixed override of the fit)\n"
+        ));
     }
     for (key, x) in spec.keys.iter().zip(values) {
         let bound = bound_text(key.min, key.max, key.scale);
-        if !set_marked(&mut document, &key.key, Value::from(*x), &format!("FITTED (bound {bound})")) {
-            return Err(format!("{}: not in {}", key.key, spec.aircraft_file.display()));
+        if !set_marked(
+            &mut document,
+            &key.key,
+            Value::from(*x),
+            &format!("FITTED (bound {bound})"),
+        ) {
+            return Err(format!(
+                "{}: not in {}",
+                key.key,
+                spec.aircraft_file.display()
+            ));
         }
         header.push_str(&format!(
             "#   {} = {x} FITTED (bound {bound}; was {})\n",
@@ -256,7 +286,9 @@ pub fn convergence_svg(result: &FitResult) -> Result<String, String> {
         } else {
             format!("start {}", s.start)
         };
-        chart.series.push(Series::new(name, ColourKey(s.start), points));
+        chart
+            .series
+            .push(Series::new(name, ColourKey(s.start), points));
     }
     render_line_chart(&chart, &RenderOptions::default()).map_err(|e| e.to_string())
 }
@@ -282,16 +314,18 @@ pub fn target_sweeps(spec: &FitSpec) -> Result<Vec<(String, String)>, String> {
             ),
         ));
         if let Some(figure) = &t.figure {
-            let name = figure
-                .file_name()
-                .map_or_else(|| format!("figure-{i}.toml"), |n| n.to_string_lossy().to_string());
+            let name = figure.file_name().map_or_else(
+                || format!("figure-{i}.toml"),
+                |n| n.to_string_lossy().to_string(),
+            );
             if out.iter().any(|(n, _)| *n == name) {
                 continue;
             }
             let text = std::fs::read_to_string(figure)
                 .map_err(|e| format!("{}: {e}", figure.display()))?;
-            let mut document: DocumentMut =
-                text.parse().map_err(|e| format!("{}: {e}", figure.display()))?;
+            let mut document: DocumentMut = text
+                .parse()
+                .map_err(|e| format!("{}: {e}", figure.display()))?;
             document.insert("aircraft", toml_edit::value(aircraft.clone()));
             out.push((
                 name,

@@ -324,7 +324,9 @@ struct Counters<'a> {
 impl Counters<'_> {
     fn report(&self, objective: f64, replayed: bool) {
         let evaluations = self.evaluations.fetch_add(1, Ordering::Relaxed) + 1;
-        let replayed_count = self.replayed.fetch_add(usize::from(replayed), Ordering::Relaxed)
+        let replayed_count = self
+            .replayed
+            .fetch_add(usize::from(replayed), Ordering::Relaxed)
             + usize::from(replayed);
         let best = self.best.lock().map_or(f64::INFINITY, |mut b| {
             if objective < *b {

@@ -44,10 +44,14 @@ pub struct FittedKey {
 }
 
 impl FittedKey {
-    /// The value at unit coordinate `u` (clamped to `[0, 1]`).
+    /// The value at unit coordinate `u` (clamped to `[0, 1]`); the unit coordinate of the
+    /// start gives the start exactly.
     #[must_use]
     pub fn value_at(&self, u: f64) -> f64 {
         let u = u.clamp(0.0, 1.0);
+        if u == self.unit_of(self.start) {
+            return self.start;
+        }
         match self.scale {
             Scale::Linear => self.min + u * (self.max - self.min),
             Scale::Log => self.min * (self.max / self.min).powf(u),
@@ -583,7 +587,11 @@ fn parse_target(
     let issues_before = v_count(v);
     let name = t.name.clone().unwrap_or_else(|| format!("target {i}"));
     if !(t.tolerance.is_finite() && t.tolerance > 0.0) {
-        v.issue(&format!("{at}.tolerance"), t.tolerance, "must be a number > 0");
+        v.issue(
+            &format!("{at}.tolerance"),
+            t.tolerance,
+            "must be a number > 0",
+        );
     }
     let weight = t.weight.unwrap_or(1.0);
     if !(weight.is_finite() && weight >= 0.0) {
@@ -626,7 +634,9 @@ fn parse_target(
             v.issue(
                 &format!("{at}.modes"),
                 "",
-                format!("belongs to kind = \"frequency_order\"; a {kind_key} target names one `mode`"),
+                format!(
+                    "belongs to kind = \"frequency_order\"; a {kind_key} target names one `mode`"
+                ),
             );
         }
         match &t.mode {
@@ -822,7 +832,12 @@ fn parse_target(
     let mut full = table.clone();
     full.insert(
         "aircraft".into(),
-        toml::Value::String(ctx.aircraft_file.display().to_string()),
+        toml::Value::String(
+            std::path::absolute(ctx.aircraft_file)
+                .unwrap_or_else(|_| ctx.aircraft_file.to_path_buf())
+                .display()
+                .to_string(),
+        ),
     );
     let text = toml::to_string(&full).unwrap_or_default();
     let sweep = match SweepSpec::parse(&text, ctx.file, Path::new("")) {

@@ -48,7 +48,9 @@ pub fn candidate_sweep(
 }
 
 /// Runs a sweep on one thread and tracks its modes; `None` records are points that failed.
-pub fn run_small_sweep(sweep: &SweepSpec) -> Result<(Vec<Option<PointRecord>>, TrackedSweep), String> {
+pub fn run_small_sweep(
+    sweep: &SweepSpec,
+) -> Result<(Vec<Option<PointRecord>>, TrackedSweep), String> {
     let evaluator = ModelEvaluator::new(sweep, Path::new(""));
     let options = EngineOptions {
         threads: 1,
@@ -191,10 +193,7 @@ fn measure_order(
         let k = mode_index(tracked, 0, name)?;
         frequencies.push(record.modes()[k].frequency_hz);
     }
-    Ok(frequencies
-        .windows(2)
-        .map(|w| (w[0] - w[1]).max(0.0))
-        .sum())
+    Ok(frequencies.windows(2).map(|w| (w[0] - w[1]).max(0.0)).sum())
 }
 
 /// The crossing of `name` along `axis` nearest the wanted coordinate; when there is none, the
