@@ -1,0 +1,193 @@
+//! The fit's pieces: the unit-cube mapping of the bounds and the Halton starts; targets measured
+//! as `run` measures them (a crossing against the damping of its two bracketing points computed
+//! one by one, an ordering against the frequencies); the fitted aircraft written with its
+//! comments kept and the fitted keys marked, wherever the key is written.
+#![allow(clippy::unwrap_used)]
+
+use std::path::Path;
+use tiltsweep::sweep::fit::FitSpec;
+use tiltsweep::sweep::fit::outputs::fitted_aircraft_text;
+use tiltsweep::sweep::fit::search::halton;
+use tiltsweep::sweep::fit::target::evaluate_target;
+
+fn baseline() -> String {
+    format!(
+        "{}/assets/aircraft/baseline.toml",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+/// A fit on the baseline with `vary` tables and `targets` (uniform inflow).
+fn spec(vary: &str, targets: &str) -> FitSpec {
+    let text = format!(
+        "aircraft = {:?}\noverrides = {{ \"inflow.model\" = \"uniform\" }}\n[trim]\nthrust_over_solidity = 0.08\n{vary}\n{targets}\n",
+        baseline()
+    );
+    FitSpec::parse(&text, "test-fit.toml", Path::new("")).unwrap()
+}
+
+const VARY_Q1: &str =
+    "[[vary]]\nkey = \"wing.modes.q1.mass\"\nmin = 1000.0\nmax = 20000.0\nscale = \"log\"\n";
+
+#[test]
+fn bounds_map_onto_the_unit_cube_and_starts_spread_by_halton() {
+    let s = spec(
+        &format!(
+            "{VARY_Q1}[[vary]]\nkey = \"pylon.pitch_inertia_kg_m2\"\nmin = 8000.0\nmax = 30000.0\n"
+        ),
+        "[[target]]\nkind = \"frequency_hz\"\nmode = \"wing.q1\"\ntilt_deg = 90\nspeed_ratio = 0.3\nvalue = 1.0\ntolerance = 0.1\n",
+    );
+    let (log, linear) = (&s.keys[0], &s.keys[1]);
+    assert_eq!(log.value_at(0.0), 1000.0);
+    assert!((log.value_at(1.0) - 20000.0).abs() < 1e-9);
+    // Halfway in the logarithm is the geometric mean; linear is the arithmetic one.
+    assert!((log.value_at(0.5) - (1000.0_f64 * 20000.0).sqrt()).abs() < 1e-9);
+    assert!((linear.value_at(0.5) - 19000.0).abs() < 1e-9);
+    // Outside the cube is clamped onto the bounds.
+    assert_eq!(linear.value_at(-0.3), 8000.0);
+    assert_eq!(linear.value_at(1.7), 30000.0);
+    // The start is the aircraft's value, returned exactly.
+    assert_eq!(log.value_at(log.unit_of(log.start)), 4750.0);
+    for u in [0.1, 0.37, 0.9] {
+        assert!((log.unit_of(log.value_at(u)) - u).abs() < 1e-12);
+    }
+    // Radical inverses in bases 2 and 3.
+    assert_eq!(halton(1, 2), vec![0.5, 1.0 / 3.0]);
+    assert_eq!(halton(2, 2), vec![0.25, 2.0 / 3.0]);
+    assert_eq!(halton(3, 2), vec![0.75, 1.0 / 9.0]);
+}
+
+#[test]
+fn a_crossing_is_the_interpolated_zero_of_its_bracketing_points_dampings() {
+    // The baseline's wing.p goes unstable along speed in airplane mode between 0.2 and 0.3.
+    let line = "[[target]]\nkind = \"crossing\"\nmode = \"wing.p\"\ntilt_deg = 90\nspeed_ratio = { values = [0.1, 0.2, 0.3, 0.4] }\nvalue = 0.25\ntolerance = 0.01\n";
+    let point = |v: f64| {
+        format!(
+            "[[target]]\nkind = \"damping_per_s\"\nmode = \"wing.p\"\ntilt_deg = 90\nspeed_ratio = {v}\nvalue = 0.0\ntolerance = 0.01\n"
+        )
+    };
+    let s = spec(VARY_Q1, &format!("{line}{}{}", point(0.2), point(0.3)));
+    let x = [4750.0];
+    let measured: Vec<f64> = s
+        .targets
+        .iter()
+        .map(|t| {
+            let o = evaluate_target(t, &s.keys, &x, 1e4);
+            assert!(o.failure.is_none(), "{}: {:?}", t.name, o.failure);
+            o.value.unwrap()
+        })
+        .collect();
+    let (crossing, d0, d1) = (measured[0], measured[1], measured[2]);
+    assert!(d0 > 0.0 && d1 < 0.0, "not bracketed: {d0}, {d1}");
+    // Linear interpolation of the damping between the two points, each trimmed on its own
+    // (cold) rather than continued along the line: the trims agree to their 1e-9 tolerance.
+    let expected = 0.2 + 0.1 * d0 / (d0 - d1);
+    assert!(
+        (crossing - expected).abs() < 1e-6,
+        "crossing {crossing}, from the points {expected}"
+    );
+    // The residual is (value - wanted) / tolerance.
+    let o = evaluate_target(&s.targets[0], &s.keys, &x, 1e4);
+    assert!((o.residual.unwrap() - (crossing - 0.25) / 0.01).abs() < 1e-12);
+    assert!((o.contribution - o.residual.unwrap().powi(2)).abs() < 1e-9);
+}
+
+#[test]
+fn a_frequency_order_measures_its_inversions_in_hz_and_a_lost_mode_is_a_penalty() {
+    let target = |kind: &str, what: &str| {
+        format!(
+            "[[target]]\nkind = \"{kind}\"\n{what}\ntilt_deg = 90\nspeed_ratio = 0.3\ntolerance = 0.01\n"
+        )
+    };
+    let s = spec(
+        VARY_Q1,
+        &[
+            target(
+                "frequency_order",
+                "modes = [\"wing.p\", \"wing.q2\", \"wing.q1\"]",
+            ),
+            target("frequency_order", "modes = [\"wing.q1\", \"wing.q2\"]"),
+            target("frequency_hz", "mode = \"wing.q1\"\nvalue = 0.0"),
+            target("frequency_hz", "mode = \"wing.q2\"\nvalue = 0.0"),
+            target("damping_ratio", "mode = \"wing.q9\"\nvalue = 0.0"),
+        ]
+        .concat(),
+    );
+    let x = [4750.0];
+    let o: Vec<_> = s
+        .targets
+        .iter()
+        .map(|t| evaluate_target(t, &s.keys, &x, 1e4))
+        .collect();
+    // p < q2 < q1 holds on the baseline in airplane mode.
+    assert_eq!(o[0].value, Some(0.0));
+    assert_eq!(o[0].contribution, 0.0);
+    let (f_q1, f_q2) = (o[2].value.unwrap(), o[3].value.unwrap());
+    assert!(f_q1 > f_q2);
+    assert!((o[1].value.unwrap() - (f_q1 - f_q2)).abs() < 1e-12);
+    // No mode of that name: a recorded failure that adds the penalty, never an abort.
+    assert_eq!(o[4].value, None);
+    assert_eq!(o[4].contribution, 1e4);
+    let reason = o[4].failure.as_deref().unwrap();
+    assert!(
+        reason.contains("wing.q9") && reason.contains("wing.q1"),
+        "{reason}"
+    );
+}
+
+#[test]
+fn the_fitted_aircraft_keeps_every_other_line_and_marks_the_fitted_ones() {
+    let s = spec(
+        &format!(
+            "{VARY_Q1}[[vary]]\nkey = \"rotor.airfoil.lift_slope_per_rad\"\nmin = 5.0\nmax = 6.5\n[[vary]]\nkey = \"rotor.lag_spring_n_m_per_rad\"\nmin = 1e5\nmax = 1e6\nscale = \"log\"\n"
+        ),
+        "[[target]]\nkind = \"frequency_hz\"\nmode = \"wing.q1\"\ntilt_deg = 90\nspeed_ratio = 0.3\nvalue = 1.0\ntolerance = 0.1\n",
+    );
+    let values = [5123.456789012345, 6.1, 4.4e5];
+    let text = fitted_aircraft_text(&s, &values, Path::new("out/fit.json")).unwrap();
+    let parsed: toml::Value = toml::from_str(&text).unwrap();
+    assert_eq!(
+        parsed["wing"]["modes"][0]["mass"].as_float(),
+        Some(values[0])
+    );
+    assert_eq!(
+        parsed["rotor"]["airfoil"]["lift_slope_per_rad"].as_float(),
+        Some(values[1])
+    );
+    assert_eq!(
+        parsed["rotor"]["lag_spring_n_m_per_rad"].as_float(),
+        Some(values[2])
+    );
+    assert_eq!(parsed["inflow"]["model"].as_str(), Some("uniform"));
+    // The line of a fitted key keeps its comment behind the mark.
+    assert!(
+        text.contains("lag_spring_n_m_per_rad = 440000.0 "),
+        "{text}"
+    );
+    assert!(
+        text.contains(
+            "# FITTED (bound 100000..1000000, log scale); was 5.7e5: ASSUMED: stiff in-plane rotor, nu_xi = 1.35/rev"
+        ),
+        "{text}"
+    );
+    // Every line of the input that holds none of the changed keys is there unchanged.
+    let original = std::fs::read_to_string(baseline()).unwrap();
+    for line in original.lines() {
+        let changed = [
+            "mass = 4750.0",
+            "airfoil = {",
+            "lag_spring_n_m_per_rad",
+            "model = \"momentum\"",
+        ]
+        .iter()
+        .any(|k| line.starts_with(k));
+        if !changed {
+            assert!(text.contains(line), "lost the line {line:?}");
+        }
+    }
+    // The header lists each change with its bound and the old value.
+    assert!(text.starts_with("# Fitted by `tiltsweep fit test-fit.toml`"));
+    assert!(
+        text.contains("#   rotor.airfoil.lift_slope_per_rad = 6.1 FITTED (bound 5..6.5; was 5.7)")
+    );
+}
