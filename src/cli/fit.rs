@@ -14,6 +14,7 @@ use crate::sweep::fit::outputs::{
 use crate::sweep::fit::search::LogError;
 use crate::sweep::fit::spec::TargetKind;
 use crate::sweep::fit::{EvaluationLog, FitProgress, FitResult, FitSpec, run_fit};
+use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -108,7 +109,7 @@ pub fn exec(args: &FitArgs) -> Result<(), CliError> {
     let t0 = Instant::now();
     let result = run_fit(&spec, &log, args.jobs.unwrap_or(0), &progress).map_err(|e| match e {
         crate::sweep::fit::search::SearchError::Log(e) => CliError::analysis(e),
-        other => CliError::analysis(other),
+        other @ crate::sweep::fit::search::SearchError::Search(_) => CliError::analysis(other),
     })?;
     if let Some(bar) = &bar {
         bar.finish_and_clear();
@@ -239,29 +240,33 @@ pub fn table(spec: &FitSpec, result: &FitResult) -> String {
         best.objective,
         result.starts.iter().map(|s| s.evaluations).sum::<usize>()
     );
-    out.push_str(&format!(
-        "{:<32} {:>14} {:>14} {:>14} {:>14}\n",
+    let _ = writeln!(
+        out,
+        "{:<32} {:>14} {:>14} {:>14} {:>14}",
         "key", "start", "fitted", "min", "max"
-    ));
+    );
     for (k, x) in spec.keys.iter().zip(&best.values) {
-        out.push_str(&format!(
-            "{:<32} {:>14.6} {:>14.6} {:>14} {:>14}\n",
+        let _ = writeln!(
+            out,
+            "{:<32} {:>14.6} {:>14.6} {:>14} {:>14}",
             k.key, k.start, x, k.min, k.max
-        ));
+        );
     }
     out.push('\n');
-    out.push_str(&format!(
-        "{:<36} {:<18} {:>12} {:>12} {:>12} {:>10} {:>5}\n",
+    let _ = writeln!(
+        out,
+        "{:<36} {:<18} {:>12} {:>12} {:>12} {:>10} {:>5}",
         "target", "kind", "wanted", "fitted", "difference", "tolerance", "met"
-    ));
+    );
     for (t, o) in spec.targets.iter().zip(&best.targets) {
         let kind = match &t.kind {
             TargetKind::Crossing { axis, .. } => format!("crossing {axis}"),
             other => other.key().to_string(),
         };
         let met = o.residual.is_some_and(|r| r.abs() <= 1.0);
-        out.push_str(&format!(
-            "{:<36} {:<18} {:>12} {:>12} {:>12} {:>10} {:>5}\n",
+        let _ = writeln!(
+            out,
+            "{:<36} {:<18} {:>12} {:>12} {:>12} {:>10} {:>5}",
             t.name,
             kind,
             number(Some(t.kind.wanted())),
@@ -269,9 +274,9 @@ pub fn table(spec: &FitSpec, result: &FitResult) -> String {
             number(o.value.map(|v| v - t.kind.wanted())),
             t.tolerance,
             if met { "yes" } else { "no" }
-        ));
+        );
         if let Some(reason) = &o.failure {
-            out.push_str(&format!("    not measured: {reason}\n"));
+            let _ = writeln!(out, "    not measured: {reason}");
         }
     }
     out

@@ -143,7 +143,7 @@ fn the_fitted_aircraft_keeps_every_other_line_and_marks_the_fitted_ones() {
         ),
         "[[target]]\nkind = \"frequency_hz\"\nmode = \"wing.q1\"\ntilt_deg = 90\nspeed_ratio = 0.3\nvalue = 1.0\ntolerance = 0.1\n",
     );
-    let values = [5123.456789012345, 6.1, 4.4e5];
+    let values = [5_123.456_789_012_345, 6.1, 4.4e5];
     let text = fitted_aircraft_text(&s, &values, Path::new("out/fit.json")).unwrap();
     let parsed: toml::Value = toml::from_str(&text).unwrap();
     assert_eq!(

@@ -2,6 +2,7 @@
 //! and marked, its comments and layout kept, through `toml_edit`), `fit.json`, the
 //! convergence chart and sweep files that redraw the targets with the fitted aircraft.
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use toml_edit::{DocumentMut, Item, TableLike, Value};
@@ -184,9 +185,7 @@ pub fn fitted_aircraft_text(
         if !set_marked(&mut document, path, new, "SET BY FIT (fixed override)") {
             return Err(format!("{path}: not in {}", spec.aircraft_file.display()));
         }
-        header.push_str(&format!(
-            "#   {path} = {value} (fixed override of the fit)\n"
-        ));
+        let _ = writeln!(header, "#   {path} = {value} (fixed override of the fit)");
     }
     for (key, x) in spec.keys.iter().zip(values) {
         let bound = bound_text(key.min, key.max, key.scale);
@@ -202,10 +201,11 @@ pub fn fitted_aircraft_text(
                 spec.aircraft_file.display()
             ));
         }
-        header.push_str(&format!(
-            "#   {} = {x} FITTED (bound {bound}; was {})\n",
+        let _ = writeln!(
+            header,
+            "#   {} = {x} FITTED (bound {bound}; was {})",
             key.key, key.aircraft_value
-        ));
+        );
     }
     Ok(format!("{header}{document}"))
 }

@@ -10,7 +10,7 @@
 
 use std::collections::HashMap;
 use std::fs::{File, OpenOptions};
-use std::io::{BufRead, BufReader, Write};
+use std::io::{BufRead, BufReader, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -161,7 +161,6 @@ impl EvaluationLog {
             file.write_all(&line).map_err(|e| io_error(&path, e))?;
             file.sync_data().map_err(|e| io_error(&path, e))?;
         }
-        use std::io::Seek;
         file.seek(std::io::SeekFrom::End(0))
             .map_err(|e| io_error(&path, e))?;
         Ok(Self {
@@ -301,13 +300,16 @@ pub fn start_unit(spec: &FitSpec, s: usize) -> Vec<f64> {
     }
 }
 
+/// One evaluation as a start saw it: objective, values, targets.
+type TracedEvaluation = (f64, Vec<f64>, Vec<TargetOutcome>);
+
 /// The objective seen by one start: clamps the unit coordinates into the bounds, evaluates (or
 /// replays) the targets and adds `failure_penalty x (distance outside the unit cube)^2`.
 struct StartObjective<'a> {
     spec: &'a FitSpec,
     log: &'a EvaluationLog,
     start: usize,
-    trace: Mutex<Vec<(f64, Vec<f64>, Vec<TargetOutcome>)>>,
+    trace: Mutex<Vec<TracedEvaluation>>,
     error: Mutex<Option<LogError>>,
     counters: &'a Counters<'a>,
 }

@@ -730,8 +730,8 @@ fn parse_target(
                 }
             }
         }
-        other => match ModeQuantity::from_key(other) {
-            Some(quantity) => {
+        other => {
+            if let Some(quantity) = ModeQuantity::from_key(other) {
                 let mode = single_mode(v);
                 let value = wanted(v);
                 point_only(v, &at, &lines, kind_key);
@@ -743,8 +743,7 @@ fn parse_target(
                     }),
                     _ => None,
                 }
-            }
-            None => {
+            } else {
                 v.issue(
                     &format!("{at}.kind"),
                     format!("{other:?}"),
@@ -753,7 +752,7 @@ fn parse_target(
                 );
                 None
             }
-        },
+        }
     };
     if kind_key != "crossing" && t.direction.is_some() {
         v.issue(
