@@ -326,7 +326,18 @@ pub fn target_sweeps(spec: &FitSpec) -> Result<Vec<(String, String)>, String> {
             let mut document: DocumentMut = text
                 .parse()
                 .map_err(|e| format!("{}: {e}", figure.display()))?;
-            document.insert("aircraft", toml_edit::value(aircraft.clone()));
+            // The new path in place of the old value (a path, or an inline table): the
+            // comments around the key are kept.
+            match document.get_mut("aircraft").and_then(Item::as_value_mut) {
+                Some(value) => {
+                    let decor = value.decor().clone();
+                    *value = Value::from(aircraft.clone());
+                    *value.decor_mut() = decor;
+                }
+                None => {
+                    document.insert("aircraft", toml_edit::value(aircraft.clone()));
+                }
+            }
             out.push((
                 name,
                 format!(
