@@ -155,6 +155,12 @@ impl EvaluationLog {
             let len = file.metadata().map_err(|e| io_error(&path, e))?.len();
             file.set_len(valid_len.min(len))
                 .map_err(|e| io_error(&path, e))?;
+            if valid_len > len {
+                // The last record is whole but its newline was not written.
+                file.seek(std::io::SeekFrom::End(0))
+                    .map_err(|e| io_error(&path, e))?;
+                file.write_all(b"\n").map_err(|e| io_error(&path, e))?;
+            }
         } else {
             let mut line = serde_json::to_vec(&header).map_err(|e| io_error(&path, e))?;
             line.push(b'\n');
