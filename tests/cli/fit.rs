@@ -263,6 +263,13 @@ fn a_killed_fit_resumes_to_the_uninterrupted_result_for_any_jobs() {
         "killed after {before} of {total} log lines"
     );
     assert!(!killed.join("fit.json").exists(), "killed before the end");
+    // A record cut short by the kill (made certain here): dropped on resume.
+    let mut text = std::fs::read_to_string(&log).unwrap();
+    if !text.ends_with('\n') {
+        text.push('\n');
+    }
+    text.push_str("{\"start\":1,\"evaluation\":999,\"values\":[12");
+    std::fs::write(&log, text).unwrap();
 
     // Without --resume the directory is refused; with it the fit continues.
     let refused = run_fit(&fit, &killed, &[]);
