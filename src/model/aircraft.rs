@@ -112,6 +112,12 @@ pub struct RotorSpec {
     /// default `pitch_flap_coupling`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coning_pitch_flap_coupling: Option<f64>,
+    /// Gimballed hub: the blades also bend relative to the gimbal in the cyclic modes, so the
+    /// gimbal spring and the blade's flexure (with its flap-lag coupling) act in series on the
+    /// cyclic flap (a massless gimbal; `gimbal.rs`). Default false: the cyclic flap is the
+    /// gimbal's rigid tilt and the flexure bends only in coning.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub cyclic_blade_bending: bool,
     /// The blade as tables over r/R (mass, flap and lag stiffness): inertia by quadrature,
     /// hinge springs from the rotating beam's first modes (`blade.rs`); exclusive with
     /// `flap_inertia_kg_m2` and `mass_per_length_kg_m`.
@@ -457,6 +463,13 @@ impl AircraftSpec {
                 );
             }
         }
+        if r.cyclic_blade_bending && r.hub != HubKind::Gimballed {
+            v.issue(
+                "rotor.cyclic_blade_bending",
+                true,
+                "only for hub = \"gimballed\" (an articulated blade's flap is all bending)",
+            );
+        }
         match (r.hub, r.coning_pitch_flap_coupling) {
             (HubKind::Gimballed, Some(k)) => {
                 v.in_range("rotor.coning_pitch_flap_coupling", k, -3.0, 3.0);
@@ -590,4 +603,9 @@ impl AircraftSpec {
             .thrust_coefficient
             .unwrap_or_else(|| self.trim.thrust_over_solidity.unwrap_or(0.0) * self.solidity())
     }
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)]
+fn is_false(b: &bool) -> bool {
+    !*b
 }

@@ -632,6 +632,36 @@ impl BladeDistribution {
         Ok(out)
     }
 
+    /// The componentwise condition numbers of the first `modes` squared frequencies of
+    /// [`Self::coupled_modes`]: `kappa = (|x|^T |K| |x| + omega^2 |x|^T |M| |x|) / (omega^2 x^T M x)`
+    /// for mode shape `x`. Perturbing every entry of `K` and `M` by at most a relative `u`
+    /// moves `omega^2` by at most `u kappa omega^2` (first order), so `epsilon kappa` per
+    /// rounding is the round-off scale of the frequencies: the finite-element stiffness has
+    /// entries of order `EI / h^3` that cancel over a smooth mode, and `kappa` grows with the
+    /// mesh density.
+    pub fn coupled_mode_conditioning(
+        &self,
+        omega_rad_s: f64,
+        pitch_bearing_m: f64,
+        pitch_rad: impl Fn(f64) -> f64,
+        modes: usize,
+    ) -> Result<Vec<f64>, BladeError> {
+        let (k_red, m_red) = self.coupled_matrices(omega_rad_s, pitch_bearing_m, pitch_rad)?;
+        let eig = self.coupled_eigen(&k_red, &m_red, omega_rad_s)?;
+        let (k_abs, m_abs) = (k_red.abs(), m_red.abs());
+        Ok(eig
+            .iter()
+            .take(modes)
+            .map(|(omega_sq, x)| {
+                let x_abs = x.abs();
+                let k_part = x_abs.dot(&(&k_abs * &x_abs));
+                let m_part = x_abs.dot(&(&m_abs * &x_abs));
+                let mass = x.dot(&(&m_red * x));
+                (k_part + omega_sq * m_part) / (omega_sq * mass)
+            })
+            .collect())
+    }
+
     /// Stiffness and mass matrices of the coupled flap-lag rotating cantilever (root node
     /// removed): dofs `[w, w', v, v']` per node from the second, `w` out of plane (up), `v` in
     /// plane (toward the leading edge); sections pitched as in [`Self::coupled_modes`].

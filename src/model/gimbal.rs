@@ -30,6 +30,23 @@
 //! has its own coupling (the horn geometry against the yoke's bending), in general different.
 //! Per blade: `theta_i = ... - K_p0 beta_0 - K_pg (beta_1c cos psi_i + beta_1s sin psi_i)`.
 //!
+//! **Cyclic blade bending** (`rotor.cyclic_blade_bending`). The blades are cantilevered on the
+//! yoke, which sits on the gimbal: a blade's flap angle `beta_i` (the rigid blade's, about the
+//! shaft) is the gimbal's tilt `g` seen at its azimuth plus the flexure's bending
+//! `f_i = beta_i - (g_c cos psi_i + g_s sin psi_i)`. Both rotate the rigid blade about the same
+//! point (the gimbal sits at the shaft, the blade flaps at zero offset), so the split carries
+//! no inertia of its own: the gimbal is massless and its tilt follows from its moment balance,
+//! the gimbal spring against the flexures' root moments,
+//! `K_g g = sum_i m_i (cos psi_i, sin psi_i)` with `m_i = K_bb,i (f_i - beta_p) + K_bx,i xi_i`,
+//! a 2 x 2 linear system solved at every evaluation of the residual. The flap coordinates are
+//! then the blades' total flap (gimbal plus bending) and every one of them, the cyclic pair
+//! included, carries the flexure's spring matrix with its flap-lag coupling. For uniform
+//! springs the cyclic spring matrix per blade is the gimbal's per-blade spring
+//! `k_g = 2 K_g / N_b` in series with the flexure:
+//! `[k_g K_bb, k_g K_bx; k_g K_bx, K_xx (K_bb + k_g) - K_bx^2] / (K_bb + k_g)`. A locked gimbal
+//! (`K_g -> inf`) gives the articulated blade on the flexure's springs; a stiff flexure gives
+//! the rigid gimbal above. The pitch changes by `-K_p0 f_i - K_pg (g_c cos psi_i + g_s sin psi_i)`.
+//!
 //! The teetering rotor (`N_b = 2`) is not a gimbal: its rotor inertia about a diameter varies
 //! with azimuth and its one flap coordinate is `beta_d`; it is not modelled here.
 
@@ -81,6 +98,9 @@ pub struct HubFlapProperties {
     pub bending_pitch_flap: f64,
     /// Pitch-flap coupling of the gimbal tilt `K_pg = tan(delta_3)`.
     pub gimbal_pitch_flap: f64,
+    /// The blades bend relative to the gimbal in the cyclic modes too (the gimbal's tilt
+    /// follows from its moment balance; see the module documentation).
+    pub cyclic_blade_bending: bool,
 }
 
 impl HubFlapProperties {
@@ -93,6 +113,7 @@ impl HubFlapProperties {
             gimbal_spring_n_m_per_rad: None,
             bending_pitch_flap: pitch_flap,
             gimbal_pitch_flap: pitch_flap,
+            cyclic_blade_bending: false,
         }
     }
 
@@ -100,6 +121,14 @@ impl HubFlapProperties {
     #[must_use]
     pub fn is_gimbal(&self, kind: MultiBladeKind) -> bool {
         self.gimbal_spring_n_m_per_rad.is_some() && kind == MultiBladeKind::Cyclic(1)
+    }
+
+    /// The gimbal's tilt follows from its moment balance against the bending blades
+    /// (`rotor.cyclic_blade_bending`): `Some(K_g)` (N m per rad of tilt) then, else `None`.
+    #[must_use]
+    pub fn gimbal_in_series(&self) -> Option<f64> {
+        self.gimbal_spring_n_m_per_rad
+            .filter(|_| self.cyclic_blade_bending)
     }
 
     /// The per-blade spring (N m/rad) acting on coordinate `kind`: in blade `i`'s flap equation

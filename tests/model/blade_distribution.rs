@@ -367,8 +367,14 @@ fn pitched_uniform_blade_springs_are_the_rotated_principal_springs() {
 }
 
 /// The Ritz reduction of the pitched-springs table against the full beam model at collectives
-/// between its basis pitches (0, 60, 120 deg): Rayleigh-Ritz, so never below (up to round-off)
-/// and here within 1e-6 (relative) of the full model's first two frequencies.
+/// between its basis pitches (0, 60, 120 deg): Rayleigh-Ritz, so never below up to round-off,
+/// and here within 1e-6 (relative) of the full model's first two frequencies. The round-off:
+/// the reduced model's stiffness `A + B cos 2 theta + C sin 2 theta` and the directly
+/// assembled one differ by roundings of entries of order `EI / h^3` that cancel over the
+/// smooth modes, so a relative `epsilon` on every entry moves `omega^2` by up to
+/// `epsilon kappa omega^2` and the frequency by `epsilon kappa / 2`, with the modes'
+/// componentwise condition number `kappa` (`coupled_mode_conditioning`; 1e8 to 9e8 here, so
+/// 1e-8 to 1e-7). Measured: the reduced frequency lies at most 9.7e-10 below the full one.
 #[test]
 fn pitched_springs_reduction_matches_the_full_cantilever() {
     let table = xv15_table();
@@ -385,22 +391,35 @@ fn pitched_springs_reduction_matches_the_full_cantilever() {
         let full = blade
             .coupled_modes(omega, bearing, |x| theta0 + twist(x), 2)
             .unwrap();
+        let kappa = blade
+            .coupled_mode_conditioning(omega, bearing, |x| theta0 + twist(x), 2)
+            .unwrap();
         let h = springs.grid[deg].hinges;
         let mut reduced = [h.flap_frequency_per_rev, h.lag_frequency_per_rev];
         reduced.sort_by(f64::total_cmp);
         println!(
-            "{deg} deg: full {:.7} {:.7}, reduced {:.7} {:.7} /rev",
+            "{deg} deg: full {:.7} {:.7}, reduced {:.7} {:.7} /rev, reduced/full - 1 = {:.3e} {:.3e}",
             full[0].0 / omega,
             full[1].0 / omega,
             reduced[0],
-            reduced[1]
+            reduced[1],
+            reduced[0] / (full[0].0 / omega) - 1.0,
+            reduced[1] / (full[1].0 / omega) - 1.0,
+        );
+        println!(
+            "    conditioning kappa {:.3e} {:.3e}: round-off bound epsilon kappa / 2 = {:.3e} {:.3e}",
+            kappa[0],
+            kappa[1],
+            0.5 * f64::EPSILON * kappa[0],
+            0.5 * f64::EPSILON * kappa[1]
         );
         for k in 0..2 {
             let f = full[k].0 / omega;
-            // Upper bound up to the full model's round-off (its shifted inverse solution).
+            // Upper bound up to the round-off of the stiffness entries (see above).
+            let roundoff = 0.5 * f64::EPSILON * kappa[k];
             assert!(
-                reduced[k] >= f * (1.0 - 1e-9),
-                "{deg} deg mode {k}: {} vs {f}",
+                reduced[k] >= f * (1.0 - roundoff),
+                "{deg} deg mode {k}: {} vs {f} (round-off bound {roundoff:.2e})",
                 reduced[k]
             );
             assert!(

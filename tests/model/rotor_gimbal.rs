@@ -30,6 +30,7 @@ fn per_blade_gimbal_spring_reproduces_the_gimbal_frequency() {
             gimbal_spring_n_m_per_rad: Some(k_g),
             bending_pitch_flap: -0.1,
             gimbal_pitch_flap: -0.27,
+            cyclic_blade_bending: false,
         };
         let per_blade = hub.per_blade_spring(MultiBladeKind::Cyclic(1));
         assert!((per_blade - 2.0 * k_g / blades as f64).abs() < 1e-9);

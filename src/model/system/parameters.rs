@@ -289,6 +289,7 @@ impl Model {
                     .coning_pitch_flap_coupling
                     .unwrap_or(r.pitch_flap_coupling),
                 gimbal_pitch_flap: r.pitch_flap_coupling,
+                cyclic_blade_bending: r.cyclic_blade_bending,
             },
         };
         let airfoil = r.airfoil.load(base_dir)?;

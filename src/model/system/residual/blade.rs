@@ -32,6 +32,121 @@ pub(super) struct BladeInputs<'a, T> {
     pub induced: Vec3<T>,
     /// Scale of the Peters-He load projections, `1 / (rho Omega^2 R^3)`.
     pub load_scale: f64,
+    /// The gimbal's tilt from its moment balance, when the blades bend relative to it in the
+    /// cyclic modes (`rotor.cyclic_blade_bending`; [`gimbal_tilt`]).
+    pub gimbal: Option<GimbalTilt<T>>,
+}
+
+/// The tilt `(g_c, g_s)` of a massless gimbal (rad; blade `i` sees
+/// `g_c cos psi_i + g_s sin psi_i`) and its psi-rate.
+#[derive(Clone, Copy)]
+pub(super) struct GimbalTilt<T> {
+    /// Tilt `(g_c, g_s)` (rad).
+    tilt: [T; 2],
+    /// Its psi-rate (rad per rad of azimuth).
+    rate: [T; 2],
+}
+
+impl<T: Real> GimbalTilt<T> {
+    /// The tilt seen by a blade at azimuth `psi_i` and its psi-rate.
+    fn at_blade(&self, sin_psi: f64, cos_psi: f64) -> (T, T) {
+        let [g_c, g_s] = self.tilt;
+        let [r_c, r_s] = self.rate;
+        (
+            g_c * cos_psi + g_s * sin_psi,
+            r_c * cos_psi + r_s * sin_psi + (g_s * cos_psi - g_c * sin_psi),
+        )
+    }
+}
+
+/// The spring matrix `[K_bb, K_bx, K_xx]` (N m/rad) of the blade's flexure at the commanded
+/// pitch `theta`: the elastic springs' matrix, or the diagonal bending and lag springs.
+fn flexure_matrix<T: Real>(model: &Model, theta: T) -> [T; 3] {
+    let rot = &model.rotor;
+    match &rot.elastic {
+        Some(elastic) => elastic.matrix(theta),
+        None => [
+            T::cst(rot.hub.bending_spring_n_m_per_rad),
+            T::zero(),
+            T::cst(rot.lag_spring),
+        ],
+    }
+}
+
+/// The commanded pitch of a blade at azimuth `psi_i` (rad) and its time rate (rad/s).
+fn controls_pitch<T: Real>(
+    controls: &Controls<T>,
+    sin_psi: f64,
+    cos_psi: f64,
+    omega: f64,
+) -> (T, T) {
+    (
+        controls.collective + controls.cyclic_cos * cos_psi + controls.cyclic_sin * sin_psi,
+        (controls.cyclic_sin * cos_psi - controls.cyclic_cos * sin_psi) * omega,
+    )
+}
+
+/// The tilt of a massless gimbal on which the blades bend (`rotor.cyclic_blade_bending`,
+/// `model::gimbal`): the gimbal spring `K_g` balances the flexures' root moments,
+/// `K_g g = sum_i m_i c_i`, `c_i = (cos psi_i, sin psi_i)`,
+/// `m_i = K_bb,i (beta_i - g . c_i - beta_p) + K_bx,i xi_i`, so
+/// `(K_g 1 + sum_i K_bb,i c_i c_i^T) g = sum_i (K_bb,i (beta_i - beta_p) + K_bx,i xi_i) c_i`.
+/// The psi-rate differentiates that system with the blade azimuths and the coordinates'
+/// rates, the springs held at their values (their change with the cyclic pitch's rate only
+/// enters the unsteady pitch-rate terms through the pitch-flap coupling; it is neglected).
+pub(super) fn gimbal_tilt<T: Real>(
+    model: &Model,
+    inputs: &BladeInputs<'_, T>,
+    gimbal_spring_n_m_per_rad: f64,
+) -> Result<GimbalTilt<T>, ModelError> {
+    let rot = &model.rotor;
+    let nb = rot.blades;
+    let k_g = T::cst(gimbal_spring_n_m_per_rad);
+    // Symmetric 2 x 2 matrices as [a_cc, a_cs, a_ss], with their psi-derivatives.
+    let (mut a, mut a_rate) = ([k_g, T::zero(), k_g], [T::zero(); 3]);
+    let (mut b, mut b_rate) = ([T::zero(); 2], [T::zero(); 2]);
+    for blade in 0..nb {
+        let psi_i = inputs.psi + 2.0 * PI * blade as f64 / nb as f64;
+        let (sn, cs) = psi_i.sin_cos();
+        let beta = blade_motion(model, model.layout.flap, blade, inputs);
+        let xi = blade_motion(model, model.layout.lag, blade, inputs);
+        let (theta, _) = controls_pitch(inputs.controls, sn, cs, rot.omega_rad_s);
+        let [k_bb, k_bx, _] = flexure_matrix(model, theta);
+        let moment = k_bb * (beta[0] - rot.precone_rad) + k_bx * xi[0];
+        let moment_rate = k_bb * beta[1] + k_bx * xi[1];
+        a[0] += k_bb * (cs * cs);
+        a[1] += k_bb * (cs * sn);
+        a[2] += k_bb * (sn * sn);
+        a_rate[0] += k_bb * (-2.0 * cs * sn);
+        a_rate[1] += k_bb * (cs * cs - sn * sn);
+        a_rate[2] += k_bb * (2.0 * cs * sn);
+        b[0] += moment * cs;
+        b[1] += moment * sn;
+        b_rate[0] += moment_rate * cs - moment * sn;
+        b_rate[1] += moment_rate * sn + moment * cs;
+    }
+    let det = a[0] * a[2] - a[1] * a[1];
+    if !(det.is_finite() && det.re() > 0.0) {
+        return Err(ModelError::NonFinite {
+            quantity: "gimbal moment balance",
+            location: format!(
+                "psi = {:.1} deg (gimbal and blade bending springs both zero?)",
+                inputs.psi.to_degrees()
+            ),
+        });
+    }
+    let solve = |r: [T; 2]| {
+        [
+            (a[2] * r[0] - a[1] * r[1]) / det,
+            (a[0] * r[1] - a[1] * r[0]) / det,
+        ]
+    };
+    let tilt = solve(b);
+    let rate = solve([
+        b_rate[0] - (a_rate[0] * tilt[0] + a_rate[1] * tilt[1]),
+        b_rate[1] - (a_rate[1] * tilt[0] + a_rate[2] * tilt[1]),
+    ]);
+    Ok(GimbalTilt { tilt, rate })
 }
 
 /// Adds blade `blade`'s hinge generalized forces to `gen_force` (projected on the multi-blade
@@ -90,14 +205,26 @@ pub(super) fn add_blade_loads<T: Real>(
     let mut force = -(a0.scale_f(s0) + b_acc.scale_f(s1));
     let mut moment_lag = -(e_span.cross(a0).scale_f(s1) + e_span.cross(b_acc).scale_f(s2));
     // Pitch (rad) and its time rate (rad/s).
-    let theta_controls =
-        controls.collective + controls.cyclic_cos * cos_psi + controls.cyclic_sin * sin_psi;
-    let theta_rate_controls =
-        (controls.cyclic_sin * cos_psi - controls.cyclic_cos * sin_psi) * omega;
+    let (theta_controls, theta_rate_controls) = controls_pitch(controls, sin_psi, cos_psi, omega);
+    // With cyclic blade bending: the gimbal's tilt at this blade and the flexure's bending
+    // `f = beta - g`, with their psi-rates.
+    let gimbal_and_bending = inputs.gimbal.map(|tilt| {
+        let (g, g_rate) = tilt.at_blade(sin_psi, cos_psi);
+        (g, g_rate, beta[0] - g, beta[1] - g_rate)
+    });
     // Per multi-blade coordinate: the flap spring moment and the pitch-flap coupling (equal
     // for every coordinate of an articulated hub; a gimbal's cyclic coordinates differ).
-    let (spring_moment, pitch_from_flap, pitch_rate_from_flap) =
-        flap_spring_and_coupling(model, layout.flap, blade, inputs);
+    let (spring_moment, pitch_from_flap, pitch_rate_from_flap) = match gimbal_and_bending {
+        None => flap_spring_and_coupling(model, layout.flap, blade, inputs),
+        Some((g, g_rate, bent, bent_rate)) => {
+            let hub = &rot.hub;
+            (
+                T::zero(),
+                bent * hub.bending_pitch_flap + g * hub.gimbal_pitch_flap,
+                bent_rate * hub.bending_pitch_flap + g_rate * hub.gimbal_pitch_flap,
+            )
+        }
+    };
     let theta_couplings = -pitch_from_flap - xi[0] * rot.pitch_lag;
     let theta_rate_couplings = -(pitch_rate_from_flap * omega) - xi[1] * (rot.pitch_lag * omega);
     let mut blade_aero_force = Vec3::<T>::zero();
@@ -151,28 +278,40 @@ pub(super) fn add_blade_loads<T: Real>(
     moment_lag = moment_lag + blade_aero_moment;
     // Hinge spring moments: flap (before the sign of the generalized force), lag, and with
     // elastic coupling the bending flap moment that acts on the bending coordinates only.
-    let (flap_spring_moment, lag_spring_moment, bending_spring_moment) = match &rot.elastic {
-        None => (
-            spring_moment - rot.hub.bending_spring_n_m_per_rad * rot.precone_rad,
-            xi[0] * rot.lag_spring,
-            None,
-        ),
-        Some(elastic) => {
-            // The spring matrix at the commanded pitch acts on the bending flap (relaxed at
-            // the precone) and the lag: the energy `(1/2) [b, x] K [b, x]^T` of the blade's
-            // flexure. A gimbal's cyclic tilt does not strain the flexure, so the bending
-            // moment is projected on the bending coordinates only, and the gimbal keeps its
-            // own spring.
-            let [k_bb, k_bx, k_xx] = elastic.matrix(theta_controls);
-            let bending = bending_flap(model, layout.flap, blade, inputs);
-            let bent = bending - rot.precone_rad;
-            (
-                spring_moment - bending * rot.hub.bending_spring_n_m_per_rad,
-                k_bx * bent + k_xx * xi[0],
-                Some(k_bb * bent + k_bx * xi[0]),
-            )
-        }
-    };
+    let (flap_spring_moment, lag_spring_moment, bending_spring_moment) =
+        match (&rot.elastic, gimbal_and_bending) {
+            (_, Some((_, _, bent, _))) => {
+                // Cyclic blade bending: every flap coordinate is the blade's total flap and the
+                // flexure's moment (which the gimbal's spring balances) acts on all of them.
+                let [k_bb, k_bx, k_xx] = flexure_matrix(model, theta_controls);
+                let strain = bent - rot.precone_rad;
+                (
+                    k_bb * strain + k_bx * xi[0],
+                    k_bx * strain + k_xx * xi[0],
+                    None,
+                )
+            }
+            (None, None) => (
+                spring_moment - rot.hub.bending_spring_n_m_per_rad * rot.precone_rad,
+                xi[0] * rot.lag_spring,
+                None,
+            ),
+            (Some(elastic), None) => {
+                // The spring matrix at the commanded pitch acts on the bending flap (relaxed at
+                // the precone) and the lag: the energy `(1/2) [b, x] K [b, x]^T` of the blade's
+                // flexure. A gimbal's cyclic tilt does not strain the flexure, so the bending
+                // moment is projected on the bending coordinates only, and the gimbal keeps its
+                // own spring.
+                let [k_bb, k_bx, k_xx] = elastic.matrix(theta_controls);
+                let bending = bending_flap(model, layout.flap, blade, inputs);
+                let bent = bending - rot.precone_rad;
+                (
+                    spring_moment - bending * rot.hub.bending_spring_n_m_per_rad,
+                    k_bx * bent + k_xx * xi[0],
+                    Some(k_bb * bent + k_bx * xi[0]),
+                )
+            }
+        };
     // Hinge generalized forces.
     let q_lag = -(lag_origin.orientation.col(2).dot(moment_lag))
         - (lag_spring_moment + xi[1] * (rot.lag_damper * omega));

@@ -113,7 +113,7 @@ impl Model {
         let frames = frames::frames(self, cond, q, v, acc);
         let flow = inflow::induced_flow(self, cond, x, &frames, scratch)?;
         let omega_r = omega * self.rotor.radius_m;
-        let blade_inputs = blade::BladeInputs {
+        let mut blade_inputs = blade::BladeInputs {
             psi,
             q,
             v,
@@ -124,7 +124,11 @@ impl Model {
             free_stream: Vec3::cst(cond.speed_ratio * omega_r, 0.0, 0.0),
             induced: frames.shaft_z.scale(-(flow.mean * omega_r)),
             load_scale: 1.0 / (self.density * omega * omega * self.rotor.radius_m.powi(3)),
+            gimbal: None,
         };
+        if let Some(gimbal_spring) = self.rotor.hub.gimbal_in_series() {
+            blade_inputs.gimbal = Some(blade::gimbal_tilt(self, &blade_inputs, gimbal_spring)?);
+        }
         let mut hub = HubLoads {
             force: Vec3::<T>::zero(),
             moment: Vec3::<T>::zero(),
