@@ -34,6 +34,8 @@ struct Rotor {
     coupling: f64,
     /// `(K_pg, K_p0)`.
     pitch_flap: (f64, f64),
+    /// Lag damper (N m s/rad): zero in vacuum, so that the roots are the undamped frequencies.
+    lag_damper: f64,
     density: f64,
 }
 
@@ -66,7 +68,7 @@ twist_deg = -30.0
 precone_deg = 2.0
 flap_spring_n_m_per_rad = {k_flap}
 lag_spring_n_m_per_rad = {k_lag}
-lag_damper_n_m_s_per_rad = 200.0
+lag_damper_n_m_s_per_rad = {lag_damper}
 {hub}{coupling}airfoil = {{ model = "analytic", lift_slope_per_rad = 5.7, drag_coefficient = 0.01 }}
 unsteady_terms = true
 [pylon]
@@ -90,6 +92,7 @@ tolerance = 1e-11
             blades = self.blades,
             k_flap = self.k_flap,
             k_lag = self.k_lag,
+            lag_damper = self.lag_damper,
         );
         let spec = AircraftSpec::parse(&text, "<test>").expect("valid test aircraft");
         let mut model = Model::new(&spec, std::path::Path::new(".")).expect("model");
@@ -186,6 +189,7 @@ fn cyclic_modes_have_the_gimbal_in_series_with_the_flexure() {
             k_lag,
             coupling: r,
             pitch_flap: (-0.27, 0.1),
+            lag_damper: 0.0,
             density: 0.0,
         };
         let got = eigenvalues(&rotor.model(), theta);
@@ -234,6 +238,7 @@ fn a_locked_gimbal_is_the_articulated_blade_on_the_same_springs() {
             k_lag,
             coupling: r,
             pitch_flap: (-0.27, -0.27),
+            lag_damper: if density > 0.0 { 200.0 } else { 0.0 },
             density,
         };
         let articulated = Rotor {
@@ -266,8 +271,8 @@ fn a_stiff_flexure_is_the_rigid_gimbal() {
     let i_omega2 = INERTIA * OMEGA * OMEGA;
     let k_g = 0.036 * 1.5 * i_omega2;
     // The flexure 1e8 times the per-blade gimbal spring: the series and the pitch-flap split
-    // move the roots by about 1e-8 of the gimbal's share (round-off of the state matrix with
-    // the coning root near 1900/rev: about 1e-9).
+    // move the roots by about 1e-8 of the gimbal's share; the coning root near 1900/rev has a
+    // round-off near 1e-9 of its size.
     let k_flap = 1e8 * 2.0 * k_g / 3.0;
     for (blades, density) in [(3usize, 0.0), (3, 1.225), (4, 1.225)] {
         let bending = Rotor {
@@ -277,6 +282,7 @@ fn a_stiff_flexure_is_the_rigid_gimbal() {
             k_lag: 1.45 * i_omega2,
             coupling: 0.0,
             pitch_flap: (-0.27, 0.1),
+            lag_damper: 200.0,
             density,
         };
         let rigid = Rotor {
@@ -286,12 +292,16 @@ fn a_stiff_flexure_is_the_rigid_gimbal() {
         let got = eigenvalues(&bending.model(), 0.25);
         let want = eigenvalues(&rigid.model(), 0.25);
         assert_eq!(got.len(), want.len());
+        // Differences relative to the root's size (the coning root's round-off scales with it).
         let worst = got
             .iter()
             .zip(&want)
-            .map(|(g, w)| (g.0 - w.0).abs().max((g.1 - w.1).abs()))
+            .map(|(g, w)| (g.0 - w.0).abs().max((g.1 - w.1).abs()) / w.1.abs().max(1.0))
             .fold(0.0, f64::max);
-        println!("{blades} blades, density {density}: largest root difference {worst:.2e}");
+        println!(
+            "{blades} blades, density {density}: largest root difference {worst:.2e} (relative \
+             to max(1, |root|))"
+        );
         assert!(worst < 1e-7, "{got:?} vs rigid gimbal {want:?}");
     }
 }
