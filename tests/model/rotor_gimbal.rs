@@ -63,3 +63,22 @@ fn coning_spring_and_frequency_are_inverse() {
         assert!((coning_frequency_per_rev(k, 139.0, XV15_OMEGA) - nu).abs() < 1e-14);
     }
 }
+
+#[test]
+fn cyclic_blade_bending_needs_a_gimbal() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/aircraft/baseline.toml");
+    let text = std::fs::read_to_string(path).unwrap().replacen(
+        "[rotor]\n",
+        "[rotor]\ncyclic_blade_bending = true\n",
+        1,
+    );
+    let err = tiltsweep::model::aircraft::AircraftSpec::parse(&text, "baseline-edited.toml")
+        .expect_err("an articulated hub has no gimbal to bend on");
+    let message = err.to_string();
+    assert!(
+        message.contains("baseline-edited.toml")
+            && message.contains("rotor.cyclic_blade_bending")
+            && message.contains("gimballed"),
+        "{message}"
+    );
+}
