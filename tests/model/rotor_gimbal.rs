@@ -30,6 +30,7 @@ fn per_blade_gimbal_spring_reproduces_the_gimbal_frequency() {
             gimbal_spring_n_m_per_rad: Some(k_g),
             bending_pitch_flap: -0.1,
             gimbal_pitch_flap: -0.27,
+            cyclic_blade_bending: false,
         };
         let per_blade = hub.per_blade_spring(MultiBladeKind::Cyclic(1));
         assert!((per_blade - 2.0 * k_g / blades as f64).abs() < 1e-9);
@@ -61,4 +62,23 @@ fn coning_spring_and_frequency_are_inverse() {
         let k = coning_spring_for_frequency(nu, 139.0, XV15_OMEGA);
         assert!((coning_frequency_per_rev(k, 139.0, XV15_OMEGA) - nu).abs() < 1e-14);
     }
+}
+
+#[test]
+fn cyclic_blade_bending_needs_a_gimbal() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/aircraft/baseline.toml");
+    let text = std::fs::read_to_string(path).unwrap().replacen(
+        "[rotor]\n",
+        "[rotor]\ncyclic_blade_bending = true\n",
+        1,
+    );
+    let err = tiltsweep::model::aircraft::AircraftSpec::parse(&text, "baseline-edited.toml")
+        .expect_err("an articulated hub has no gimbal to bend on");
+    let message = err.to_string();
+    assert!(
+        message.contains("baseline-edited.toml")
+            && message.contains("rotor.cyclic_blade_bending")
+            && message.contains("gimballed"),
+        "{message}"
+    );
 }
