@@ -1,5 +1,6 @@
 //! Trim, time simulation and linearization about the periodic trim orbit.
 
+pub mod calibration;
 pub mod linearize;
 pub mod modes;
 pub mod simulate;

@@ -34,6 +34,40 @@ use std::path::Path;
 /// or more blades in vacuum is time-invariant to round-off).
 pub const TIME_INVARIANCE_TOLERANCE: f64 = 1e-9;
 
+/// The rotor of a vacuum mode computation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum RotorCondition {
+    /// Spinning at the aircraft's rotor speed Omega (gyroscopic and centrifugal terms in).
+    #[default]
+    Spinning,
+    /// Not turning: the non-rotating set, the limit Omega -> 0, evaluated at
+    /// [`LOCKED_SPEED_FRACTION`] of Omega (module documentation).
+    Locked,
+}
+
+impl RotorCondition {
+    /// `spinning` or `locked`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Spinning => "spinning",
+            Self::Locked => "locked",
+        }
+    }
+}
+
+/// The locked rotor is evaluated at this fraction of the rotor speed: the terms that vanish
+/// with Omega (gyroscopic and multi-blade-transformation terms ~ Omega, centrifugal ~ Omega^2)
+/// are then 1e-6 and 1e-12 of their spinning values, below the digits the tables show, while
+/// the state matrix (time in rotor revolutions) stays well conditioned in double precision.
+pub const LOCKED_SPEED_FRACTION: f64 = 1e-6;
+
+/// Eigenvalues smaller than this (per rev of the aircraft's rotor speed) are free rigid
+/// motions (a flap hinge without spring on a locked rotor): zero up to round-off, which for
+/// such a double root is of order the square root of the machine precision.
+pub const RIGID_MOTION_PER_REV: f64 = 1e-7;
+
 /// Errors of the vacuum mode computation.
 #[derive(Debug, thiserror::Error)]
 pub enum VacuumModesError {
@@ -100,7 +134,8 @@ pub struct VacuumMode {
     pub frequency_per_rev: f64,
     /// Damped frequency (Hz).
     pub frequency_hz: f64,
-    /// Damping ratio `-Re(s) / |s|`; `None` for a zero eigenvalue (a free rigid motion).
+    /// Damping ratio `-Re(s) / |s|`; `None` for a zero eigenvalue (a free rigid motion,
+    /// `|s|` below [`RIGID_MOTION_PER_REV`]).
     pub damping_ratio: Option<f64>,
     /// The coordinates with the largest kinetic-energy shares, largest first (share >= 1%).
     pub leading: Vec<(String, f64)>,
@@ -111,8 +146,11 @@ pub struct VacuumMode {
 pub struct VacuumModes {
     /// Pylon tilt (deg).
     pub tilt_deg: f64,
-    /// Rotor speed Omega (rad/s).
+    /// Rotor speed Omega (rad/s) of the aircraft; frequencies per rev are per rev of it, also
+    /// for a locked rotor.
     pub rotor_speed_rad_s: f64,
+    /// Spinning or locked.
+    pub rotor: RotorCondition,
     /// Modes, ascending in frequency (one per conjugate pair, real modes once).
     pub modes: Vec<VacuumMode>,
     /// Generalized masses of the wing coordinates with the pylon's and rotor's additions.
@@ -124,9 +162,22 @@ pub struct VacuumModes {
 /// The aircraft in vacuum: the same structure with zero air density and a fixed zero inflow
 /// (no inflow states, no wake bending).
 pub fn vacuum_model(spec: &AircraftSpec, base_dir: &Path) -> Result<Model, InputError> {
+    vacuum_model_with(spec, base_dir, RotorCondition::Spinning)
+}
+
+/// [`vacuum_model`] with the rotor spinning or locked (rotor speed times
+/// [`LOCKED_SPEED_FRACTION`]).
+pub fn vacuum_model_with(
+    spec: &AircraftSpec,
+    base_dir: &Path,
+    rotor: RotorCondition,
+) -> Result<Model, InputError> {
     let mut spec = spec.clone();
     spec.inflow.model = InflowModelKind::Uniform;
     spec.inflow.wake_bending = 0.0;
+    if rotor == RotorCondition::Locked {
+        spec.rotor.rotor_speed_rad_s *= LOCKED_SPEED_FRACTION;
+    }
     let mut model = Model::new(&spec, base_dir)?;
     model.density = 0.0;
     Ok(model)
@@ -152,7 +203,7 @@ fn mass_diagonal(model: &Model, cond: &FlightCondition, x: &[f64]) -> Result<Vec
 
 /// SI generalized masses of the wing coordinates from a model-unit mass diagonal: row `k` is
 /// `M_SI s_k^2 / I_b` (rows are virtual work over `I_b Omega^2`, time is the azimuth).
-fn wing_si_masses(model: &Model, diagonal: &[f64]) -> Vec<f64> {
+pub(crate) fn wing_si_masses(model: &Model, diagonal: &[f64]) -> Vec<f64> {
     let (start, count) = model.layout.wing;
     (0..count)
         .map(|k| {
@@ -164,7 +215,10 @@ fn wing_si_masses(model: &Model, diagonal: &[f64]) -> Vec<f64> {
 
 /// The static equilibrium in vacuum (zero rates): zero when the residual vanishes there,
 /// otherwise Newton's method from zero.
-fn static_equilibrium(model: &Model, cond: &FlightCondition) -> Result<Vec<f64>, VacuumModesError> {
+pub(crate) fn static_equilibrium(
+    model: &Model,
+    cond: &FlightCondition,
+) -> Result<Vec<f64>, VacuumModesError> {
     let n = model.n_states();
     let mut x = vec![0.0; n];
     let xdot = vec![0.0; n];
@@ -174,7 +228,11 @@ fn static_equilibrium(model: &Model, cond: &FlightCondition) -> Result<Vec<f64>,
     for _ in 0..30 {
         let jac = jacobians(model, cond, &controls, 0.0, &x, &xdot, false, &mut scratch)?;
         largest = jac.residual.iter().fold(0.0f64, |m, r| m.max(r.abs()));
-        if largest <= 1e-13 {
+        // Relative to the stiffness scale (model units grow as 1/Omega^2 for a locked rotor).
+        let scale = (0..n)
+            .flat_map(|i| (0..n).map(move |j| (i, j)))
+            .fold(1.0f64, |m, (i, j)| m.max(jac.d_state[(i, j)].abs()));
+        if largest <= 1e-13 * scale {
             return Ok(x);
         }
         let mut step = Mat::<f64>::from_fn(n, 1, |i, _| -jac.residual[i]);
@@ -197,64 +255,79 @@ pub fn vacuum_modes(
     base_dir: &Path,
     tilt_deg: f64,
 ) -> Result<VacuumModes, VacuumModesError> {
-    let model = vacuum_model(spec, base_dir)?;
-    let cond = FlightCondition::steady(tilt_deg, 0.0);
-    let x = static_equilibrium(&model, &cond)?;
+    vacuum_modes_with(spec, base_dir, tilt_deg, RotorCondition::Spinning)
+}
+
+/// The state matrix `A` at azimuth `psi` and the model-unit mass diagonal.
+fn state_matrix_at(
+    model: &Model,
+    cond: &FlightCondition,
+    x: &[f64],
+    psi: f64,
+    scratch: &mut JacobianScratch,
+) -> Result<(Mat<f64>, Vec<f64>), VacuumModesError> {
     let n = model.n_states();
     let n2 = model.layout.n_second();
-    let xdot = vec![0.0; n];
-    let mut scratch = JacobianScratch::default();
-    let controls = Controls::default();
     let jac = jacobians(
-        &model,
-        &cond,
-        &controls,
-        0.0,
-        &x,
-        &xdot,
+        model,
+        cond,
+        &Controls::default(),
+        psi,
+        x,
+        &vec![0.0; n],
         false,
-        &mut scratch,
+        scratch,
     )?;
-    let a = state_matrix(&jac)?;
-    let scale = (0..n)
-        .flat_map(|i| (0..n).map(move |j| (i, j)))
-        .fold(0.0f64, |m, (i, j)| m.max(a[(i, j)].abs()));
-    let period = model.period();
+    let diagonal: Vec<f64> = (0..n2).map(|i| jac.d_rate[(n2 + i, n2 + i)]).collect();
+    Ok((state_matrix(&jac)?, diagonal))
+}
+
+/// The coupled modes of `model` (a vacuum model) about the static state `x` at azimuth 0: the
+/// eigenvalues of `A` in ascending frequency with their labels and leading coordinates, and
+/// the largest relative change of `A` over the azimuth when `check_time_invariance` (refused
+/// above [`TIME_INVARIANCE_TOLERANCE`]). `speed_fraction` is the model's rotor speed over the
+/// aircraft's (1, or [`LOCKED_SPEED_FRACTION`]): frequencies are per rev of the aircraft's.
+pub(crate) fn coupled_modes(
+    model: &Model,
+    cond: &FlightCondition,
+    x: &[f64],
+    speed_fraction: f64,
+    check_time_invariance: bool,
+    scratch: &mut JacobianScratch,
+) -> Result<(Vec<VacuumMode>, Vec<f64>, f64), VacuumModesError> {
+    let n = model.n_states();
+    let (a, diagonal) = state_matrix_at(model, cond, x, 0.0, scratch)?;
     let mut variation = 0.0f64;
-    for k in 1..4 {
-        let psi = period * f64::from(k) / 4.0;
-        let jac_k = jacobians(
-            &model,
-            &cond,
-            &controls,
-            psi,
-            &x,
-            &xdot,
-            false,
-            &mut scratch,
-        )?;
-        let a_k = state_matrix(&jac_k)?;
-        for i in 0..n {
-            for j in 0..n {
-                variation = variation.max((a_k[(i, j)] - a[(i, j)]).abs() / scale.max(1e-300));
+    if check_time_invariance {
+        let scale = (0..n)
+            .flat_map(|i| (0..n).map(move |j| (i, j)))
+            .fold(0.0f64, |m, (i, j)| m.max(a[(i, j)].abs()));
+        let period = model.period();
+        for k in 1..4 {
+            let psi = period * f64::from(k) / 4.0;
+            let (a_k, _) = state_matrix_at(model, cond, x, psi, scratch)?;
+            for i in 0..n {
+                for j in 0..n {
+                    variation = variation.max((a_k[(i, j)] - a[(i, j)]).abs() / scale.max(1e-300));
+                }
             }
         }
-    }
-    if variation > TIME_INVARIANCE_TOLERANCE {
-        return Err(VacuumModesError::Periodic {
-            blades: model.rotor.blades,
-            variation,
-        });
+        if variation > TIME_INVARIANCE_TOLERANCE {
+            return Err(VacuumModesError::Periodic {
+                blades: model.rotor.blades,
+                variation,
+            });
+        }
     }
 
     // Kinetic-energy weights: the coupled mass matrix's diagonal.
-    let diagonal: Vec<f64> = (0..n2).map(|i| jac.d_rate[(n2 + i, n2 + i)]).collect();
     let weights: Vec<f64> = diagonal.iter().map(|m| m.abs()).collect();
     let coordinates = participation_coordinates(&model.layout);
     let mut eig = FloquetWorkspace::new(n);
     eig.eigen(a.as_ref())?;
     let values = eig.eigenvalues().to_vec();
     let vectors = eig.right_eigenvectors();
+    // Rad/s per unit of the model's eigenvalues (time in revolutions of the model's rotor).
     let omega = model.rotor.omega_rad_s;
     let mut modes = Vec::new();
     for (j, s) in values.iter().enumerate() {
@@ -264,7 +337,8 @@ pub fn vacuum_modes(
         let state_share: Vec<f64> = (0..n).map(|i| vectors[(i, j)].norm_sqr()).collect();
         let share = coordinate_participation(&model.layout, &state_share, &weights);
         let magnitude = s.re.hypot(s.im);
-        let (label, _) = mode_label(&coordinates, &share, s.im);
+        let (re, im) = (s.re * speed_fraction, s.im * speed_fraction);
+        let (label, _) = mode_label(&coordinates, &share, im);
         let mut leading: Vec<(String, f64)> = coordinates
             .iter()
             .zip(&share)
@@ -274,11 +348,12 @@ pub fn vacuum_modes(
         leading.sort_by(|a, b| b.1.total_cmp(&a.1));
         modes.push(VacuumMode {
             label,
-            eigenvalue_real_per_rev: s.re,
-            eigenvalue_imag_per_rev: s.im,
-            frequency_per_rev: s.im,
+            eigenvalue_real_per_rev: re,
+            eigenvalue_imag_per_rev: im,
+            frequency_per_rev: im,
             frequency_hz: s.im * omega / (2.0 * std::f64::consts::PI),
-            damping_ratio: (magnitude > 1e-12).then(|| -s.re / magnitude),
+            damping_ratio: (magnitude * speed_fraction > RIGID_MOTION_PER_REV)
+                .then(|| -s.re / magnitude),
             leading,
         });
     }
@@ -288,6 +363,26 @@ pub fn vacuum_modes(
                 .total_cmp(&a.eigenvalue_real_per_rev),
         )
     });
+    Ok((modes, diagonal, variation))
+}
+
+/// [`vacuum_modes`] with the rotor spinning or locked.
+pub fn vacuum_modes_with(
+    spec: &AircraftSpec,
+    base_dir: &Path,
+    tilt_deg: f64,
+    rotor: RotorCondition,
+) -> Result<VacuumModes, VacuumModesError> {
+    let model = vacuum_model_with(spec, base_dir, rotor)?;
+    let speed_fraction = match rotor {
+        RotorCondition::Spinning => 1.0,
+        RotorCondition::Locked => LOCKED_SPEED_FRACTION,
+    };
+    let cond = FlightCondition::steady(tilt_deg, 0.0);
+    let x = static_equilibrium(&model, &cond)?;
+    let mut scratch = JacobianScratch::default();
+    let (modes, diagonal, variation) =
+        coupled_modes(&model, &cond, &x, speed_fraction, true, &mut scratch)?;
 
     // Generalized masses of the wing coordinates, with the pylon's addition from the same model
     // without the pylon.
@@ -297,7 +392,7 @@ pub fn vacuum_modes(
     bare.pylon.pitch_inertia_kg_m2 = 0.0;
     bare.pylon.roll_inertia_kg_m2 = 0.0;
     bare.pylon.yaw_inertia_kg_m2 = 0.0;
-    let bare_model = vacuum_model(&bare, base_dir)?;
+    let bare_model = vacuum_model_with(&bare, base_dir, rotor)?;
     let without_pylon = wing_si_masses(&bare_model, &mass_diagonal(&bare_model, &cond, &x)?);
     let wing_start = model.layout.wing.0;
     let wing_masses = (0..model.layout.wing.1)
@@ -316,7 +411,8 @@ pub fn vacuum_modes(
         .collect();
     Ok(VacuumModes {
         tilt_deg,
-        rotor_speed_rad_s: omega,
+        rotor_speed_rad_s: spec.rotor.rotor_speed_rad_s,
+        rotor,
         modes,
         wing_masses,
         time_variation: variation,

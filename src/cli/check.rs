@@ -2,7 +2,6 @@
 
 use super::error::CliError;
 use crate::model::aircraft::AircraftSpec;
-use crate::model::system::Model;
 use crate::sweep::evaluator::ModelEvaluator;
 use crate::sweep::spec::SweepSpec;
 use std::path::{Path, PathBuf};
@@ -24,8 +23,10 @@ pub fn exec(args: &CheckArgs) -> Result<(), CliError> {
     }
     if is_toml {
         let (spec, base) = AircraftSpec::load(file)?;
-        let model = Model::new(&spec, &base).map_err(|e| CliError::in_aircraft_file(e, file))?;
-        crate::model::plausibility::warn(&model, &spec, file);
+        let (_, calibration) = super::overrides::model_of(&spec, &base, file)?;
+        if let Some(c) = calibration {
+            print!("{}", c.describe());
+        }
         println!(
             "{name}: aircraft OK ({} blades, solidity {:.4}, target C_T {:.5})",
             spec.rotor.blades,
@@ -86,7 +87,7 @@ fn check_sweep(file: &Path) -> Result<(), CliError> {
     );
     spec.check_aircraft(|value| {
         let aircraft = ModelEvaluator::deserialize(value)?;
-        Model::new(&aircraft, &base)?;
+        crate::analysis::calibration::build_model(&aircraft, &base)?;
         Ok(aircraft)
     })?;
     println!(

@@ -55,6 +55,10 @@ pub struct ConvertArgs {
     /// Simulated time (s); default: the end of the conversion plus 3 s.
     #[arg(long)]
     pub duration: Option<f64>,
+    /// Override an aircraft key (repeatable), as a sweep's overrides do:
+    /// `--set wing.modes.q1.mass=5000`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Trim target C_T (default: the aircraft file's).
     #[arg(long)]
     pub thrust_coefficient: Option<f64>,
@@ -202,7 +206,10 @@ fn case_spec(
 /// Runs `convert`.
 pub fn exec(args: &ConvertArgs) -> Result<(), CliError> {
     let (schedule, duration) = schedule_of(args)?;
-    let (spec, base) = AircraftSpec::load(&args.aircraft)?;
+    let (spec, base) = super::overrides::load_aircraft(&args.aircraft, &args.set)?;
+    // Wing modes given by target are resolved once (in vacuum: the inflow model plays no part).
+    let (spec, _) = crate::analysis::calibration::resolve(&spec, &base)
+        .map_err(|e| CliError::in_aircraft_file(e, &args.aircraft))?;
     let file = args.aircraft.display().to_string();
     let target = args
         .thrust_coefficient

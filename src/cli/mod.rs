@@ -105,12 +105,12 @@ mod tests {
         let cli = Cli::try_parse_from(["tiltsweep", "tui", "sweeps/default.toml"]).unwrap();
         assert!(matches!(
             cli.command,
-            Some(Command::Tui(tui::TuiArgs { sweep: Some(p) })) if p == std::path::Path::new("sweeps/default.toml")
+            Some(Command::Tui(tui::TuiArgs { sweep: Some(p), .. })) if p == std::path::Path::new("sweeps/default.toml")
         ));
         let cli = Cli::try_parse_from(["tiltsweep", "tui"]).unwrap();
         assert!(matches!(
             cli.command,
-            Some(Command::Tui(tui::TuiArgs { sweep: None }))
+            Some(Command::Tui(tui::TuiArgs { sweep: None, .. }))
         ));
     }
 

@@ -3,7 +3,8 @@
 
 use super::error::CliError;
 use super::overrides::load_aircraft;
-use crate::analysis::vacuum_modes::vacuum_modes;
+use crate::analysis::calibration::{Calibration, resolve};
+use crate::analysis::vacuum_modes::{RotorCondition, vacuum_modes_with};
 use serde_json::json;
 use std::io::Write;
 use std::path::PathBuf;
@@ -17,6 +18,9 @@ pub struct ModesArgs {
     /// Pylon tilt (deg): 0 helicopter mode, 90 airplane mode.
     #[arg(long, default_value_t = 90.0)]
     pub tilt: f64,
+    /// The rotor: `spinning` at Omega, or `locked` (not turning: the non-rotating set).
+    #[arg(long, value_enum, default_value_t = RotorCondition::Spinning)]
+    pub rotor: RotorCondition,
     /// Override an aircraft key (repeatable): `--set wing.modes.q1.mass=5000`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
@@ -35,7 +39,9 @@ pub fn exec(args: &ModesArgs) -> Result<(), CliError> {
         return Err(CliError::usage("--tilt", args.tilt, m));
     }
     let (spec, base) = load_aircraft(&args.aircraft, &args.set)?;
-    let result = vacuum_modes(&spec, &base, args.tilt).map_err(|e| match e {
+    let (spec, calibration) =
+        resolve(&spec, &base).map_err(|e| CliError::in_aircraft_file(e, &args.aircraft))?;
+    let result = vacuum_modes_with(&spec, &base, args.tilt, args.rotor).map_err(|e| match e {
         crate::analysis::vacuum_modes::VacuumModesError::Input(i) => {
             CliError::in_aircraft_file(i, &args.aircraft)
         }
@@ -49,7 +55,7 @@ pub fn exec(args: &ModesArgs) -> Result<(), CliError> {
             "overrides": args.set,
             "tilt_deg": result.tilt_deg,
             "rotor_speed_rad_s": result.rotor_speed_rad_s,
-            "rotor": "spinning",
+            "rotor": args.rotor.name(),
             "aerodynamics": false,
             "modes": result.modes.iter().map(|m| json!({
                 "label": m.label,
@@ -60,13 +66,14 @@ pub fn exec(args: &ModesArgs) -> Result<(), CliError> {
                 "leading": m.leading.iter().map(|(name, share)| json!({"state": name, "share": share})).collect::<Vec<_>>(),
             })).collect::<Vec<_>>(),
             "wing_generalized_masses": result.wing_masses,
+            "calibration": calibration,
         });
         format!(
             "{}\n",
             serde_json::to_string_pretty(&doc).map_err(CliError::analysis)?
         )
     } else {
-        table(&args.aircraft, &result).map_err(CliError::analysis)?
+        table(&args.aircraft, &result, calibration.as_ref()).map_err(CliError::analysis)?
     };
     out.write_all(text.as_bytes())
         .map_err(|e| CliError::output(std::path::Path::new("<stdout>"), e))
@@ -76,14 +83,23 @@ pub fn exec(args: &ModesArgs) -> Result<(), CliError> {
 fn table(
     aircraft: &std::path::Path,
     result: &crate::analysis::vacuum_modes::VacuumModes,
+    calibration: Option<&Calibration>,
 ) -> Result<String, std::fmt::Error> {
     use std::fmt::Write as _;
-    let mut s = format!(
-        "Vacuum modes of {} at tilt {} deg (rotor spinning at {} rad/s, no aerodynamics)\n",
+    let rotor = match result.rotor {
+        RotorCondition::Spinning => format!("rotor spinning at {} rad/s", result.rotor_speed_rad_s),
+        RotorCondition::Locked => format!(
+            "rotor locked; per rev of Omega = {} rad/s",
+            result.rotor_speed_rad_s
+        ),
+    };
+    let mut s = calibration.map_or_else(String::new, |c| format!("{}\n", c.describe()));
+    writeln!(
+        s,
+        "Vacuum modes of {} at tilt {} deg ({rotor}, no aerodynamics)",
         aircraft.display(),
         result.tilt_deg,
-        result.rotor_speed_rad_s
-    );
+    )?;
     writeln!(
         s,
         "{:<14} {:>10} {:>10} {:>11}  leading states (kinetic-energy share)",

@@ -5,6 +5,7 @@ use crate::analysis::modes::{PointSettings, PointWorkspace, analyze_point};
 use crate::model::aircraft::InflowModelKind;
 use crate::model::input::ranges;
 use crate::model::system::{FlightCondition, Model};
+
 use crate::sweep::record::TrimRecord;
 use serde_json::json;
 use std::io::Write;
@@ -59,9 +60,7 @@ pub(super) fn load_point(args: &PointArgs) -> Result<(Model, FlightCondition, f6
         // The flags obey the file's rules (K_R in [-10, 10], only with peters_he).
         spec.validate("<command line: --inflow, --wake-bending>")?;
     }
-    let model =
-        Model::new(&spec, &base).map_err(|e| CliError::in_aircraft_file(e, &args.aircraft))?;
-    crate::model::plausibility::warn(&model, &spec, &args.aircraft);
+    let (model, _) = super::overrides::model_of(&spec, &base, &args.aircraft)?;
     let ct = spec.target_thrust_coefficient();
     Ok((model, FlightCondition::steady(args.tilt, args.speed), ct))
 }

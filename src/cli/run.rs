@@ -46,6 +46,11 @@ pub struct RunArgs {
     /// evaluated, mode followed by its shape) to 1/1000 of the grid spacing.
     #[arg(long)]
     pub refine: bool,
+    /// Override an aircraft key (repeatable), after the sweep's `[overrides]`:
+    /// `--set wing.modes.q1.mass=5000`. Part of the run's identity: a resume with other
+    /// overrides is refused.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
 }
 
 /// Runs `run`: `tiltsweep run SWEEP [--out DIR] [--jobs N] [--shard K/N|slurm] [--resume]
@@ -54,8 +59,13 @@ pub fn exec(args: &RunArgs) -> Result<(), CliError> {
     let sweep = args.sweep.as_path();
     let (out, jobs, resume, refine) = (args.out.as_deref(), args.jobs, args.resume, args.refine);
     let shard = args.shard.as_deref();
-    let spec = SweepSpec::from_file(sweep)?;
-    spec.check_aircraft(ModelEvaluator::deserialize)?;
+    let mut spec = SweepSpec::from_file(sweep)?;
+    super::overrides::apply_sets_to_sweep(&mut spec, &args.set)?;
+    let base_dir = sweep.parent().map_or_else(PathBuf::new, Path::to_path_buf);
+    {
+        let probe = ModelEvaluator::new(&spec, &base_dir);
+        spec.check_aircraft(|v| ModelEvaluator::deserialize_resolved(v, probe.base_dir()))?;
+    }
     let shard = shard.map(parse_shard).transpose()?;
     let out_dir = out.map_or_else(
         || {
@@ -115,7 +125,6 @@ pub fn exec(args: &RunArgs) -> Result<(), CliError> {
         }
         other => CliError::analysis(other),
     })?;
-    let base_dir = sweep.parent().map_or_else(PathBuf::new, Path::to_path_buf);
     let evaluator = ModelEvaluator::new(&spec, &base_dir);
     // Never more threads than points left to evaluate.
     let left = total.saturating_sub(prior.records.len()).max(1);

@@ -57,6 +57,33 @@ impl<'a> ModelEvaluator<'a> {
         AircraftSpec::from_value(value, "<inline>")
     }
 
+    /// Parses an aircraft value and, when wing modes are given by target, resolves them
+    /// ([`crate::analysis::calibration::resolve`]; relative files against `base_dir`), so that
+    /// an infeasible target is refused before a run.
+    pub fn deserialize_resolved(
+        value: &toml::Value,
+        base_dir: &Path,
+    ) -> Result<AircraftSpec, InputError> {
+        let spec = Self::deserialize(value)?;
+        let (resolved, _) =
+            crate::analysis::calibration::resolve(&spec, base_dir).map_err(|mut e| {
+                // Attributed to the case's aircraft by the sweep, as parse issues are.
+                for issue in &mut e.issues {
+                    if issue.file == "<aircraft>" {
+                        issue.file = "<inline>".into();
+                    }
+                }
+                e
+            })?;
+        Ok(resolved)
+    }
+
+    /// The directory relative files of the aircraft resolve against.
+    #[must_use]
+    pub fn base_dir(&self) -> &Path {
+        &self.base_dir
+    }
+
     /// The model of a point (built on first use for its case and parameter values).
     fn model_for(&self, point: &GridPoint) -> Result<Arc<Model>, PointFailure> {
         let key = (point.case, point.index.get(2..).unwrap_or(&[]).to_vec());
@@ -67,9 +94,11 @@ impl<'a> ModelEvaluator<'a> {
             .spec
             .point_inputs(point, Self::deserialize)
             .map_err(|e| PointFailure::new("input", e.to_string()))?;
+        // Wing modes given by target are resolved here, once per distinct aircraft.
         let model = Arc::new(
-            Model::new(&inputs.aircraft, &self.base_dir)
-                .map_err(|e| PointFailure::new("input", e.to_string()))?,
+            crate::analysis::calibration::build_model(&inputs.aircraft, &self.base_dir)
+                .map_err(|e| PointFailure::new("input", e.to_string()))?
+                .0,
         );
         if let Ok(mut m) = self.models.lock() {
             m.insert(key, Arc::clone(&model));

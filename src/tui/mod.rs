@@ -34,12 +34,14 @@ pub enum TuiError {
     Terminal(#[from] std::io::Error),
 }
 
-/// Opens the workstation on a sweep file, or on the built-in default study.
-pub fn run(sweep: Option<&Path>) -> Result<(), TuiError> {
+/// Opens the workstation on a sweep file, or on the built-in default study, with aircraft
+/// overrides (key path, value) added to the study's `[overrides]`.
+pub fn run(sweep: Option<&Path>, overrides: &[(String, toml::Value)]) -> Result<(), TuiError> {
     let setup = match sweep {
         Some(path) => setup::Setup::from_file(path)?,
         None => setup::Setup::default_study()?,
-    };
+    }
+    .with_overrides(overrides)?;
     let mut app = App::new(setup);
     install_panic_hook();
     let result = init_terminal().and_then(|mut terminal| event_loop(&mut app, &mut terminal));

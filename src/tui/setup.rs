@@ -403,6 +403,29 @@ impl Setup {
         Ok(setup)
     }
 
+    /// The study with aircraft overrides added to its `[overrides]` (`tui --set KEY=VALUE`):
+    /// each key path is written into the document (replacing the study's own value of that
+    /// key), so the study runs with it and `s` saves it; the whole study is validated again.
+    pub fn with_overrides(self, overrides: &[(String, toml::Value)]) -> Result<Self, InputError> {
+        if overrides.is_empty() {
+            return Ok(self);
+        }
+        let mut edit = self.edit.clone();
+        for (key, value) in overrides {
+            let shown = format!("overrides.{key}");
+            let parsed: toml_edit::Value = value
+                .to_string()
+                .parse()
+                .map_err(|e| issue(&self.file, &shown, value, &format!("not a TOML value: {e}")))?;
+            set_path(
+                root_table(&mut edit, "overrides", &self.file, &shown)?,
+                key,
+                parsed,
+            );
+        }
+        Self::from_edit(edit, &self.file, &self.base_dir)
+    }
+
     /// The document's specification (validated as a file on disk is) and its values.
     fn validate(
         edit: &DocumentMut,
@@ -413,7 +436,11 @@ impl Setup {
         let document: toml::Table = toml::from_str(&text)
             .map_err(|e| crate::model::input::from_toml_error(file, &text, &e))?;
         let spec = SweepSpec::parse(&text, file, base_dir)?;
-        spec.check_aircraft(crate::sweep::evaluator::ModelEvaluator::deserialize)?;
+        {
+            use crate::sweep::evaluator::ModelEvaluator;
+            let probe = ModelEvaluator::new(&spec, base_dir);
+            spec.check_aircraft(|v| ModelEvaluator::deserialize_resolved(v, probe.base_dir()))?;
+        }
         Ok((spec, document))
     }
 

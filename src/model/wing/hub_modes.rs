@@ -223,9 +223,11 @@ impl HubModeWingSpec {
                 ];
                 WingModeSpec {
                     name: m.name.clone(),
-                    mass,
+                    mass: Some(mass),
                     stiffness: mass * omega * omega,
-                    damping: 2.0 * zeta * mass * omega,
+                    damping: Some(2.0 * zeta * mass * omega),
+                    frequency_per_rev: None,
+                    damping_ratio: None,
                     shape: None,
                     tip_shape: Some(tip),
                 }
@@ -236,6 +238,7 @@ impl HubModeWingSpec {
             modes,
             aerodynamics: self.aerodynamics,
             aero: self.aero.clone(),
+            calibration_tilt_deg: None,
         }
     }
 }

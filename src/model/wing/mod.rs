@@ -85,6 +85,33 @@ pub struct ModalWingSpec {
     /// The aerodynamic section, used when `aerodynamics = true`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub aero: Option<WingAeroSpec>,
+    /// Pylon tilt (deg) at which the modes given by target (`frequency_per_rev`,
+    /// `damping_ratio`) are met in vacuum; default [`DEFAULT_CALIBRATION_TILT_DEG`]. Only with
+    /// such targets.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration_tilt_deg: Option<f64>,
+}
+
+/// The pylon tilt (deg) at which mode targets are met unless `wing.calibration_tilt_deg` says
+/// otherwise: airplane mode.
+pub const DEFAULT_CALIBRATION_TILT_DEG: f64 = 90.0;
+
+impl ModalWingSpec {
+    /// Whether any mode is given by a target (`frequency_per_rev` or `damping_ratio`) that the
+    /// calibration (`analysis::calibration`) must resolve into a mass or a damping.
+    #[must_use]
+    pub fn has_targets(&self) -> bool {
+        self.modes
+            .iter()
+            .any(|m| m.frequency_per_rev.is_some() || m.damping_ratio.is_some())
+    }
+
+    /// The tilt (deg) at which the targets are met.
+    #[must_use]
+    pub fn calibration_tilt(&self) -> f64 {
+        self.calibration_tilt_deg
+            .unwrap_or(DEFAULT_CALIBRATION_TILT_DEG)
+    }
 }
 
 /// One wing mode of a modal wing.
@@ -92,18 +119,33 @@ pub struct ModalWingSpec {
 /// Units are SI per unit tip motion of the shape: a bending shape normalized to 1 m of tip
 /// motion gives mass in kg, stiffness in N/m, damping in N s/m; a torsion shape normalized to
 /// 1 rad gives kg m^2, N m/rad, N m s/rad.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// A mode is given either by its mass (and damping) or by target: `frequency_per_rev` in place
+/// of `mass` and `damping_ratio` in place of `damping`, met by the coupled structure in vacuum
+/// (rotor spinning, no aerodynamics) at `wing.calibration_tilt_deg`; the calibration
+/// (`analysis::calibration`) finds the mass and damping and writes them here.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WingModeSpec {
     /// Name of the coordinate, e.g. `q1`; the state is called `wing.<name>`.
     pub name: String,
-    /// Generalized mass (kg or kg m^2).
-    pub mass: f64,
+    /// Generalized mass (kg or kg m^2); exclusive with `frequency_per_rev`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
     /// Generalized stiffness (N/m or N m/rad).
     pub stiffness: f64,
-    /// Generalized viscous damping (N s/m or N m s/rad).
-    #[serde(default)]
-    pub damping: f64,
+    /// Generalized viscous damping (N s/m or N m s/rad); none if absent; exclusive with
+    /// `damping_ratio`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<f64>,
+    /// Target: the coupled vacuum mode's damped frequency (per rev) at the calibration tilt;
+    /// the calibration finds `mass`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frequency_per_rev: Option<f64>,
+    /// Target: the coupled vacuum mode's damping ratio at the calibration tilt; the
+    /// calibration finds `damping`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping_ratio: Option<f64>,
     /// A named shape (gives tip motion and spanwise distribution); exclusive with `tip_shape`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shape: Option<WingShapeKind>,
@@ -667,9 +709,41 @@ impl ModalWingSpec {
                     "names a mode twice",
                 );
             }
-            v.positive(&format!("{key}.mass"), mode.mass);
+            match (mode.mass, mode.frequency_per_rev) {
+                (Some(m), None) => v.positive(&format!("{key}.mass"), m),
+                (None, Some(f)) => v.positive(&format!("{key}.frequency_per_rev"), f),
+                (Some(m), Some(f)) => v.issue(
+                    &format!("{key}.frequency_per_rev"),
+                    f,
+                    format!(
+                        "give `mass` ({m}) or `frequency_per_rev` (the calibration finds the \
+                         mass), not both"
+                    ),
+                ),
+                (None, None) => v.issue(
+                    &format!("{key}.mass"),
+                    "",
+                    "missing: give `mass`, or `frequency_per_rev` for the calibration to find it",
+                ),
+            }
             v.positive(&format!("{key}.stiffness"), mode.stiffness);
-            v.non_negative(&format!("{key}.damping"), mode.damping);
+            match (mode.damping, mode.damping_ratio) {
+                (Some(c), None) => v.non_negative(&format!("{key}.damping"), c),
+                (None, Some(z)) => {
+                    if !(z.is_finite() && (0.0..1.0).contains(&z)) {
+                        v.issue(&format!("{key}.damping_ratio"), z, "must lie in [0, 1)");
+                    }
+                }
+                (Some(c), Some(z)) => v.issue(
+                    &format!("{key}.damping_ratio"),
+                    z,
+                    format!(
+                        "give `damping` ({c}) or `damping_ratio` (the calibration finds the \
+                         damping), not both"
+                    ),
+                ),
+                (None, None) => {}
+            }
             match (mode.shape, mode.tip_shape) {
                 (Some(_), Some(_)) => v.issue(
                     &format!("{key}.tip_shape"),
@@ -695,6 +769,19 @@ impl ModalWingSpec {
                     }
                 }
                 (Some(_), None) => {}
+            }
+        }
+        if let Some(tilt) = self.calibration_tilt_deg {
+            let key = format!("{prefix}.calibration_tilt_deg");
+            let (lo, hi) = crate::model::input::ranges::TILT_DEG;
+            if !self.has_targets() {
+                v.issue(
+                    &key,
+                    tilt,
+                    "only with modes given by target (frequency_per_rev or damping_ratio)",
+                );
+            } else if !(tilt.is_finite() && (lo..=hi).contains(&tilt)) {
+                v.issue(&key, tilt, format!("must lie in [{lo}, {hi}] deg"));
             }
         }
         validate_aero(v, prefix, self.aerodynamics, self.aero.as_ref());

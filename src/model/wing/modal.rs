@@ -192,8 +192,24 @@ pub(crate) fn build(spec: &ModalWingSpec) -> Result<WingStructure, WingError> {
     let mut dof_motion = Vec::with_capacity(n);
     let mut dof_names = Vec::with_capacity(n);
     for (j, mode) in spec.modes.iter().enumerate() {
-        mass[(j, j)] = mode.mass;
-        damping[(j, j)] = mode.damping;
+        mass[(j, j)] = mode.mass.ok_or_else(|| {
+            WingError::Unvalidated(format!(
+                "mode {} is given by frequency_per_rev: the calibration must find its mass \
+                 before the wing is built",
+                mode.name
+            ))
+        })?;
+        damping[(j, j)] = match (mode.damping, mode.damping_ratio) {
+            (Some(c), _) => c,
+            (None, None) => 0.0,
+            (None, Some(_)) => {
+                return Err(WingError::Unvalidated(format!(
+                    "mode {} is given by damping_ratio: the calibration must find its damping \
+                     before the wing is built",
+                    mode.name
+                )));
+            }
+        };
         stiffness[(j, j)] = mode.stiffness;
         let (tip, span_shape, motion) = match (mode.shape, mode.tip_shape) {
             (Some(kind), _) => named_shape(kind, spec.span_m),
