@@ -233,6 +233,78 @@ fn largest(r: &[f64]) -> f64 {
     r.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
 
+/// Newton's method on `problem`'s unknowns from `v0` (central-difference Jacobian, step
+/// halving, at most a factor e^2 on a mass per iteration): the variables, the residuals and the
+/// iterations taken. Stops at [`TARGET_TOLERANCE`], at [`MAX_ITERATIONS`] or when no step
+/// reduces the largest residual.
+fn newton(
+    problem: &mut Problem,
+    v0: Vec<f64>,
+    scratch: &mut JacobianScratch,
+) -> Result<(Vec<f64>, Vec<f64>, usize), String> {
+    let n = v0.len();
+    let mut v = v0;
+    let mut r = problem.residuals(&v, scratch)?;
+    let mut iterations = 0;
+    let step = 1e-6;
+    while n > 0 && largest(&r) > TARGET_TOLERANCE && iterations < MAX_ITERATIONS {
+        iterations += 1;
+        let mut jac = DMatrix::<f64>::zeros(n, n);
+        let mut failed = None;
+        for j in 0..n {
+            let mut plus = v.clone();
+            let mut minus = v.clone();
+            plus[j] += step;
+            minus[j] -= step;
+            match (
+                problem.residuals(&plus, scratch),
+                problem.residuals(&minus, scratch),
+            ) {
+                (Ok(rp), Ok(rm)) => {
+                    for i in 0..n {
+                        jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * step);
+                    }
+                }
+                (Err(e), _) | (_, Err(e)) => failed = Some(e),
+            }
+        }
+        let Some(delta) = failed
+            .is_none()
+            .then(|| {
+                jac.lu()
+                    .solve(&DVector::from_iterator(n, r.iter().map(|x| -x)))
+            })
+            .flatten()
+        else {
+            break;
+        };
+        let scale = delta.iter().fold(1.0f64, |m, d| m.max(d.abs() / 2.0));
+        let mut lambda = 1.0 / scale;
+        let mut improved = false;
+        for _ in 0..30 {
+            let trial_v: Vec<f64> = v
+                .iter()
+                .zip(delta.iter())
+                .map(|(a, d)| a + lambda * d)
+                .collect();
+            if let Ok(r_new) = problem.residuals(&trial_v, scratch)
+                && largest(&r_new) < largest(&r)
+            {
+                v = trial_v;
+                r = r_new;
+                improved = true;
+                break;
+            }
+            lambda *= 0.5;
+        }
+        if !improved {
+            break;
+        }
+    }
+    problem.apply(&v);
+    Ok((v, r, iterations))
+}
+
 /// Resolves the modes given by target: returns the aircraft with every `frequency_per_rev`
 /// replaced by the `mass` and every `damping_ratio` by the `damping` that meet them (and
 /// `wing.calibration_tilt_deg` removed), and what was found; the aircraft unchanged and `None`
@@ -349,21 +421,43 @@ pub fn resolve(
     problem.unknowns = unknowns;
     problem.damping_ref = damping_ref;
 
-    // Frequency targets above what the structure reaches with no mass of its own.
-    let frequency_limit = |problem: &mut Problem,
+    // The highest frequency of coordinate k's mode: no mass of its own, the other targets met
+    // (Newton on the other unknowns).
+    let frequency_limit = |problem: &Problem,
                            v: &[f64],
                            k: usize,
                            scratch: &mut JacobianScratch|
      -> Option<f64> {
-        problem.apply(v);
-        let c = problem.model.wing.damping[(k, k)];
-        problem.set(k, 0.0, c);
-        let limit = problem
+        let mut reduced = Problem {
+            model: problem.model.clone(),
+            cond: problem.cond,
+            x: problem.x.clone(),
+            targets: problem.targets.clone(),
+            names: problem.names.clone(),
+            unknowns: Vec::new(),
+            damping_ref: problem.damping_ref.clone(),
+        };
+        let mut full = Problem {
+            unknowns: problem.unknowns.clone(),
+            ..reduced
+        };
+        full.apply(v);
+        let c = full.model.wing.damping[(k, k)];
+        full.set(k, 0.0, c);
+        let keep: Vec<usize> = (0..full.unknowns.len())
+            .filter(|&i| full.unknowns[i] != Unknown::Mass(k))
+            .collect();
+        reduced = Problem {
+            unknowns: keep.iter().map(|&i| full.unknowns[i]).collect(),
+            ..full
+        };
+        let v_reduced: Vec<f64> = keep.iter().map(|&i| v[i]).collect();
+        // Other targets not met here still give a bound at their last values.
+        let _ = newton(&mut reduced, v_reduced, scratch);
+        reduced
             .achieved(scratch)
             .ok()
-            .and_then(|a| a[k].as_ref().map(|(f, _, _)| *f));
-        problem.apply(v);
-        limit
+            .and_then(|a| a[k].as_ref().map(|(f, _, _)| *f))
     };
     let infeasible_frequency = |k: usize, target: f64, limit: f64| {
         let unit = if problem_is_rotation(spec, k) {
@@ -375,8 +469,8 @@ pub fn resolve(
             &key(k, "frequency_per_rev"),
             target,
             format!(
-                "cannot be met in vacuum at tilt {tilt_deg} deg: with no mass of its own the \
-                 mode reaches {limit:.6} /rev (the pylon and the rotor add {:.1} {unit} through \
+                "cannot be met in vacuum at tilt {tilt_deg} deg: with no mass of its own (and \
+                 the other targets met) the mode reaches {limit:.6} /rev (the pylon and the rotor add {:.1} {unit} through \
                  its tip shape), so the reachable range is (0, {limit:.6}) /rev; lower the \
                  target or raise the stiffness",
                 added[k]
@@ -387,7 +481,7 @@ pub fn resolve(
         if let Some(target) = targets[k].0
             && added[k] > 0.0
         {
-            if let Some(limit) = frequency_limit(&mut problem, &v0, k, &mut scratch)
+            if let Some(limit) = frequency_limit(&problem, &v0, k, &mut scratch)
                 && target >= limit
             {
                 return Err(infeasible_frequency(k, target, limit));
@@ -396,70 +490,8 @@ pub fn resolve(
     }
 
     // Newton's method with a central-difference Jacobian and step halving.
-    let n = v0.len();
-    let mut v = v0;
-    let mut r = problem
-        .residuals(&v, &mut scratch)
+    let (v, r, iterations) = newton(&mut problem, v0, &mut scratch)
         .map_err(|e| issue("wing.modes", "", format!("calibration: {e}")))?;
-    let mut iterations = 0;
-    let step = 1e-6;
-    while largest(&r) > TARGET_TOLERANCE && iterations < MAX_ITERATIONS {
-        iterations += 1;
-        let mut jac = DMatrix::<f64>::zeros(n, n);
-        let mut failed = None;
-        for j in 0..n {
-            let mut plus = v.clone();
-            let mut minus = v.clone();
-            plus[j] += step;
-            minus[j] -= step;
-            match (
-                problem.residuals(&plus, &mut scratch),
-                problem.residuals(&minus, &mut scratch),
-            ) {
-                (Ok(rp), Ok(rm)) => {
-                    for i in 0..n {
-                        jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * step);
-                    }
-                }
-                (Err(e), _) | (_, Err(e)) => failed = Some(e),
-            }
-        }
-        let Some(delta) = failed
-            .is_none()
-            .then(|| {
-                jac.lu()
-                    .solve(&DVector::from_iterator(n, r.iter().map(|x| -x)))
-            })
-            .flatten()
-        else {
-            break;
-        };
-        // At most a factor e^2 on a mass per iteration.
-        let scale = delta.iter().fold(1.0f64, |m, d| m.max(d.abs() / 2.0));
-        let mut lambda = 1.0 / scale;
-        let mut improved = false;
-        for _ in 0..30 {
-            let trial_v: Vec<f64> = v
-                .iter()
-                .zip(delta.iter())
-                .map(|(a, d)| a + lambda * d)
-                .collect();
-            if let Ok(r_new) = problem.residuals(&trial_v, &mut scratch)
-                && largest(&r_new) < largest(&r)
-            {
-                v = trial_v;
-                r = r_new;
-                improved = true;
-                break;
-            }
-            lambda *= 0.5;
-        }
-        if !improved {
-            break;
-        }
-    }
-    problem.apply(&v);
-
     // Infeasible targets: a frequency above the limit (the mass ran to zero), a damping ratio
     // below what the rest of the structure gives (the damping went negative).
     let converged = largest(&r) <= TARGET_TOLERANCE;
@@ -467,7 +499,7 @@ pub fn resolve(
         match *u {
             Unknown::Mass(k) if !converged => {
                 let target = targets[k].0.unwrap_or(f64::NAN);
-                if let Some(limit) = frequency_limit(&mut problem, &v, k, &mut scratch)
+                if let Some(limit) = frequency_limit(&problem, &v, k, &mut scratch)
                     && target >= limit
                 {
                     return Err(infeasible_frequency(k, target, limit));

@@ -4,6 +4,7 @@
 #[path = "../support/mod.rs"]
 mod support;
 
+mod calibration;
 mod floquet_frequency;
 mod floquet_resolution;
 mod floquet_steps;

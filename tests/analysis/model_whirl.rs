@@ -93,19 +93,25 @@ fn closed_form(model: &Model) -> (Mat<f64>, f64, f64, f64) {
     let (pitch, yaw) = (&w.modes[0], &w.modes[1]);
     // Airplane mode: the pylon's pitch axis is the root y axis (shaft y), its yaw axis the root
     // z axis, which is the shaft x axis (roll inertia in shaft axes).
-    let i_theta =
-        pitch.mass + p.pitch_inertia_kg_m2 + pylon_about_pivot + polar / 2.0 + rotor_mass * h * h;
-    let i_psi =
-        yaw.mass + p.roll_inertia_kg_m2 + pylon_about_pivot + polar / 2.0 + rotor_mass * h * h;
+    let i_theta = pitch.mass.unwrap()
+        + p.pitch_inertia_kg_m2
+        + pylon_about_pivot
+        + polar / 2.0
+        + rotor_mass * h * h;
+    let i_psi = yaw.mass.unwrap()
+        + p.roll_inertia_kg_m2
+        + pylon_about_pivot
+        + polar / 2.0
+        + rotor_mass * h * h;
     let g = polar * OMEGA;
     let mut a = Mat::<f64>::zeros(4, 4);
     a[(0, 2)] = 1.0;
     a[(1, 3)] = 1.0;
     a[(2, 0)] = -pitch.stiffness / i_theta;
-    a[(2, 2)] = -pitch.damping / i_theta;
+    a[(2, 2)] = -pitch.damping.unwrap_or(0.0) / i_theta;
     a[(2, 3)] = g / i_theta;
     a[(3, 1)] = -yaw.stiffness / i_psi;
-    a[(3, 3)] = -yaw.damping / i_psi;
+    a[(3, 3)] = -yaw.damping.unwrap_or(0.0) / i_psi;
     a[(3, 2)] = -g / i_psi;
     (a, i_theta, i_psi, polar)
 }

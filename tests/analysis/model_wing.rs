@@ -91,11 +91,12 @@ fn reduced_beam_wing_and_its_modal_equivalent_give_the_same_coupled_modes() {
                 name: structure.dof_names[k]
                     .trim_start_matches("wing.")
                     .to_string(),
-                mass: structure.mass[(k, k)],
+                mass: Some(structure.mass[(k, k)]),
                 stiffness: structure.stiffness[(k, k)],
-                damping: structure.damping[(k, k)],
+                damping: Some(structure.damping[(k, k)]),
                 shape: None,
                 tip_shape: Some(tip),
+                ..WingModeSpec::default()
             }
         })
         .collect();
@@ -105,6 +106,7 @@ fn reduced_beam_wing_and_its_modal_equivalent_give_the_same_coupled_modes() {
         modes,
         aerodynamics: false,
         aero: None,
+        calibration_tilt_deg: None,
     }));
     let cond = FlightCondition::steady(30.0, 0.4);
     let a = analyze(&beam, &base, &cond);

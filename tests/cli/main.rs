@@ -8,6 +8,7 @@
 #[path = "../support/mod.rs"]
 mod support;
 
+mod calibration;
 mod check_c81;
 mod commands;
 mod contract;

@@ -34,11 +34,12 @@ fn modal_wing(shapes: &[WingShapeKind], aero: WingAeroSpec) -> WingStructure {
         .enumerate()
         .map(|(i, &shape)| WingModeSpec {
             name: format!("m{i}"),
-            mass: 100.0,
+            mass: Some(100.0),
             stiffness: 1e6,
-            damping: 0.0,
+            damping: Some(0.0),
             shape: Some(shape),
             tip_shape: None,
+            ..WingModeSpec::default()
         })
         .collect();
     WingSpec::Modal(ModalWingSpec {
@@ -46,6 +47,7 @@ fn modal_wing(shapes: &[WingShapeKind], aero: WingAeroSpec) -> WingStructure {
         modes,
         aerodynamics: true,
         aero: Some(aero),
+        calibration_tilt_deg: None,
     })
     .build()
     .unwrap()
@@ -323,14 +325,16 @@ fn forces_are_overwritten_and_zero_without_aerodynamics() {
         span_m: SPAN_M,
         modes: vec![WingModeSpec {
             name: "q1".into(),
-            mass: 1.0,
+            mass: Some(1.0),
             stiffness: 1.0,
-            damping: 0.0,
+            damping: Some(0.0),
             shape: Some(WingShapeKind::VerticalBending),
             tip_shape: None,
+            ..WingModeSpec::default()
         }],
         aerodynamics: false,
         aero: Some(aero(5.0, 0.0, 0.0, true)),
+        calibration_tilt_deg: None,
     };
     let off = WingSpec::Modal(wing_spec.clone()).build().unwrap();
     assert!(!off.has_aerodynamics());

@@ -33,11 +33,12 @@ fn beam_spec(elements: usize, tip_mass_kg: f64) -> BeamWingSpec {
 fn mode(name: &str, mass: f64, stiffness: f64, shape: WingShapeKind) -> WingModeSpec {
     WingModeSpec {
         name: name.into(),
-        mass,
+        mass: Some(mass),
         stiffness,
-        damping: 0.0,
+        damping: Some(0.0),
         shape: Some(shape),
         tip_shape: None,
+        ..WingModeSpec::default()
     }
 }
 
@@ -47,6 +48,7 @@ fn modal(modes: Vec<WingModeSpec>) -> WingStructure {
         modes,
         aerodynamics: false,
         aero: None,
+        calibration_tilt_deg: None,
     })
     .build()
     .unwrap()
@@ -72,11 +74,12 @@ fn modal_wing_from_beam_modes_reproduces_frequencies_and_tip_response() {
             let tip = &beam.tip_motion_matrix * modes.shapes.column(j);
             WingModeSpec {
                 name: modes.names[j].clone(),
-                mass: 1.0,
+                mass: Some(1.0),
                 stiffness: modes.frequencies_rad_s[j].powi(2),
-                damping: 0.0,
+                damping: Some(0.0),
                 shape: None,
                 tip_shape: Some([tip[0], tip[1], tip[2], tip[3], tip[4], tip[5]]),
+                ..WingModeSpec::default()
             }
         })
         .collect();
@@ -235,15 +238,15 @@ fn modal_matrices_names_and_tip_map_follow_the_spec() {
         span_m: SPAN_M,
         modes: vec![
             WingModeSpec {
-                damping: 9030.0,
+                damping: Some(9030.0),
                 ..mode("q1", 1200.0, 9.2e6, WingShapeKind::VerticalBending)
             },
             WingModeSpec {
-                damping: 27300.0,
+                damping: Some(27300.0),
                 ..mode("q2", 2100.0, 2.5e7, WingShapeKind::ChordwiseBending)
             },
             WingModeSpec {
-                damping: 955.0,
+                damping: Some(955.0),
                 ..mode("p", 60.0, 1.8e6, WingShapeKind::Torsion)
             },
             mode("flap", 10.0, 1.0, WingShapeKind::RigidFlap),
@@ -252,6 +255,7 @@ fn modal_matrices_names_and_tip_map_follow_the_spec() {
         ],
         aerodynamics: false,
         aero: None,
+        calibration_tilt_deg: None,
     })
     .build()
     .unwrap();

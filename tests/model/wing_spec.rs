@@ -99,7 +99,7 @@ fn modal_wing_parses_and_builds() {
     };
     assert_eq!(modal.modes.len(), 3);
     assert_eq!(modal.modes[0].shape, Some(WingShapeKind::VerticalBending));
-    assert_eq!(modal.modes[1].mass, 2100.0);
+    assert_eq!(modal.modes[1].mass, Some(2100.0));
     assert!(
         modal.aero.as_ref().unwrap().pitch_rate_term,
         "defaults to true"
