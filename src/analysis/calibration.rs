@@ -423,42 +423,39 @@ pub fn resolve(
 
     // The highest frequency of coordinate k's mode: no mass of its own, the other targets met
     // (Newton on the other unknowns).
-    let frequency_limit = |problem: &Problem,
-                           v: &[f64],
-                           k: usize,
-                           scratch: &mut JacobianScratch|
-     -> Option<f64> {
-        let mut reduced = Problem {
-            model: problem.model.clone(),
-            cond: problem.cond,
-            x: problem.x.clone(),
-            targets: problem.targets.clone(),
-            names: problem.names.clone(),
-            unknowns: Vec::new(),
-            damping_ref: problem.damping_ref.clone(),
+    let frequency_limit =
+        |problem: &Problem, v: &[f64], k: usize, scratch: &mut JacobianScratch| -> Option<f64> {
+            let mut reduced = Problem {
+                model: problem.model.clone(),
+                cond: problem.cond,
+                x: problem.x.clone(),
+                targets: problem.targets.clone(),
+                names: problem.names.clone(),
+                unknowns: Vec::new(),
+                damping_ref: problem.damping_ref.clone(),
+            };
+            let mut full = Problem {
+                unknowns: problem.unknowns.clone(),
+                ..reduced
+            };
+            full.apply(v);
+            let c = full.model.wing.damping[(k, k)];
+            full.set(k, 0.0, c);
+            let keep: Vec<usize> = (0..full.unknowns.len())
+                .filter(|&i| full.unknowns[i] != Unknown::Mass(k))
+                .collect();
+            reduced = Problem {
+                unknowns: keep.iter().map(|&i| full.unknowns[i]).collect(),
+                ..full
+            };
+            let v_reduced: Vec<f64> = keep.iter().map(|&i| v[i]).collect();
+            // Other targets not met here still give a bound at their last values.
+            let _ = newton(&mut reduced, v_reduced, scratch);
+            reduced
+                .achieved(scratch)
+                .ok()
+                .and_then(|a| a[k].as_ref().map(|(f, _, _)| *f))
         };
-        let mut full = Problem {
-            unknowns: problem.unknowns.clone(),
-            ..reduced
-        };
-        full.apply(v);
-        let c = full.model.wing.damping[(k, k)];
-        full.set(k, 0.0, c);
-        let keep: Vec<usize> = (0..full.unknowns.len())
-            .filter(|&i| full.unknowns[i] != Unknown::Mass(k))
-            .collect();
-        reduced = Problem {
-            unknowns: keep.iter().map(|&i| full.unknowns[i]).collect(),
-            ..full
-        };
-        let v_reduced: Vec<f64> = keep.iter().map(|&i| v[i]).collect();
-        // Other targets not met here still give a bound at their last values.
-        let _ = newton(&mut reduced, v_reduced, scratch);
-        reduced
-            .achieved(scratch)
-            .ok()
-            .and_then(|a| a[k].as_ref().map(|(f, _, _)| *f))
-    };
     let infeasible_frequency = |k: usize, target: f64, limit: f64| {
         let unit = if problem_is_rotation(spec, k) {
             "kg m^2"

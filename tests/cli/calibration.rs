@@ -165,11 +165,22 @@ fn a_locked_rotor_has_the_non_rotating_lag_frequency() {
         .unwrap();
     let spinning: serde_json::Value = serde_json::from_slice(&spinning.stdout).unwrap();
     assert_eq!(spinning["rotor"], "spinning");
-    // The wing's generalized masses do not depend on the rotor speed.
-    assert_eq!(
-        doc["wing_generalized_masses"],
-        spinning["wing_generalized_masses"]
-    );
+    // The wing's generalized masses do not depend on the rotor speed (to round-off: the model
+    // units differ by the square of the speed).
+    for (a, b) in doc["wing_generalized_masses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(spinning["wing_generalized_masses"].as_array().unwrap())
+    {
+        for key in ["own", "pylon", "rotor", "total"] {
+            let (x, y) = (a[key].as_f64().unwrap(), b[key].as_f64().unwrap());
+            assert!(
+                (x - y).abs() <= 1e-9 * y.abs().max(1.0),
+                "{key}: {x} vs {y}"
+            );
+        }
+    }
     // Baseline: I_b = 142 kg m^2 about the flap hinge at 0, uniform blade outboard of the lag
     // hinge at e = 0.05 R: I_lag = I_b (1 - e)^3 / (1 - e^3) ... from m' = 3 I_b / R^3:
     let (radius, e, i_b, k_lag, omega): (f64, f64, f64, f64, f64) =

@@ -113,7 +113,18 @@ fn input_files(dir: &Path) {
         ),
     );
     write(dir, "empty.toml", "");
+    write(dir, "one_point.toml", &sweep_text("0", trim, ""));
     let base = baseline_text();
+    write(
+        dir,
+        "both_mass_and_frequency.toml",
+        &base.replace("mass = 4750.0", "mass = 4750.0\nfrequency_per_rev = 0.425"),
+    );
+    write(
+        dir,
+        "unreachable_frequency.toml",
+        &base.replace("mass = 4750.0", "frequency_per_rev = 5.0"),
+    );
     write(
         dir,
         "truncated.toml",
@@ -807,6 +818,65 @@ fn every_bad_input_gets_its_exit_code_and_message() {
             &["--set", "rotor.colour"],
         ),
         row_with_aircraft(
+            "modes --rotor wobbly",
+            &["modes", "--rotor", "wobbly"],
+            2,
+            &["--rotor", "wobbly", "spinning, locked"],
+        ),
+        row(
+            "a wing mode with mass and frequency_per_rev",
+            &["check", "both_mass_and_frequency.toml"],
+            2,
+            &[
+                "both_mass_and_frequency.toml",
+                "wing.modes[0].frequency_per_rev = 0.425",
+                "not both",
+            ],
+        ),
+        row(
+            "a wing-mode frequency out of reach",
+            &["modes", "--aircraft", "unreachable_frequency.toml"],
+            2,
+            &[
+                "unreachable_frequency.toml",
+                "wing.modes.q1.frequency_per_rev = 5",
+                "reachable range is (0, ",
+            ],
+        ),
+        row(
+            "convert --set of a missing key",
+            &[
+                "convert",
+                "--speed",
+                "0.2",
+                "--aircraft",
+                "{dir}/unreachable_frequency.toml",
+                "--set",
+                "rotor.colour=1",
+            ],
+            2,
+            &["--set", "rotor.colour"],
+        ),
+        row(
+            "run --set of a missing key",
+            &[
+                "run",
+                "one_point.toml",
+                "--out",
+                "{dir}/never",
+                "--set",
+                "rotor.colour=1",
+            ],
+            2,
+            &["--set", "rotor.colour", "baseline.toml"],
+        ),
+        row(
+            "tui --set of a bad value (before the terminal)",
+            &["tui", "one_point.toml", "--set", "rotor.radius_m=-1"],
+            2,
+            &["rotor.radius_m", "-1"],
+        ),
+        row_with_aircraft(
             "modes --set without a value",
             &["modes", "--set", "rotor.radius_m"],
             2,
@@ -1159,6 +1229,10 @@ fn every_documented_flag_exists_in_help() {
         ("linearize", "--set"),
         ("linearize", "--wake-bending"),
         ("convert", "--wake-bending"),
+        ("convert", "--set"),
+        ("modes", "--rotor"),
+        ("run", "--set"),
+        ("tui", "--set"),
     ] {
         assert!(
             documented[command].iter().any(|f| f == flag),

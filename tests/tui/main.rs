@@ -4,6 +4,7 @@
 #[path = "../support/mod.rs"]
 mod support;
 
+mod overrides;
 mod save;
 mod snapshots;
 mod tmux;
