@@ -79,6 +79,9 @@ pub struct Calibration {
     pub residual: f64,
 }
 
+/// A coordinate's mode: damped frequency (per rev), damping ratio and label.
+type Achieved = (f64, f64, String);
+
 /// What the solve varies.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Unknown {
@@ -179,10 +182,7 @@ impl Problem {
     }
 
     /// Per wing coordinate: the frequency (per rev), damping ratio and label of its mode.
-    fn achieved(
-        &self,
-        scratch: &mut JacobianScratch,
-    ) -> Result<Vec<Option<(f64, f64, String)>>, String> {
+    fn achieved(&self, scratch: &mut JacobianScratch) -> Result<Vec<Option<Achieved>>, String> {
         let modes = self.modes(scratch).map_err(|e| e.to_string())?;
         let assigned = self.assign(&modes);
         Ok(assigned
@@ -477,12 +477,10 @@ pub fn resolve(
     for k in 0..n_wing {
         if let Some(target) = targets[k].0
             && added[k] > 0.0
+            && let Some(limit) = frequency_limit(&problem, &v0, k, &mut scratch)
+            && target >= limit
         {
-            if let Some(limit) = frequency_limit(&problem, &v0, k, &mut scratch)
-                && target >= limit
-            {
-                return Err(infeasible_frequency(k, target, limit));
-            }
+            return Err(infeasible_frequency(k, target, limit));
         }
     }
 

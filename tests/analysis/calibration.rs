@@ -338,3 +338,22 @@ fn a_mass_and_a_frequency_together_are_refused_naming_the_key() {
         .to_string();
     assert!(err.contains("wing.calibration_tilt_deg = 45"), "{err}");
 }
+
+#[test]
+fn the_pylon_pitch_inertia_and_the_torsion_mode_inertia_are_interchangeable() {
+    // The torsion mode p (tip shape theta_y only) is the only coordinate the pylon's pitch
+    // inertia reaches: moving inertia from the pylon to p's target changes p's resolved inertia
+    // by exactly the amount moved, and nothing else.
+    let base_dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (a, _) = resolve(&parse(&baseline_targets(None)), base_dir).unwrap();
+    let lighter = baseline_targets(None)
+        .replace("pitch_inertia_kg_m2 = 741.0", "pitch_inertia_kg_m2 = 541.0");
+    let (b, _) = resolve(&parse(&lighter), base_dir).unwrap();
+    let (p_a, p_b) = (resolved(&a, 2).0, resolved(&b, 2).0);
+    println!("p: {p_a:.12} with 741 kg m^2 on the pylon, {p_b:.12} with 541");
+    assert!(((p_b - p_a) - 200.0).abs() <= 1e-9 * p_b, "{p_a} {p_b}");
+    for k in 0..2 {
+        let (x, y) = (resolved(&a, k), resolved(&b, k));
+        assert!((x.0 - y.0).abs() <= 1e-9 * x.0 && (x.1 - y.1).abs() <= 1e-9 * x.1);
+    }
+}
