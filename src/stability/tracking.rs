@@ -32,8 +32,14 @@ pub struct TrackingOptions {
     /// Participation share at or above which a caller's label is accepted at the seed point
     /// (and for a mode that appears later).
     pub seed_dominance: f64,
-    /// Matches with a similarity below this are reported as weak.
+    /// Matches with a similarity below this are reported as weak, and a cross-line match
+    /// below it is not confident enough to report a disagreement.
     pub weak_similarity: f64,
+    /// Two branches that never share a point are joined into one where the end of one and
+    /// the start of the other, at neighbouring points or across one point where neither has
+    /// a mode, score at least this ([`join_score`]: MAC times the continuity of the
+    /// eigenvalue, predicted by extrapolation along the branch).
+    pub join_similarity: f64,
 }
 
 impl Default for TrackingOptions {
@@ -43,6 +49,7 @@ impl Default for TrackingOptions {
             frequency_scale_hz: 0.05,
             seed_dominance: 0.6,
             weak_similarity: 0.5,
+            join_similarity: 0.8,
         }
     }
 }
@@ -52,6 +59,9 @@ impl Default for TrackingOptions {
 pub struct ModeSample<'a> {
     /// Frequency in Hz.
     pub frequency_hz: f64,
+    /// Damping in 1/s (positive when the mode decays). With the frequency it places the
+    /// eigenvalue, so two non-oscillating modes (both at 0 Hz) are told apart by their decay.
+    pub damping_per_s: f64,
     /// Complex shape `[re, im]` over a fixed list of states (the same at every point).
     pub shape: &'a [[f64; 2]],
     /// The caller's label from participation, if any.
@@ -125,14 +135,67 @@ pub fn mac(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
     ((re * re + im * im) / (aa * bb)).min(1.0)
 }
 
-/// Similarity of two modes: MAC times the frequency-closeness weight `exp(-(df/s)^2/2)`.
-#[must_use]
-pub fn similarity(a: &ModeSample<'_>, b: &ModeSample<'_>, options: &TrackingOptions) -> f64 {
+/// A mode's eigenvalue in Hz: `[-damping / (2 pi), frequency]` (real and imaginary parts of
+/// `s / (2 pi)`).
+fn eigenvalue_hz(mode: &ModeSample<'_>) -> [f64; 2] {
+    [
+        -mode.damping_per_s / (2.0 * std::f64::consts::PI),
+        mode.frequency_hz,
+    ]
+}
+
+/// The closeness weight `exp(-(d/s)^2 / 2)` of two eigenvalues (in Hz, [`eigenvalue_hz`])
+/// at distance `d`, with `s = max(frequency_scale_hz, frequency_scale_relative * max|s_a|,
+/// |s_b|)`.
+fn closeness(a: [f64; 2], b: [f64; 2], options: &TrackingOptions) -> f64 {
+    let size = a[0].hypot(a[1]).max(b[0].hypot(b[1]));
     let scale = options
         .frequency_scale_hz
-        .max(options.frequency_scale_relative * a.frequency_hz.abs().max(b.frequency_hz.abs()));
-    let df = (a.frequency_hz - b.frequency_hz) / scale;
-    mac(a.shape, b.shape) * (-0.5 * df * df).exp()
+        .max(options.frequency_scale_relative * size);
+    let d = (a[0] - b[0]).hypot(a[1] - b[1]) / scale;
+    (-0.5 * d * d).exp()
+}
+
+/// Similarity of two modes: MAC times the eigenvalue-closeness weight `exp(-(d/s)^2/2)`, `d`
+/// the distance of the eigenvalues `s / (2 pi)` (frequency and damping, in Hz) and
+/// `s = max(frequency_scale_hz, frequency_scale_relative * max(|s_a|, |s_b|))`. For lightly
+/// damped modes `d` is the frequency difference.
+#[must_use]
+pub fn similarity(a: &ModeSample<'_>, b: &ModeSample<'_>, options: &TrackingOptions) -> f64 {
+    mac(a.shape, b.shape) * closeness(eigenvalue_hz(a), eigenvalue_hz(b), options)
+}
+
+/// How well `end` (a branch's last mode, with `before` its mode one grid step further from
+/// `start`, if any) continues into `start` (another branch's first mode, `after` likewise)
+/// `steps` grid steps away: MAC of the two shapes times the closeness of the eigenvalues,
+/// each side's eigenvalue extrapolated linearly over the gap where its branch has a
+/// previous point, the better of the two predictions counting.
+#[must_use]
+pub fn join_score(
+    end: &ModeSample<'_>,
+    before: Option<&ModeSample<'_>>,
+    start: &ModeSample<'_>,
+    after: Option<&ModeSample<'_>>,
+    steps: usize,
+    options: &TrackingOptions,
+) -> f64 {
+    let predict = |last: &ModeSample<'_>, previous: Option<&ModeSample<'_>>| {
+        let s = eigenvalue_hz(last);
+        previous.map_or(s, |p| {
+            let q = eigenvalue_hz(p);
+            let k = steps as f64;
+            [s[0] + k * (s[0] - q[0]), s[1] + k * (s[1] - q[1])]
+        })
+    };
+    let forward = closeness(predict(end, before), eigenvalue_hz(start), options);
+    let backward = closeness(predict(start, after), eigenvalue_hz(end), options);
+    mac(end.shape, start.shape) * forward.max(backward)
+}
+
+/// The family of a caller's label: the inflow states (`inflow...`) are one family, every
+/// other label its own.
+fn family(label: Option<&str>) -> Option<&str> {
+    label.map(|l| if l.starts_with("inflow") { "inflow" } else { l })
 }
 
 /// Minimum-cost one-to-one assignment (Hungarian algorithm with potentials, O(n^2 m)).
@@ -305,6 +368,10 @@ pub struct BranchQuality {
     /// Cross-line checks in which the label's mode was matched to a mode with another label:
     /// places where following the grid along another path would have reassigned it.
     pub reassignments: usize,
+    /// Branches the tracker started separately and joined into this one (a fragment that
+    /// begins where this branch ends, [`TrackingOptions::join_similarity`]).
+    #[serde(default)]
+    pub joins: usize,
 }
 
 /// Labels over the grid and what the checks found.
@@ -342,6 +409,175 @@ fn parent(index: &[usize], seed: &[usize], line_axis: usize) -> Option<Vec<usize
     (0..index.len())
         .find(|&a| a != line_axis && index[a] != seed[a])
         .map(step)
+}
+
+/// Joins branches the tree covering started separately: where one branch ends and another
+/// starts at a neighbouring point (or two points on, across a point where neither has a
+/// mode), the two never share a point, their modes there belong to the same family of the
+/// caller's labels, and [`join_score`] is at least [`TrackingOptions::join_similarity`], the
+/// later branch takes the earlier one's label. Such fragments appear where the number of modes
+/// changes from point to point (a complex pair splitting into two real modes, a mode at
+/// round-off appearing): the tree covering starts a new label on each line where a mode has
+/// no partner, and the joins gather them. Candidate joins are taken best score first (ties by
+/// labels and points), each only if the two branches, with what they were joined to already,
+/// still share no point: the result depends on the modes alone, not on an order of
+/// evaluation. The label kept is the one on more points (ties: the first in label order).
+fn join_fragments(
+    shape: &[usize],
+    points: &[Option<Vec<ModeSample<'_>>>],
+    options: &TrackingOptions,
+    tracked: &mut Tracked,
+) {
+    // Where each label is: point -> mode index.
+    let mut members: BTreeMap<String, BTreeMap<usize, usize>> = BTreeMap::new();
+    for (flat, labels) in tracked.labels.iter().enumerate() {
+        for (k, label) in labels.iter().flatten().enumerate() {
+            members.entry(label.clone()).or_default().insert(flat, k);
+        }
+    }
+    let sample = |flat: usize, k: usize| points[flat].as_ref().map(|m| &m[k]);
+    // One grid step from `index` along `axis` in direction `sign`, if inside the grid.
+    let step = |index: &[usize], axis: usize, forward: bool, by: usize| -> Option<usize> {
+        let mut next = index.to_vec();
+        if forward {
+            next[axis] += by;
+            if next[axis] >= shape[axis] {
+                return None;
+            }
+        } else {
+            next[axis] = next[axis].checked_sub(by)?;
+        }
+        Some(flat_index(&next, shape))
+    };
+    struct Candidate {
+        score: f64,
+        labels: (String, String),
+        points: (usize, usize),
+        mac: f64,
+    }
+    let mut candidates: Vec<Candidate> = Vec::new();
+    for (flat, labels) in tracked.labels.iter().enumerate() {
+        let Some(labels) = labels else { continue };
+        let index = multi_index(flat, shape);
+        for axis in 0..shape.len() {
+            for gap in 1..=2 {
+                let Some(other) = step(&index, axis, true, gap) else {
+                    continue;
+                };
+                let Some(other_labels) = &tracked.labels[other] else {
+                    continue;
+                };
+                let middle = (gap == 2).then(|| step(&index, axis, true, 1)).flatten();
+                for (i, la) in labels.iter().enumerate() {
+                    let here = &members[la];
+                    if here.contains_key(&other) {
+                        continue;
+                    }
+                    for (j, lb) in other_labels.iter().enumerate() {
+                        if la == lb {
+                            continue;
+                        }
+                        let there = &members[lb];
+                        // The end of one and the start of the other: neither has a mode
+                        // between them, nor where the other one is.
+                        if there.contains_key(&flat)
+                            || middle
+                                .is_some_and(|m| here.contains_key(&m) || there.contains_key(&m))
+                        {
+                            continue;
+                        }
+                        let (Some(a), Some(b)) = (sample(flat, i), sample(other, j)) else {
+                            continue;
+                        };
+                        if family(a.candidate_label) != family(b.candidate_label) {
+                            continue;
+                        }
+                        // Each side's previous point along the axis, for the extrapolation.
+                        let before = step(&index, axis, false, 1)
+                            .and_then(|p| here.get(&p).and_then(|&k| sample(p, k)));
+                        let after = step(&multi_index(other, shape), axis, true, 1)
+                            .and_then(|p| there.get(&p).and_then(|&k| sample(p, k)));
+                        let score = join_score(a, before, b, after, gap, options);
+                        if score >= options.join_similarity {
+                            let (x, y) = if la < lb { (la, lb) } else { (lb, la) };
+                            candidates.push(Candidate {
+                                score,
+                                labels: (x.clone(), y.clone()),
+                                points: (flat, other),
+                                mac: mac(a.shape, b.shape),
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+    if candidates.is_empty() {
+        return;
+    }
+    candidates.sort_by(|a, b| {
+        b.score
+            .total_cmp(&a.score)
+            .then_with(|| a.labels.cmp(&b.labels))
+            .then_with(|| a.points.cmp(&b.points))
+    });
+    // Union of labels: each label's current root, each root's points.
+    let mut root: BTreeMap<String, String> =
+        members.keys().map(|l| (l.clone(), l.clone())).collect();
+    let mut at: BTreeMap<String, BTreeSet<usize>> = members
+        .iter()
+        .map(|(l, m)| (l.clone(), m.keys().copied().collect()))
+        .collect();
+    let find = |root: &BTreeMap<String, String>, label: &str| -> String {
+        let mut l = label.to_string();
+        // Roots are updated for every member on each join, so one step suffices; the loop
+        // is bounded by the number of labels.
+        for _ in 0..=root.len() {
+            let r = &root[&l];
+            if *r == l {
+                break;
+            }
+            l = r.clone();
+        }
+        l
+    };
+    for c in candidates {
+        let (ra, rb) = (find(&root, &c.labels.0), find(&root, &c.labels.1));
+        if ra == rb || !at[&ra].is_disjoint(&at[&rb]) {
+            continue;
+        }
+        let (keep, drop) = if (at[&rb].len(), &ra) > (at[&ra].len(), &rb) {
+            (rb, ra)
+        } else {
+            (ra, rb)
+        };
+        let moved = at.remove(&drop).unwrap_or_default();
+        at.entry(keep.clone()).or_default().extend(moved);
+        for r in root.values_mut() {
+            if *r == drop {
+                r.clone_from(&keep);
+            }
+        }
+        let dropped = tracked.quality.remove(&drop).unwrap_or_default();
+        let q = tracked.quality.entry(keep).or_default();
+        q.tree_matches += dropped.tree_matches + 1;
+        q.joins += dropped.joins + 1;
+        q.lowest_mac = [q.lowest_mac, dropped.lowest_mac, Some(c.mac)]
+            .into_iter()
+            .flatten()
+            .reduce(f64::min);
+    }
+    for labels in tracked.labels.iter_mut().flatten() {
+        for label in labels.iter_mut() {
+            let r = &root[label.as_str()];
+            if r != label {
+                label.clone_from(r);
+            }
+        }
+    }
+    for w in &mut tracked.weak_matches {
+        w.label.clone_from(&root[&w.label]);
+    }
 }
 
 /// Labels the modes over a grid of `shape` (flat row-major `points`, `None` where a point has
@@ -501,6 +737,8 @@ pub fn track_grid(
         tracked.labels[flat] = Some(labels);
     }
 
+    join_fragments(shape, points, options, &mut tracked);
+
     for label in tracked.labels.iter().flatten().flatten() {
         tracked.quality.entry(label.clone()).or_default();
     }
@@ -525,7 +763,9 @@ pub fn track_grid(
                 continue;
             };
             for (i, j, s) in match_modes(ma, mb, options)? {
-                if la[i] != lb[j] {
+                // A match below the weak threshold identifies nothing: the two modes were
+                // only paired because each point's modes must be paired.
+                if la[i] != lb[j] && s >= options.weak_similarity {
                     for label in [&la[i], &lb[j]] {
                         tracked
                             .quality

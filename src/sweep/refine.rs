@@ -64,6 +64,7 @@ pub fn refine_boundaries<E: PointEvaluator>(
         let x1 = grid.axes[axis].values[index_after[axis]];
         let references = [m0, m1].map(|m| ModeSample {
             frequency_hz: m.frequency_hz,
+            damping_per_s: m.damping_per_s,
             shape: &m.shape,
             candidate_label: None,
             dominance: 0.0,
@@ -82,6 +83,7 @@ pub fn refine_boundaries<E: PointEvaluator>(
                 .map(|m| {
                     let sample = ModeSample {
                         frequency_hz: m.frequency_hz,
+                        damping_per_s: m.damping_per_s,
                         shape: &m.shape,
                         candidate_label: None,
                         dominance: 0.0,

@@ -91,6 +91,10 @@ pub struct BranchSummary {
     /// Cross-line checks that matched the branch's mode to another branch's: the number of
     /// places where following another path through the grid would have reassigned it.
     pub reassignments: usize,
+    /// Fragments the tracker started separately and joined into this branch (where the number
+    /// of modes changes between points; [`crate::stability::tracking::TrackingOptions::join_similarity`]).
+    #[serde(default)]
+    pub joins: usize,
 }
 
 /// What tracking found in one case.
@@ -338,6 +342,7 @@ pub fn track_sweep(
                         .iter()
                         .map(|m| ModeSample {
                             frequency_hz: m.frequency_hz,
+                            damping_per_s: m.damping_per_s,
                             shape: &m.shape,
                             candidate_label: Some(m.label.as_str()),
                             dominance: m.label_share,
@@ -388,6 +393,38 @@ pub fn track_sweep(
         let names = name_branches(&keys, &branches);
         let rename = |key: &String| names.get(key).cloned().unwrap_or_else(|| key.clone());
 
+        // The checks leave out modes at round-off: their shapes carry no physical
+        // information, so a weak or contradicting match of one says nothing about tracking.
+        let flat_of = |index: &[usize]| crate::stability::row_major::flat_index(index, &shape);
+        let physical = |index: &[usize], key: &str| {
+            let k = flat_of(index);
+            let position = tracked.labels[k]
+                .as_ref()
+                .and_then(|l| l.iter().position(|x| x == key));
+            match (position, &flags[k]) {
+                (Some(m), Some(f)) => !f[m],
+                _ => false,
+            }
+        };
+        let disagreements: Vec<Disagreement> = tracked
+            .disagreements
+            .iter()
+            .filter(|d| physical(&d.point_a, &d.label_a) && physical(&d.point_b, &d.label_b))
+            .cloned()
+            .collect();
+        let weak_matches: Vec<WeakMatch> = tracked
+            .weak_matches
+            .iter()
+            .filter(|w| physical(&w.from, &w.label) && physical(&w.to, &w.label))
+            .cloned()
+            .collect();
+        let mut reassignments: BTreeMap<&str, usize> = BTreeMap::new();
+        for d in &disagreements {
+            for key in [&d.label_a, &d.label_b] {
+                *reassignments.entry(key.as_str()).or_default() += 1;
+            }
+        }
+
         for (k, labels) in tracked.labels.into_iter().enumerate() {
             out.labels[offset + k] = labels.map(|l| l.iter().map(rename).collect());
         }
@@ -407,7 +444,8 @@ pub fn track_sweep(
                     components: b.components().into_iter().take(3).collect(),
                     damping_range_per_s: b.damping,
                     lowest_mac: quality.lowest_mac,
-                    reassignments: quality.reassignments,
+                    reassignments: reassignments.get(key.as_str()).copied().unwrap_or(0),
+                    joins: quality.joins,
                 }
             })
             .collect();
@@ -416,8 +454,7 @@ pub fn track_sweep(
             case: name.clone(),
             seed: tracked.seed,
             branches: summaries,
-            disagreements: tracked
-                .disagreements
+            disagreements: disagreements
                 .into_iter()
                 .map(|d| Disagreement {
                     label_a: rename(&d.label_a),
@@ -425,8 +462,7 @@ pub fn track_sweep(
                     ..d
                 })
                 .collect(),
-            weak_matches: tracked
-                .weak_matches
+            weak_matches: weak_matches
                 .into_iter()
                 .map(|w| WeakMatch {
                     label: rename(&w.label),

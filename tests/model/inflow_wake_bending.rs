@@ -144,3 +144,54 @@ fn curvature_is_eq_27() {
     );
     assert_eq!(WakeBending::OFF.coupling(), 0.0);
 }
+
+/// Eq. 27 divides by the axial flow `lambda_0 + mu_z`, not by the wake's transport velocity
+/// `V_T`: in edgewise flight with no axial flow the steady inflow gradient a tip-path-plane
+/// rate `beta_1c'` produces is `-K_R beta_1c' lambda_0 / (lambda_0 + mu_z) = -K_R beta_1c'`
+/// at every advance ratio, as large as in hover, while the mean inflow `lambda_0 = C_T / (2
+/// V_T)` falls with speed. Axial flow `mu_z` scales it down by `lambda_0 / (lambda_0 +
+/// mu_z)`. Closed form: with `L' = L + C_pk kappa`, the steady states `a = L' V^-1 tau / 2`
+/// differ from the unbent ones only in `alpha_2^1`, by `C kappa tau_1^0 / (2 V_T)`, and
+/// `sqrt(15/2) C = 2 K_R / sqrt 3`, `tau_1^0 = sqrt3 C_T / 2` (docs/MODEL.md, wake bending).
+#[test]
+fn tip_path_plane_rate_feedback_does_not_fade_with_advance_ratio() {
+    let (radii, weights) = gauss8();
+    let model = PetersHe::new(2, 3, &radii).expect("valid");
+    let tau = hover_tau(&model, &weights);
+    let flap_rate = 0.01;
+    for (mu, mu_z) in [
+        (0.0, 0.0),
+        (0.2, 0.0),
+        (0.55, 0.0),
+        (0.55, 0.05),
+        (0.3, 0.2),
+    ] {
+        let base = FlowConditions::new(mu, mu_z);
+        let bent =
+            base.with_wake_bending(WakeBending::with_coefficient(K_R), 0.0, 0.0, flap_rate, 0.0);
+        let (plain, flow) = steady_peters_he(&model, &tau, &base);
+        let (with_bending, flow_bent) = steady_peters_he(&model, &tau, &bent);
+        let lambda_0 = flow.mean_induced_inflow;
+        // Bending leaves the mean inflow at momentum theory's C_T / (2 V_T).
+        assert!((lambda_0 - CT / (2.0 * flow.mean_mass_flow)).abs() < 1e-14 * lambda_0.max(1.0));
+        assert!((flow_bent.mean_induced_inflow - lambda_0).abs() < 1e-13);
+        let expected = -K_R * flap_rate * lambda_0 / (lambda_0 + mu_z);
+        for i in 0..radii.len() {
+            let (c_bent, s_bent) = gradients(&model, &with_bending, i);
+            let (c_plain, s_plain) = gradients(&model, &plain, i);
+            assert!(
+                (c_bent - c_plain - expected).abs() < 1e-12,
+                "mu {mu} mu_z {mu_z}: {} vs {expected}",
+                c_bent - c_plain
+            );
+            assert!(
+                (s_bent - s_plain).abs() < 1e-13,
+                "mu {mu}: sine {s_bent} {s_plain}"
+            );
+        }
+        if mu_z == 0.0 {
+            // The hover value, whatever the advance ratio.
+            assert!((expected + K_R * flap_rate).abs() < 1e-15);
+        }
+    }
+}

@@ -70,6 +70,7 @@ fn samples(modes: &[Mode]) -> Vec<ModeSample<'_>> {
         .iter()
         .map(|m| ModeSample {
             frequency_hz: m.frequency_hz,
+            damping_per_s: 0.0,
             shape: &m.shape,
             candidate_label: Some(&m.label),
             dominance: m.dominance,
@@ -322,4 +323,96 @@ fn failed_points_are_skipped_and_new_modes_get_labels() {
         );
     }
     assert_eq!(tracked.labels[5].as_ref().unwrap()[2], "mode 1");
+}
+
+/// A 3 x 4 grid (lines along axis 0, the seed at the corner (0, 0)) with two modes everywhere
+/// and a third, `x3`, only at the far end of lines 0, 2 and 3 (line 1 lacks it), at frequency
+/// `2 + 0.01 j` on line `j` unless `far` moves line 3's to 4 Hz. Each line's tree covering
+/// meets `x3` without a partner and starts a branch of its own.
+fn fragment_grid(far: bool) -> Vec<Vec<Mode>> {
+    let e = |k: usize| {
+        let mut v = vec![[0.0, 0.0]; 3];
+        v[k] = [1.0, 0.0];
+        v
+    };
+    let mut grid = Vec::new();
+    for i in 0..3 {
+        for j in 0..4 {
+            let mut modes = vec![
+                Mode {
+                    frequency_hz: 1.0 + 0.01 * i as f64,
+                    shape: e(0),
+                    label: "x1".into(),
+                    dominance: 1.0,
+                },
+                Mode {
+                    frequency_hz: 1.5 + 0.01 * j as f64,
+                    shape: e(1),
+                    label: "x2".into(),
+                    dominance: 1.0,
+                },
+            ];
+            if i == 2 && j != 1 {
+                modes.push(Mode {
+                    frequency_hz: if far && j == 3 {
+                        4.0
+                    } else {
+                        2.0 + 0.01 * j as f64
+                    },
+                    // Arbitrary phase: only the shape's direction identifies it.
+                    shape: complexify(&[0.0, 0.0, 1.0], 0.3 * j as f64, 1.0 + 0.1 * j as f64),
+                    label: "x3".into(),
+                    // Below the seed dominance: the tracker gives it generic labels.
+                    dominance: 0.4,
+                });
+            }
+            grid.push(modes);
+        }
+    }
+    grid
+}
+
+/// Labels of mode `x3` at the points that have it, by line.
+fn fragment_labels(tracked: &Tracked, grid: &[Vec<Mode>]) -> Vec<String> {
+    (0..4)
+        .filter(|&j| j != 1)
+        .map(|j| {
+            let flat = 2 * 4 + j;
+            let k = grid[flat].iter().position(|m| m.label == "x3").unwrap();
+            label_of(tracked, flat, k).to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn fragments_of_one_mode_are_joined_across_lines_and_gaps() {
+    let grid = fragment_grid(false);
+    let tracked = track(&[3, 4], 0, &grid);
+    let labels = fragment_labels(&tracked, &grid);
+    // Lines 0 and 2 join across line 1 (which has no x3), lines 2 and 3 as neighbours.
+    assert!(labels.iter().all(|l| *l == labels[0]), "{labels:?}");
+    assert_eq!(tracked.quality[&labels[0]].joins, 2);
+    // The base modes keep their labels everywhere.
+    for flat in 0..12 {
+        for name in ["x1", "x2"] {
+            assert_eq!(mode_with_label(&tracked, &grid, flat, name).label, name);
+        }
+    }
+    assert!(
+        tracked.disagreements.is_empty(),
+        "{:?}",
+        tracked.disagreements
+    );
+}
+
+#[test]
+fn fragments_whose_eigenvalues_jump_are_not_joined() {
+    // Line 3's x3 has the same shape but twice the frequency: no continuity, no join.
+    let grid = fragment_grid(true);
+    let tracked = track(&[3, 4], 0, &grid);
+    let labels = fragment_labels(&tracked, &grid);
+    assert_eq!(labels[0], labels[1], "{labels:?}");
+    assert_ne!(labels[1], labels[2], "{labels:?}");
+    assert_eq!(tracked.quality[&labels[0]].joins, 1);
+    assert_eq!(tracked.quality[&labels[2]].joins, 0);
 }
