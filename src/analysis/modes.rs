@@ -364,7 +364,9 @@ pub const GROUP_SHARE_FLOOR: f64 = 0.005;
 /// grouped by azimuthal harmonic `m` (`inflow^0` holds the momentum model's `lambda_0` and the
 /// Peters-He `alpha_j^0`; `inflow^1` the `alpha_j^1` and `beta_j^1`, ...): one radial shape
 /// function or another dominates a dynamic-wake mode by a small margin that moves with the
-/// grid, the harmonic does not. Names: `beta_1reg`, `xi_1prog` (cyclic pairs, whirl from
+/// grid, the harmonic does not. A beam wing's node DOFs are grouped by motion
+/// (`wing.vertical`, `wing.chordwise`, `wing.torsion`, `wing.extension`): a beam mode spreads
+/// over every node. Names: `beta_1reg`, `xi_1prog` (cyclic pairs, whirl from
 /// `frequency_per_rev`), `beta_0`, `wing.q2`, `inflow^1`, ...
 #[must_use]
 pub fn participation_groups(
@@ -388,6 +390,13 @@ pub fn participation_groups(
             }
             CoordinateId::InflowMean => "inflow^0".to_string(),
             CoordinateId::Inflow(state) => format!("inflow^{}", state.harmonic),
+            // A beam node's DOF: a wing mode spreads over every node, so the nodes' DOFs are
+            // grouped by their motion (`wing.vertical`, `wing.chordwise`, `wing.torsion`,
+            // `wing.extension`). Modal coordinates (`wing.q1`, `wing.vertical_1`) are modes
+            // already and keep their names.
+            CoordinateId::Wing { motion, .. } if is_beam_node_coordinate(&c.name) => {
+                format!("wing.{}", motion.name())
+            }
             _ => c.name.clone(),
         };
         match groups.iter_mut().find(|g| g.0 == name) {
@@ -399,6 +408,14 @@ pub fn participation_groups(
     // Stable sort: equal shares keep the layout's order.
     groups.sort_by(|a, b| b.1.total_cmp(&a.1));
     groups
+}
+
+/// True for the name of a beam node's DOF, `wing.n<k>.<dof>` (docs/wing.md).
+fn is_beam_node_coordinate(name: &str) -> bool {
+    name.strip_prefix("wing.n").is_some_and(|rest| {
+        let digits = rest.chars().take_while(char::is_ascii_digit).count();
+        digits > 0 && rest[digits..].starts_with('.')
+    })
 }
 
 /// The group of coordinates a mode's label names. Labels are text in stored records (charts

@@ -104,8 +104,23 @@ fn name_groups(name: &str) -> Vec<&str> {
     name.split('#').next().unwrap().split('+').collect()
 }
 
-/// Checks everything the names must satisfy in a results directory; returns the summary.
-fn check_names(dir: &Path) -> serde_json::Value {
+/// The coordinate groups of the beam aircraft's rotor and wing (its node DOFs are grouped by
+/// motion): each must name a branch.
+const BEAM_GROUPS: [&str; 9] = [
+    "beta_0",
+    "beta_1reg",
+    "beta_1prog",
+    "xi_0",
+    "xi_1reg",
+    "xi_1prog",
+    "wing.vertical",
+    "wing.chordwise",
+    "wing.torsion",
+];
+
+/// Checks everything the names must satisfy in a results directory, with `required` the
+/// groups that must each name a branch; returns the summary.
+fn check_names(dir: &Path, required: &[&str]) -> serde_json::Value {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     let by_case = branches(&summary);
@@ -144,7 +159,7 @@ fn check_names(dir: &Path) -> serde_json::Value {
                 groups.extend(name_groups(name).into_iter().map(String::from));
             }
         }
-        for g in PHYSICAL_GROUPS {
+        for &g in required {
             assert!(
                 groups.contains(g),
                 "{case}: no branch named by {g}: {names:?}"
@@ -233,7 +248,7 @@ fn variants_c_and_d_name_every_branch_and_every_boundary() {
     let file = sweep(dir.path(), "cd.toml", &body);
     let out = dir.path().join("out");
     run(&file, &out);
-    let summary = check_names(&out);
+    let summary = check_names(&out, &PHYSICAL_GROUPS);
     // D goes unstable in this corridor (its wing pitch mode among others): the boundaries
     // checked above are not vacuous.
     let boundaries = summary["boundaries"].as_array().unwrap();
@@ -273,7 +288,7 @@ trim = false
     );
     let out = dir.path().join("out");
     run(&file, &out);
-    let summary = check_names(&out);
+    let summary = check_names(&out, &PHYSICAL_GROUPS);
     // The wake-bending case has modes at round-off, on branches of their own.
     let wake = &branches(&summary)["wake bending"];
     assert!(wake.iter().any(|b| b["roundoff"].as_bool().unwrap()));
@@ -294,4 +309,58 @@ trim = false
             );
         }
     }
+}
+
+#[test]
+fn beam_wing_branches_are_named_by_motion_and_boundaries_by_their_mode() {
+    let dir = tempfile::tempdir().unwrap();
+    // The paper's Fig. 11-13 sweep (V/(Omega R) = 0.3 along the tilt) on three tilts, with the
+    // 5-element beam wing: its wing torsion mode crosses zero damping between 0 and 45 deg in
+    // both cases.
+    let file = dir.path().join("beam.toml");
+    std::fs::write(
+        &file,
+        format!(
+            r#"aircraft = {:?}
+[grid]
+tilt_deg = {{ values = [0, 45, 90] }}
+speed_ratio = {{ values = [0.3] }}
+[[case]]
+name = "wake bending"
+overrides = {{ "inflow.model" = "peters_he", "inflow.wake_bending" = 1.0 }}
+[[case]]
+name = "uniform"
+overrides = {{ "inflow.model" = "uniform" }}
+[trim]
+thrust_over_solidity = 0.08
+[charts]
+frequency_damping = false
+map = false
+trim = false
+"#,
+            support::BASELINE_BEAM
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    run(&file, &out);
+    let summary = check_names(&out, &BEAM_GROUPS);
+    // No branch is named by a single node's DOF: the nodes are grouped by motion.
+    for list in branches(&summary).values() {
+        for b in list {
+            let name = b["name"].as_str().unwrap();
+            assert!(
+                !name_groups(name).iter().any(|g| g.starts_with("wing.n")),
+                "{name}"
+            );
+        }
+    }
+    let boundaries = summary["boundaries"].as_array().unwrap();
+    assert!(!boundaries.is_empty(), "no boundary on the beam");
+    assert!(
+        boundaries
+            .iter()
+            .all(|b| b["mode"].as_str().unwrap().starts_with("wing.torsion")),
+        "{boundaries:?}"
+    );
 }
