@@ -12,7 +12,9 @@
 //! share of that group summed along the branch) keeps it; of the others, in order of fit, one
 //! whose second group holds at least [`COUPLED_FRACTION`] of the first's share takes the two
 //! names (`xi_1prog+beta_1prog`) if no branch has them, and the rest take the suffixes `#2`,
-//! `#3`, ... (round-off branches in the tracker's order).
+//! `#3`, ... (round-off branches in the tracker's order). A beam wing's branches named by one
+//! motion alone ([`BEAM_MOTION_GROUPS`]) are numbered by ascending mean frequency instead
+//! (`wing.torsion_1` is the lowest torsion mode).
 //!
 //! Modes at round-off ([`mode_at_roundoff`]: a multiplier at round-off, or damping beyond any
 //! physical range) carry no physical information: they do not count toward a branch's name, a
@@ -197,7 +199,20 @@ struct Branch {
     roundoff_points: usize,
     damping: Option<[f64; 2]>,
     damping_sum: f64,
+    /// Sum of the frequency (Hz) over its physical points.
+    frequency_sum: f64,
 }
+
+/// The groups of a beam wing's node DOFs ([`crate::analysis::modes::participation_groups`]):
+/// a beam has several modes of each motion, so branches named by one of these alone are
+/// numbered in ascending mean frequency (`wing.torsion_1`, `wing.torsion_2`, ...), as the
+/// reduced beam's coordinates are (docs/wing.md).
+pub const BEAM_MOTION_GROUPS: [&str; 4] = [
+    "wing.vertical",
+    "wing.chordwise",
+    "wing.torsion",
+    "wing.extension",
+];
 
 impl Branch {
     fn physical_points(&self) -> usize {
@@ -264,6 +279,23 @@ fn name_branches(keys: &[String], branches: &BTreeMap<String, Branch>) -> BTreeM
             mean_damping: b.damping_sum / b.physical_points() as f64,
             order,
         });
+    }
+    // A beam's modes of one motion: numbered by ascending mean frequency (ties: first seen).
+    for group in BEAM_MOTION_GROUPS {
+        let mut members: Vec<(f64, usize)> = candidates
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.base == group)
+            .map(|(k, c)| {
+                let b = &branches[c.key];
+                (b.frequency_sum / b.physical_points() as f64, k)
+            })
+            .collect();
+        members.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for (n, (_, k)) in members.into_iter().enumerate() {
+            candidates[k].base = format!("{group}_{}", n + 1);
+            candidates[k].coupled = None;
+        }
     }
     // Best fit first: largest leading share summed along the branch, then least damped, then
     // first seen.
@@ -374,6 +406,7 @@ pub fn track_sweep(
                         roundoff_points: 0,
                         damping: None,
                         damping_sum: 0.0,
+                        frequency_sum: 0.0,
                     }
                 });
                 b.points += 1;
@@ -386,6 +419,7 @@ pub fn track_sweep(
                 }
                 let d = mode.damping_per_s;
                 b.damping_sum += d;
+                b.frequency_sum += mode.frequency_hz;
                 b.damping = Some(b.damping.map_or([d, d], |[lo, hi]| [lo.min(d), hi.max(d)]));
             }
             flags[k] = Some(point_flags);
@@ -527,6 +561,7 @@ mod tests {
             roundoff_points: usize::from(roundoff),
             damping: Some([damping, damping]),
             damping_sum: damping,
+            frequency_sum: 1.0,
         }
     }
 
@@ -561,5 +596,24 @@ mod tests {
         assert_eq!(names["f"], "roundoff#2");
         let unique: BTreeSet<&String> = names.values().collect();
         assert_eq!(unique.len(), keys.len());
+    }
+
+    #[test]
+    fn beam_motion_branches_are_numbered_by_frequency() {
+        let keys: Vec<String> = ["a", "b", "c"].map(String::from).to_vec();
+        let at = |frequency_hz: f64, share: f64| Branch {
+            frequency_sum: frequency_hz,
+            ..branch(&[("wing.torsion", share)], 1.0, false)
+        };
+        // b fits best but is the higher mode: the numbers follow the frequency.
+        let branches = BTreeMap::from([
+            ("a".to_string(), at(9.0, 0.7)),
+            ("b".to_string(), at(4.0, 0.99)),
+            ("c".to_string(), at(1.6, 0.8)),
+        ]);
+        let names = name_branches(&keys, &branches);
+        assert_eq!(names["c"], "wing.torsion_1");
+        assert_eq!(names["b"], "wing.torsion_2");
+        assert_eq!(names["a"], "wing.torsion_3");
     }
 }

@@ -105,7 +105,7 @@ fn name_groups(name: &str) -> Vec<&str> {
 }
 
 /// The coordinate groups of the beam aircraft's rotor and wing (its node DOFs are grouped by
-/// motion): each must name a branch.
+/// motion, its modes of one motion numbered by frequency): each must name a branch.
 const BEAM_GROUPS: [&str; 9] = [
     "beta_0",
     "beta_1reg",
@@ -113,9 +113,9 @@ const BEAM_GROUPS: [&str; 9] = [
     "xi_0",
     "xi_1reg",
     "xi_1prog",
-    "wing.vertical",
-    "wing.chordwise",
-    "wing.torsion",
+    "wing.vertical_1",
+    "wing.chordwise_1",
+    "wing.torsion_1",
 ];
 
 /// Checks everything the names must satisfy in a results directory, with `required` the
@@ -315,8 +315,8 @@ trim = false
 fn beam_wing_branches_are_named_by_motion_and_boundaries_by_their_mode() {
     let dir = tempfile::tempdir().unwrap();
     // The paper's Fig. 11-13 sweep (V/(Omega R) = 0.3 along the tilt) on three tilts, with the
-    // 5-element beam wing: its wing torsion mode crosses zero damping between 0 and 45 deg in
-    // both cases.
+    // 5-element beam wing: its first wing torsion mode (the pylon pitch mode) crosses zero
+    // damping between 0 and 45 deg in both cases.
     let file = dir.path().join("beam.toml");
     std::fs::write(
         &file,
@@ -360,7 +360,7 @@ trim = false
     assert!(
         boundaries
             .iter()
-            .all(|b| b["mode"].as_str().unwrap().starts_with("wing.torsion")),
+            .all(|b| b["mode"].as_str() == Some("wing.torsion_1")),
         "{boundaries:?}"
     );
 }
