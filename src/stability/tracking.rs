@@ -428,6 +428,13 @@ fn join_fragments(
     options: &TrackingOptions,
     tracked: &mut Tracked,
 ) {
+    /// A possible join: its score, the two labels (in order), the two points and the MAC.
+    struct Candidate {
+        score: f64,
+        labels: (String, String),
+        points: (usize, usize),
+        mac: f64,
+    }
     // Where each label is: point -> mode index.
     let mut members: BTreeMap<String, BTreeMap<usize, usize>> = BTreeMap::new();
     for (flat, labels) in tracked.labels.iter().enumerate() {
@@ -449,12 +456,6 @@ fn join_fragments(
         }
         Some(flat_index(&next, shape))
     };
-    struct Candidate {
-        score: f64,
-        labels: (String, String),
-        points: (usize, usize),
-        mac: f64,
-    }
     let mut candidates: Vec<Candidate> = Vec::new();
     for (flat, labels) in tracked.labels.iter().enumerate() {
         let Some(labels) = labels else { continue };
