@@ -173,7 +173,7 @@ pub fn check_models(spec: &FitSpec) -> Result<(), CliError> {
                 described.join(", ")
             );
             let aircraft = AircraftSpec::from_value(value, &label)?;
-            Model::new(&aircraft, &base).map_err(|mut e| {
+            crate::analysis::calibration::build_model(&aircraft, &base).map_err(|mut e| {
                 for issue in &mut e.issues {
                     if issue.file.is_empty() || issue.file.starts_with('<') {
                         issue.file.clone_from(&label);
@@ -203,7 +203,9 @@ fn write_outputs(spec: &FitSpec, result: &FitResult, out: &Path) -> Result<(), C
     // The fitted file must read back as an aircraft; relative files it names (airfoil tables)
     // resolve against its new directory.
     if let Err(e) =
-        AircraftSpec::load(&fitted_path).and_then(|(a, base)| Model::new(&a, &base).map(|_| ()))
+        AircraftSpec::load(&fitted_path).and_then(|(a, base)| {
+            crate::analysis::calibration::build_model(&a, &base).map(|_| ())
+        })
     {
         eprintln!(
             "warning: {} does not load from {}: {e}\n  (relative paths in the aircraft resolve against the file's directory: copy it next to {})",
