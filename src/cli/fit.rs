@@ -6,7 +6,6 @@
 use super::error::CliError;
 use crate::model::aircraft::AircraftSpec;
 use crate::model::input::ranges;
-use crate::model::system::Model;
 use crate::sweep::fit::outputs::{
     CONVERGENCE_FILE, FIT_JSON_FILE, FITTED_AIRCRAFT_FILE, SWEEPS_DIR, convergence_svg, fit_json,
     fitted_aircraft_text, target_sweeps, write_file,
@@ -202,10 +201,8 @@ fn write_outputs(spec: &FitSpec, result: &FitResult, out: &Path) -> Result<(), C
     }
     // The fitted file must read back as an aircraft; relative files it names (airfoil tables)
     // resolve against its new directory.
-    if let Err(e) =
-        AircraftSpec::load(&fitted_path).and_then(|(a, base)| {
-            crate::analysis::calibration::build_model(&a, &base).map(|_| ())
-        })
+    if let Err(e) = AircraftSpec::load(&fitted_path)
+        .and_then(|(a, base)| crate::analysis::calibration::build_model(&a, &base).map(|_| ()))
     {
         eprintln!(
             "warning: {} does not load from {}: {e}\n  (relative paths in the aircraft resolve against the file's directory: copy it next to {})",
