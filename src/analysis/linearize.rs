@@ -57,9 +57,10 @@ enum Seed {
 
 /// Exact Jacobians of the residual at `(x, x', psi)` by forward-mode AD: a multi-direction dual
 /// ([`DualVec`], [`JACOBIAN_LANES`] directions per residual evaluation) seeded with every state,
-/// every rate of a velocity or inflow state (the position rates' columns are the identity of
-/// the kinematic rows) and (if `with_controls`) every control. Each column equals exactly what a
-/// single-direction [`crate::model::multidual::Dual`] evaluation gives.
+/// every rate of a velocity state and (if `with_controls`) every control. The position rates'
+/// columns are the identity of the kinematic rows and the inflow rates' columns the diagonal
+/// of [`Model::inflow_rate_coefficients`]; both are written, not evaluated. Each column equals
+/// exactly what a single-direction [`crate::model::multidual::Dual`] evaluation gives.
 pub fn jacobians(
     model: &Model,
     cond: &FlightCondition,
@@ -187,10 +188,12 @@ impl JacobianScratch {
 }
 
 /// The one seeding loop of the exact Jacobians: evaluates the residual with [`Lanes`] seeded
-/// by `seeds`, [`JACOBIAN_LANES`] at a time, writes every rate column into `d_rate` (whose
-/// position-rate columns `0..n2` are the identity of the kinematic rows `q' - v = 0`, see
-/// `Model::residual`, so they are written directly instead of costing dual directions), and
-/// hands every column with its `dC_T` entry to `column`.
+/// by `seeds`, [`JACOBIAN_LANES`] at a time, writes every rate column into `d_rate`, and hands
+/// every evaluated column with its `dC_T` entry to `column`. Two kinds of rate column are
+/// written directly instead of costing dual directions (a seed of either is dropped): the
+/// position rates `0..n2`, the identity of the kinematic rows `q' - v = 0` (see
+/// `Model::residual`), and the inflow rates `2 n2..n`, `c_j` on the diagonal
+/// ([`Model::inflow_rate_coefficients`]; their `dC_T` entry is zero).
 fn seeded_columns(
     model: &Model,
     cond: &FlightCondition,
@@ -208,6 +211,12 @@ fn seeded_columns(
     for j in 0..n2 {
         d_rate[(j, j)] = 1.0;
     }
+    for (k, c) in model.inflow_rate_coefficients().into_iter().enumerate() {
+        let j = model.layout.inflow_index(k);
+        d_rate[(j, j)] = c;
+    }
+    let first_inflow = model.layout.inflow_index(0);
+    let seeds = seeds.filter(|seed| !matches!(*seed, Seed::Rate(j) if j >= first_inflow));
     scratch.x.resize(n, Lanes::default());
     scratch.xdot.resize(n, Lanes::default());
     scratch.out.resize(n, Lanes::default());

@@ -174,7 +174,23 @@ pub fn sample_state_matrices(
     count: usize,
     scratch: &mut JacobianScratch,
 ) -> Result<Vec<Mat<f64>>, ModelError> {
-    (0..count)
+    sample_with_energy_weights(model, sol, count, scratch).map(|(samples, _)| samples)
+}
+
+/// [`sample_state_matrices`] and [`energy_weights`] together: the weights come from the mass
+/// matrix of the first sample (psi = 0, the state [`energy_weights`] evaluates), so they cost
+/// no Jacobian of their own. With `count = 0`, no samples and the weights evaluated alone.
+fn sample_with_energy_weights(
+    model: &Model,
+    sol: &TrimSolution,
+    count: usize,
+    scratch: &mut JacobianScratch,
+) -> Result<(Vec<Mat<f64>>, Vec<f64>), ModelError> {
+    if count == 0 {
+        return Ok((Vec::new(), energy_weights(model, sol, scratch)?));
+    }
+    let mut weights = Vec::new();
+    let samples = (0..count)
         .map(|k| {
             let psi = sol.period * k as f64 / count as f64;
             let (x, xd) = sol.state_at(psi);
@@ -188,9 +204,13 @@ pub fn sample_state_matrices(
                 false,
                 scratch,
             )?;
+            if k == 0 {
+                weights = weights_from_mass_matrix(model, &jac.d_rate);
+            }
             state_matrix(&jac)
         })
-        .collect()
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((samples, weights))
 }
 
 /// Trims, linearizes and analyses one flight condition.
@@ -205,8 +225,8 @@ pub fn analyze_point(
     let t0 = Instant::now();
     let sol = trim_with_cache(model, cond, target_ct, &settings.trim, warm, &mut ws.trim)?;
     let t1 = Instant::now();
-    let samples = sample_state_matrices(model, &sol, settings.azimuth_samples, &mut ws.jac)?;
-    let weights = energy_weights(model, &sol, &mut ws.jac)?;
+    let (samples, weights) =
+        sample_with_energy_weights(model, &sol, settings.azimuth_samples, &mut ws.jac)?;
     let system = SampledPeriodicSystem::from_samples(sol.period, &samples)?;
     let t2 = Instant::now();
     let mono_opts = MonodromyOptions {
@@ -474,12 +494,18 @@ pub fn energy_weights(
         false,
         scratch,
     )?;
+    Ok(weights_from_mass_matrix(model, &jac.d_rate))
+}
+
+/// The energy weights from the mass matrix `dG/dx'`: its diagonal at the velocity and inflow
+/// states, in absolute value.
+fn weights_from_mass_matrix(model: &Model, d_rate: &Mat<f64>) -> Vec<f64> {
     let n2 = model.layout.n_second();
     let n1 = model.layout.n_first();
-    Ok((0..n2)
-        .map(|i| jac.d_rate[(n2 + i, n2 + i)].abs())
-        .chain((0..n1).map(|j| jac.d_rate[(2 * n2 + j, 2 * n2 + j)].abs()))
-        .collect())
+    (0..n2)
+        .map(|i| d_rate[(n2 + i, n2 + i)].abs())
+        .chain((0..n1).map(|j| d_rate[(2 * n2 + j, 2 * n2 + j)].abs()))
+        .collect()
 }
 
 /// Sums state participation per coordinate (a position and its rate together), weighted by

@@ -677,90 +677,174 @@ pub fn monodromy<S: PeriodicSystem + ?Sized>(
     ws.recorded = 0;
     prepare_balance(system, options.integrator, ws);
     let mut report = MonodromyReport::default();
-    match options.steps {
+    let (criterion, initial_steps, max_steps) = match options.steps {
         StepControl::Fixed(steps) => {
             check_steps(steps)?;
             integrate(system, options, steps, ws, &mut report)?;
             report.steps = steps;
+            return Ok(report);
         }
         StepControl::Tolerance {
             relative_tolerance,
             initial_steps,
             max_steps,
-        } => {
-            check_doubling(relative_tolerance, initial_steps, max_steps)?;
-            let richardson = f64::from(2_u32.pow(options.integrator.order()) - 1);
-            let mut steps = initial_steps;
-            integrate(system, options, steps, ws, &mut report)?;
-            // Each pass doubles the steps, so the loop ends after log2(max/initial) passes.
-            loop {
+        } => (
+            Doubling::Richardson {
+                relative_tolerance,
+                richardson: f64::from(2_u32.pow(options.integrator.order()) - 1),
+            },
+            initial_steps,
+            max_steps,
+        ),
+        StepControl::Exponents {
+            exponent_tolerance,
+            least_damped_below,
+            initial_steps,
+            max_steps,
+        } => (
+            Doubling::Exponents {
+                exponent_tolerance,
+                least_damped_below,
+            },
+            initial_steps,
+            max_steps,
+        ),
+    };
+    step_doubling(
+        system,
+        options,
+        criterion,
+        initial_steps,
+        max_steps,
+        ws,
+        &mut report,
+    )?;
+    Ok(report)
+}
+
+/// What step doubling compares between the integrations with N and 2N steps.
+#[derive(Clone, Copy)]
+enum Doubling {
+    /// The Richardson estimate of the relative error of Phi ([`StepControl::Tolerance`]).
+    Richardson {
+        relative_tolerance: f64,
+        /// 2^p - 1.
+        richardson: f64,
+    },
+    /// The change of the least-damped exponents ([`StepControl::Exponents`]).
+    Exponents {
+        exponent_tolerance: f64,
+        least_damped_below: f64,
+    },
+}
+
+impl Doubling {
+    fn tolerance(self) -> f64 {
+        match self {
+            Self::Richardson {
+                relative_tolerance, ..
+            } => relative_tolerance,
+            Self::Exponents {
+                exponent_tolerance, ..
+            } => exponent_tolerance,
+        }
+    }
+
+    /// Keeps what the next comparison needs of the integration just done (`ws.phi`, N steps):
+    /// Phi itself (moved to `ws.coarse`) or its eigenvalues (the coarse list).
+    fn keep_coarse(self, ws: &mut MonodromyWorkspace) -> Result<(), StabilityError> {
+        match self {
+            Self::Richardson { .. } => {
                 std::mem::swap(&mut ws.phi, &mut ws.coarse);
-                steps *= 2;
-                integrate(system, options, steps, ws, &mut report)?;
+                Ok(())
+            }
+            Self::Exponents { .. } => eigenvalues_into(ws, false),
+        }
+    }
+
+    /// Compares the integration just done (`ws.phi`, 2N steps) with the kept coarse one.
+    fn change(self, ws: &mut MonodromyWorkspace) -> Result<f64, StabilityError> {
+        match self {
+            Self::Richardson { richardson, .. } => {
                 let mut diff = 0.0;
                 let mut norm = 0.0;
                 faer::zip!(ws.phi.as_ref(), ws.coarse.as_ref()).for_each(|faer::unzip!(f, c)| {
                     diff += (f - c) * (f - c);
                     norm += f * f;
                 });
-                let estimate = diff.sqrt() / (richardson * norm.sqrt());
-                report.error_estimate = Some(estimate);
-                report.steps = steps;
-                if estimate <= relative_tolerance {
-                    break;
-                }
-                if 2 * steps > max_steps {
-                    return Err(StabilityError::AccuracyNotMet {
-                        target: relative_tolerance,
-                        achieved: estimate,
-                        steps,
-                        max_steps,
-                    });
-                }
+                Ok(diff.sqrt() / (richardson * norm.sqrt()))
+            }
+            Self::Exponents {
+                least_damped_below, ..
+            } => {
+                eigenvalues_into(ws, true)?;
+                Ok(exponent_change(ws, least_damped_below))
             }
         }
-        StepControl::Exponents {
-            exponent_tolerance,
-            least_damped_below,
-            initial_steps,
-            max_steps,
-        } => {
-            check_doubling(exponent_tolerance, initial_steps, max_steps)?;
-            if least_damped_below.is_nan() {
-                return Err(StabilityError::InvalidParameter {
-                    name: "least_damped_below",
-                    value: least_damped_below,
-                    reason: "must be a number",
-                });
-            }
-            let mut steps = initial_steps;
-            integrate(system, options, steps, ws, &mut report)?;
-            eigenvalues_into(ws, false)?;
-            loop {
-                steps *= 2;
-                integrate(system, options, steps, ws, &mut report)?;
-                eigenvalues_into(ws, true)?;
-                let change = exponent_change(ws, least_damped_below);
-                report.error_estimate = Some(change);
-                report.steps = steps;
-                if change <= exponent_tolerance {
-                    break;
-                }
-                if 2 * steps > max_steps {
-                    return Err(StabilityError::AccuracyNotMet {
-                        target: exponent_tolerance,
-                        achieved: change,
-                        steps,
-                        max_steps,
-                    });
-                }
+    }
+
+    /// The finer integration becomes the coarse one of the next comparison.
+    fn fine_to_coarse(self, ws: &mut MonodromyWorkspace) {
+        match self {
+            Self::Richardson { .. } => std::mem::swap(&mut ws.phi, &mut ws.coarse),
+            Self::Exponents { .. } => {
                 if let Some(e) = ws.eigen.as_mut() {
                     std::mem::swap(&mut e.coarse, &mut e.fine);
                 }
             }
         }
     }
-    Ok(report)
+}
+
+/// Step doubling from `initial_steps`: integrates with N and 2N steps until `criterion`'s
+/// change between the two is at most its tolerance, keeping the finer result in `ws.phi`;
+/// [`StabilityError::AccuracyNotMet`] rather than exceed `max_steps`.
+fn step_doubling<S: PeriodicSystem + ?Sized>(
+    system: &S,
+    options: &MonodromyOptions,
+    criterion: Doubling,
+    initial_steps: usize,
+    max_steps: usize,
+    ws: &mut MonodromyWorkspace,
+    report: &mut MonodromyReport,
+) -> Result<(), StabilityError> {
+    let tolerance = criterion.tolerance();
+    check_doubling(tolerance, initial_steps, max_steps)?;
+    if let Doubling::Exponents {
+        least_damped_below, ..
+    } = criterion
+    {
+        if least_damped_below.is_nan() {
+            return Err(StabilityError::InvalidParameter {
+                name: "least_damped_below",
+                value: least_damped_below,
+                reason: "must be a number",
+            });
+        }
+    }
+    let mut steps = initial_steps;
+    integrate(system, options, steps, ws, report)?;
+    criterion.keep_coarse(ws)?;
+    // Each pass doubles the steps, so the loop ends after log2(max / initial) passes.
+    loop {
+        steps *= 2;
+        integrate(system, options, steps, ws, report)?;
+        let change = criterion.change(ws)?;
+        report.error_estimate = Some(change);
+        report.steps = steps;
+        if change <= tolerance {
+            return Ok(());
+        }
+        if 2 * steps > max_steps {
+            return Err(StabilityError::AccuracyNotMet {
+                target: tolerance,
+                achieved: change,
+                steps,
+                max_steps,
+            });
+        }
+        criterion.fine_to_coarse(ws);
+    }
 }
 
 fn check_doubling(

@@ -132,16 +132,25 @@ fn disturbance_grows_at_the_least_damped_floquet_rate() {
 }
 
 /// The multi-direction Jacobian (8 directions per residual evaluation) equals exactly the
-/// columns of single-direction dual evaluations of the residual, for the baseline (modal wing)
-/// and the 6-node beam wing at an arbitrary state off the orbit, controls included.
+/// columns of single-direction dual evaluations of the residual, for the baseline (modal wing,
+/// momentum inflow), the baseline with Peters-He inflow and the 6-node beam wing at an
+/// arbitrary state off the orbit, controls included. The columns the Jacobian writes without
+/// evaluating them (position rates, inflow rates) are checked against evaluations here.
 #[test]
 fn multi_direction_jacobian_equals_single_direction_duals_exactly() {
     use tiltsweep::analysis::linearize::jacobians;
+    use tiltsweep::model::inflow::InflowModelKind;
     use tiltsweep::model::multidual::Dual;
     use tiltsweep::model::system::Controls;
-    for file in [BASELINE, BASELINE_BEAM] {
-        let (spec, base) = load_aircraft(file);
+    for (file, peters_he) in [(BASELINE, false), (BASELINE, true), (BASELINE_BEAM, false)] {
+        let (mut spec, base) = load_aircraft(file);
+        if peters_he {
+            spec.inflow.model = InflowModelKind::PetersHe;
+        }
         let model = Model::new(&spec, &base).unwrap();
+        if peters_he {
+            assert!(model.layout.n_first() > 1, "Peters-He has inflow states");
+        }
         let n = model.n_states();
         let cond = FlightCondition {
             uniform_inflow: 0.03,

@@ -10,7 +10,7 @@ mod pylon;
 mod wing;
 
 use super::{Controls, FlightCondition, Model, ModelError, RotorOutputs};
-use crate::model::inflow::{InflowScratch, PetersHe};
+use crate::model::inflow::{InflowModel, InflowScratch, PetersHe};
 use crate::model::kinematics::Vec3;
 use crate::model::scalar::Real;
 use std::f64::consts::PI;
@@ -50,6 +50,22 @@ impl Model {
         let peters_he = self.inflow.peters_he();
         let n = peters_he.map_or(0, PetersHe::len);
         scratch.load_projections.len() == n && scratch.inflow.is_some() == peters_he.is_some()
+    }
+
+    /// The coefficients `c_j` of the inflow states' rates in the residual: the rate of inflow
+    /// state `j` enters only its own row `inflow_index(j)`, and linearly, as `x'_j c_j` (the
+    /// Pitt-Peters apparent mass [`UNIFORM_INFLOW_APPARENT_MASS`] of the momentum state, the
+    /// Peters-He mass diagonal `2 H_j^m / pi`; see `inflow_rows`), so column `inflow_index(j)`
+    /// of `dG/dx'` is `c_j` times a unit vector and `dC_T/dx'_j = 0`. A dual seed of that rate
+    /// gives exactly `c_j` there (`(1 - 0) c_j`) and zeros elsewhere, which lets the Jacobian
+    /// write these columns instead of evaluating them. Empty for uniform inflow.
+    #[must_use]
+    pub fn inflow_rate_coefficients(&self) -> Vec<f64> {
+        match &self.inflow {
+            InflowModel::Uniform => Vec::new(),
+            InflowModel::Momentum => vec![UNIFORM_INFLOW_APPARENT_MASS],
+            InflowModel::PetersHe { model, .. } => model.mass_diagonal().to_vec(),
+        }
     }
 
     /// Scratch memory for [`Self::residual_with`] (allocates only for the Peters-He model).
