@@ -1,39 +1,49 @@
 //! One flight point of the baseline end to end (alpha_p = 30 deg, V/(Omega R) = 0.4), for the
 //! modal wing (`assets/aircraft/baseline.toml`, 19 states) and the 6-node beam wing
-//! (`assets/aircraft/baseline_beam.toml`, 30 wing coordinates: 73 states): trim cold and warm
+//! (`assets/aircraft/baseline_beam.toml`, 30 wing coordinates: 73 states), and the modal wing
+//! with Peters-He inflow (33 states, the default study's first case): trim cold and warm
 //! (from the neighbouring speed 0.39, as a sweep would), linearization (the A(psi) samples and
 //! their interpolant), monodromy alone, Floquet (monodromy plus eigen-analysis and frequency
 //! resolution) and the whole warm-started point (`analyze_point`). The goal: the whole point,
-//! warm-started, within 3x of the monodromy alone.
+//! warm-started, within 3x of the monodromy alone. Times are the benchmark thread's CPU time
+//! (`support/thread_cpu.rs`), so that ratios taken in one run hold on a loaded machine.
 
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+
+#[path = "support/thread_cpu.rs"]
+mod thread_cpu;
+use thread_cpu::ThreadCpuTime;
 use tiltsweep::analysis::linearize::JacobianScratch;
 use tiltsweep::analysis::modes::{
     PointSettings, PointWorkspace, analyze_point, sample_state_matrices,
 };
 use tiltsweep::analysis::trim::{TrimCache, trim, trim_with_cache};
-use tiltsweep::model::aircraft::AircraftSpec;
+use tiltsweep::model::aircraft::{AircraftSpec, InflowModelKind};
 use tiltsweep::model::system::{FlightCondition, Model};
 use tiltsweep::stability::floquet::{FloquetOptions, FloquetWorkspace, analyze};
 use tiltsweep::stability::{
     MonodromyOptions, MonodromyWorkspace, SampledPeriodicSystem, monodromy,
 };
 
-fn bench_point(c: &mut Criterion) {
+fn bench_point(c: &mut Criterion<ThreadCpuTime>) {
     let mut group = c.benchmark_group("point");
     group
         .sample_size(10)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(3));
-    for (name, file) in [
-        ("modal", "assets/aircraft/baseline.toml"),
-        ("beam6", "assets/aircraft/baseline_beam.toml"),
+    for (name, file, peters_he) in [
+        ("modal", "assets/aircraft/baseline.toml", false),
+        ("modal_peters_he", "assets/aircraft/baseline.toml", true),
+        ("beam6", "assets/aircraft/baseline_beam.toml", false),
     ] {
-        let (spec, base) = AircraftSpec::load(Path::new(file)).expect("aircraft");
+        let (mut spec, base) = AircraftSpec::load(Path::new(file)).expect("aircraft");
+        if peters_he {
+            spec.inflow.model = InflowModelKind::PetersHe;
+        }
         let model = Model::new(&spec, &base).expect("model");
         let ct = spec.target_thrust_coefficient();
         let settings = PointSettings::for_model(&model);
@@ -160,5 +170,11 @@ fn bench_point(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_point);
+criterion_group! {
+    name = benches;
+    // The benchmark thread's CPU time: the machine is shared, and time spent waiting for a core
+    // would make the stages' ratios depend on the load.
+    config = Criterion::default().with_measurement(ThreadCpuTime);
+    targets = bench_point
+}
 criterion_main!(benches);
