@@ -227,6 +227,9 @@ fn seeded_columns(
             got: 0,
         });
     };
+    // One model, condition, azimuth and state for every evaluation below: they share the
+    // inflow's f64 mean-inflow solve (bit for bit the same inputs).
+    model.share_inflow_solves(dual_scratch);
     let mut seeds = seeds.peekable();
     while seeds.peek().is_some() {
         let mut chunk = [Seed::State(0); JACOBIAN_LANES];

@@ -231,6 +231,59 @@ pub struct InflowScratch<T> {
     work_re: Vec<f64>,
     powers_re: Vec<f64>,
     states_re: Vec<f64>,
+    /// The last `f64` mean-inflow solve: its inputs (bit patterns) and result, kept only
+    /// between [`InflowScratch::share_solves`] and the next such call. The dual evaluations of
+    /// one Jacobian share the states' and conditions' values, so all but the first reuse it.
+    last_solve: Option<MeanInflowSolve>,
+    /// Whether solves are kept for reuse (set by [`InflowScratch::share_solves`]).
+    share_solves: bool,
+}
+
+impl<T> InflowScratch<T> {
+    /// From now on, keep the `f64` mean-inflow solve of [`PetersHe::flow_from_states`] and
+    /// reuse it when a later call has bit-identical states and conditions (and forget any kept
+    /// before). For the evaluations of one Jacobian, which see one model and one condition and
+    /// differ only in their dual directions; the scratch must not be used with another model
+    /// until this is called again.
+    pub fn share_solves(&mut self) {
+        self.last_solve = None;
+        self.share_solves = true;
+    }
+}
+
+/// Inputs (bit patterns of the states' values and of the flow conditions) and result
+/// (root, slope) of one [`PetersHe::solve_mean_inflow`].
+#[derive(Clone, Debug)]
+struct MeanInflowSolve {
+    states: Vec<u64>,
+    conditions: [u64; 6],
+    wake_bending: WakeBending,
+    result: (f64, f64),
+}
+
+impl MeanInflowSolve {
+    fn conditions_bits(c: &FlowConditions<f64>) -> [u64; 6] {
+        [
+            c.advance_ratio.to_bits(),
+            c.axial_ratio.to_bits(),
+            c.shaft_pitch_rate.to_bits(),
+            c.shaft_roll_rate.to_bits(),
+            c.flap_1c_rate.to_bits(),
+            c.flap_1s_rate.to_bits(),
+        ]
+    }
+
+    /// Were these exactly the inputs?
+    fn matches(&self, states: &[f64], c: &FlowConditions<f64>) -> bool {
+        self.wake_bending == c.wake_bending
+            && self.conditions == Self::conditions_bits(c)
+            && self.states.len() == states.len()
+            && self
+                .states
+                .iter()
+                .zip(states)
+                .all(|(a, b)| *a == b.to_bits())
+    }
 }
 
 /// The Peters-He inflow model for one truncation and one set of blade quadrature radii.
@@ -518,6 +571,8 @@ impl PetersHe {
             work_re: vec![0.0; self.states.len()],
             powers_re: vec![0.0; powers],
             states_re: vec![0.0; self.states.len()],
+            last_solve: None,
+            share_solves: false,
         }
     }
 
@@ -799,7 +854,28 @@ impl PetersHe {
         for (dst, src) in values.iter_mut().zip(states) {
             *dst = src.re();
         }
-        let solved = self.solve_mean_inflow(&values, &conditions_re, scratch);
+        // The solve is a function of the values alone (bit for bit), so an identical solve
+        // of the previous call is reused.
+        let cached = scratch
+            .last_solve
+            .as_ref()
+            .filter(|last| scratch.share_solves && last.matches(&values, &conditions_re))
+            .map(|last| last.result);
+        let solved = match cached {
+            Some(result) => Ok(result),
+            None => {
+                let solved = self.solve_mean_inflow(&values, &conditions_re, scratch);
+                if scratch.share_solves {
+                    scratch.last_solve = solved.as_ref().ok().map(|&result| MeanInflowSolve {
+                        states: values.iter().map(|v| v.to_bits()).collect(),
+                        conditions: MeanInflowSolve::conditions_bits(&conditions_re),
+                        wake_bending: conditions_re.wake_bending,
+                        result,
+                    });
+                }
+                solved
+            }
+        };
         scratch.states_re = values;
         let (x, slope) = solved?;
         // Implicit-function step carried in T.

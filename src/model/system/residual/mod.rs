@@ -68,6 +68,15 @@ impl Model {
         }
     }
 
+    /// Lets the evaluations of one Jacobian that follow share the Peters-He inflow's `f64`
+    /// mean-inflow solve ([`InflowScratch::share_solves`]): `scratch` then serves this model
+    /// and one condition until the next call.
+    pub fn share_inflow_solves<T>(&self, scratch: &mut ResidualScratch<T>) {
+        if let Some(inflow) = scratch.inflow.as_mut() {
+            inflow.share_solves();
+        }
+    }
+
     /// Scratch memory for [`Self::residual_with`] (allocates only for the Peters-He model).
     #[must_use]
     pub fn residual_scratch<T: Real>(&self) -> ResidualScratch<T> {
