@@ -861,20 +861,19 @@ impl PetersHe {
             .as_ref()
             .filter(|last| scratch.share_solves && last.matches(&values, &conditions_re))
             .map(|last| last.result);
-        let solved = match cached {
-            Some(result) => Ok(result),
-            None => {
-                let solved = self.solve_mean_inflow(&values, &conditions_re, scratch);
-                if scratch.share_solves {
-                    scratch.last_solve = solved.as_ref().ok().map(|&result| MeanInflowSolve {
-                        states: values.iter().map(|v| v.to_bits()).collect(),
-                        conditions: MeanInflowSolve::conditions_bits(&conditions_re),
-                        wake_bending: conditions_re.wake_bending,
-                        result,
-                    });
-                }
-                solved
+        let solved = if let Some(result) = cached {
+            Ok(result)
+        } else {
+            let solved = self.solve_mean_inflow(&values, &conditions_re, scratch);
+            if scratch.share_solves {
+                scratch.last_solve = solved.as_ref().ok().map(|&result| MeanInflowSolve {
+                    states: values.iter().map(|v| v.to_bits()).collect(),
+                    conditions: MeanInflowSolve::conditions_bits(&conditions_re),
+                    wake_bending: conditions_re.wake_bending,
+                    result,
+                });
             }
+            solved
         };
         scratch.states_re = values;
         let (x, slope) = solved?;
