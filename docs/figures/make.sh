@@ -47,6 +47,17 @@ for chart in map_wake_bending map_uniform; do
     copy_one "$results/map" "$chart.svg" "$figures/stability/$chart.svg"
 done
 
+# XV-15 whirl flutter (docs/VALIDATION.md): each speed sweep and build-up with its refined
+# zero-damping crossings; the frequency/damping chart against speed.
+rm -rf "$figures/xv15"
+mkdir -p "$figures/xv15"
+for sweep in sweeps/xv15/*.toml; do
+    name=$(basename "$sweep" .toml)
+    rm -rf "${results:?}/xv15/$name"
+    "$TILTSWEEP" run "$sweep" --out "$results/xv15/$name" --refine
+    copy_one "$results/xv15/$name" 'vs_*.svg' "$figures/xv15/$name.svg"
+done
+
 # Conversion trim histories (docs/VALIDATION.md, the paper's Fig. 4-10): charts, CSV and JSON.
 for speed in 0.3 0.5; do
     dir="$figures/convert_v0${speed#0.}"

@@ -168,6 +168,26 @@ pub fn fourier_differentiation(n: usize, period: f64) -> Mat<f64> {
     })
 }
 
+/// `x'` at collocation point `k`: row `k` of the Fourier differentiation matrix `diff` applied
+/// to the orbit `states` (one column per azimuth), written into `xdot`.
+///
+/// Zero entries of `diff` are skipped (they are its diagonal: [`fourier_differentiation`] of an
+/// odd count has no other). For finite states this is bit-identical to adding their products:
+/// `xdot` starts at +0, a round-to-nearest sum that starts at +0 is never -0, and adding a
+/// signed zero to a value other than -0 leaves it unchanged. (The trim's states stay finite:
+/// a Newton step with a non-finite entry is refused.)
+fn collocation_rate(diff: &Mat<f64>, states: &Mat<f64>, k: usize, xdot: &mut [f64]) {
+    xdot.fill(0.0);
+    for j in 0..states.ncols() {
+        let d = diff[(k, j)];
+        if d != 0.0 {
+            for (rate, &x) in xdot.iter_mut().zip(states.col_as_slice(j)) {
+                *rate += d * x;
+            }
+        }
+    }
+}
+
 /// Trigonometric interpolation of equally spaced periodic samples (odd count, one sample per
 /// column of `samples`): value and derivative at `psi`.
 #[must_use]
@@ -319,16 +339,7 @@ pub fn trim_with_cache(
         let mut outputs = Vec::with_capacity(n_pts);
         let mut xdot = vec![0.0; n];
         for k in 0..n_pts {
-            xdot.fill(0.0);
-            for j in 0..n_pts {
-                let s = states.col_as_slice(j);
-                let d = diff[(k, j)];
-                if d != 0.0 {
-                    for i in 0..n {
-                        xdot[i] += d * s[i];
-                    }
-                }
-            }
+            collocation_rate(&diff, states, k, &mut xdot);
             let o = model.residual_with(
                 &cond,
                 controls,
@@ -363,14 +374,7 @@ pub fn trim_with_cache(
         let base = n * n_pts;
         let mut xdot = vec![0.0; n];
         for k in 0..n_pts {
-            xdot.fill(0.0);
-            for j in 0..n_pts {
-                let s = states.col_as_slice(j);
-                let d = diff[(k, j)];
-                for i in 0..n {
-                    xdot[i] += d * s[i];
-                }
-            }
+            collocation_rate(&diff, states, k, &mut xdot);
             let pj = jacobians(
                 model,
                 &cond,

@@ -302,15 +302,15 @@ pub fn vacuum_modes(
     let wing_start = model.layout.wing.0;
     let wing_masses = (0..model.layout.wing.1)
         .map(|k| {
-            let own = model.wing.mass[(k, k)];
+            let own = model.wing.mass()[(k, k)];
             WingCoordinateMass {
                 name: model.layout.second_order[wing_start + k].name.clone(),
                 own,
                 pylon: total[k] - without_pylon[k],
                 rotor: without_pylon[k] - own,
                 total: total[k],
-                stiffness: model.wing.stiffness[(k, k)],
-                damping: model.wing.damping[(k, k)],
+                stiffness: model.wing.stiffness()[(k, k)],
+                damping: model.wing.damping()[(k, k)],
             }
         })
         .collect();

@@ -7,6 +7,7 @@
 //! coupled Floquet modes of the whole aircraft.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use crate::support::linear::nalgebra_of;
 use crate::support::{BASELINE, BASELINE_BEAM, load_aircraft as load};
 use nalgebra::DMatrix;
 use tiltsweep::analysis::modes::{PointAnalysis, PointSettings, PointWorkspace, analyze_point};
@@ -27,9 +28,9 @@ fn beam_baseline_has_the_modal_baseline_tip_stiffnesses() {
         30,
         "6 nodes, root clamped: 5 x 6 coordinates"
     );
-    let k_inv = structure.stiffness.clone().cholesky().unwrap().inverse();
+    let k_inv = nalgebra_of(structure.stiffness()).cholesky().unwrap().inverse();
     let c: DMatrix<f64> =
-        &structure.tip_motion_matrix * k_inv * structure.tip_motion_matrix.transpose();
+        &nalgebra_of(structure.tip_motion_matrix()) * k_inv * nalgebra_of(structure.tip_motion_matrix()).transpose();
     let Some(WingSpec::Modal(m)) = modal.wing.as_ref() else {
         panic!("modal baseline")
     };
@@ -78,22 +79,22 @@ fn reduced_beam_wing_and_its_modal_equivalent_give_the_same_coupled_modes() {
         .map(|k| {
             let mut tip = [0.0; 6];
             for (j, t) in tip.iter_mut().enumerate() {
-                *t = structure.tip_motion_matrix[(j, k)];
+                *t = structure.tip_motion_matrix()[(j, k)];
             }
             for l in 0..n {
                 if l != k {
-                    assert!(structure.mass[(k, l)].abs() < 1e-12);
-                    assert!(structure.stiffness[(k, l)].abs() < 1e-6);
-                    assert!(structure.damping[(k, l)].abs() < 1e-9);
+                    assert!(structure.mass()[(k, l)].abs() < 1e-12);
+                    assert!(structure.stiffness()[(k, l)].abs() < 1e-6);
+                    assert!(structure.damping()[(k, l)].abs() < 1e-9);
                 }
             }
             WingModeSpec {
-                name: structure.dof_names[k]
+                name: structure.dof_names()[k]
                     .trim_start_matches("wing.")
                     .to_string(),
-                mass: structure.mass[(k, k)],
-                stiffness: structure.stiffness[(k, k)],
-                damping: structure.damping[(k, k)],
+                mass: structure.mass()[(k, k)],
+                stiffness: structure.stiffness()[(k, k)],
+                damping: structure.damping()[(k, k)],
                 shape: None,
                 tip_shape: Some(tip),
             }
@@ -101,7 +102,7 @@ fn reduced_beam_wing_and_its_modal_equivalent_give_the_same_coupled_modes() {
         .collect();
     let mut modal = beam.clone();
     modal.wing = Some(WingSpec::Modal(ModalWingSpec {
-        span_m: structure.span_m,
+        span_m: structure.span_m(),
         modes,
         aerodynamics: false,
         aero: None,

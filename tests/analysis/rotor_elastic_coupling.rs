@@ -10,9 +10,9 @@
 //! coupled modes, so the model's collective flap and lag roots are the cantilever's.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use faer::Mat;
+use crate::support::linear::{eigenvalue_pairs, state_matrix_at_rest};
+use crate::support::rotor::{after_pylon, model_of};
 use nalgebra::{Matrix2, SymmetricEigen};
-use tiltsweep::analysis::linearize::{JacobianScratch, jacobians, state_matrix};
 use tiltsweep::model::aircraft::AircraftSpec;
 use tiltsweep::model::system::{Controls, FlightCondition, Model};
 
@@ -25,30 +25,13 @@ const OFFSET: f64 = 0.05;
 /// `theta` (rad).
 fn vacuum_eigenvalues(model: &mut Model, theta: f64) -> Vec<(f64, f64)> {
     model.density = 0.0;
-    let x = vec![0.0; model.n_states()];
-    let mut scratch = JacobianScratch::default();
     let controls = Controls {
         collective: theta,
         cyclic_cos: 0.0,
         cyclic_sin: 0.0,
     };
-    let jac = jacobians(
-        model,
-        &FlightCondition::steady(0.0, 0.0),
-        &controls,
-        0.3,
-        &x,
-        &x,
-        true,
-        &mut scratch,
-    )
-    .unwrap();
-    let a: Mat<f64> = state_matrix(&jac).unwrap();
-    a.eigenvalues()
-        .unwrap()
-        .iter()
-        .map(|z| (z.re, z.im))
-        .collect()
+    let cond = FlightCondition::steady(0.0, 0.0);
+    eigenvalue_pairs(&state_matrix_at_rest(model, &cond, &controls, 0.3))
 }
 
 fn contains(got: &[(f64, f64)], nu: f64, tol: f64, what: &str) {
@@ -80,24 +63,10 @@ unsteady_terms = false
 [pylon]
 length_m = 0.0
 mass_kg = 0.0
-[atmosphere]
-density_kg_m3 = 1.225
-speed_of_sound_m_s = 340.0
-[inflow]
-model = "uniform"
-[dofs]
-flap = true
-lag = true
-wing = false
-[trim]
-thrust_coefficient = 0.0
-collocation_points = 9
-max_iterations = 20
-tolerance = 1e-11
-"#
+{}"#,
+        after_pylon(1.225, 340.0, true, false)
     );
-    let spec = AircraftSpec::parse(&text, "<test>").expect("valid test aircraft");
-    Model::new(&spec, std::path::Path::new(".")).expect("model")
+    model_of(&text)
 }
 
 /// Rotating frequencies (per rev) of the hinged blade with Ormiston-Hodges springs.

@@ -6,9 +6,8 @@
 //! coning coupling on `beta_0`).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use faer::Mat;
-use tiltsweep::analysis::linearize::{JacobianScratch, jacobians, state_matrix};
-use tiltsweep::model::aircraft::AircraftSpec;
+use crate::support::linear::{eigenvalue_pairs, state_matrix_at_rest};
+use crate::support::rotor::{after_pylon, model_of};
 use tiltsweep::model::gimbal::{coning_frequency_per_rev, gimbal_frequency_per_rev};
 use tiltsweep::model::system::{Controls, FlightCondition, Model};
 
@@ -35,46 +34,15 @@ unsteady_terms = false
 [pylon]
 length_m = 0.0
 mass_kg = 0.0
-[atmosphere]
-density_kg_m3 = {density}
-speed_of_sound_m_s = 340.0
-[inflow]
-model = "uniform"
-[dofs]
-flap = true
-lag = false
-wing = false
-[trim]
-thrust_coefficient = 0.0
-collocation_points = 9
-max_iterations = 20
-tolerance = 1e-11
-"#
+{}"#,
+        after_pylon(density, 340.0, false, false)
     );
-    let spec = AircraftSpec::parse(&text, "<test>").expect("valid test aircraft");
-    Model::new(&spec, std::path::Path::new(".")).expect("model")
+    model_of(&text)
 }
 
 fn hover_eigenvalues(model: &Model) -> Vec<(f64, f64)> {
-    let x = vec![0.0; model.n_states()];
-    let mut scratch = JacobianScratch::default();
-    let jac = jacobians(
-        model,
-        &FlightCondition::steady(0.0, 0.0),
-        &Controls::default(),
-        0.4,
-        &x,
-        &x,
-        true,
-        &mut scratch,
-    )
-    .unwrap();
-    let a: Mat<f64> = state_matrix(&jac).unwrap();
-    a.eigenvalues()
-        .unwrap()
-        .iter()
-        .map(|z| (z.re, z.im))
-        .collect()
+    let cond = FlightCondition::steady(0.0, 0.0);
+    eigenvalue_pairs(&state_matrix_at_rest(model, &cond, &Controls::default(), 0.4))
 }
 
 fn assert_same_set(got: &[(f64, f64)], expected: &[(f64, f64)], tol: f64, what: &str) {

@@ -21,19 +21,6 @@ const VARIANT_C: &str = r#""pylon.pitch_inertia_kg_m2" = 741.0, "pylon.roll_iner
 /// The issue's variant D (as C with other masses, and a stiffer, more damped lag).
 const VARIANT_D: &str = r#""pylon.pitch_inertia_kg_m2" = 741.0, "pylon.roll_inertia_kg_m2" = 741.0, "wing.modes.q1.mass" = 21250.0, "wing.modes.q2.mass" = 73600.0, "rotor.lag_spring_n_m_per_rad" = 7.9e4, "rotor.lag_damper_n_m_s_per_rad" = 140.0"#;
 
-/// The coordinate groups of the baseline's rotor and wing: each must name a branch.
-const PHYSICAL_GROUPS: [&str; 9] = [
-    "beta_0",
-    "beta_1reg",
-    "beta_1prog",
-    "xi_0",
-    "xi_1reg",
-    "xi_1prog",
-    "wing.q1",
-    "wing.q2",
-    "wing.p",
-];
-
 fn run(sweep: &Path, out: &Path) {
     let output = Command::new(support::BINARY)
         .arg("run")
@@ -144,7 +131,7 @@ fn check_names(dir: &Path) -> serde_json::Value {
                 groups.extend(name_groups(name).into_iter().map(String::from));
             }
         }
-        for g in PHYSICAL_GROUPS {
+        for g in support::BASELINE_MODE_GROUPS {
             assert!(
                 groups.contains(g),
                 "{case}: no branch named by {g}: {names:?}"

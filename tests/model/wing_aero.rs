@@ -3,6 +3,7 @@
 //! and exact (dual-number) derivatives against central differences.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
+use crate::support::linear::nalgebra_of;
 use crate::support::beam::UniformBeam;
 use tiltsweep::model::multidual::Dual;
 use tiltsweep::model::wing::{
@@ -247,13 +248,11 @@ fn beam_under_steady_aerodynamic_load_deflects_as_the_closed_forms() {
     );
     let n = wing.n_dofs();
     let loads = forces(&wing, &vec![0.0; n], &vec![0.0; n], SPEED);
-    let q = wing
-        .stiffness
-        .clone()
+    let q = nalgebra_of(wing.stiffness())
         .cholesky()
         .unwrap()
         .solve(&nalgebra::DVector::from_vec(loads));
-    let tip = &wing.tip_motion_matrix * q;
+    let tip = &nalgebra_of(wing.tip_motion_matrix()) * q;
     let qc = dynamic_pressure() * CHORD_M;
     let lift = qc * LIFT_SLOPE * incidence_deg.to_radians();
     let drag = qc * drag_coefficient;

@@ -3,6 +3,7 @@
 //! modal reduction and damping.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
+use crate::support::linear::nalgebra_of;
 use crate::support::beam::UniformBeam;
 use nalgebra::DMatrix;
 use tiltsweep::model::wing::{
@@ -227,8 +228,8 @@ fn cantilever_with_tip_mass_frequency_equation() {
 
 /// Tip compliance `T K^-1 T^T` (6 x 6): tip motion per unit tip load.
 fn tip_compliance(wing: &WingStructure) -> DMatrix<f64> {
-    let k_inv = wing.stiffness.clone().cholesky().unwrap().inverse();
-    &wing.tip_motion_matrix * k_inv * wing.tip_motion_matrix.transpose()
+    let k_inv = nalgebra_of(wing.stiffness()).cholesky().unwrap().inverse();
+    &nalgebra_of(wing.tip_motion_matrix()) * k_inv * nalgebra_of(wing.tip_motion_matrix()).transpose()
 }
 
 #[test]
@@ -291,15 +292,15 @@ fn tapered_spec() -> BeamWingSpec {
 fn mass_and_stiffness_are_symmetric_positive_definite() {
     for spec in [beam_spec(5, 0.0), tapered_spec()] {
         let wing = build(spec);
-        for m in [&wing.mass, &wing.stiffness] {
+        for m in [&nalgebra_of(wing.mass()), &nalgebra_of(wing.stiffness())] {
             let asym = (m - m.transpose()).amax();
             assert!(asym <= 1e-14 * m.amax(), "asymmetry {asym}");
             assert!(m.clone().cholesky().is_some(), "not positive definite");
         }
         assert_eq!(wing.n_dofs(), 30);
-        assert_eq!(wing.dof_names[12], "wing.n3.w");
-        assert_eq!(wing.dof_names[13], "wing.n3.w'");
-        assert_eq!(wing.dof_names[16], "wing.n3.phi");
+        assert_eq!(wing.dof_names()[12], "wing.n3.w");
+        assert_eq!(wing.dof_names()[13], "wing.n3.w'");
+        assert_eq!(wing.dof_names()[16], "wing.n3.phi");
     }
 }
 
@@ -324,7 +325,7 @@ fn cg_offset_couples_heave_and_torsion_with_the_right_sign() {
             q[base + 1] = 3.0 * s * s; // w' = dw/dy
             q[base + 4] = s; // phi
         }
-        let energy = (q.transpose() * &wing.mass * &q)[(0, 0)];
+        let energy = (q.transpose() * &nalgebra_of(wing.mass()) * &q)[(0, 0)];
         let c = cg / l;
         let expected = MASS_KG_M * l.powi(3) * (1.0 / 7.0 - 2.0 * c / 5.0 + c * c / 3.0)
             + TORSIONAL_INERTIA * l / 3.0;
@@ -346,7 +347,7 @@ fn modal_reduction_keeps_the_first_modes() {
     });
     assert_eq!(reduced.n_dofs(), 6);
     let identity = DMatrix::<f64>::identity(6, 6);
-    assert!((&reduced.mass - &identity).amax() < 1e-12);
+    assert!((&nalgebra_of(reduced.mass()) - &identity).amax() < 1e-12);
     // Round-off of the eigensolver is relative to the largest eigenvalue of the 30-DOF model
     // (~ n eps omega_max^2); the damping inherits the M-orthonormality error times 2 zeta omega_max.
     let omega_max = *full_modes.frequencies_rad_s.last().unwrap();
@@ -360,8 +361,8 @@ fn modal_reduction_keeps_the_first_modes() {
             } else {
                 (0.0, 0.0)
             };
-            let dk = (reduced.stiffness[(i, j)] - k_expected).abs();
-            let dc = (reduced.damping[(i, j)] - c_expected).abs();
+            let dk = (reduced.stiffness()[(i, j)] - k_expected).abs();
+            let dc = (reduced.damping()[(i, j)] - c_expected).abs();
             assert!(
                 dk < stiffness_tol,
                 "K[{i},{j}] off by {dk:.3e} (tol {stiffness_tol:.3e})"
@@ -372,9 +373,9 @@ fn modal_reduction_keeps_the_first_modes() {
             );
         }
         // Names follow the dominant motion and are numbered per motion.
-        let name = &reduced.dof_names[j];
+        let name = &reduced.dof_names()[j];
         assert_eq!(name, &format!("wing.{}", full_modes.names[j]));
-        assert!(name.starts_with(&format!("wing.{}_", reduced.dof_motion[j].name())));
+        assert!(name.starts_with(&format!("wing.{}_", reduced.dof_motion()[j].name())));
     }
     // Frequencies are ascending and the reduced model reproduces them.
     let reduced_modes = reduced.natural_modes().unwrap();
@@ -384,11 +385,11 @@ fn modal_reduction_keeps_the_first_modes() {
                 < 1e-10
         );
     }
-    assert_eq!(reduced.dof_names[0], "wing.vertical_1");
+    assert_eq!(reduced.dof_names()[0], "wing.vertical_1");
     // The tip map of a mode is the full tip map times its shape.
-    let tip_full = &full.tip_motion_matrix * full_modes.shapes.columns(0, 6);
+    let tip_full = &nalgebra_of(full.tip_motion_matrix()) * nalgebra_of(full_modes.shapes()).columns(0, 6);
     assert!(
-        (&reduced.tip_motion_matrix - tip_full).amax() < 1e-12 * reduced.tip_motion_matrix.amax()
+        (&nalgebra_of(reduced.tip_motion_matrix()) - tip_full).amax() < 1e-12 * nalgebra_of(reduced.tip_motion_matrix()).amax()
     );
 }
 
@@ -401,8 +402,8 @@ fn rayleigh_damping_is_a_combination_of_mass_and_stiffness() {
         }),
         ..tapered_spec()
     });
-    let expected = &wing.mass * 0.5 + &wing.stiffness * 1e-4;
-    assert!((&wing.damping - expected).amax() <= 1e-15 * wing.damping.amax());
+    let expected = &nalgebra_of(wing.mass()) * 0.5 + &nalgebra_of(wing.stiffness()) * 1e-4;
+    assert!((&nalgebra_of(wing.damping()) - expected).amax() <= 1e-15 * nalgebra_of(wing.damping()).amax());
 }
 
 #[test]

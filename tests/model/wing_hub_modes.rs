@@ -39,18 +39,18 @@ fn unit_hub_mode_gives_its_frequency_and_tip_motion() {
     let modes = s.natural_modes().unwrap();
     let f = modes.frequencies_rad_s[0] / (2.0 * std::f64::consts::PI);
     assert!((f - 5.0).abs() < 1e-12, "{f}");
-    assert!((s.mass[(0, 0)] - 200.0).abs() < 1e-12);
+    assert!((s.mass()[(0, 0)] - 200.0).abs() < 1e-12);
     let omega = 2.0 * std::f64::consts::PI * 5.0;
-    assert!((s.stiffness[(0, 0)] - 200.0 * omega * omega).abs() < 1e-6);
+    assert!((s.stiffness()[(0, 0)] - 200.0 * omega * omega).abs() < 1e-6);
     // zeta = 0.04: C = 2 zeta M omega.
-    assert!((s.damping[(0, 0)] - 2.0 * 0.04 * 200.0 * omega).abs() < 1e-9);
-    let tip: Vec<f64> = (0..6).map(|i| s.tip_motion_matrix[(i, 0)]).collect();
+    assert!((s.damping()[(0, 0)] - 2.0 * 0.04 * 200.0 * omega).abs() < 1e-9);
+    let tip: Vec<f64> = (0..6).map(|i| s.tip_motion_matrix()[(i, 0)]).collect();
     assert_eq!(tip, vec![0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
     // Structural damping g = 0.04 is zeta = 0.02.
     let g = wing("si", "structural", "x_aft_y_right_z_up", ONE_MODE)
         .build()
         .unwrap();
-    assert!((g.damping[(0, 0)] - 0.04 * 200.0 * omega).abs() < 1e-9);
+    assert!((g.damping()[(0, 0)] - 0.04 * 200.0 * omega).abs() < 1e-9);
 }
 
 #[test]
@@ -67,8 +67,8 @@ rotation = [0.1, 0.2, -0.05]
     let s = wing("ft_slug_lb", "ratio", "x_aft_y_right_z_up", modes)
         .build()
         .unwrap();
-    assert!((s.mass[(0, 0)] - 100.0 * KG_PER_SLUG).abs() < 1e-9);
-    let tip: Vec<f64> = (0..6).map(|i| s.tip_motion_matrix[(i, 0)]).collect();
+    assert!((s.mass()[(0, 0)] - 100.0 * KG_PER_SLUG).abs() < 1e-9);
+    let tip: Vec<f64> = (0..6).map(|i| s.tip_motion_matrix()[(i, 0)]).collect();
     let expected = [
         0.3,
         -0.2,
@@ -98,7 +98,7 @@ rotation = [4.0, 5.0, 6.0]
     let tip = |axes: &str| {
         let s = wing("si", "ratio", axes, modes).build().unwrap();
         (0..6)
-            .map(|i| s.tip_motion_matrix[(i, 0)])
+            .map(|i| s.tip_motion_matrix()[(i, 0)])
             .collect::<Vec<f64>>()
     };
     assert_eq!(

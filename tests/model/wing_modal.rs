@@ -2,6 +2,7 @@
 //! wing built from a beam's first modes against the beam itself.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
+use crate::support::linear::nalgebra_of;
 use crate::support::beam::UniformBeam;
 use nalgebra::DMatrix;
 use tiltsweep::model::wing::{
@@ -54,12 +55,12 @@ fn modal(modes: Vec<WingModeSpec>) -> WingStructure {
 
 /// Tip receptance `T (K - omega^2 M)^-1 T^T` (6 x 6), by a direct solve.
 fn tip_receptance(wing: &WingStructure, omega: f64) -> DMatrix<f64> {
-    let dynamic = &wing.stiffness - &wing.mass * (omega * omega);
+    let dynamic = &nalgebra_of(wing.stiffness()) - &nalgebra_of(wing.mass()) * (omega * omega);
     let solved = dynamic
         .lu()
-        .solve(&wing.tip_motion_matrix.transpose())
+        .solve(&nalgebra_of(wing.tip_motion_matrix()).transpose())
         .unwrap();
-    &wing.tip_motion_matrix * solved
+    &nalgebra_of(wing.tip_motion_matrix()) * solved
 }
 
 #[test]
@@ -69,7 +70,7 @@ fn modal_wing_from_beam_modes_reproduces_frequencies_and_tip_response() {
     let kept = 4;
     let modal_modes: Vec<WingModeSpec> = (0..kept)
         .map(|j| {
-            let tip = &beam.tip_motion_matrix * modes.shapes.column(j);
+            let tip = &nalgebra_of(beam.tip_motion_matrix()) * nalgebra_of(modes.shapes()).column(j);
             WingModeSpec {
                 name: modes.names[j].clone(),
                 mass: 1.0,
@@ -100,7 +101,7 @@ fn modal_wing_from_beam_modes_reproduces_frequencies_and_tip_response() {
         let reduced = tip_receptance(&wing, omega);
         let mut truncated = DMatrix::<f64>::zeros(6, 6);
         for k in kept..beam.n_dofs() {
-            let t = &beam.tip_motion_matrix * modes.shapes.column(k);
+            let t = &nalgebra_of(beam.tip_motion_matrix()) * nalgebra_of(modes.shapes()).column(k);
             truncated += &t * t.transpose() / (modes.frequencies_rad_s[k].powi(2) - omega * omega);
         }
         for i in 0..6 {
@@ -130,9 +131,9 @@ fn modal_wing_from_beam_modes_reproduces_frequencies_and_tip_response() {
     })
     .build()
     .unwrap();
-    assert!((&reduced_beam.tip_motion_matrix - &wing.tip_motion_matrix).amax() < 1e-12);
-    let scale = wing.stiffness.amax();
-    assert!((&reduced_beam.stiffness - &wing.stiffness).amax() < 1e-10 * scale);
+    assert!((&nalgebra_of(reduced_beam.tip_motion_matrix()) - &nalgebra_of(wing.tip_motion_matrix())).amax() < 1e-12);
+    let scale = nalgebra_of(wing.stiffness()).amax();
+    assert!((&nalgebra_of(reduced_beam.stiffness()) - &nalgebra_of(wing.stiffness())).amax() < 1e-10 * scale);
 }
 
 #[test]
@@ -170,7 +171,7 @@ fn named_shapes_match_the_uniform_beams_first_modes() {
     ];
     for (motion, tip_index, mass, ei, kind) in cases {
         let j = first(motion);
-        let tip = &beam.tip_motion_matrix * modes.shapes.column(j);
+        let tip = &nalgebra_of(beam.tip_motion_matrix()) * nalgebra_of(modes.shapes()).column(j);
         // Unit tip motion: the mass-normalized mode scaled by 1 / tip.
         let generalized_mass = 1.0 / (tip[tip_index] * tip[tip_index]);
         // Shape errors of Hermite elements are O(h^4): bound (b h / L)^4.
@@ -193,14 +194,14 @@ fn named_shapes_match_the_uniform_beams_first_modes() {
             "{omega_modal} vs {omega_exact}"
         );
         // Tip rotation per unit tip motion agrees with the beam's mode.
-        let modal_tip = wing.tip_motion_matrix.column(0);
+        let modal_tip = nalgebra_of(wing.tip_motion_matrix()).column(0);
         let slope_index = if motion == WingMotion::Vertical { 3 } else { 5 };
         let beam_ratio = tip[slope_index] / tip[tip_index];
         assert!((modal_tip[slope_index] / beam_ratio - 1.0).abs() < tol);
         // Along the span the named shape is the beam's mode.
         let mut q_beam = vec![0.0; beam.n_dofs()];
         for (i, qi) in q_beam.iter_mut().enumerate() {
-            *qi = modes.shapes[(i, j)] / tip[tip_index];
+            *qi = nalgebra_of(modes.shapes())[(i, j)] / tip[tip_index];
         }
         for s in [0.1, 0.3, 0.55, 0.8, 1.0] {
             let y = s * SPAN_M;
@@ -220,7 +221,7 @@ fn named_shapes_match_the_uniform_beams_first_modes() {
     }
     // Torsion: linear elements, shape error O(h^2): bound (pi h / 2L)^2.
     let j = first(WingMotion::Torsion);
-    let tip = &beam.tip_motion_matrix * modes.shapes.column(j);
+    let tip = &nalgebra_of(beam.tip_motion_matrix()) * nalgebra_of(modes.shapes()).column(j);
     let generalized_inertia = 1.0 / (tip[4] * tip[4]);
     let tol = (std::f64::consts::FRAC_PI_2 * h_over_l).powi(2);
     assert!(
@@ -256,7 +257,7 @@ fn modal_matrices_names_and_tip_map_follow_the_spec() {
     .build()
     .unwrap();
     assert_eq!(
-        wing.dof_names,
+        wing.dof_names(),
         [
             "wing.q1",
             "wing.q2",
@@ -266,10 +267,10 @@ fn modal_matrices_names_and_tip_map_follow_the_spec() {
             "wing.pitch"
         ]
     );
-    assert_eq!(wing.mass[(1, 1)], 2100.0);
-    assert_eq!(wing.stiffness[(2, 2)], 1.8e6);
-    assert_eq!(wing.damping[(0, 0)], 9030.0);
-    assert_eq!(wing.mass[(0, 1)], 0.0);
+    assert_eq!(wing.mass()[(1, 1)], 2100.0);
+    assert_eq!(wing.stiffness()[(2, 2)], 1.8e6);
+    assert_eq!(wing.damping()[(0, 0)], 9030.0);
+    assert_eq!(wing.mass()[(0, 1)], 0.0);
     let slope = cantilever_first_mode(1.0).1 / SPAN_M;
     let expected: [[f64; 6]; 6] = [
         [0.0, 0.0, 1.0, slope, 0.0, 0.0],
@@ -282,7 +283,7 @@ fn modal_matrices_names_and_tip_map_follow_the_spec() {
     for (j, column) in expected.iter().enumerate() {
         for (i, value) in column.iter().enumerate() {
             assert!(
-                (wing.tip_motion_matrix[(i, j)] - value).abs() < 1e-15,
+                (wing.tip_motion_matrix()[(i, j)] - value).abs() < 1e-15,
                 "T[{i},{j}]"
             );
         }
@@ -292,7 +293,7 @@ fn modal_matrices_names_and_tip_map_follow_the_spec() {
     let m = wing.section_motion(0.5 * SPAN_M, &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0]);
     assert!((m.heave_m - 0.5).abs() < 1e-15);
     assert_eq!(
-        wing.dof_motion,
+        wing.dof_motion(),
         [
             WingMotion::Vertical,
             WingMotion::Chordwise,

@@ -106,3 +106,11 @@ pub fn state_matrix_at_rest(
 ) -> Mat<f64> {
     state_matrix(&jacobians_at_rest(model, cond, controls, psi, false)).unwrap()
 }
+
+/// The crate's faer view of a matrix (wing mass, stiffness, tip map, mode shapes) as an
+/// nalgebra matrix: the tests check the crate's matrices with nalgebra's independent
+/// factorizations and products.
+#[must_use]
+pub fn nalgebra_of(m: faer::MatRef<'_, f64>) -> nalgebra::DMatrix<f64> {
+    nalgebra::DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
+}

@@ -37,6 +37,20 @@ pub const BASELINE_BEAM: &str = concat!(
     "/assets/aircraft/baseline_beam.toml"
 );
 
+/// The coordinate groups that name the baseline aircraft's rotor and wing modes: collective
+/// and whirling cyclic flap and lag, and the three wing modes.
+pub const BASELINE_MODE_GROUPS: [&str; 9] = [
+    "beta_0",
+    "beta_1reg",
+    "beta_1prog",
+    "xi_0",
+    "xi_1reg",
+    "xi_1prog",
+    "wing.q1",
+    "wing.q2",
+    "wing.p",
+];
+
 /// The repository's `assets/` directory.
 pub fn assets_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("assets")

@@ -66,7 +66,27 @@ airfoil = {{ model = "analytic", lift_slope_per_rad = 5.7, drag_coefficient = 0.
 unsteady_terms = false
 {rotor}
 {pylon}
-[atmosphere]
+{}"#,
+            after_pylon(*density_kg_m3, *speed_of_sound_m_s, *lag, *wing)
+        )
+    }
+
+    /// The parsed aircraft.
+    pub fn spec(&self) -> AircraftSpec {
+        AircraftSpec::parse(&self.toml(), "<test>").expect("valid test aircraft")
+    }
+
+    /// The model (the aircraft has no files to find).
+    pub fn model(&self) -> Model {
+        model_of(&self.toml())
+    }
+}
+
+/// The tables of a test aircraft after `[rotor]` and `[pylon]`: the atmosphere, uniform
+/// inflow, flap (and `lag`, `wing`) degrees of freedom, and trim to zero thrust.
+pub fn after_pylon(density_kg_m3: f64, speed_of_sound_m_s: f64, lag: bool, wing: bool) -> String {
+    format!(
+        r#"[atmosphere]
 density_kg_m3 = {density_kg_m3}
 speed_of_sound_m_s = {speed_of_sound_m_s}
 [inflow]
@@ -81,16 +101,11 @@ collocation_points = 9
 max_iterations = 20
 tolerance = 1e-11
 "#
-        )
-    }
+    )
+}
 
-    /// The parsed aircraft.
-    pub fn spec(&self) -> AircraftSpec {
-        AircraftSpec::parse(&self.toml(), "<test>").expect("valid test aircraft")
-    }
-
-    /// The model (the aircraft has no files to find).
-    pub fn model(&self) -> Model {
-        Model::new(&self.spec(), std::path::Path::new(".")).expect("model")
-    }
+/// The model of a test aircraft's TOML (no files to find).
+pub fn model_of(text: &str) -> Model {
+    let spec = AircraftSpec::parse(text, "<test>").expect("valid test aircraft");
+    Model::new(&spec, std::path::Path::new(".")).expect("model")
 }

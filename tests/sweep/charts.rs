@@ -5,6 +5,8 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
+use crate::support;
+
 use tiltsweep::plot::SeriesStyle;
 use tiltsweep::sweep::boundaries::{Crossing, CrossingDirection};
 use tiltsweep::sweep::chart_data::{ModeStyles, charted};
@@ -14,23 +16,12 @@ use tiltsweep::sweep::record::{ModeReport, PointOutcome, PointRecord, TrimRecord
 use tiltsweep::sweep::spec::ChartsSpec;
 use tiltsweep::sweep::tracked::{TrackedSweep, mode_at_roundoff, revolution_hz};
 
-/// Labels of the synthetic modes: twelve rotor and wing branches, one inflow branch.
-const LABELS: [&str; 13] = [
-    "beta_0",
-    "beta_1reg",
-    "beta_1prog",
-    "xi_0",
-    "xi_1reg",
-    "xi_1prog",
-    "wing.q1",
-    "wing.q2",
-    "wing.p",
-    "wing.q3",
-    "wing.q4",
-    "wing.q5",
-    "inflow.lambda_0",
-];
-
+/// Labels of the synthetic modes: the baseline's nine rotor and wing groups, three more wing
+/// modes and one inflow branch.
+fn labels() -> Vec<&'static str> {
+    let more = ["wing.q3", "wing.q4", "wing.q5", "inflow.lambda_0"];
+    support::BASELINE_MODE_GROUPS.into_iter().chain(more).collect()
+}
 fn mode(label: &str, frequency_hz: f64, damping_per_s: f64, roundoff: bool) -> ModeReport {
     ModeReport {
         label: label.to_owned(),
@@ -51,6 +42,26 @@ fn mode(label: &str, frequency_hz: f64, damping_per_s: f64, roundoff: bool) -> M
 /// A 10 x 2 grid, speeds written with round-off (7 x 0.05 = 0.35000000000000003), one case. The wing.q1
 /// damping crosses zero at 50 deg; beta_0 has one wild value (98 1/s) at 40 deg; every point
 /// has a mode at round-off (`roundoff.mode`, 900 1/s).
+/// The sweep charts of a study (grid, records, tracked branches) into `dir`.
+fn render(
+    dir: &std::path::Path,
+    (grid, records, tracked): (&Grid, &[Option<PointRecord>], &TrackedSweep),
+    boundaries: &[Crossing],
+    charts: &ChartsSpec,
+) -> Vec<std::path::PathBuf> {
+    render_sweep_charts(
+        dir,
+        &ChartInputs {
+            grid,
+            records,
+            tracked,
+            boundaries,
+            charts,
+        },
+    )
+    .unwrap()
+}
+
 fn study() -> (Grid, Vec<Option<PointRecord>>, TrackedSweep) {
     let tilts: Vec<f64> = (0..10).map(|k| 10.0 * f64::from(k)).collect();
     let grid = Grid {
@@ -72,7 +83,7 @@ fn study() -> (Grid, Vec<Option<PointRecord>>, TrackedSweep) {
     for id in 0..grid.len() {
         let (_, index) = grid.case_and_index(id);
         let tilt = tilts[index[0]];
-        let mut modes: Vec<ModeReport> = LABELS
+        let mut modes: Vec<ModeReport> = labels()
             .iter()
             .enumerate()
             .map(|(k, l)| mode(l, 1.0 + k as f64, 0.5 + 0.1 * k as f64, false))
@@ -82,7 +93,7 @@ fn study() -> (Grid, Vec<Option<PointRecord>>, TrackedSweep) {
             modes[0].damping_per_s = 98.0;
         }
         modes.push(mode("roundoff.mode", 3.3, 900.0, true));
-        let mut point_labels: Vec<String> = LABELS.iter().map(|l| (*l).to_owned()).collect();
+        let mut point_labels: Vec<String> = labels().iter().map(|l| (*l).to_owned()).collect();
         point_labels.push("roundoff.mode".to_owned());
         labels[id] = Some(point_labels);
         records[id] = Some(PointRecord {
@@ -162,7 +173,7 @@ fn every_branch_has_its_own_style_and_round_off_modes_are_left_out() {
     let styles = mode_styles(&records, &tracked);
     assert_eq!(
         styles.len(),
-        LABELS.len(),
+        labels().len(),
         "the round-off mode is no branch"
     );
     assert!(styles.get("roundoff.mode").is_none());
@@ -206,17 +217,7 @@ fn charts_have_paper_titles_precise_names_refined_crossings_and_robust_axes() {
     let dir = tempfile::tempdir().unwrap();
     let boundaries = vec![refined_crossing(7.0 * 0.05)];
     let spec = ChartsSpec::for_grid(&grid);
-    let files = render_sweep_charts(
-        dir.path(),
-        &ChartInputs {
-            grid: &grid,
-            records: &records,
-            tracked: &tracked,
-            boundaries: &boundaries,
-            charts: &spec,
-        },
-    )
-    .unwrap();
+    let files = render(dir.path(), (&grid, &records, &tracked), &boundaries, &spec);
     let names: BTreeSet<String> = files
         .iter()
         .map(|p| p.file_name().unwrap().to_string_lossy().to_string())
@@ -286,17 +287,7 @@ fn damping_ratio_and_per_rev_units_are_drawn() {
     spec.frequency = tiltsweep::sweep::chart_data::FrequencyUnit::PerRev;
     spec.vs = vec!["tilt_deg".into()];
     spec.map = false;
-    let files = render_sweep_charts(
-        dir.path(),
-        &ChartInputs {
-            grid: &grid,
-            records: &records,
-            tracked: &tracked,
-            boundaries: &[],
-            charts: &spec,
-        },
-    )
-    .unwrap();
+    let files = render(dir.path(), (&grid, &records, &tracked), &[], &spec);
     assert!(files.iter().all(|f| {
         let n = f.file_name().unwrap().to_string_lossy().to_string();
         n.contains("vs_tilt_deg")

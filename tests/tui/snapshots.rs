@@ -171,8 +171,8 @@ fn running_screen() {
     insta::assert_snapshot!("running", draw(&app).backend());
 }
 
-#[test]
-fn finished_and_cursor_moved() {
+/// The small sweep run to its end: every point delivered, then the worker's `Finished`.
+fn finished_app() -> App {
     let mut app = small_app();
     start_run(&mut app);
     deliver(&mut app, 0..16);
@@ -186,6 +186,12 @@ fn finished_and_cursor_moved() {
         },
     );
     app.update(message);
+    app
+}
+
+#[test]
+fn finished_and_cursor_moved() {
+    let mut app = finished_app();
     assert!(matches!(app.run, RunState::Finished { .. }));
     insta::assert_snapshot!("finished", draw(&app).backend());
 
@@ -338,19 +344,7 @@ fn screen_text(terminal: &Terminal<TestBackend>) -> String {
 
 #[test]
 fn legend_marks_the_mode_selected_in_the_table_in_its_chart_colour() {
-    let mut app = small_app();
-    start_run(&mut app);
-    deliver(&mut app, 0..16);
-    let message = worker(
-        &app,
-        WorkerEvent::Finished {
-            evaluated: 16,
-            failed: 0,
-            wall_s: 8.0,
-            cancelled: false,
-        },
-    );
-    app.update(message);
+    let mut app = finished_app();
     // Before the mode table has the focus nothing is marked.
     assert!(!screen_text(&draw(&app)).contains("> ──"));
     for _ in 0..3 {

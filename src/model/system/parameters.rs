@@ -11,8 +11,9 @@ use crate::model::input::{InputError, InputIssue};
 use crate::model::layout::{Coordinate, CoordinateId, StateLayout};
 use crate::model::quadrature::gauss_legendre;
 use crate::model::scalar::Real;
-use crate::model::wing::WingStructure;
+use crate::model::wing::{WingStructure, faer_view};
 use crate::stability::mbc::MultiBlade;
+use faer::MatRef;
 use nalgebra::DMatrix;
 use std::path::Path;
 
@@ -158,8 +159,9 @@ pub struct PylonModel {
 
 /// The wing as the residual consumes it: SI matrices and the tip map.
 ///
-/// Matrices are nalgebra's, the model layer's one matrix type (the wing structure builds
-/// them); the analysis layer works in faer and converts only at `analysis::linearize`.
+/// The matrices are nalgebra's inside `model` (the wing structure builds them; the residual
+/// reads their entries); outside `model` they are read through methods that return faer views,
+/// the crate's one matrix type at module boundaries (conversion edge: `model::wing::faer_view`).
 #[derive(Clone, Debug)]
 pub struct WingDynamics {
     /// Span (m): the tip is at (0, span, 0).
@@ -167,19 +169,39 @@ pub struct WingDynamics {
     /// Coordinates (names, SI per model unit).
     pub coordinates: Vec<Coordinate>,
     /// Mass matrix (SI), n x n.
-    pub mass: DMatrix<f64>,
+    pub(in crate::model) mass: DMatrix<f64>,
     /// Damping matrix (SI), n x n.
-    pub damping: DMatrix<f64>,
+    pub(in crate::model) damping: DMatrix<f64>,
     /// Stiffness matrix (SI), n x n.
-    pub stiffness: DMatrix<f64>,
+    pub(in crate::model) stiffness: DMatrix<f64>,
     /// Tip motion per SI coordinate: 6 rows (u_x, u_y, u_z, theta_x, theta_y, theta_z), n
     /// columns.
-    pub tip_motion: DMatrix<f64>,
+    pub(in crate::model) tip_motion: DMatrix<f64>,
     /// The structure (for strip aerodynamics), when the wing is elastic.
     pub structure: Option<WingStructure>,
 }
 
 impl WingDynamics {
+    /// Mass matrix (SI), `n x n`.
+    #[must_use]
+    pub fn mass(&self) -> MatRef<'_, f64> {
+        faer_view(&self.mass)
+    }
+    /// Damping matrix (SI), `n x n`.
+    #[must_use]
+    pub fn damping(&self) -> MatRef<'_, f64> {
+        faer_view(&self.damping)
+    }
+    /// Stiffness matrix (SI), `n x n`.
+    #[must_use]
+    pub fn stiffness(&self) -> MatRef<'_, f64> {
+        faer_view(&self.stiffness)
+    }
+    /// Tip motion per SI coordinate (`6 x n`: u_x, u_y, u_z, theta_x, theta_y, theta_z).
+    #[must_use]
+    pub fn tip_motion(&self) -> MatRef<'_, f64> {
+        faer_view(&self.tip_motion)
+    }
     /// Number of wing coordinates.
     #[must_use]
     pub fn len(&self) -> usize {
@@ -462,12 +484,12 @@ fn build_wing(spec: &AircraftSpec, radius: f64) -> Result<WingDynamics, InputErr
     let coordinates = (0..n)
         .map(|k| {
             // Rotations (slopes, twist, torsion modes) are in rad; translations are scaled by R.
-            let rotation = structure.dof_is_rotation[k];
+            let rotation = structure.dof_is_rotation()[k];
             Coordinate {
-                name: structure.dof_names[k].clone(),
+                name: structure.dof_names()[k].clone(),
                 id: CoordinateId::Wing {
                     index: k,
-                    motion: structure.dof_motion[k],
+                    motion: structure.dof_motion()[k],
                 },
                 si_per_unit: if rotation { 1.0 } else { radius },
                 si_unit: if rotation { "rad".into() } else { "m".into() },
@@ -475,7 +497,7 @@ fn build_wing(spec: &AircraftSpec, radius: f64) -> Result<WingDynamics, InputErr
         })
         .collect();
     Ok(WingDynamics {
-        span_m: structure.span_m,
+        span_m: structure.span_m(),
         coordinates,
         mass: structure.mass.clone(),
         damping: structure.damping.clone(),

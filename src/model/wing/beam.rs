@@ -309,7 +309,7 @@ pub(crate) fn build(spec: &BeamWingSpec) -> Result<WingStructure, WingError> {
             reduction: Some(phi),
         };
     }
-    if let (Some(a), true) = (&spec.aero, spec.aerodynamics) {
+    if let Some(a) = spec.strip_aero() {
         let mut aero = StripAero::new_beam(a, spec.span_m, elements, wing.n_dofs())?;
         aero.tabulate(&wing);
         wing.aero = Some(aero);

@@ -83,6 +83,7 @@ impl DeckAxes {
     }
 }
 
+super::wing_spec_with_strip_aero! {
 /// `[wing]` with `model = "hub_modes"`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -98,12 +99,7 @@ pub struct HubModeWingSpec {
     pub span_m: f64,
     /// The modes, in the order of the generalized coordinates.
     pub modes: Vec<HubModeSpec>,
-    /// Strip aerodynamics on the wing (needs `[wing.aero]`, SI).
-    #[serde(default)]
-    pub aerodynamics: bool,
-    /// The aerodynamic section (SI).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub aero: Option<WingAeroSpec>,
+}
 }
 
 /// One hub mode of the deck.
@@ -188,7 +184,7 @@ impl HubModeWingSpec {
                 v.issue(&key, format!("{:?}", mode.name), "names a mode twice");
             }
         }
-        super::validate_aero(v, prefix, self.aerodynamics, self.aero.as_ref());
+        self.validate_strip_aero(v, prefix);
     }
 
     /// The damping ratio `zeta` of a mode.

@@ -26,6 +26,7 @@ pub use crate::model::quadrature::gauss_legendre_unit as gauss_legendre;
 pub use aero::{SectionMotion, WingAeroLoads};
 pub use modal::{cantilever_first_mode, cantilever_first_root};
 
+use faer::MatRef;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
@@ -71,6 +72,55 @@ pub enum WingSpec {
     HubModes(hub_modes::HubModeWingSpec),
 }
 
+/// Declares a wing specification struct with the strip-aerodynamics switch and section that
+/// every wing model has, as its last two fields (`aerodynamics`, `aero`), and the methods that
+/// read and check them. A macro rather than a shared struct under `#[serde(flatten)]`, which
+/// would lose `deny_unknown_fields`: the derived serde code, its field order and its error
+/// messages stay those of a plain struct.
+macro_rules! wing_spec_with_strip_aero {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident {
+            $($(#[$field_meta:meta])* pub $field:ident: $ty:ty,)*
+        }
+    ) => {
+        $(#[$meta])*
+        pub struct $name {
+            $($(#[$field_meta])* pub $field: $ty,)*
+            /// Strip aerodynamics on the wing (needs `[wing.aero]`).
+            #[serde(default)]
+            pub aerodynamics: bool,
+            /// The aerodynamic section (SI), used when `aerodynamics = true`.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub aero: Option<WingAeroSpec>,
+        }
+
+        impl $name {
+            /// The aerodynamic section when strip aerodynamics is on.
+            #[must_use]
+            pub fn strip_aero(&self) -> Option<&WingAeroSpec> {
+                self.aero.as_ref().filter(|_| self.aerodynamics)
+            }
+
+            /// Checks the switch and the section: `aerodynamics = true` needs `[wing.aero]`; a
+            /// given section is checked even when the switch is off.
+            fn validate_strip_aero(&self, v: &mut Validator, prefix: &str) {
+                match (self.aerodynamics, &self.aero) {
+                    (true, None) => v.issue(
+                        &format!("{prefix}.aerodynamics"),
+                        true,
+                        "needs the aerodynamic section table [wing.aero]",
+                    ),
+                    (_, Some(a)) => a.validate(v, &format!("{prefix}.aero")),
+                    (false, None) => {}
+                }
+            }
+        }
+    };
+}
+pub(crate) use wing_spec_with_strip_aero;
+
+wing_spec_with_strip_aero! {
 /// A wing described by its modes: per mode a generalized mass, stiffness, damping and shape.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -79,12 +129,7 @@ pub struct ModalWingSpec {
     pub span_m: f64,
     /// The modes, in the order of the generalized coordinates.
     pub modes: Vec<WingModeSpec>,
-    /// Strip aerodynamics on the wing (needs `[wing.aero]`).
-    #[serde(default)]
-    pub aerodynamics: bool,
-    /// The aerodynamic section, used when `aerodynamics = true`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub aero: Option<WingAeroSpec>,
+}
 }
 
 /// One wing mode of a modal wing.
@@ -167,6 +212,7 @@ fn default_true() -> bool {
     true
 }
 
+wing_spec_with_strip_aero! {
 /// A wing modelled as a finite-element cantilever beam.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -195,12 +241,7 @@ pub struct BeamWingSpec {
     /// Keep only the first N modes (generalized coordinates `wing.vertical_1`, ...).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reduce_to_modes: Option<usize>,
-    /// Strip aerodynamics on the wing (needs `[wing.aero]`).
-    #[serde(default)]
-    pub aerodynamics: bool,
-    /// The aerodynamic section, used when `aerodynamics = true`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub aero: Option<WingAeroSpec>,
+}
 }
 
 /// Sectional properties of the beam wing.
@@ -299,25 +340,20 @@ pub(crate) enum SpanShapes {
 ///
 /// Equations of motion of the wing alone: `M q'' + C q' + K q = Q_aero + T^T F_tip`, with
 /// `F_tip = [F_x, F_y, F_z, M_x, M_y, M_z]` the loads applied at the tip in root axes.
+///
+/// The matrices are built in nalgebra inside `model::wing`; outside they are read through
+/// methods that return faer views ([`MatRef`]), the crate's one matrix type at module
+/// boundaries (the conversion edge is [`faer_view`]).
 #[derive(Clone, Debug)]
 pub struct WingStructure {
-    /// Names of the coordinates (`wing.q1`, `wing.n3.w`, `wing.n3.w'`, `wing.vertical_1`, ...).
-    pub dof_names: Vec<String>,
-    /// Dominant motion of each coordinate.
-    pub dof_motion: Vec<WingMotion>,
-    /// Whether each coordinate is an angle (rad: slopes, twist, torsion modes) rather than a
-    /// displacement (m).
-    pub dof_is_rotation: Vec<bool>,
-    /// Mass matrix (SI).
-    pub mass: DMatrix<f64>,
-    /// Damping matrix (SI).
-    pub damping: DMatrix<f64>,
-    /// Stiffness matrix (SI).
-    pub stiffness: DMatrix<f64>,
-    /// Tip motion `[u_x, u_y, u_z, theta_x, theta_y, theta_z] = T q` (6 x n).
-    pub tip_motion_matrix: DMatrix<f64>,
-    /// Wing length (m).
-    pub span_m: f64,
+    dof_names: Vec<String>,
+    dof_motion: Vec<WingMotion>,
+    dof_is_rotation: Vec<bool>,
+    pub(in crate::model) mass: DMatrix<f64>,
+    pub(in crate::model) damping: DMatrix<f64>,
+    pub(in crate::model) stiffness: DMatrix<f64>,
+    pub(in crate::model) tip_motion_matrix: DMatrix<f64>,
+    span_m: f64,
     shapes: SpanShapes,
     aero: Option<StripAero>,
 }
@@ -327,13 +363,27 @@ pub struct WingStructure {
 pub struct WingModes {
     /// Natural frequencies (rad/s), ascending.
     pub frequencies_rad_s: Vec<f64>,
-    /// Mass-normalized shapes as columns (`Phi^T M Phi = I`), sign fixed so the tip motion of
-    /// the dominant kind is positive.
-    pub shapes: DMatrix<f64>,
+    shapes: DMatrix<f64>,
     /// Dominant motion of each mode (largest share of strain energy for a beam).
     pub motion: Vec<WingMotion>,
     /// Names `vertical_1`, `chordwise_1`, `torsion_1`, `vertical_2`, ... in frequency order.
     pub names: Vec<String>,
+}
+
+/// Conversion edge (nalgebra to faer, no copy): a faer view of an nalgebra matrix's
+/// column-major storage. The wing and the model's wing dynamics build their matrices in
+/// nalgebra and hand them out of `model` only through this view.
+pub(crate) fn faer_view(m: &DMatrix<f64>) -> MatRef<'_, f64> {
+    MatRef::from_column_major_slice(m.as_slice(), m.nrows(), m.ncols())
+}
+
+impl WingModes {
+    /// Mass-normalized shapes as columns (`Phi^T M Phi = I`), sign fixed so the tip motion of
+    /// the dominant kind is positive (`n_dofs x n_modes`).
+    #[must_use]
+    pub fn shapes(&self) -> MatRef<'_, f64> {
+        faer_view(&self.shapes)
+    }
 }
 
 impl WingStructure {
@@ -341,6 +391,55 @@ impl WingStructure {
     #[must_use]
     pub fn n_dofs(&self) -> usize {
         self.dof_names.len()
+    }
+
+    /// Names of the coordinates (`wing.q1`, `wing.n3.w`, `wing.n3.w'`, `wing.vertical_1`, ...).
+    #[must_use]
+    pub fn dof_names(&self) -> &[String] {
+        &self.dof_names
+    }
+
+    /// Dominant motion of each coordinate.
+    #[must_use]
+    pub fn dof_motion(&self) -> &[WingMotion] {
+        &self.dof_motion
+    }
+
+    /// Whether each coordinate is an angle (rad: slopes, twist, torsion modes) rather than a
+    /// displacement (m).
+    #[must_use]
+    pub fn dof_is_rotation(&self) -> &[bool] {
+        &self.dof_is_rotation
+    }
+
+    /// Mass matrix (SI), `n x n`.
+    #[must_use]
+    pub fn mass(&self) -> MatRef<'_, f64> {
+        faer_view(&self.mass)
+    }
+
+    /// Damping matrix (SI), `n x n`.
+    #[must_use]
+    pub fn damping(&self) -> MatRef<'_, f64> {
+        faer_view(&self.damping)
+    }
+
+    /// Stiffness matrix (SI), `n x n`.
+    #[must_use]
+    pub fn stiffness(&self) -> MatRef<'_, f64> {
+        faer_view(&self.stiffness)
+    }
+
+    /// Tip motion `[u_x, u_y, u_z, theta_x, theta_y, theta_z] = T q` (`6 x n`).
+    #[must_use]
+    pub fn tip_motion_matrix(&self) -> MatRef<'_, f64> {
+        faer_view(&self.tip_motion_matrix)
+    }
+
+    /// Wing length (m).
+    #[must_use]
+    pub fn span_m(&self) -> f64 {
+        self.span_m
     }
 
     /// Is strip aerodynamics active?
@@ -486,7 +585,7 @@ fn numbered_names(motion: &[WingMotion]) -> Vec<String> {
 ///
 /// `M = L L^T` (Cholesky, a direct method), `A = L^-1 K L^-T` symmetrized, `A y = lambda y` by
 /// faer's self-adjoint eigensolver (bounded iterations, error on failure), `x = L^-T y`.
-pub fn symmetric_generalized_eigen(
+fn symmetric_generalized_eigen(
     mass: &DMatrix<f64>,
     stiffness: &DMatrix<f64>,
 ) -> Result<(Vec<f64>, DMatrix<f64>), WingError> {
@@ -624,18 +723,6 @@ impl WingAeroSpec {
     }
 }
 
-fn validate_aero(v: &mut Validator, prefix: &str, aerodynamics: bool, aero: Option<&WingAeroSpec>) {
-    match (aerodynamics, aero) {
-        (true, None) => v.issue(
-            &format!("{prefix}.aerodynamics"),
-            true,
-            "needs the aerodynamic section table [wing.aero]",
-        ),
-        (_, Some(a)) => a.validate(v, &format!("{prefix}.aero")),
-        (false, None) => {}
-    }
-}
-
 impl ModalWingSpec {
     fn validate(&self, v: &mut Validator, prefix: &str) {
         v.positive(&format!("{prefix}.span_m"), self.span_m);
@@ -697,7 +784,7 @@ impl ModalWingSpec {
                 (Some(_), None) => {}
             }
         }
-        validate_aero(v, prefix, self.aerodynamics, self.aero.as_ref());
+        self.validate_strip_aero(v, prefix);
     }
 }
 
@@ -789,7 +876,7 @@ impl BeamWingSpec {
                 );
             }
         }
-        validate_aero(v, prefix, self.aerodynamics, self.aero.as_ref());
+        self.validate_strip_aero(v, prefix);
     }
 
     fn validate_table(&self, v: &mut Validator, prefix: &str, table: &[BeamStationSpec]) {

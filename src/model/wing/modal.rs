@@ -216,9 +216,9 @@ pub(crate) fn build(spec: &ModalWingSpec) -> Result<WingStructure, WingError> {
         dof_names.push(format!("wing.{}", mode.name));
     }
     let shapes = SpanShapes::Modal(shapes);
-    let aero = match (&spec.aero, spec.aerodynamics) {
-        (Some(a), true) => Some(StripAero::new_modal(a, spec.span_m, n)?),
-        _ => None,
+    let aero = match spec.strip_aero() {
+        Some(a) => Some(StripAero::new_modal(a, spec.span_m, n)?),
+        None => None,
     };
     let dof_is_rotation = dof_motion
         .iter()

@@ -22,7 +22,7 @@ const RESERVED_AXIS_NAMES: [&str; 5] = [
 
 /// The values of one axis: `{ start, stop, step }` (stop included when on the grid) or
 /// `{ values = [...] }` (strictly monotonic); issues go to `v` under `key`.
-fn axis_values(
+pub(super) fn axis_values(
     v: &mut Validator,
     key: &str,
     start: Option<f64>,
@@ -113,17 +113,6 @@ fn axis_values(
     }
 }
 
-fn raw_axis_values(v: &mut Validator, key: &str, axis: &RawAxis) -> Vec<f64> {
-    axis_values(
-        v,
-        key,
-        axis.start,
-        axis.stop,
-        axis.step,
-        axis.values.clone(),
-    )
-}
-
 /// A speed axis in m/s or knots, checked as V/(Omega R) against [`ranges::SPEED_RATIO`] with
 /// each case's rotor speed and radius (the aircraft with the case's overrides), so that a speed
 /// is accepted in any unit exactly when `point --speed` accepts it as a speed ratio. A rotor
@@ -188,7 +177,7 @@ pub(super) fn parse_grid(
     overrides: &[(String, toml::Value)],
     cases: &[CaseSpec],
 ) -> Grid {
-    let tilt = raw_axis_values(v, "grid.tilt_deg", &g.tilt_deg);
+    let tilt = g.tilt_deg.axis_values(v, "grid.tilt_deg");
     for (i, t) in tilt.iter().enumerate() {
         if let Some(m) = ranges::outside(*t, ranges::TILT_DEG, " deg") {
             v.issue(&format!("grid.tilt_deg[{i}]"), t, format!("tilt {m}"));
@@ -213,7 +202,7 @@ pub(super) fn parse_grid(
     .collect();
     let (speed_unit, speed_values) = if let [(unit, axis)] = speeds.as_slice() {
         let key = format!("grid.{}", unit.axis_name());
-        let values = raw_axis_values(v, &key, axis);
+        let values = axis.axis_values(v, &key);
         for (i, x) in values.iter().enumerate() {
             let (range, unit_text, what) = match unit {
                 SpeedUnit::SpeedRatio => (ranges::SPEED_RATIO, "", "V/(Omega R) "),
@@ -248,7 +237,7 @@ pub(super) fn parse_grid(
     ];
     for (i, p) in g.parameter.iter().enumerate() {
         let key = format!("grid.parameter[{i}]");
-        let values = axis_values(v, &key, p.start, p.stop, p.step, p.values.clone());
+        let values = p.axis_values(v, &key);
         if RESERVED_AXIS_NAMES.contains(&p.key.as_str()) || axes.iter().any(|a| a.name == p.key) {
             v.issue(
                 &format!("{key}.key"),

@@ -3,6 +3,8 @@
 
 use serde::Deserialize;
 
+use crate::model::input::Validator;
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawSweep {
@@ -34,24 +36,49 @@ pub(super) struct RawGrid {
     pub(super) parameter: Vec<RawParameter>,
 }
 
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct RawAxis {
-    pub(super) start: Option<f64>,
-    pub(super) stop: Option<f64>,
-    pub(super) step: Option<f64>,
-    pub(super) values: Option<Vec<f64>>,
+/// Declares a raw grid axis: its own leading fields, then the range every axis has
+/// (`start`, `stop`, `step`, or `values`), and the method that validates the range. A macro
+/// rather than a shared range struct under `#[serde(flatten)]`, which would lose
+/// `deny_unknown_fields`: the derived serde code, its field order and its error messages stay
+/// those of a plain struct.
+macro_rules! raw_axis {
+    ($(#[$meta:meta])* $name:ident { $($field:ident: $ty:ty,)* }) => {
+        $(#[$meta])*
+        #[derive(Debug, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub(super) struct $name {
+            $(pub(super) $field: $ty,)*
+            pub(super) start: Option<f64>,
+            pub(super) stop: Option<f64>,
+            pub(super) step: Option<f64>,
+            pub(super) values: Option<Vec<f64>>,
+        }
+
+        impl $name {
+            /// The axis's values, validated; issues name `key`.
+            pub(super) fn axis_values(&self, v: &mut Validator, key: &str) -> Vec<f64> {
+                super::axes::axis_values(
+                    v,
+                    key,
+                    self.start,
+                    self.stop,
+                    self.step,
+                    self.values.clone(),
+                )
+            }
+        }
+    };
 }
 
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct RawParameter {
-    pub(super) key: String,
-    pub(super) start: Option<f64>,
-    pub(super) stop: Option<f64>,
-    pub(super) step: Option<f64>,
-    pub(super) values: Option<Vec<f64>>,
-}
+raw_axis!(
+    /// `grid.tilt_deg` and the speed axes.
+    RawAxis {}
+);
+
+raw_axis!(
+    /// One `[[grid.parameter]]`: an aircraft key path and its values.
+    RawParameter { key: String, }
+);
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
