@@ -54,6 +54,7 @@ fn record(app: &App, id: usize) -> PointRecord {
                 frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
                 multiplier_at_roundoff: false,
                 participation_groups: Vec::new(),
+                family: None,
             }
         })
         .collect();

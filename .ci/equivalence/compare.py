@@ -4,7 +4,8 @@
 Usage: compare.py OLD_DIR NEW_DIR
 
 JSON and JSON lines are compared value by value (floats as parsed doubles, i.e. bit for bit),
-after renaming the old tree's keys by RENAMES and dropping timing fields. CSV files are compared
+after renaming the old tree's keys by RENAMES and dropping timing fields; a key only the new
+tree has is allowed when ADDED_KEYS lists it. CSV files are compared
 cell by cell after renaming header cells. SVG charts are compared with the text of <text>
 elements removed (titles and legends may be renamed; every drawn path and point must be equal).
 .npy files are compared byte for byte. File names are mapped through FILE_RENAMES.
@@ -37,6 +38,14 @@ VALUE_RENAMES = {
 HEADER_RENAMES = {
     "advance_ratio": "speed_ratio",
 }
+# Keys the new tree may add to an object of the old (fields that records gained), each with the
+# change that added it. Only an added key is passed over; where both trees have it, it is
+# compared like any other.
+ADDED_KEYS = {
+    # A mode's physical family, stored from the coordinates' typed identities (issue 14: no
+    # reading the label's text to learn what a mode is).
+    "family",
+}
 # Keys whose values are timings or host facts, never compared.
 IGNORED_KEYS = {"timings_s", "timings", "wall_s", "worker_busy_s", "parallel_utilization",
                 "elapsed_s", "crate_version", "sweep_hash", "threads"}
@@ -49,6 +58,7 @@ FILE_RENAMES = [
 if os.environ.get("EQUIVALENCE_NO_RENAMES"):
     # Comparing a build with itself (a check of this script): no renames.
     RENAMES, COORD_RENAMES, VALUE_RENAMES, HEADER_RENAMES, FILE_RENAMES = {}, {}, {}, {}, []
+    ADDED_KEYS = set()
 
 
 def rename_path(rel):
@@ -82,6 +92,8 @@ def diff(a, b, path, out):
         return
     if isinstance(a, dict) and isinstance(b, dict):
         for k in sorted(set(a) | set(b)):
+            if k not in a and k in ADDED_KEYS:
+                continue
             if k not in a or k not in b:
                 out.append(f"{path}/{k}: only in {'new' if k in b else 'old'}")
             else:

@@ -107,6 +107,22 @@ pub struct ModeReport {
     /// from these shares summed along the branch. Empty in records written before it existed.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub participation_groups: Vec<(String, f64)>,
+    /// The physical family of the group the label names, from the coordinates' typed
+    /// identities. Absent (`None`) in records written before it existed; read it with
+    /// [`ModeReport::family`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub family: Option<ModeFamily>,
+}
+
+impl ModeReport {
+    /// The physical family of the mode (of the group its label names): the stored
+    /// [`ModeReport::family`]; for a record written before the family was stored, read back
+    /// from its label ([`ModeFamily::of_legacy_label`]).
+    #[must_use]
+    pub fn family(&self) -> ModeFamily {
+        self.family
+            .unwrap_or_else(|| ModeFamily::of_legacy_label(&self.label))
+    }
 }
 
 /// Timings of one point (s).
@@ -233,8 +249,11 @@ pub fn analyze_point(
                 .filter(|&&i| participation[i] > 0.02)
                 .map(|&i| (names[i].clone(), participation[i]))
                 .collect();
-            let (label, label_share) =
-                mode_label(&coordinates, &participation, m.frequency_per_rev);
+            let ModeLabel {
+                name: label,
+                share: label_share,
+                family,
+            } = mode_label(&coordinates, &participation, m.frequency_per_rev);
             let groups = participation_groups(&coordinates, &participation, m.frequency_per_rev);
             let n2 = model.layout.n_second();
             let n1 = model.layout.n_first();
@@ -257,6 +276,7 @@ pub fn analyze_point(
                 frequency_resolution: m.frequency_resolution,
                 multiplier_at_roundoff: m.multiplier_at_roundoff,
                 participation_groups: groups,
+                family: Some(family),
             }
         })
         .collect();
@@ -282,19 +302,31 @@ pub fn analyze_point(
     })
 }
 
+/// A mode's label: the name of its dominant coordinate group, the group's participation share
+/// and the group's physical family.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModeLabel {
+    /// `beta_1reg`, `xi_0`, `wing.q2`, `inflow.lambda_0`, ...
+    pub name: String,
+    /// The group's share of the participation.
+    pub share: f64,
+    /// The group's family (from the coordinates' identities).
+    pub family: ModeFamily,
+}
+
 /// The label of a mode from its coordinate participation (`coordinates` in the order of
 /// [`participation_coordinates`]): the coordinate group with the largest share, where the
 /// cosine and sine coordinates of one rotor harmonic (`beta_1c`, `beta_1s`) form one group. A
 /// cyclic pair in the fixed frame is a whirling mode: `beta_1reg` (regressive: below 1/rev) or
 /// `beta_1prog` (progressive: above 1/rev). The inflow states form one group, named by its
 /// largest state. Groups come from the coordinates' identities, never from their names.
-/// Returns the label and the group's share.
+/// Returns the label, the group's share and its family.
 #[must_use]
 pub fn mode_label(
     coordinates: &[&Coordinate],
     participation: &[f64],
     frequency_per_rev: f64,
-) -> (String, f64) {
+) -> ModeLabel {
     /// A group of coordinates a mode is labelled by.
     #[derive(Clone, Copy, PartialEq)]
     enum Group {
@@ -330,7 +362,11 @@ pub fn mode_label(
         .into_iter()
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .map_or_else(
-            || (String::new(), 0.0),
+            || ModeLabel {
+                name: String::new(),
+                share: 0.0,
+                family: ModeFamily::Wing,
+            },
             |(key, share)| match key {
                 Group::Inflow => {
                     // Named by its largest inflow state.
@@ -340,7 +376,11 @@ pub fn mode_label(
                         .filter(|(c, _)| c.kind() == CoordinateKind::Inflow)
                         .max_by(|a, b| a.1.total_cmp(b.1))
                         .map_or_else(|| "inflow".to_string(), |(c, _)| c.name.clone());
-                    (top, share)
+                    ModeLabel {
+                        name: top,
+                        share,
+                        family: ModeFamily::Inflow,
+                    }
                 }
                 Group::Cyclic { flap, harmonic } => {
                     let stem = if flap { "beta" } else { "xi" };
@@ -349,9 +389,21 @@ pub fn mode_label(
                     } else {
                         "prog"
                     };
-                    (format!("{stem}_{harmonic}{whirl}"), share)
+                    ModeLabel {
+                        name: format!("{stem}_{harmonic}{whirl}"),
+                        share,
+                        family: if flap {
+                            ModeFamily::Flap
+                        } else {
+                            ModeFamily::Lag
+                        },
+                    }
                 }
-                Group::Single(i) => (coordinates[i].name.clone(), share),
+                Group::Single(i) => ModeLabel {
+                    name: coordinates[i].name.clone(),
+                    share,
+                    family: coordinates[i].kind().into(),
+                },
             },
         )
 }
@@ -401,11 +453,11 @@ pub fn participation_groups(
     groups
 }
 
-/// The group of coordinates a mode's label names. Labels are text in stored records (charts
-/// are drawn from them without the model), so this reads back the label format
-/// [`mode_label`] writes: flap labels start `beta`, lag labels `xi`, inflow labels `inflow`,
-/// and every other label is a wing coordinate's name.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The physical family of a mode: the family of the coordinate group its label names, set by
+/// [`mode_label`] from the coordinates' typed identities and stored with the mode
+/// ([`ModeReport::family`]); charts and the workstation group and colour branches by it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum ModeFamily {
     /// Blade flap (`beta_0`, `beta_1reg`, ...).
     Flap,
@@ -417,10 +469,24 @@ pub enum ModeFamily {
     Inflow,
 }
 
+impl From<CoordinateKind> for ModeFamily {
+    fn from(kind: CoordinateKind) -> Self {
+        match kind {
+            CoordinateKind::Flap => Self::Flap,
+            CoordinateKind::Lag => Self::Lag,
+            CoordinateKind::Wing => Self::Wing,
+            CoordinateKind::Inflow => Self::Inflow,
+        }
+    }
+}
+
 impl ModeFamily {
-    /// The family of a label written by [`mode_label`].
+    /// The family of a mode in a record written before [`ModeReport::family`] was stored: the
+    /// only place a label's text is read back (the format [`mode_label`] writes: flap labels
+    /// start `beta`, lag labels `xi`, inflow labels `inflow`, every other label is a wing
+    /// coordinate's name). New records carry the family.
     #[must_use]
-    pub fn of_label(label: &str) -> Self {
+    pub fn of_legacy_label(label: &str) -> Self {
         if label.starts_with("inflow") {
             Self::Inflow
         } else if label.starts_with("beta") {

@@ -264,7 +264,7 @@ pub fn vacuum_modes(
         let state_share: Vec<f64> = (0..n).map(|i| vectors[(i, j)].norm_sqr()).collect();
         let share = coordinate_participation(&model.layout, &state_share, &weights);
         let magnitude = s.re.hypot(s.im);
-        let (label, _) = mode_label(&coordinates, &share, s.im);
+        let label = mode_label(&coordinates, &share, s.im).name;
         let mut leading: Vec<(String, f64)> = coordinates
             .iter()
             .zip(&share)

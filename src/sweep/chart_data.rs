@@ -261,7 +261,7 @@ impl ModeStyles {
             // The evaluator's own classification of the mode at this point (from the
             // participation of every state, inflow states summed), counted per point.
             let shares = self.shares.entry(label).or_insert([0.0; 4]);
-            shares[family_index(ModeFamily::of_label(&mode.label))] += 1.0;
+            shares[family_index(mode.family())] += 1.0;
         }
     }
 

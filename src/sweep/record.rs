@@ -187,6 +187,7 @@ mod tests {
                     frequency_resolution: crate::stability::FrequencyResolution::HarmonicContent,
                     multiplier_at_roundoff: false,
                     participation_groups: Vec::new(),
+                    family: Some(crate::analysis::modes::ModeFamily::Wing),
                 }],
                 timings_s: BTreeMap::from([("total".into(), 0.01)]),
                 warm_start: vec![0.1, 0.2],

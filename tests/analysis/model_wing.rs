@@ -28,9 +28,13 @@ fn beam_baseline_has_the_modal_baseline_tip_stiffnesses() {
         30,
         "6 nodes, root clamped: 5 x 6 coordinates"
     );
-    let k_inv = nalgebra_of(structure.stiffness()).cholesky().unwrap().inverse();
-    let c: DMatrix<f64> =
-        &nalgebra_of(structure.tip_motion_matrix()) * k_inv * nalgebra_of(structure.tip_motion_matrix()).transpose();
+    let k_inv = nalgebra_of(structure.stiffness())
+        .cholesky()
+        .unwrap()
+        .inverse();
+    let c: DMatrix<f64> = &nalgebra_of(structure.tip_motion_matrix())
+        * k_inv
+        * nalgebra_of(structure.tip_motion_matrix()).transpose();
     let Some(WingSpec::Modal(m)) = modal.wing.as_ref() else {
         panic!("modal baseline")
     };
@@ -125,4 +129,40 @@ fn reduced_beam_wing_and_its_modal_equivalent_give_the_same_coupled_modes() {
             y.damping_per_s
         );
     }
+}
+
+/// Every mode of a baseline point stores the family of the coordinate group its label names,
+/// set from the coordinates' identities; it agrees with the label's text, and a record written
+/// before the family was stored is read back with the family of its label.
+#[test]
+fn baseline_modes_store_the_family_of_their_label_group() {
+    use tiltsweep::analysis::modes::ModeFamily;
+    let (spec, base) = load(BASELINE);
+    let point = analyze(&spec, &base, &FlightCondition::steady(30.0, 0.4));
+    let mut families = Vec::new();
+    for mode in &point.modes {
+        let family = mode.family.expect("a new mode stores its family");
+        assert_eq!(
+            family,
+            ModeFamily::of_legacy_label(&mode.label),
+            "{}",
+            mode.label
+        );
+        assert_eq!(mode.family(), family);
+        if !families.contains(&family) {
+            families.push(family);
+        }
+    }
+    for family in [ModeFamily::Flap, ModeFamily::Lag, ModeFamily::Wing] {
+        assert!(
+            families.contains(&family),
+            "{family:?} missing: {families:?}"
+        );
+    }
+    let mut old = serde_json::to_value(&point.modes[0]).unwrap();
+    assert!(old.get("family").is_some());
+    old.as_object_mut().unwrap().remove("family");
+    let old: tiltsweep::analysis::modes::ModeReport = serde_json::from_value(old).unwrap();
+    assert_eq!(old.family, None);
+    assert_eq!(old.family(), point.modes[0].family.unwrap());
 }

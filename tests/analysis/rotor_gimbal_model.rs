@@ -42,7 +42,12 @@ mass_kg = 0.0
 
 fn hover_eigenvalues(model: &Model) -> Vec<(f64, f64)> {
     let cond = FlightCondition::steady(0.0, 0.0);
-    eigenvalue_pairs(&state_matrix_at_rest(model, &cond, &Controls::default(), 0.4))
+    eigenvalue_pairs(&state_matrix_at_rest(
+        model,
+        &cond,
+        &Controls::default(),
+        0.4,
+    ))
 }
 
 fn assert_same_set(got: &[(f64, f64)], expected: &[(f64, f64)], tol: f64, what: &str) {

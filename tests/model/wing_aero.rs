@@ -3,8 +3,8 @@
 //! and exact (dual-number) derivatives against central differences.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
-use crate::support::linear::nalgebra_of;
 use crate::support::beam::UniformBeam;
+use crate::support::linear::nalgebra_of;
 use tiltsweep::model::multidual::Dual;
 use tiltsweep::model::wing::{
     BeamWingSpec, ModalWingSpec, WingAeroSpec, WingModeSpec, WingShapeKind, WingSpec, WingStructure,

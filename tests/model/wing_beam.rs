@@ -3,8 +3,8 @@
 //! modal reduction and damping.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
-use crate::support::linear::nalgebra_of;
 use crate::support::beam::UniformBeam;
+use crate::support::linear::nalgebra_of;
 use nalgebra::DMatrix;
 use tiltsweep::model::wing::{
     BeamDampingSpec, BeamSectionSpec, BeamStationSpec, BeamWingSpec, WingMotion, WingSpec,
@@ -229,7 +229,9 @@ fn cantilever_with_tip_mass_frequency_equation() {
 /// Tip compliance `T K^-1 T^T` (6 x 6): tip motion per unit tip load.
 fn tip_compliance(wing: &WingStructure) -> DMatrix<f64> {
     let k_inv = nalgebra_of(wing.stiffness()).cholesky().unwrap().inverse();
-    &nalgebra_of(wing.tip_motion_matrix()) * k_inv * nalgebra_of(wing.tip_motion_matrix()).transpose()
+    &nalgebra_of(wing.tip_motion_matrix())
+        * k_inv
+        * nalgebra_of(wing.tip_motion_matrix()).transpose()
 }
 
 #[test]
@@ -387,9 +389,11 @@ fn modal_reduction_keeps_the_first_modes() {
     }
     assert_eq!(reduced.dof_names()[0], "wing.vertical_1");
     // The tip map of a mode is the full tip map times its shape.
-    let tip_full = &nalgebra_of(full.tip_motion_matrix()) * nalgebra_of(full_modes.shapes()).columns(0, 6);
+    let tip_full =
+        &nalgebra_of(full.tip_motion_matrix()) * nalgebra_of(full_modes.shapes()).columns(0, 6);
     assert!(
-        (&nalgebra_of(reduced.tip_motion_matrix()) - tip_full).amax() < 1e-12 * nalgebra_of(reduced.tip_motion_matrix()).amax()
+        (&nalgebra_of(reduced.tip_motion_matrix()) - tip_full).amax()
+            < 1e-12 * nalgebra_of(reduced.tip_motion_matrix()).amax()
     );
 }
 
@@ -403,7 +407,10 @@ fn rayleigh_damping_is_a_combination_of_mass_and_stiffness() {
         ..tapered_spec()
     });
     let expected = &nalgebra_of(wing.mass()) * 0.5 + &nalgebra_of(wing.stiffness()) * 1e-4;
-    assert!((&nalgebra_of(wing.damping()) - expected).amax() <= 1e-15 * nalgebra_of(wing.damping()).amax());
+    assert!(
+        (&nalgebra_of(wing.damping()) - expected).amax()
+            <= 1e-15 * nalgebra_of(wing.damping()).amax()
+    );
 }
 
 #[test]

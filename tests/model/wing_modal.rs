@@ -2,8 +2,8 @@
 //! wing built from a beam's first modes against the beam itself.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
-use crate::support::linear::nalgebra_of;
 use crate::support::beam::UniformBeam;
+use crate::support::linear::nalgebra_of;
 use nalgebra::DMatrix;
 use tiltsweep::model::wing::{
     BeamWingSpec, ModalWingSpec, WingModeSpec, WingMotion, WingShapeKind, WingSpec, WingStructure,
@@ -70,7 +70,8 @@ fn modal_wing_from_beam_modes_reproduces_frequencies_and_tip_response() {
     let kept = 4;
     let modal_modes: Vec<WingModeSpec> = (0..kept)
         .map(|j| {
-            let tip = &nalgebra_of(beam.tip_motion_matrix()) * nalgebra_of(modes.shapes()).column(j);
+            let tip =
+                &nalgebra_of(beam.tip_motion_matrix()) * nalgebra_of(modes.shapes()).column(j);
             WingModeSpec {
                 name: modes.names[j].clone(),
                 mass: 1.0,
@@ -131,9 +132,16 @@ fn modal_wing_from_beam_modes_reproduces_frequencies_and_tip_response() {
     })
     .build()
     .unwrap();
-    assert!((&nalgebra_of(reduced_beam.tip_motion_matrix()) - &nalgebra_of(wing.tip_motion_matrix())).amax() < 1e-12);
+    assert!(
+        (&nalgebra_of(reduced_beam.tip_motion_matrix()) - &nalgebra_of(wing.tip_motion_matrix()))
+            .amax()
+            < 1e-12
+    );
     let scale = nalgebra_of(wing.stiffness()).amax();
-    assert!((&nalgebra_of(reduced_beam.stiffness()) - &nalgebra_of(wing.stiffness())).amax() < 1e-10 * scale);
+    assert!(
+        (&nalgebra_of(reduced_beam.stiffness()) - &nalgebra_of(wing.stiffness())).amax()
+            < 1e-10 * scale
+    );
 }
 
 #[test]
@@ -194,14 +202,14 @@ fn named_shapes_match_the_uniform_beams_first_modes() {
             "{omega_modal} vs {omega_exact}"
         );
         // Tip rotation per unit tip motion agrees with the beam's mode.
-        let modal_tip = nalgebra_of(wing.tip_motion_matrix()).column(0);
+        let modal_tip = wing.tip_motion_matrix();
         let slope_index = if motion == WingMotion::Vertical { 3 } else { 5 };
         let beam_ratio = tip[slope_index] / tip[tip_index];
-        assert!((modal_tip[slope_index] / beam_ratio - 1.0).abs() < tol);
+        assert!((modal_tip[(slope_index, 0)] / beam_ratio - 1.0).abs() < tol);
         // Along the span the named shape is the beam's mode.
         let mut q_beam = vec![0.0; beam.n_dofs()];
         for (i, qi) in q_beam.iter_mut().enumerate() {
-            *qi = nalgebra_of(modes.shapes())[(i, j)] / tip[tip_index];
+            *qi = modes.shapes()[(i, j)] / tip[tip_index];
         }
         for s in [0.1, 0.3, 0.55, 0.8, 1.0] {
             let y = s * SPAN_M;

@@ -105,9 +105,9 @@ fn modal_wing_parses_and_builds() {
         "defaults to true"
     );
     let wing = spec.build().unwrap();
-    assert_eq!(wing.dof_names, ["wing.q1", "wing.q2", "wing.p"]);
+    assert_eq!(wing.dof_names(), ["wing.q1", "wing.q2", "wing.p"]);
     assert!(wing.has_aerodynamics());
-    assert_eq!(wing.tip_motion_matrix[(5, 1)], -0.27);
+    assert_eq!(wing.tip_motion_matrix()[(5, 1)], -0.27);
     // Round trip through TOML.
     let text = toml::to_string(&Document2 { wing: spec.clone() }).unwrap();
     assert_eq!(parse(&text).unwrap(), spec);

@@ -178,6 +178,7 @@ impl PointEvaluator for Synthetic {
                 frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
                 multiplier_at_roundoff: false,
                 participation_groups: Vec::new(),
+                family: None,
             },
             ModeReport {
                 label: "wing.q1".into(),
@@ -191,6 +192,7 @@ impl PointEvaluator for Synthetic {
                 frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
                 multiplier_at_roundoff: false,
                 participation_groups: Vec::new(),
+                family: None,
             },
         ];
         Ok(PointSolution {

@@ -18,9 +18,12 @@ use tiltsweep::sweep::tracked::{TrackedSweep, mode_at_roundoff, revolution_hz};
 
 /// Labels of the synthetic modes: the baseline's nine rotor and wing groups, three more wing
 /// modes and one inflow branch.
-fn labels() -> Vec<&'static str> {
+fn mode_labels() -> Vec<&'static str> {
     let more = ["wing.q3", "wing.q4", "wing.q5", "inflow.lambda_0"];
-    support::BASELINE_MODE_GROUPS.into_iter().chain(more).collect()
+    support::BASELINE_MODE_GROUPS
+        .into_iter()
+        .chain(more)
+        .collect()
 }
 fn mode(label: &str, frequency_hz: f64, damping_per_s: f64, roundoff: bool) -> ModeReport {
     ModeReport {
@@ -36,6 +39,7 @@ fn mode(label: &str, frequency_hz: f64, damping_per_s: f64, roundoff: bool) -> M
         frequency_resolution: tiltsweep::stability::FrequencyResolution::default(),
         multiplier_at_roundoff: roundoff,
         participation_groups: vec![(label.to_owned(), 0.9)],
+        family: None,
     }
 }
 
@@ -83,7 +87,7 @@ fn study() -> (Grid, Vec<Option<PointRecord>>, TrackedSweep) {
     for id in 0..grid.len() {
         let (_, index) = grid.case_and_index(id);
         let tilt = tilts[index[0]];
-        let mut modes: Vec<ModeReport> = labels()
+        let mut modes: Vec<ModeReport> = mode_labels()
             .iter()
             .enumerate()
             .map(|(k, l)| mode(l, 1.0 + k as f64, 0.5 + 0.1 * k as f64, false))
@@ -93,7 +97,7 @@ fn study() -> (Grid, Vec<Option<PointRecord>>, TrackedSweep) {
             modes[0].damping_per_s = 98.0;
         }
         modes.push(mode("roundoff.mode", 3.3, 900.0, true));
-        let mut point_labels: Vec<String> = labels().iter().map(|l| (*l).to_owned()).collect();
+        let mut point_labels: Vec<String> = mode_labels().iter().map(|l| (*l).to_owned()).collect();
         point_labels.push("roundoff.mode".to_owned());
         labels[id] = Some(point_labels);
         records[id] = Some(PointRecord {
@@ -173,7 +177,7 @@ fn every_branch_has_its_own_style_and_round_off_modes_are_left_out() {
     let styles = mode_styles(&records, &tracked);
     assert_eq!(
         styles.len(),
-        labels().len(),
+        mode_labels().len(),
         "the round-off mode is no branch"
     );
     assert!(styles.get("roundoff.mode").is_none());

@@ -43,6 +43,7 @@ impl PointEvaluator for Curved {
             frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
             multiplier_at_roundoff: false,
             participation_groups: Vec::new(),
+            family: None,
         };
         Ok(PointSolution {
             trim: TrimRecord {

@@ -69,6 +69,7 @@ fn mode(label: &str, frequency_hz: f64, damping_per_s: f64, share: f64) -> ModeR
         frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
         multiplier_at_roundoff: false,
         participation_groups: Vec::new(),
+        family: None,
     }
 }
 
