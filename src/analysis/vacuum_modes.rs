@@ -300,17 +300,20 @@ pub fn vacuum_modes(
     let bare_model = vacuum_model(&bare, base_dir)?;
     let without_pylon = wing_si_masses(&bare_model, &mass_diagonal(&bare_model, &cond, &x)?);
     let wing_start = model.layout.wing.0;
-    let wing_masses = (0..model.layout.wing.1)
-        .map(|k| {
-            let own = model.wing.mass()[(k, k)];
+    // The wing's own matrices are the structure's (a model without one has no wing coordinates).
+    let wing_structures = model.wing.structure.iter();
+    let wing_masses = wing_structures
+        .flat_map(|structure| (0..model.layout.wing.1).map(move |k| (structure, k)))
+        .map(|(structure, k)| {
+            let own = structure.mass()[(k, k)];
             WingCoordinateMass {
                 name: model.layout.second_order[wing_start + k].name.clone(),
                 own,
                 pylon: total[k] - without_pylon[k],
                 rotor: without_pylon[k] - own,
                 total: total[k],
-                stiffness: model.wing.stiffness()[(k, k)],
-                damping: model.wing.damping()[(k, k)],
+                stiffness: structure.stiffness()[(k, k)],
+                damping: structure.damping()[(k, k)],
             }
         })
         .collect();

@@ -103,16 +103,7 @@ impl TickFormat {
             }
             decimals += 1;
         }
-        let text = format!("{value:.decimals$}");
-        if text
-            .trim_start_matches('-')
-            .chars()
-            .all(|c| c == '0' || c == '.')
-        {
-            text.trim_start_matches('-').to_owned()
-        } else {
-            text
-        }
+        super::numbers::format_decimals(value, decimals)
     }
 }
 

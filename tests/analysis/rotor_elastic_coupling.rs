@@ -11,7 +11,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use crate::support::linear::{eigenvalue_pairs, state_matrix_at_rest};
-use crate::support::rotor::{after_pylon, model_of};
+use crate::support::rotor::{MASSLESS_PYLON, after_pylon, model_of};
 use nalgebra::{Matrix2, SymmetricEigen};
 use tiltsweep::model::aircraft::AircraftSpec;
 use tiltsweep::model::system::{Controls, FlightCondition, Model};
@@ -60,9 +60,7 @@ elastic_coupling = {coupling}
 twist_deg = -20.0
 airfoil = {{ model = "analytic", lift_slope_per_rad = 5.7, drag_coefficient = 0.0 }}
 unsteady_terms = false
-[pylon]
-length_m = 0.0
-mass_kg = 0.0
+{MASSLESS_PYLON}
 {}"#,
         after_pylon(1.225, 340.0, true, false)
     );

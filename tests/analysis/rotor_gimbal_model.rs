@@ -7,7 +7,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use crate::support::linear::{eigenvalue_pairs, state_matrix_at_rest};
-use crate::support::rotor::{after_pylon, model_of};
+use crate::support::rotor::{MASSLESS_PYLON, after_pylon, model_of};
 use tiltsweep::model::gimbal::{coning_frequency_per_rev, gimbal_frequency_per_rev};
 use tiltsweep::model::system::{Controls, FlightCondition, Model};
 
@@ -31,9 +31,7 @@ pitch_flap_coupling = {kp_g}
 coning_pitch_flap_coupling = {kp_0}
 airfoil = {{ model = "analytic", lift_slope_per_rad = 5.7, drag_coefficient = 0.0 }}
 unsteady_terms = false
-[pylon]
-length_m = 0.0
-mass_kg = 0.0
+{MASSLESS_PYLON}
 {}"#,
         after_pylon(density, 340.0, false, false)
     );

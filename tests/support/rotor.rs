@@ -13,6 +13,9 @@ pub const RADIUS_M: f64 = 3.82;
 /// Blade flap inertia about the flap hinge (kg m^2).
 pub const FLAP_INERTIA_KG_M2: f64 = 142.0;
 
+/// A massless pylon of zero length: the hub on a rigid support.
+pub const MASSLESS_PYLON: &str = "[pylon]\nlength_m = 0.0\nmass_kg = 0.0";
+
 /// What a test changes on the isolated rotor.
 #[derive(Clone, Copy, Debug)]
 pub struct TestRotor<'a> {
@@ -34,7 +37,7 @@ impl Default for TestRotor<'_> {
     fn default() -> Self {
         Self {
             rotor: "",
-            pylon: "[pylon]\nlength_m = 0.0\nmass_kg = 0.0",
+            pylon: MASSLESS_PYLON,
             density_kg_m3: 1.2586,
             speed_of_sound_m_s: 340.0,
             lag: false,

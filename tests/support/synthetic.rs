@@ -33,6 +33,33 @@ pub fn grid(cases: usize, nt: usize, ns: usize) -> Grid {
     }
 }
 
+/// A synthetic mode `label` at `frequency_hz` with `damping_per_s`, `frequency_per_rev` and
+/// `damping_ratio` as given: a clean mode (its label's coordinate holds all the participation,
+/// shape `[1, 0]`, frequency from harmonic content, no participation groups, no stored family).
+/// Tests set any other field with `..`.
+pub fn mode_report(
+    label: &str,
+    frequency_hz: f64,
+    frequency_per_rev: f64,
+    damping_per_s: f64,
+    damping_ratio: f64,
+) -> ModeReport {
+    ModeReport {
+        label: label.into(),
+        frequency_hz,
+        frequency_per_rev,
+        damping_per_s,
+        damping_ratio,
+        dominant_states: vec![(label.into(), 1.0)],
+        label_share: 1.0,
+        shape: vec![[1.0, 0.0]],
+        frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
+        multiplier_at_roundoff: false,
+        participation_groups: Vec::new(),
+        family: None,
+    }
+}
+
 /// The "thrust" equation the synthetic trim solves: x^3 + x = c(point).
 pub fn thrust_parameter(point: &GridPoint) -> f64 {
     1.0 + point.tilt_deg / 90.0 + 2.0 * point.speed.value + 0.5 * point.case as f64
@@ -167,32 +194,19 @@ impl PointEvaluator for Synthetic {
         let phase = 0.37 * point.id as f64;
         let modes = vec![
             ModeReport {
-                label: "flap".into(),
-                frequency_hz: 3.0 + 0.01 * point.tilt_deg,
-                frequency_per_rev: (3.0 + 0.01 * point.tilt_deg) / 7.0,
-                damping_per_s: damping_a(point.tilt_deg, mu),
-                damping_ratio: damping_a(point.tilt_deg, mu) / 20.0,
                 dominant_states: vec![("beta_0".into(), 1.0)],
-                label_share: 1.0,
                 shape: shape(phase, 0),
-                frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
-                multiplier_at_roundoff: false,
-                participation_groups: Vec::new(),
-                family: None,
+                ..mode_report(
+                    "flap",
+                    3.0 + 0.01 * point.tilt_deg,
+                    (3.0 + 0.01 * point.tilt_deg) / 7.0,
+                    damping_a(point.tilt_deg, mu),
+                    damping_a(point.tilt_deg, mu) / 20.0,
+                )
             },
             ModeReport {
-                label: "wing.q1".into(),
-                frequency_hz: 5.0,
-                frequency_per_rev: 5.0 / 7.0,
-                damping_per_s: 1.0,
-                damping_ratio: 0.03,
-                dominant_states: vec![("wing.q1".into(), 1.0)],
-                label_share: 1.0,
                 shape: shape(phase, 1),
-                frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
-                multiplier_at_roundoff: false,
-                participation_groups: Vec::new(),
-                family: None,
+                ..mode_report("wing.q1", 5.0, 5.0 / 7.0, 1.0, 0.03)
             },
         ];
         Ok(PointSolution {

@@ -3,6 +3,7 @@
 //! with their values, paper-like titles and file names at the grid's precision.
 #![allow(clippy::unwrap_used, clippy::missing_panics_doc)]
 
+use crate::support::synthetic::mode_report;
 use std::collections::{BTreeMap, BTreeSet};
 
 use crate::support;
@@ -27,19 +28,18 @@ fn mode_labels() -> Vec<&'static str> {
 }
 fn mode(label: &str, frequency_hz: f64, damping_per_s: f64, roundoff: bool) -> ModeReport {
     ModeReport {
-        label: label.to_owned(),
-        frequency_hz,
-        frequency_per_rev: frequency_hz / 7.0,
-        damping_per_s,
-        damping_ratio: damping_per_s
-            / (2.0 * std::f64::consts::PI * frequency_hz).hypot(damping_per_s),
         dominant_states: vec![(label.to_owned(), 0.9)],
         label_share: 0.9,
-        shape: vec![[1.0, 0.0]],
         frequency_resolution: tiltsweep::stability::FrequencyResolution::default(),
         multiplier_at_roundoff: roundoff,
         participation_groups: vec![(label.to_owned(), 0.9)],
-        family: None,
+        ..mode_report(
+            label,
+            frequency_hz,
+            frequency_hz / 7.0,
+            damping_per_s,
+            damping_per_s / (2.0 * std::f64::consts::PI * frequency_hz).hypot(damping_per_s),
+        )
     }
 }
 

@@ -2,6 +2,7 @@
 //! closed form and curved, so that linear interpolation on the grid is visibly wrong.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use crate::support::synthetic::mode_report;
 use std::collections::BTreeMap;
 use std::sync::atomic::AtomicBool;
 use tiltsweep::stability::tracking::TrackingOptions;
@@ -32,18 +33,8 @@ impl PointEvaluator for Curved {
     ) -> Result<PointSolution, PointFailure> {
         let d = damping(point.tilt_deg, point.speed.value);
         let mode = |label: &str, f: f64, d: f64, shape: Vec<[f64; 2]>| ModeReport {
-            label: label.into(),
-            frequency_hz: f,
-            frequency_per_rev: f / 8.0,
-            damping_per_s: d,
-            damping_ratio: d / (2.0 * std::f64::consts::PI * f),
-            dominant_states: vec![(label.into(), 1.0)],
-            label_share: 1.0,
             shape,
-            frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
-            multiplier_at_roundoff: false,
-            participation_groups: Vec::new(),
-            family: None,
+            ..mode_report(label, f, f / 8.0, d, d / (2.0 * std::f64::consts::PI * f))
         };
         Ok(PointSolution {
             trim: TrimRecord {

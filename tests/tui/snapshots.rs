@@ -3,6 +3,7 @@
 #![allow(clippy::unwrap_used)]
 
 use crate::support::sweep_on_baseline;
+use crate::support::synthetic::mode_report;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -58,18 +59,15 @@ fn draw(app: &App) -> Terminal<TestBackend> {
 fn mode(label: &str, frequency_hz: f64, damping_per_s: f64, share: f64) -> ModeReport {
     let omega = 2.0 * std::f64::consts::PI * frequency_hz;
     ModeReport {
-        label: label.into(),
-        frequency_hz,
-        frequency_per_rev: omega / 48.0,
-        damping_per_s,
-        damping_ratio: damping_per_s / damping_per_s.hypot(omega),
         dominant_states: vec![(label.into(), share), ("beta_0".into(), 1.0 - share)],
         label_share: share,
-        shape: vec![[1.0, 0.0]],
-        frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
-        multiplier_at_roundoff: false,
-        participation_groups: Vec::new(),
-        family: None,
+        ..mode_report(
+            label,
+            frequency_hz,
+            omega / 48.0,
+            damping_per_s,
+            damping_per_s / damping_per_s.hypot(omega),
+        )
     }
 }
 

@@ -11,9 +11,8 @@ use crate::model::input::{InputError, InputIssue};
 use crate::model::layout::{Coordinate, CoordinateId, StateLayout};
 use crate::model::quadrature::gauss_legendre;
 use crate::model::scalar::Real;
-use crate::model::wing::{WingStructure, faer_view};
+use crate::model::wing::WingStructure;
 use crate::stability::mbc::MultiBlade;
-use faer::MatRef;
 use nalgebra::DMatrix;
 use std::path::Path;
 
@@ -159,9 +158,10 @@ pub struct PylonModel {
 
 /// The wing as the residual consumes it: SI matrices and the tip map.
 ///
-/// The matrices are nalgebra's inside `model` (the wing structure builds them; the residual
-/// reads their entries); outside `model` they are read through methods that return faer views,
-/// the crate's one matrix type at module boundaries (conversion edge: `model::wing::faer_view`).
+/// The matrices are nalgebra's, copies of the structure's, and visible only inside `model` (the
+/// residual reads their entries); outside `model` the wing's matrices are read from
+/// [`WingDynamics::structure`], whose methods return faer views, the crate's one matrix type at
+/// module boundaries (conversion edge: `model::wing::faer_view`).
 #[derive(Clone, Debug)]
 pub struct WingDynamics {
     /// Span (m): the tip is at (0, span, 0).
@@ -182,26 +182,6 @@ pub struct WingDynamics {
 }
 
 impl WingDynamics {
-    /// Mass matrix (SI), `n x n`.
-    #[must_use]
-    pub fn mass(&self) -> MatRef<'_, f64> {
-        faer_view(&self.mass)
-    }
-    /// Damping matrix (SI), `n x n`.
-    #[must_use]
-    pub fn damping(&self) -> MatRef<'_, f64> {
-        faer_view(&self.damping)
-    }
-    /// Stiffness matrix (SI), `n x n`.
-    #[must_use]
-    pub fn stiffness(&self) -> MatRef<'_, f64> {
-        faer_view(&self.stiffness)
-    }
-    /// Tip motion per SI coordinate (`6 x n`: u_x, u_y, u_z, theta_x, theta_y, theta_z).
-    #[must_use]
-    pub fn tip_motion(&self) -> MatRef<'_, f64> {
-        faer_view(&self.tip_motion)
-    }
     /// Number of wing coordinates.
     #[must_use]
     pub fn len(&self) -> usize {

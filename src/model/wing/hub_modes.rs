@@ -168,21 +168,8 @@ impl HubModeWingSpec {
         }
         for (i, mode) in self.modes.iter().enumerate() {
             let key = format!("{prefix}.modes[{i}].name");
-            let name_ok = !mode.name.is_empty()
-                && mode
-                    .name
-                    .chars()
-                    .all(|c| c.is_ascii_alphanumeric() || c == '_');
-            if !name_ok {
-                v.issue(
-                    &key,
-                    format!("{:?}", mode.name),
-                    "must be a non-empty name of letters, digits and '_'",
-                );
-            }
-            if self.modes[..i].iter().any(|m| m.name == mode.name) {
-                v.issue(&key, format!("{:?}", mode.name), "names a mode twice");
-            }
+            let earlier = self.modes[..i].iter().map(|m| m.name.as_str());
+            super::validate_mode_name(v, &key, &mode.name, earlier);
         }
         self.validate_strip_aero(v, prefix);
     }

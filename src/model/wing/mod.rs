@@ -723,6 +723,27 @@ impl WingAeroSpec {
     }
 }
 
+/// Checks a mode's name (issues under `key`, e.g. `wing.modes[1].name`): a non-empty name of
+/// letters, digits and '_' that no `earlier` mode has.
+fn validate_mode_name<'a>(
+    v: &mut Validator,
+    key: &str,
+    name: &str,
+    mut earlier: impl Iterator<Item = &'a str>,
+) {
+    let name_ok = !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+    if !name_ok {
+        v.issue(
+            key,
+            format!("{name:?}"),
+            "must be a non-empty name of letters, digits and '_'",
+        );
+    }
+    if earlier.any(|m| m == name) {
+        v.issue(key, format!("{name:?}"), "names a mode twice");
+    }
+}
+
 impl ModalWingSpec {
     fn validate(&self, v: &mut Validator, prefix: &str) {
         v.positive(&format!("{prefix}.span_m"), self.span_m);
@@ -735,25 +756,8 @@ impl ModalWingSpec {
         }
         for (i, mode) in self.modes.iter().enumerate() {
             let key = format!("{prefix}.modes[{i}]");
-            let name_ok = !mode.name.is_empty()
-                && mode
-                    .name
-                    .chars()
-                    .all(|c| c.is_ascii_alphanumeric() || c == '_');
-            if !name_ok {
-                v.issue(
-                    &format!("{key}.name"),
-                    format!("{:?}", mode.name),
-                    "must be a non-empty name of letters, digits and '_'",
-                );
-            }
-            if self.modes[..i].iter().any(|m| m.name == mode.name) {
-                v.issue(
-                    &format!("{key}.name"),
-                    format!("{:?}", mode.name),
-                    "names a mode twice",
-                );
-            }
+            let earlier = self.modes[..i].iter().map(|m| m.name.as_str());
+            validate_mode_name(v, &format!("{key}.name"), &mode.name, earlier);
             v.positive(&format!("{key}.mass"), mode.mass);
             v.positive(&format!("{key}.stiffness"), mode.stiffness);
             v.non_negative(&format!("{key}.damping"), mode.damping);
