@@ -8,6 +8,7 @@ after renaming the old tree's keys by RENAMES and dropping timing fields; a key 
 tree has is allowed when ADDED_KEYS lists it. CSV files are compared
 cell by cell after renaming header cells. SVG charts are compared with the text of <text>
 elements removed (titles and legends may be renamed; every drawn path and point must be equal).
+HTML report pages are compared without their timings section and host-fact rows.
 .npy files are compared byte for byte. File names are mapped through FILE_RENAMES.
 Exit 0 when equal, 1 with a list of differences otherwise.
 """
@@ -127,6 +128,19 @@ def load_csv(path, renamed):
 TEXT = re.compile(r"(<text[^>]*>)(.*?)(</text>)", re.S)
 
 
+TIMINGS_SECTION = re.compile(r'<h2 id="timings">.*?</table>', re.S)
+TABLE_ROW = re.compile(r"<tr><td>([^<]*)</td><td>[^<]*</td></tr>")
+
+
+def load_html(path):
+    """The sweep report page without what the JSON comparison ignores: its timings section and
+    the rows of host facts (wall time, parallel utilization: IGNORED_KEYS with spaces)."""
+    with open(path) as f:
+        text = TIMINGS_SECTION.sub("", f.read())
+    return TABLE_ROW.sub(
+        lambda m: "" if m.group(1).replace(" ", "_") in IGNORED_KEYS else m.group(0), text)
+
+
 def load_svg(path):
     with open(path) as f:
         return TEXT.sub(r"\1\3", f.read())
@@ -158,6 +172,9 @@ def main():
             diff(rename(load_json(old)), strip_ignored(load_json(new)), "", out)
         elif rel.endswith(".csv"):
             diff(load_csv(old, True), load_csv(new, False), "", out)
+        elif rel.endswith(".html"):
+            if load_html(old) != load_html(new):
+                out.append("page differs (timings and host facts aside)")
         elif rel.endswith(".svg"):
             if load_svg(old) != load_svg(new):
                 out.append("drawing differs")
