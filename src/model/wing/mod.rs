@@ -343,7 +343,7 @@ pub(crate) enum SpanShapes {
 ///
 /// The matrices are built in nalgebra inside `model::wing`; outside they are read through
 /// methods that return faer views ([`MatRef`]), the crate's one matrix type at module
-/// boundaries (the conversion edge is [`faer_view`]).
+/// boundaries (the conversion edge is `model::wing::faer_view`).
 #[derive(Clone, Debug)]
 pub struct WingStructure {
     dof_names: Vec<String>,
