@@ -1,7 +1,7 @@
 //! The grid's axes: pylon tilt, one speed axis, and aircraft parameters by key path.
 
 use super::CaseSpec;
-use super::raw::{RawAxis, RawGrid};
+use super::raw::{AxisRange, RawAxis, RawGrid};
 use crate::model::input::{Validator, ranges};
 use crate::sweep::grid::{Axis, Grid, SpeedUnit};
 use crate::sweep::keypath;
@@ -22,14 +22,13 @@ const RESERVED_AXIS_NAMES: [&str; 5] = [
 
 /// The values of one axis: `{ start, stop, step }` (stop included when on the grid) or
 /// `{ values = [...] }` (strictly monotonic); issues go to `v` under `key`.
-pub(super) fn axis_values(
-    v: &mut Validator,
-    key: &str,
-    start: Option<f64>,
-    stop: Option<f64>,
-    step: Option<f64>,
-    values: Option<Vec<f64>>,
-) -> Vec<f64> {
+fn axis_values(v: &mut Validator, key: &str, range: AxisRange) -> Vec<f64> {
+    let AxisRange {
+        start,
+        stop,
+        step,
+        values,
+    } = range;
     match (start, stop, step, values) {
         (None, None, None, Some(values)) => {
             if values.is_empty() {
@@ -177,7 +176,7 @@ pub(super) fn parse_grid(
     overrides: &[(String, toml::Value)],
     cases: &[CaseSpec],
 ) -> Grid {
-    let tilt = g.tilt_deg.axis_values(v, "grid.tilt_deg");
+    let tilt = axis_values(v, "grid.tilt_deg", g.tilt_deg.range());
     for (i, t) in tilt.iter().enumerate() {
         if let Some(m) = ranges::outside(*t, ranges::TILT_DEG, " deg") {
             v.issue(&format!("grid.tilt_deg[{i}]"), t, format!("tilt {m}"));
@@ -202,7 +201,7 @@ pub(super) fn parse_grid(
     .collect();
     let (speed_unit, speed_values) = if let [(unit, axis)] = speeds.as_slice() {
         let key = format!("grid.{}", unit.axis_name());
-        let values = axis.axis_values(v, &key);
+        let values = axis_values(v, &key, axis.range());
         for (i, x) in values.iter().enumerate() {
             let (range, unit_text, what) = match unit {
                 SpeedUnit::SpeedRatio => (ranges::SPEED_RATIO, "", "V/(Omega R) "),
@@ -237,7 +236,7 @@ pub(super) fn parse_grid(
     ];
     for (i, p) in g.parameter.iter().enumerate() {
         let key = format!("grid.parameter[{i}]");
-        let values = p.axis_values(v, &key);
+        let values = axis_values(v, &key, p.range());
         if RESERVED_AXIS_NAMES.contains(&p.key.as_str()) || axes.iter().any(|a| a.name == p.key) {
             v.issue(
                 &format!("{key}.key"),

@@ -3,8 +3,6 @@
 
 use serde::Deserialize;
 
-use crate::model::input::Validator;
-
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawSweep {
@@ -36,8 +34,17 @@ pub(super) struct RawGrid {
     pub(super) parameter: Vec<RawParameter>,
 }
 
+/// The range of one grid axis as written: `{ start, stop, step }` or `{ values = [...] }`.
+#[derive(Debug)]
+pub(super) struct AxisRange {
+    pub(super) start: Option<f64>,
+    pub(super) stop: Option<f64>,
+    pub(super) step: Option<f64>,
+    pub(super) values: Option<Vec<f64>>,
+}
+
 /// Declares a raw grid axis: its own leading fields, then the range every axis has
-/// (`start`, `stop`, `step`, or `values`), and the method that validates the range. A macro
+/// (`start`, `stop`, `step`, or `values`), and the method that hands the range out. A macro
 /// rather than a shared range struct under `#[serde(flatten)]`, which would lose
 /// `deny_unknown_fields`: the derived serde code, its field order and its error messages stay
 /// those of a plain struct.
@@ -55,16 +62,14 @@ macro_rules! raw_axis {
         }
 
         impl $name {
-            /// The axis's values, validated; issues name `key`.
-            pub(super) fn axis_values(&self, v: &mut Validator, key: &str) -> Vec<f64> {
-                super::axes::axis_values(
-                    v,
-                    key,
-                    self.start,
-                    self.stop,
-                    self.step,
-                    self.values.clone(),
-                )
+            /// The range as written (validated by `axes`).
+            pub(super) fn range(&self) -> AxisRange {
+                AxisRange {
+                    start: self.start,
+                    stop: self.stop,
+                    step: self.step,
+                    values: self.values.clone(),
+                }
             }
         }
     };
