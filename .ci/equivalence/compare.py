@@ -4,9 +4,11 @@
 Usage: compare.py OLD_DIR NEW_DIR
 
 JSON and JSON lines are compared value by value (floats as parsed doubles, i.e. bit for bit),
-after renaming the old tree's keys by RENAMES and dropping timing fields. CSV files are compared
+after renaming the old tree's keys by RENAMES and dropping timing fields; a key only the new
+tree has is allowed when ADDED_KEYS lists it. CSV files are compared
 cell by cell after renaming header cells. SVG charts are compared with the text of <text>
 elements removed (titles and legends may be renamed; every drawn path and point must be equal).
+HTML report pages are compared without their timings section and host-fact rows.
 .npy files are compared byte for byte. File names are mapped through FILE_RENAMES.
 Exit 0 when equal, 1 with a list of differences otherwise.
 """
@@ -37,6 +39,14 @@ VALUE_RENAMES = {
 HEADER_RENAMES = {
     "advance_ratio": "speed_ratio",
 }
+# Keys the new tree may add to an object of the old (fields that records gained), each with the
+# change that added it. Only an added key is passed over; where both trees have it, it is
+# compared like any other.
+ADDED_KEYS = {
+    # A mode's physical family, stored from the coordinates' typed identities (issue 14: no
+    # reading the label's text to learn what a mode is).
+    "family",
+}
 # Keys whose values are timings or host facts, never compared.
 IGNORED_KEYS = {"timings_s", "timings", "wall_s", "worker_busy_s", "parallel_utilization",
                 "elapsed_s", "crate_version", "sweep_hash", "threads"}
@@ -49,6 +59,7 @@ FILE_RENAMES = [
 if os.environ.get("EQUIVALENCE_NO_RENAMES"):
     # Comparing a build with itself (a check of this script): no renames.
     RENAMES, COORD_RENAMES, VALUE_RENAMES, HEADER_RENAMES, FILE_RENAMES = {}, {}, {}, {}, []
+    ADDED_KEYS = set()
 
 
 def rename_path(rel):
@@ -82,6 +93,8 @@ def diff(a, b, path, out):
         return
     if isinstance(a, dict) and isinstance(b, dict):
         for k in sorted(set(a) | set(b)):
+            if k not in a and k in ADDED_KEYS:
+                continue
             if k not in a or k not in b:
                 out.append(f"{path}/{k}: only in {'new' if k in b else 'old'}")
             else:
@@ -115,6 +128,19 @@ def load_csv(path, renamed):
 TEXT = re.compile(r"(<text[^>]*>)(.*?)(</text>)", re.S)
 
 
+TIMINGS_SECTION = re.compile(r'<h2 id="timings">.*?</table>', re.S)
+TABLE_ROW = re.compile(r"<tr><td>([^<]*)</td><td>[^<]*</td></tr>")
+
+
+def load_html(path):
+    """The sweep report page without what the JSON comparison ignores: its timings section and
+    the rows of host facts (wall time, parallel utilization: IGNORED_KEYS with spaces)."""
+    with open(path) as f:
+        text = TIMINGS_SECTION.sub("", f.read())
+    return TABLE_ROW.sub(
+        lambda m: "" if m.group(1).replace(" ", "_") in IGNORED_KEYS else m.group(0), text)
+
+
 def load_svg(path):
     with open(path) as f:
         return TEXT.sub(r"\1\3", f.read())
@@ -146,6 +172,9 @@ def main():
             diff(rename(load_json(old)), strip_ignored(load_json(new)), "", out)
         elif rel.endswith(".csv"):
             diff(load_csv(old, True), load_csv(new, False), "", out)
+        elif rel.endswith(".html"):
+            if load_html(old) != load_html(new):
+                out.append("page differs (timings and host facts aside)")
         elif rel.endswith(".svg"):
             if load_svg(old) != load_svg(new):
                 out.append("drawing differs")

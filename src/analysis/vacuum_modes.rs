@@ -338,7 +338,7 @@ pub(crate) fn coupled_modes(
         let share = coordinate_participation(&model.layout, &state_share, &weights);
         let magnitude = s.re.hypot(s.im);
         let (re, im) = (s.re * speed_fraction, s.im * speed_fraction);
-        let (label, _) = mode_label(&coordinates, &share, im);
+        let label = mode_label(&coordinates, &share, im).name;
         let mut leading: Vec<(String, f64)> = coordinates
             .iter()
             .zip(&share)
@@ -395,17 +395,20 @@ pub fn vacuum_modes_with(
     let bare_model = vacuum_model_with(&bare, base_dir, rotor)?;
     let without_pylon = wing_si_masses(&bare_model, &mass_diagonal(&bare_model, &cond, &x)?);
     let wing_start = model.layout.wing.0;
-    let wing_masses = (0..model.layout.wing.1)
-        .map(|k| {
-            let own = model.wing.mass[(k, k)];
+    // The wing's own matrices are the structure's (a model without one has no wing coordinates).
+    let wing_structures = model.wing.structure.iter();
+    let wing_masses = wing_structures
+        .flat_map(|structure| (0..model.layout.wing.1).map(move |k| (structure, k)))
+        .map(|(structure, k)| {
+            let own = structure.mass()[(k, k)];
             WingCoordinateMass {
                 name: model.layout.second_order[wing_start + k].name.clone(),
                 own,
                 pylon: total[k] - without_pylon[k],
                 rotor: without_pylon[k] - own,
                 total: total[k],
-                stiffness: model.wing.stiffness[(k, k)],
-                damping: model.wing.damping[(k, k)],
+                stiffness: structure.stiffness()[(k, k)],
+                damping: structure.damping()[(k, k)],
             }
         })
         .collect();

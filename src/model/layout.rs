@@ -39,6 +39,9 @@ pub enum CoordinateId {
         index: usize,
         /// Dominant motion.
         motion: WingMotion,
+        /// True for a beam node's DOF (a wing mode spreads over many of them), false for a
+        /// modal coordinate (a mode itself).
+        beam_node: bool,
     },
     /// The momentum model's uniform inflow state `inflow.lambda_0`.
     InflowMean,

@@ -21,19 +21,6 @@ const VARIANT_C: &str = r#""pylon.pitch_inertia_kg_m2" = 741.0, "pylon.roll_iner
 /// The issue's variant D (as C with other masses, and a stiffer, more damped lag).
 const VARIANT_D: &str = r#""pylon.pitch_inertia_kg_m2" = 741.0, "pylon.roll_inertia_kg_m2" = 741.0, "wing.modes.q1.mass" = 21250.0, "wing.modes.q2.mass" = 73600.0, "rotor.lag_spring_n_m_per_rad" = 7.9e4, "rotor.lag_damper_n_m_s_per_rad" = 140.0"#;
 
-/// The coordinate groups of the baseline's rotor and wing: each must name a branch.
-const PHYSICAL_GROUPS: [&str; 9] = [
-    "beta_0",
-    "beta_1reg",
-    "beta_1prog",
-    "xi_0",
-    "xi_1reg",
-    "xi_1prog",
-    "wing.q1",
-    "wing.q2",
-    "wing.p",
-];
-
 fn run(sweep: &Path, out: &Path) {
     let output = Command::new(support::BINARY)
         .arg("run")
@@ -248,7 +235,7 @@ fn variants_c_and_d_name_every_branch_and_every_boundary() {
     let file = sweep(dir.path(), "cd.toml", &body);
     let out = dir.path().join("out");
     run(&file, &out);
-    let summary = check_names(&out, &PHYSICAL_GROUPS);
+    let summary = check_names(&out, &support::BASELINE_MODE_GROUPS);
     // D goes unstable in this corridor (its wing pitch mode among others): the boundaries
     // checked above are not vacuous.
     let boundaries = summary["boundaries"].as_array().unwrap();
@@ -288,7 +275,7 @@ trim = false
     );
     let out = dir.path().join("out");
     run(&file, &out);
-    let summary = check_names(&out, &PHYSICAL_GROUPS);
+    let summary = check_names(&out, &support::BASELINE_MODE_GROUPS);
     // The wake-bending case has modes at round-off, on branches of their own.
     let wake = &branches(&summary)["wake bending"];
     assert!(wake.iter().any(|b| b["roundoff"].as_bool().unwrap()));

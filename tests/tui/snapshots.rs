@@ -3,6 +3,7 @@
 #![allow(clippy::unwrap_used)]
 
 use crate::support::sweep_on_baseline;
+use crate::support::synthetic::mode_report;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -58,17 +59,15 @@ fn draw(app: &App) -> Terminal<TestBackend> {
 fn mode(label: &str, frequency_hz: f64, damping_per_s: f64, share: f64) -> ModeReport {
     let omega = 2.0 * std::f64::consts::PI * frequency_hz;
     ModeReport {
-        label: label.into(),
-        frequency_hz,
-        frequency_per_rev: omega / 48.0,
-        damping_per_s,
-        damping_ratio: damping_per_s / damping_per_s.hypot(omega),
         dominant_states: vec![(label.into(), share), ("beta_0".into(), 1.0 - share)],
         label_share: share,
-        shape: vec![[1.0, 0.0]],
-        frequency_resolution: tiltsweep::stability::FrequencyResolution::HarmonicContent,
-        multiplier_at_roundoff: false,
-        participation_groups: Vec::new(),
+        ..mode_report(
+            label,
+            frequency_hz,
+            omega / 48.0,
+            damping_per_s,
+            damping_per_s / damping_per_s.hypot(omega),
+        )
     }
 }
 
@@ -171,8 +170,8 @@ fn running_screen() {
     insta::assert_snapshot!("running", draw(&app).backend());
 }
 
-#[test]
-fn finished_and_cursor_moved() {
+/// The small sweep run to its end: every point delivered, then the worker's `Finished`.
+fn finished_app() -> App {
     let mut app = small_app();
     start_run(&mut app);
     deliver(&mut app, 0..16);
@@ -186,6 +185,12 @@ fn finished_and_cursor_moved() {
         },
     );
     app.update(message);
+    app
+}
+
+#[test]
+fn finished_and_cursor_moved() {
+    let mut app = finished_app();
     assert!(matches!(app.run, RunState::Finished { .. }));
     insta::assert_snapshot!("finished", draw(&app).backend());
 
@@ -338,19 +343,7 @@ fn screen_text(terminal: &Terminal<TestBackend>) -> String {
 
 #[test]
 fn legend_marks_the_mode_selected_in_the_table_in_its_chart_colour() {
-    let mut app = small_app();
-    start_run(&mut app);
-    deliver(&mut app, 0..16);
-    let message = worker(
-        &app,
-        WorkerEvent::Finished {
-            evaluated: 16,
-            failed: 0,
-            wall_s: 8.0,
-            cancelled: false,
-        },
-    );
-    app.update(message);
+    let mut app = finished_app();
     // Before the mode table has the focus nothing is marked.
     assert!(!screen_text(&draw(&app)).contains("> ──"));
     for _ in 0..3 {

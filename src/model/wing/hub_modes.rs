@@ -83,6 +83,7 @@ impl DeckAxes {
     }
 }
 
+super::wing_spec_with_strip_aero! {
 /// `[wing]` with `model = "hub_modes"`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -98,12 +99,7 @@ pub struct HubModeWingSpec {
     pub span_m: f64,
     /// The modes, in the order of the generalized coordinates.
     pub modes: Vec<HubModeSpec>,
-    /// Strip aerodynamics on the wing (needs `[wing.aero]`, SI).
-    #[serde(default)]
-    pub aerodynamics: bool,
-    /// The aerodynamic section (SI).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub aero: Option<WingAeroSpec>,
+}
 }
 
 /// One hub mode of the deck.
@@ -172,23 +168,10 @@ impl HubModeWingSpec {
         }
         for (i, mode) in self.modes.iter().enumerate() {
             let key = format!("{prefix}.modes[{i}].name");
-            let name_ok = !mode.name.is_empty()
-                && mode
-                    .name
-                    .chars()
-                    .all(|c| c.is_ascii_alphanumeric() || c == '_');
-            if !name_ok {
-                v.issue(
-                    &key,
-                    format!("{:?}", mode.name),
-                    "must be a non-empty name of letters, digits and '_'",
-                );
-            }
-            if self.modes[..i].iter().any(|m| m.name == mode.name) {
-                v.issue(&key, format!("{:?}", mode.name), "names a mode twice");
-            }
+            let earlier = self.modes[..i].iter().map(|m| m.name.as_str());
+            super::validate_mode_name(v, &key, &mode.name, earlier);
         }
-        super::validate_aero(v, prefix, self.aerodynamics, self.aero.as_ref());
+        self.validate_strip_aero(v, prefix);
     }
 
     /// The damping ratio `zeta` of a mode.
