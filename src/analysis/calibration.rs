@@ -122,12 +122,7 @@ fn modal(spec: &AircraftSpec) -> Option<&ModalWingSpec> {
 impl Problem {
     /// The wing's own mass and damping of coordinate `k` in the trial model.
     fn set(&mut self, k: usize, mass: f64, damping: f64) {
-        self.model.wing.mass[(k, k)] = mass;
-        self.model.wing.damping[(k, k)] = damping;
-        if let Some(s) = self.model.wing.structure.as_mut() {
-            s.mass[(k, k)] = mass;
-            s.damping[(k, k)] = damping;
-        }
+        self.model.wing.set_own_mass_and_damping(k, mass, damping);
     }
 
     /// Writes the variables `v` into the trial model.
@@ -135,11 +130,11 @@ impl Problem {
         for (u, value) in self.unknowns.clone().iter().zip(v) {
             match *u {
                 Unknown::Mass(k) => {
-                    let c = self.model.wing.damping[(k, k)];
+                    let c = self.model.wing.own_damping(k);
                     self.set(k, value.exp(), c);
                 }
                 Unknown::Damping(k) => {
-                    let m = self.model.wing.mass[(k, k)];
+                    let m = self.model.wing.own_mass(k);
                     self.set(k, m, value * self.damping_ref[k]);
                 }
             }
@@ -362,7 +357,7 @@ pub fn resolve(
     let total = wing_si_masses(&model, &diagonal);
     let n_wing = wing.modes.len();
     let added: Vec<f64> = (0..n_wing)
-        .map(|k| total[k] - model.wing.mass[(k, k)])
+        .map(|k| total[k] - model.wing.own_mass(k))
         .collect();
     let wing_start = model.layout.wing.0;
     let names: Vec<String> = (0..n_wing)
@@ -400,13 +395,13 @@ pub fn resolve(
                     guess
                 }
             }
-            None => problem.model.wing.mass[(k, k)],
+            None => problem.model.wing.own_mass(k),
         };
         let c_ref = 2.0 * (stiffness * (own + added[k]).max(f64::MIN_POSITIVE)).sqrt();
         damping_ref[k] = c_ref;
         let c = match targets[k].1 {
             Some(zeta) => zeta * c_ref,
-            None => problem.model.wing.damping[(k, k)],
+            None => problem.model.wing.own_damping(k),
         };
         problem.set(k, own, c);
         if targets[k].0.is_some() {
@@ -439,7 +434,7 @@ pub fn resolve(
                 ..reduced
             };
             full.apply(v);
-            let c = full.model.wing.damping[(k, k)];
+            let c = full.model.wing.own_damping(k);
             full.set(k, 0.0, c);
             let keep: Vec<usize> = (0..full.unknowns.len())
                 .filter(|&i| full.unknowns[i] != Unknown::Mass(k))
@@ -502,7 +497,7 @@ pub fn resolve(
             }
             Unknown::Damping(k) if v[i] < 0.0 => {
                 let target = targets[k].1.unwrap_or(f64::NAN);
-                let m = problem.model.wing.mass[(k, k)];
+                let m = problem.model.wing.own_mass(k);
                 problem.set(k, m, 0.0);
                 let floor = problem
                     .achieved(&mut scratch)
@@ -556,8 +551,8 @@ pub fn resolve(
             if targets[k] == (None, None) {
                 continue;
             }
-            let mass = problem.model.wing.mass[(k, k)];
-            let damping = problem.model.wing.damping[(k, k)];
+            let mass = problem.model.wing.own_mass(k);
+            let damping = problem.model.wing.own_damping(k);
             mode.mass = Some(mass);
             mode.frequency_per_rev = None;
             mode.damping = Some(damping);

@@ -192,6 +192,31 @@ impl WingDynamics {
     pub fn is_empty(&self) -> bool {
         self.coordinates.is_empty()
     }
+
+    /// The wing's own generalized mass of coordinate `k` (SI: kg or kg m^2), the diagonal of
+    /// its mass matrix.
+    #[must_use]
+    pub fn own_mass(&self, k: usize) -> f64 {
+        self.mass[(k, k)]
+    }
+
+    /// The wing's own damping of coordinate `k` (SI: N s/m or N m s/rad), the diagonal of its
+    /// damping matrix.
+    #[must_use]
+    pub fn own_damping(&self, k: usize) -> f64 {
+        self.damping[(k, k)]
+    }
+
+    /// Sets the own mass and damping of coordinate `k` (the calibration's unknowns), in these
+    /// matrices and in the structure's, which strip aerodynamics reads.
+    pub fn set_own_mass_and_damping(&mut self, k: usize, mass: f64, damping: f64) {
+        self.mass[(k, k)] = mass;
+        self.damping[(k, k)] = damping;
+        if let Some(s) = self.structure.as_mut() {
+            s.mass[(k, k)] = mass;
+            s.damping[(k, k)] = damping;
+        }
+    }
 }
 
 /// Largest number of second-order coordinates (the residual's stack buffers).
