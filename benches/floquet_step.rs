@@ -78,6 +78,39 @@ fn accurate_steps(system: &SampledPeriodicSystem, omega: f64) -> usize {
     .steps
 }
 
+/// faer's n x n matrix product rate (GFLOP/s, 2 n^3 flops per product), single thread: the
+/// reference the monodromy's rate is held against (issue target: at least 60% for n >= 33).
+fn matmul_gflops(n: usize) -> f64 {
+    let a = Mat::<f64>::from_fn(n, n, |i, j| ((i * 7 + j * 3) % 11) as f64 / 11.0 - 0.5);
+    let b = Mat::<f64>::from_fn(n, n, |i, j| ((i * 5 + j * 13) % 17) as f64 / 17.0 - 0.5);
+    let mut out = Mat::<f64>::zeros(n, n);
+    let mut product = || {
+        faer::linalg::matmul::matmul(
+            out.as_mut(),
+            faer::Accum::Replace,
+            a.as_ref(),
+            b.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        black_box(&out);
+    };
+    for _ in 0..100 {
+        product();
+    }
+    // Enough products for ~0.2 s at 20 GFLOP/s, best of five batches.
+    let per_batch = ((2e9 / (2.0 * (n as f64).powi(3))) as usize).max(10);
+    (0..5)
+        .map(|_| {
+            let start = Instant::now();
+            for _ in 0..per_batch {
+                product();
+            }
+            2.0 * (n as f64).powi(3) * per_batch as f64 / start.elapsed().as_secs_f64() * 1e-9
+        })
+        .fold(0.0, f64::max)
+}
+
 fn bench_floquet_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("floquet_step");
     group
@@ -109,11 +142,14 @@ fn bench_floquet_step(c: &mut Criterion) {
             monodromy(&system, &bare, &mut mono).expect("monodromy");
         }
         let secs = start.elapsed().as_secs_f64() / f64::from(reps);
+        let rate = report.flops / secs * 1e-9;
+        let reference = matmul_gflops(n);
         println!(
-            "floquet_step {name}: n = {n}, {steps} steps, monodromy {:.3} ms, {:.1} GFLOP/s \
+            "floquet_step {name}: n = {n}, {steps} steps, monodromy {:.3} ms, {rate:.1} GFLOP/s \
+             = {:.0}% of faer's {n} x {n} matmul ({reference:.1} GFLOP/s) \
              (Padé degree <= {}, squarings <= {})",
             secs * 1e3,
-            report.flops / secs * 1e-9,
+            100.0 * rate / reference,
             report.max_pade_degree,
             report.max_squarings
         );
