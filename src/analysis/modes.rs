@@ -5,6 +5,7 @@ use super::linearize::{JacobianScratch, jacobians, state_matrix};
 use super::trim::{TrimCache, TrimError, TrimSettings, TrimSolution, trim_with_cache};
 use crate::model::layout::{Coordinate, CoordinateId, CoordinateKind, StateLayout};
 use crate::model::system::{FlightCondition, Model, ModelError};
+use crate::model::wing::WingMotion;
 use crate::stability::floquet::{FloquetOptions, FloquetWorkspace, FrequencyResolution, analyze};
 use crate::stability::mbc::MbcHarmonic;
 use crate::stability::{
@@ -102,11 +103,12 @@ pub struct ModeReport {
     /// lower bound and whose frequency and shape are noise): not a physical mode.
     #[serde(default)]
     pub multiplier_at_roundoff: bool,
-    /// Kinetic-energy participation summed per coordinate group ([`participation_groups`]):
-    /// `(group, share)`, largest first, shares of at least 0.5 %. Tracked branches are named
-    /// from these shares summed along the branch. Empty in records written before it existed.
+    /// Kinetic-energy participation summed per coordinate group ([`participation_groups`]),
+    /// each with what the group is: stored `[group, share, kind]`, largest first, shares of at
+    /// least 0.5 %. Tracked branches are named from these shares summed along the branch.
+    /// Empty in records written before it existed.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub participation_groups: Vec<(String, f64)>,
+    pub participation_groups: Vec<ParticipationGroup>,
     /// The physical family of the group the label names, from the coordinates' typed
     /// identities. Absent (`None`) in records written before it existed; read it with
     /// [`ModeReport::family`].
@@ -445,23 +447,27 @@ pub fn participation_groups(
     coordinates: &[&Coordinate],
     participation: &[f64],
     frequency_per_rev: f64,
-) -> Vec<(String, f64)> {
+) -> Vec<ParticipationGroup> {
     let whirl = if frequency_per_rev < 1.0 {
         "reg"
     } else {
         "prog"
     };
-    let mut groups: Vec<(String, f64)> = Vec::new();
+    let mut groups: Vec<ParticipationGroup> = Vec::new();
     for (c, &share) in coordinates.iter().zip(participation) {
-        let name = match c.id {
+        let (name, kind) = match c.id {
             CoordinateId::Flap(MbcHarmonic::Cos(n) | MbcHarmonic::Sin(n)) => {
-                format!("beta_{n}{whirl}")
+                (format!("beta_{n}{whirl}"), GroupKind::Flap)
             }
             CoordinateId::Lag(MbcHarmonic::Cos(n) | MbcHarmonic::Sin(n)) => {
-                format!("xi_{n}{whirl}")
+                (format!("xi_{n}{whirl}"), GroupKind::Lag)
             }
-            CoordinateId::InflowMean => "inflow^0".to_string(),
-            CoordinateId::Inflow(state) => format!("inflow^{}", state.harmonic),
+            CoordinateId::Flap(_) => (c.name.clone(), GroupKind::Flap),
+            CoordinateId::Lag(_) => (c.name.clone(), GroupKind::Lag),
+            CoordinateId::InflowMean => ("inflow^0".to_string(), GroupKind::Inflow),
+            CoordinateId::Inflow(state) => {
+                (format!("inflow^{}", state.harmonic), GroupKind::Inflow)
+            }
             // A beam node's DOF: a wing mode spreads over every node, so the nodes' DOFs are
             // grouped by their motion (`wing.vertical`, `wing.chordwise`, `wing.torsion`,
             // `wing.extension`). Modal coordinates (`wing.q1`, `wing.vertical_1`) are modes
@@ -470,20 +476,129 @@ pub fn participation_groups(
                 motion,
                 beam_node: true,
                 ..
-            } => {
-                format!("wing.{}", motion.name())
-            }
-            _ => c.name.clone(),
+            } => (format!("wing.{}", motion.name()), GroupKind::BeamMotion),
+            CoordinateId::Wing {
+                beam_node: false, ..
+            } => (c.name.clone(), GroupKind::Wing),
         };
-        match groups.iter_mut().find(|g| g.0 == name) {
-            Some(g) => g.1 += share,
-            None => groups.push((name, share)),
+        match groups.iter_mut().find(|g| g.name == name) {
+            Some(g) => g.share += share,
+            None => groups.push(ParticipationGroup { name, share, kind }),
         }
     }
-    groups.retain(|g| g.1 >= GROUP_SHARE_FLOOR);
+    groups.retain(|g| g.share >= GROUP_SHARE_FLOOR);
     // Stable sort: equal shares keep the layout's order.
-    groups.sort_by(|a, b| b.1.total_cmp(&a.1));
+    groups.sort_by(|a, b| b.share.total_cmp(&a.share));
     groups
+}
+
+/// One coordinate group's share of a mode's kinetic-energy participation
+/// ([`participation_groups`]), with what the group is. Stored in records as the array
+/// `[name, share, kind]`; a record written before the kind was stored holds `[name, share]`,
+/// and the kind is then read back from the name ([`GroupKind::of_legacy_name`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParticipationGroup {
+    /// `beta_1reg`, `xi_0`, `wing.q2`, `wing.torsion`, `inflow^1`, ...
+    pub name: String,
+    /// The group's share of the participation (0 to 1).
+    pub share: f64,
+    /// What the group is, from its coordinates' typed identities.
+    pub kind: GroupKind,
+}
+
+impl Serialize for ParticipationGroup {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        (&self.name, self.share, self.kind).serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for ParticipationGroup {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        /// Reads `[name, share, kind]`, or `[name, share]` from an older record.
+        struct GroupVisitor;
+        impl<'de> serde::de::Visitor<'de> for GroupVisitor {
+            type Value = ParticipationGroup;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a participation group [name, share, kind] or [name, share]")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Self::Value, A::Error> {
+                use serde::de::Error;
+                let name: String = seq
+                    .next_element()?
+                    .ok_or_else(|| A::Error::invalid_length(0, &self))?;
+                let share: f64 = seq
+                    .next_element()?
+                    .ok_or_else(|| A::Error::invalid_length(1, &self))?;
+                let kind = match seq.next_element::<GroupKind>()? {
+                    Some(kind) => kind,
+                    None => GroupKind::of_legacy_name(&name),
+                };
+                if seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                    return Err(A::Error::invalid_length(4, &self));
+                }
+                Ok(ParticipationGroup { name, share, kind })
+            }
+        }
+        deserializer.deserialize_seq(GroupVisitor)
+    }
+}
+
+/// What a participation group is ([`ParticipationGroup::kind`]), set by
+/// [`participation_groups`] from the coordinates' typed identities: the tracker gathers the
+/// inflow harmonics and numbers a beam's modes of one motion by it, never by the group's name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GroupKind {
+    /// Blade flap: a multi-blade coordinate or a cyclic pair (`beta_0`, `beta_1reg`, ...).
+    Flap,
+    /// Blade lag (`xi_0`, `xi_1prog`, ...).
+    Lag,
+    /// One wing coordinate that is a mode already (`wing.q2`, `wing.vertical_1`, ...).
+    Wing,
+    /// A beam wing's node DOFs of one motion (`wing.vertical`, `wing.torsion`, ...): a beam
+    /// has several modes of each motion.
+    BeamMotion,
+    /// The inflow states of one azimuthal harmonic (`inflow^0`, `inflow^1`, ...).
+    Inflow,
+}
+
+impl GroupKind {
+    /// The physical family of a mode this group names.
+    #[must_use]
+    pub fn family(self) -> ModeFamily {
+        match self {
+            Self::Flap => ModeFamily::Flap,
+            Self::Lag => ModeFamily::Lag,
+            Self::Wing | Self::BeamMotion => ModeFamily::Wing,
+            Self::Inflow => ModeFamily::Inflow,
+        }
+    }
+
+    /// The kind of a group or label in a record written before kinds and families were
+    /// stored: the only place a name's text is read back, and only for such old records (the
+    /// format [`participation_groups`] and [`mode_label`] write: flap names start `beta`, lag
+    /// names `xi`, inflow names `inflow`, a beam motion group is `wing.<motion>`, every other
+    /// name is a wing coordinate's). New records carry the kind.
+    #[must_use]
+    pub fn of_legacy_name(name: &str) -> Self {
+        if name.starts_with("inflow") {
+            Self::Inflow
+        } else if name.starts_with("beta") {
+            Self::Flap
+        } else if name.starts_with("xi") {
+            Self::Lag
+        } else if WingMotion::ALL
+            .iter()
+            .any(|m| name.strip_prefix("wing.") == Some(m.name()))
+        {
+            Self::BeamMotion
+        } else {
+            Self::Wing
+        }
+    }
 }
 
 /// The physical family of a mode: the family of the coordinate group its label names, set by
@@ -514,21 +629,12 @@ impl From<CoordinateKind> for ModeFamily {
 }
 
 impl ModeFamily {
-    /// The family of a mode in a record written before [`ModeReport::family`] was stored: the
-    /// only place a label's text is read back (the format [`mode_label`] writes: flap labels
-    /// start `beta`, lag labels `xi`, inflow labels `inflow`, every other label is a wing
-    /// coordinate's name). New records carry the family.
+    /// The family of a mode in a record written before [`ModeReport::family`] was stored, read
+    /// back from its label by [`GroupKind::of_legacy_name`] (for such old records only). New
+    /// records carry the family.
     #[must_use]
     pub fn of_legacy_label(label: &str) -> Self {
-        if label.starts_with("inflow") {
-            Self::Inflow
-        } else if label.starts_with("beta") {
-            Self::Flap
-        } else if label.starts_with("xi") {
-            Self::Lag
-        } else {
-            Self::Wing
-        }
+        GroupKind::of_legacy_name(label).family()
     }
 }
 

@@ -396,7 +396,7 @@ pub fn vacuum_modes_with(
     let without_pylon = wing_si_masses(&bare_model, &mass_diagonal(&bare_model, &cond, &x)?);
     let wing_start = model.layout.wing.0;
     // The wing's own matrices are the structure's (a model without one has no wing coordinates).
-    let wing_structures = model.wing.structure.iter();
+    let wing_structures = model.wing.structure().into_iter();
     let wing_masses = wing_structures
         .flat_map(|structure| (0..model.layout.wing.1).map(move |k| (structure, k)))
         .map(|(structure, k)| {

@@ -66,6 +66,10 @@ pub struct ModeSample<'a> {
     pub shape: &'a [[f64; 2]],
     /// The caller's label from participation, if any.
     pub candidate_label: Option<&'a str>,
+    /// The caller's class of the mode: two fragments are joined only when their classes are
+    /// equal (`None` only with `None`). The sweep gives a mode's label, or one class for all
+    /// inflow modes, whose label (their largest inflow state) moves between states.
+    pub join_class: Option<&'a str>,
     /// The participation share behind `candidate_label` (0 to 1).
     pub dominance: f64,
 }
@@ -190,12 +194,6 @@ pub fn join_score(
     let forward = closeness(predict(end, before), eigenvalue_hz(start), options);
     let backward = closeness(predict(start, after), eigenvalue_hz(end), options);
     mac(end.shape, start.shape) * forward.max(backward)
-}
-
-/// The family of a caller's label: the inflow states (`inflow...`) are one family, every
-/// other label its own.
-fn family(label: Option<&str>) -> Option<&str> {
-    label.map(|l| if l.starts_with("inflow") { "inflow" } else { l })
 }
 
 /// Minimum-cost one-to-one assignment (Hungarian algorithm with potentials, O(n^2 m)).
@@ -413,8 +411,8 @@ fn parent(index: &[usize], seed: &[usize], line_axis: usize) -> Option<Vec<usize
 
 /// Joins branches the tree covering started separately: where one branch ends and another
 /// starts at a neighbouring point (or two points on, across a point where neither has a
-/// mode), the two never share a point, their modes there belong to the same family of the
-/// caller's labels, and [`join_score`] is at least [`TrackingOptions::join_similarity`], the
+/// mode), the two never share a point, their modes there are of the same caller's class
+/// ([`ModeSample::join_class`]), and [`join_score`] is at least [`TrackingOptions::join_similarity`], the
 /// later branch takes the earlier one's label. Such fragments appear where the number of modes
 /// changes from point to point (a complex pair splitting into two real modes, a mode at
 /// round-off appearing): the tree covering starts a new label on each line where a mode has
@@ -490,7 +488,7 @@ fn join_fragments(
                         let (Some(a), Some(b)) = (sample(flat, i), sample(other, j)) else {
                             continue;
                         };
-                        if family(a.candidate_label) != family(b.candidate_label) {
+                        if a.join_class != b.join_class {
                             continue;
                         }
                         // Each side's previous point along the axis, for the extrapolation.

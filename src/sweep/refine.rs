@@ -67,6 +67,7 @@ pub fn refine_boundaries<E: PointEvaluator>(
             damping_per_s: m.damping_per_s,
             shape: &m.shape,
             candidate_label: None,
+            join_class: None,
             dominance: 0.0,
         });
         let damping_at = |x: f64| -> Result<f64, PointFailure> {
@@ -86,6 +87,7 @@ pub fn refine_boundaries<E: PointEvaluator>(
                         damping_per_s: m.damping_per_s,
                         shape: &m.shape,
                         candidate_label: None,
+                        join_class: None,
                         dominance: 0.0,
                     };
                     let s = references

@@ -27,6 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use super::grid::Grid;
 use super::record::{ModeReport, PointRecord};
+use crate::analysis::modes::{GroupKind, ModeFamily, ParticipationGroup};
 use crate::stability::tracking::{
     Disagreement, ModeSample, TrackingError, TrackingOptions, WeakMatch, track_grid,
 };
@@ -146,33 +147,44 @@ impl TrackedSweep {
 }
 
 /// The participation groups of a mode: [`ModeReport::participation_groups`], or for a record
-/// written before they existed, its point-local label with its share.
-fn groups_of(mode: &ModeReport) -> Vec<(String, f64)> {
+/// written before they existed, its point-local label with its share and the kind of its
+/// family.
+fn groups_of(mode: &ModeReport) -> Vec<ParticipationGroup> {
     if mode.participation_groups.is_empty() {
-        vec![(mode.label.clone(), mode.label_share)]
+        let kind = match mode.family() {
+            ModeFamily::Flap => GroupKind::Flap,
+            ModeFamily::Lag => GroupKind::Lag,
+            ModeFamily::Wing => GroupKind::Wing,
+            ModeFamily::Inflow => GroupKind::Inflow,
+        };
+        vec![ParticipationGroup {
+            name: mode.label.clone(),
+            share: mode.label_share,
+            kind,
+        }]
     } else {
         mode.participation_groups.clone()
     }
 }
 
 /// The groups a branch is named by, largest first: `components` with the inflow harmonics
-/// (`inflow...`) gathered into one entry named by the largest of them.
-fn naming_groups(components: &[(String, f64)]) -> Vec<(String, f64)> {
-    let mut out: Vec<(String, f64)> = Vec::new();
-    let mut inflow: Option<(String, f64)> = None;
-    for (name, share) in components {
-        if name.starts_with("inflow") {
+/// (groups of kind [`GroupKind::Inflow`]) gathered into one entry named by the largest of them.
+fn naming_groups(components: &[ParticipationGroup]) -> Vec<ParticipationGroup> {
+    let mut out: Vec<ParticipationGroup> = Vec::new();
+    let mut inflow: Option<ParticipationGroup> = None;
+    for group in components {
+        if group.kind == GroupKind::Inflow {
             // `components` is sorted, so the first inflow group is the largest.
             match &mut inflow {
-                Some(entry) => entry.1 += share,
-                None => inflow = Some((name.clone(), *share)),
+                Some(entry) => entry.share += group.share,
+                None => inflow = Some(group.clone()),
             }
         } else {
-            out.push((name.clone(), *share));
+            out.push(group.clone());
         }
     }
     out.extend(inflow);
-    out.sort_by(|a, b| b.1.total_cmp(&a.1));
+    out.sort_by(|a, b| b.share.total_cmp(&a.share));
     out
 }
 
@@ -180,21 +192,24 @@ fn naming_groups(components: &[(String, f64)]) -> Vec<(String, f64)> {
 /// disambiguation: the leading group, or the two leading groups joined by `+` when the first
 /// holds less than [`DOMINANT_SHARE`] and the second at least [`COUPLED_FRACTION`] of it.
 #[must_use]
-pub fn branch_base_name(components: &[(String, f64)]) -> Option<String> {
+pub fn branch_base_name(components: &[ParticipationGroup]) -> Option<String> {
     let groups = naming_groups(components);
-    let (first, s1) = groups.first()?;
+    let first = groups.first()?;
     match groups.get(1) {
-        Some((second, s2)) if *s1 < DOMINANT_SHARE && *s2 >= COUPLED_FRACTION * s1 => {
-            Some(format!("{first}+{second}"))
+        Some(second)
+            if first.share < DOMINANT_SHARE && second.share >= COUPLED_FRACTION * first.share =>
+        {
+            Some(format!("{}+{}", first.name, second.name))
         }
-        _ => Some(first.clone()),
+        _ => Some(first.name.clone()),
     }
 }
 
 /// A branch while its case is being named.
 struct Branch {
-    /// Sum of the participation shares over its physical points, by group.
-    share_sums: BTreeMap<String, f64>,
+    /// Sum of the participation shares over its physical points, by group name, with the
+    /// group's kind.
+    share_sums: BTreeMap<String, (GroupKind, f64)>,
     points: usize,
     roundoff_points: usize,
     damping: Option<[f64; 2]>,
@@ -203,31 +218,28 @@ struct Branch {
     frequency_sum: f64,
 }
 
-/// The groups of a beam wing's node DOFs ([`crate::analysis::modes::participation_groups`]):
-/// a beam has several modes of each motion, so branches named by one of these alone are
-/// numbered in ascending mean frequency (`wing.torsion_1`, `wing.torsion_2`, ...), as the
-/// reduced beam's coordinates are (docs/wing.md).
-pub const BEAM_MOTION_GROUPS: [&str; 4] = [
-    "wing.vertical",
-    "wing.chordwise",
-    "wing.torsion",
-    "wing.extension",
-];
-
 impl Branch {
     fn physical_points(&self) -> usize {
         self.points - self.roundoff_points
     }
 
     /// Mean shares, largest first (ties by group name).
-    fn components(&self) -> Vec<(String, f64)> {
+    fn components(&self) -> Vec<ParticipationGroup> {
         let n = self.physical_points().max(1) as f64;
-        let mut c: Vec<(String, f64)> = self
+        let mut c: Vec<ParticipationGroup> = self
             .share_sums
             .iter()
-            .map(|(g, s)| (g.clone(), s / n))
+            .map(|(name, &(kind, s))| ParticipationGroup {
+                name: name.clone(),
+                share: s / n,
+                kind,
+            })
             .collect();
-        c.sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+        c.sort_by(|a, b| {
+            b.share
+                .total_cmp(&a.share)
+                .then_with(|| a.name.cmp(&b.name))
+        });
         c
     }
 }
@@ -243,6 +255,11 @@ fn name_branches(keys: &[String], branches: &BTreeMap<String, Branch>) -> BTreeM
         coupled: Option<String>,
         /// The leading group's share summed over the branch's physical points.
         lead_share: f64,
+        /// Named by a beam wing's motion group alone ([`GroupKind::BeamMotion`]): a beam has
+        /// several modes of each motion, so these are numbered in ascending mean frequency
+        /// (`wing.torsion_1`, `wing.torsion_2`, ...), as the reduced beam's coordinates are
+        /// (docs/wing.md).
+        beam_motion: bool,
         mean_damping: f64,
         order: usize,
     }
@@ -255,6 +272,7 @@ fn name_branches(keys: &[String], branches: &BTreeMap<String, Branch>) -> BTreeM
                 base: ROUNDOFF_NAME.to_string(),
                 coupled: None,
                 lead_share: 0.0,
+                beam_motion: false,
                 mean_damping: f64::INFINITY,
                 order,
             });
@@ -263,9 +281,10 @@ fn name_branches(keys: &[String], branches: &BTreeMap<String, Branch>) -> BTreeM
         let components = b.components();
         let groups = naming_groups(&components);
         let base = branch_base_name(&components).unwrap_or_else(|| ROUNDOFF_NAME.to_string());
-        let coupled = match groups.as_slice() {
-            [(g1, s1), (g2, s2), ..] if base == *g1 && *s2 >= COUPLED_FRACTION * s1 => {
-                Some(format!("{g1}+{g2}"))
+        let alone = groups.first().filter(|g1| base == g1.name);
+        let coupled = match (alone, groups.get(1)) {
+            (Some(g1), Some(g2)) if g2.share >= COUPLED_FRACTION * g1.share => {
+                Some(format!("{}+{}", g1.name, g2.name))
             }
             _ => None,
         };
@@ -275,17 +294,23 @@ fn name_branches(keys: &[String], branches: &BTreeMap<String, Branch>) -> BTreeM
             coupled,
             // Summed along the branch: a fragment on a few points does not outweigh a branch
             // across the grid.
-            lead_share: groups.first().map_or(0.0, |g| g.1) * b.physical_points() as f64,
+            lead_share: groups.first().map_or(0.0, |g| g.share) * b.physical_points() as f64,
+            beam_motion: alone.is_some_and(|g1| g1.kind == GroupKind::BeamMotion),
             mean_damping: b.damping_sum / b.physical_points() as f64,
             order,
         });
     }
     // A beam's modes of one motion: numbered by ascending mean frequency (ties: first seen).
-    for group in BEAM_MOTION_GROUPS {
+    let beam_groups: BTreeSet<String> = candidates
+        .iter()
+        .filter(|c| c.beam_motion)
+        .map(|c| c.base.clone())
+        .collect();
+    for group in beam_groups {
         let mut members: Vec<(f64, usize)> = candidates
             .iter()
             .enumerate()
-            .filter(|(_, c)| c.base == group)
+            .filter(|(_, c)| c.beam_motion && c.base == group)
             .map(|(k, c)| {
                 let b = &branches[c.key];
                 (b.frequency_sum / b.physical_points() as f64, k)
@@ -377,6 +402,13 @@ pub fn track_sweep(
                             damping_per_s: m.damping_per_s,
                             shape: &m.shape,
                             candidate_label: Some(m.label.as_str()),
+                            // The inflow modes are one class (a branch's largest inflow
+                            // state changes along it); every other label its own.
+                            join_class: Some(if m.family() == ModeFamily::Inflow {
+                                "inflow"
+                            } else {
+                                m.label.as_str()
+                            }),
                             dominance: m.label_share,
                         })
                         .collect(),
@@ -414,8 +446,11 @@ pub fn track_sweep(
                     b.roundoff_points += 1;
                     continue;
                 }
-                for (group, share) in groups_of(mode) {
-                    *b.share_sums.entry(group).or_insert(0.0) += share;
+                for group in groups_of(mode) {
+                    b.share_sums
+                        .entry(group.name)
+                        .or_insert((group.kind, 0.0))
+                        .1 += group.share;
                 }
                 let d = mode.damping_per_s;
                 b.damping_sum += d;
@@ -475,7 +510,12 @@ pub fn track_sweep(
                     points: b.points,
                     roundoff_points: b.roundoff_points,
                     roundoff: b.physical_points() == 0,
-                    components: b.components().into_iter().take(3).collect(),
+                    components: b
+                        .components()
+                        .into_iter()
+                        .take(3)
+                        .map(|g| (g.name, g.share))
+                        .collect(),
                     damping_range_per_s: b.damping,
                     lowest_mac: quality.lowest_mac,
                     reassignments: reassignments.get(key.as_str()).copied().unwrap_or(0),
@@ -512,8 +552,16 @@ pub fn track_sweep(
 mod tests {
     use super::*;
 
-    fn c(list: &[(&str, f64)]) -> Vec<(String, f64)> {
-        list.iter().map(|(n, s)| ((*n).to_string(), *s)).collect()
+    /// Groups of the kinds their names say (the names these tests use follow the format
+    /// [`participation_groups`](crate::analysis::modes::participation_groups) writes).
+    fn c(list: &[(&str, f64)]) -> Vec<ParticipationGroup> {
+        list.iter()
+            .map(|(n, s)| ParticipationGroup {
+                name: (*n).to_string(),
+                share: *s,
+                kind: GroupKind::of_legacy_name(n),
+            })
+            .collect()
     }
 
     #[test]
@@ -556,7 +604,10 @@ mod tests {
 
     fn branch(groups: &[(&str, f64)], damping: f64, roundoff: bool) -> Branch {
         Branch {
-            share_sums: groups.iter().map(|(g, s)| ((*g).to_string(), *s)).collect(),
+            share_sums: c(groups)
+                .into_iter()
+                .map(|g| (g.name, (g.kind, g.share)))
+                .collect(),
             points: 1,
             roundoff_points: usize::from(roundoff),
             damping: Some([damping, damping]),
@@ -615,5 +666,46 @@ mod tests {
         assert_eq!(names["c"], "wing.torsion_1");
         assert_eq!(names["b"], "wing.torsion_2");
         assert_eq!(names["a"], "wing.torsion_3");
+    }
+
+    #[test]
+    fn groups_are_told_apart_by_their_kind_not_their_name() {
+        // A modal wing coordinate whose name is a beam motion's (a hub-mode wing may name a
+        // mode `torsion`) is a mode already: not numbered.
+        let keys: Vec<String> = ["a"].map(String::from).to_vec();
+        let modal = Branch {
+            share_sums: BTreeMap::from([("wing.torsion".to_string(), (GroupKind::Wing, 0.9))]),
+            ..branch(&[], 1.0, false)
+        };
+        let names = name_branches(&keys, &BTreeMap::from([("a".to_string(), modal)]));
+        assert_eq!(names["a"], "wing.torsion");
+        // Inflow harmonics are gathered by kind, whatever they are called.
+        let groups = |kind| {
+            vec![
+                ParticipationGroup {
+                    name: "beta_1reg".to_string(),
+                    share: 0.42,
+                    kind: GroupKind::Flap,
+                },
+                ParticipationGroup {
+                    name: "h1".to_string(),
+                    share: 0.3,
+                    kind,
+                },
+                ParticipationGroup {
+                    name: "h0".to_string(),
+                    share: 0.15,
+                    kind,
+                },
+            ]
+        };
+        assert_eq!(
+            branch_base_name(&groups(GroupKind::Inflow)).as_deref(),
+            Some("h1+beta_1reg")
+        );
+        assert_eq!(
+            branch_base_name(&groups(GroupKind::Wing)).as_deref(),
+            Some("beta_1reg")
+        );
     }
 }

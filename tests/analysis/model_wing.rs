@@ -168,3 +168,55 @@ fn baseline_modes_store_the_family_of_their_label_group() {
     assert_eq!(old.family, None);
     assert_eq!(old.family(), point.modes[0].family.unwrap());
 }
+
+/// Every participation group of a point stores its kind, set from the coordinates'
+/// identities: on the modal baseline and on the beam baseline (whose node DOFs are grouped by
+/// motion) it is the kind the group's name is written for. A record is stored with
+/// `[name, share, kind]`, and one written before the kind was stored (`[name, share]`) is read
+/// back with the kind of its name.
+#[test]
+fn participation_groups_store_their_kind() {
+    use tiltsweep::analysis::modes::{GroupKind, ModeReport};
+    for (aircraft, condition) in [
+        (BASELINE, FlightCondition::steady(30.0, 0.4)),
+        (BASELINE_BEAM, FlightCondition::steady(60.0, 0.3)),
+    ] {
+        let (spec, base) = load(aircraft);
+        let point = analyze(&spec, &base, &condition);
+        let mut kinds = Vec::new();
+        for mode in &point.modes {
+            assert!(!mode.participation_groups.is_empty(), "{aircraft}");
+            for group in &mode.participation_groups {
+                assert_eq!(
+                    group.kind,
+                    GroupKind::of_legacy_name(&group.name),
+                    "{aircraft}: {}",
+                    group.name
+                );
+                if !kinds.contains(&group.kind) {
+                    kinds.push(group.kind);
+                }
+            }
+            let mut stored = serde_json::to_value(mode).unwrap();
+            let entries = stored["participation_groups"].as_array_mut().unwrap();
+            for entry in entries.iter_mut() {
+                let entry = entry.as_array_mut().unwrap();
+                assert_eq!(entry.len(), 3, "{entry:?}");
+                entry.pop();
+            }
+            let old: ModeReport = serde_json::from_value(stored).unwrap();
+            assert_eq!(&old, mode, "{aircraft}: an old record reads back the same");
+        }
+        let expected: &[GroupKind] = if aircraft == BASELINE {
+            &[GroupKind::Flap, GroupKind::Lag, GroupKind::Wing]
+        } else {
+            &[GroupKind::Flap, GroupKind::Lag, GroupKind::BeamMotion]
+        };
+        for kind in expected {
+            assert!(
+                kinds.contains(kind),
+                "{aircraft}: {kind:?} missing: {kinds:?}"
+            );
+        }
+    }
+}

@@ -73,6 +73,7 @@ fn samples(modes: &[Mode]) -> Vec<ModeSample<'_>> {
             damping_per_s: 0.0,
             shape: &m.shape,
             candidate_label: Some(&m.label),
+            join_class: Some(&m.label),
             dominance: m.dominance,
         })
         .collect()

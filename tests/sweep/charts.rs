@@ -8,6 +8,7 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use crate::support;
 
+use tiltsweep::analysis::modes::{GroupKind, ParticipationGroup};
 use tiltsweep::plot::SeriesStyle;
 use tiltsweep::sweep::boundaries::{Crossing, CrossingDirection};
 use tiltsweep::sweep::chart_data::{ModeStyles, charted};
@@ -32,7 +33,13 @@ fn mode(label: &str, frequency_hz: f64, damping_per_s: f64, roundoff: bool) -> M
         label_share: 0.9,
         frequency_resolution: tiltsweep::stability::FrequencyResolution::default(),
         multiplier_at_roundoff: roundoff,
-        participation_groups: vec![(label.to_owned(), 0.9)],
+        // The group of a record written before groups carried their kind: read back from
+        // the name, as such old records are.
+        participation_groups: vec![ParticipationGroup {
+            name: label.to_owned(),
+            share: 0.9,
+            kind: GroupKind::of_legacy_name(label),
+        }],
         ..mode_report(
             label,
             frequency_hz,

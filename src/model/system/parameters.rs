@@ -13,7 +13,6 @@ use crate::model::quadrature::gauss_legendre;
 use crate::model::scalar::Real;
 use crate::model::wing::WingStructure;
 use crate::stability::mbc::MultiBlade;
-use nalgebra::DMatrix;
 use std::path::Path;
 
 /// The rotor's derived parameters (SI).
@@ -156,29 +155,21 @@ pub struct PylonModel {
     pub inertia: [f64; 3],
 }
 
-/// The wing as the residual consumes it: SI matrices and the tip map.
+/// The wing as the residual consumes it: its coordinates and its structure.
 ///
-/// The matrices are nalgebra's, copies of the structure's, and visible only inside `model` (the
-/// residual reads their entries); outside `model` the wing's matrices are read from
-/// [`WingDynamics::structure`], whose methods return faer views, the crate's one matrix type at
-/// module boundaries (conversion edge: `model::wing::faer_view`).
+/// The structure's SI matrices (mass, damping, stiffness, tip motion) are held once, in the
+/// [`WingStructure`]: the residual reads their entries inside `model`, and outside `model` they
+/// are read through [`WingDynamics::structure`], whose methods return faer views, the crate's
+/// one matrix type at module boundaries (conversion edge: `model::wing::faer_view`).
 #[derive(Clone, Debug)]
 pub struct WingDynamics {
     /// Span (m): the tip is at (0, span, 0).
     pub span_m: f64,
     /// Coordinates (names, SI per model unit).
     pub coordinates: Vec<Coordinate>,
-    /// Mass matrix (SI), n x n.
-    pub(in crate::model) mass: DMatrix<f64>,
-    /// Damping matrix (SI), n x n.
-    pub(in crate::model) damping: DMatrix<f64>,
-    /// Stiffness matrix (SI), n x n.
-    pub(in crate::model) stiffness: DMatrix<f64>,
-    /// Tip motion per SI coordinate: 6 rows (u_x, u_y, u_z, theta_x, theta_y, theta_z), n
-    /// columns.
-    pub(in crate::model) tip_motion: DMatrix<f64>,
-    /// The structure (for strip aerodynamics), when the wing is elastic.
-    pub structure: Option<WingStructure>,
+    /// The structure, when the wing is elastic (`None` on a rigid support, which has no wing
+    /// coordinates).
+    pub(in crate::model) structure: Option<WingStructure>,
 }
 
 impl WingDynamics {
@@ -193,28 +184,53 @@ impl WingDynamics {
         self.coordinates.is_empty()
     }
 
+    /// The elastic wing's structure (`None` on a rigid support, with no wing coordinates).
+    #[must_use]
+    pub fn structure(&self) -> Option<&WingStructure> {
+        self.structure.as_ref()
+    }
+
+    /// The structure of a wing with coordinate `k`.
+    fn structure_with(&self, k: usize) -> &WingStructure {
+        match &self.structure {
+            Some(s) if k < self.len() => s,
+            _ => panic!("wing coordinate {k} of {}", self.len()),
+        }
+    }
+
     /// The wing's own generalized mass of coordinate `k` (SI: kg or kg m^2), the diagonal of
     /// its mass matrix.
+    ///
+    /// # Panics
+    /// If the wing has no coordinate `k` (a caller's bug).
     #[must_use]
     pub fn own_mass(&self, k: usize) -> f64 {
-        self.mass[(k, k)]
+        self.structure_with(k).mass[(k, k)]
     }
 
     /// The wing's own damping of coordinate `k` (SI: N s/m or N m s/rad), the diagonal of its
     /// damping matrix.
+    ///
+    /// # Panics
+    /// If the wing has no coordinate `k` (a caller's bug).
     #[must_use]
     pub fn own_damping(&self, k: usize) -> f64 {
-        self.damping[(k, k)]
+        self.structure_with(k).damping[(k, k)]
     }
 
-    /// Sets the own mass and damping of coordinate `k` (the calibration's unknowns), in these
-    /// matrices and in the structure's, which strip aerodynamics reads.
+    /// Sets the own mass and damping of coordinate `k` (the calibration's unknowns) in the
+    /// structure, which the residual and strip aerodynamics read.
+    ///
+    /// # Panics
+    /// If the wing has no coordinate `k` (a caller's bug).
     pub fn set_own_mass_and_damping(&mut self, k: usize, mass: f64, damping: f64) {
-        self.mass[(k, k)] = mass;
-        self.damping[(k, k)] = damping;
-        if let Some(s) = self.structure.as_mut() {
-            s.mass[(k, k)] = mass;
-            s.damping[(k, k)] = damping;
+        let n = self.len();
+        match self.structure.as_mut() {
+            Some(s) if k < n => {
+                s.mass[(k, k)] = mass;
+                s.damping[(k, k)] = damping;
+            }
+            _ => panic!("wing coordinate {k} of {n}"),
         }
     }
 }
@@ -473,10 +489,6 @@ fn build_wing(spec: &AircraftSpec, radius: f64) -> Result<WingDynamics, InputErr
     let empty = |span_m: f64| WingDynamics {
         span_m,
         coordinates: vec![],
-        mass: DMatrix::zeros(0, 0),
-        damping: DMatrix::zeros(0, 0),
-        stiffness: DMatrix::zeros(0, 0),
-        tip_motion: DMatrix::zeros(6, 0),
         structure: None,
     };
     let Some(wing) = &spec.wing else {
@@ -506,10 +518,6 @@ fn build_wing(spec: &AircraftSpec, radius: f64) -> Result<WingDynamics, InputErr
     Ok(WingDynamics {
         span_m: structure.span_m(),
         coordinates,
-        mass: structure.mass.clone(),
-        damping: structure.damping.clone(),
-        stiffness: structure.stiffness.clone(),
-        tip_motion: structure.tip_motion_matrix.clone(),
         structure: Some(structure),
     })
 }

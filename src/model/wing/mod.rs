@@ -352,6 +352,14 @@ pub enum WingMotion {
 }
 
 impl WingMotion {
+    /// Every motion, in declaration order.
+    pub const ALL: [Self; 4] = [
+        Self::Vertical,
+        Self::Chordwise,
+        Self::Torsion,
+        Self::Extension,
+    ];
+
     /// Lower-case name used in coordinate names (`vertical`, `chordwise`, ...).
     #[must_use]
     pub fn name(self) -> &'static str {

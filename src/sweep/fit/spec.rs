@@ -13,7 +13,7 @@ use serde::Deserialize;
 use super::super::boundaries::CrossingDirection;
 use super::super::hash::{canonical_toml, hex_fingerprint};
 use super::super::keypath;
-use super::super::spec::SweepSpec;
+use super::super::spec::{SweepSpec, apply_overrides};
 use crate::model::input::{InputError, InputIssue, Validator, from_toml_error, read_input_file};
 
 /// How a key's bounds are searched: evenly in the value or in its logarithm.
@@ -309,16 +309,7 @@ impl FitSpec {
         let shown = aircraft_file.display().to_string();
         let mut aircraft: toml::Value = toml::from_str(&aircraft_text)
             .map_err(|e| from_toml_error(&shown, &aircraft_text, &e))?;
-        let overrides = keypath::flatten(&raw.overrides);
-        for (path, value) in &overrides {
-            if let Err(reason) = keypath::set_existing(&mut aircraft, path, value) {
-                v.issue(
-                    &format!("overrides.{path}"),
-                    keypath::show(value),
-                    format!("{reason} ({shown})"),
-                );
-            }
-        }
+        let overrides = apply_overrides(&mut v, &mut aircraft, &raw.overrides, &shown);
         let options = parse_options(&mut v, &raw.fit);
         let keys = parse_keys(&mut v, &raw.vary, &aircraft, &shown);
         if raw.targets.is_empty() {

@@ -146,16 +146,7 @@ impl SweepSpec {
         let aircraft_name = aircraft_file
             .as_ref()
             .map_or_else(|| format!("{file} [aircraft]"), |p| p.display().to_string());
-        let overrides = keypath::flatten(&raw.overrides);
-        for (path, value) in &overrides {
-            if let Err(reason) = keypath::set_existing(&mut aircraft, path, value) {
-                v.issue(
-                    &format!("overrides.{path}"),
-                    keypath::show(value),
-                    format!("{reason} ({aircraft_name})"),
-                );
-            }
-        }
+        let overrides = apply_overrides(&mut v, &mut aircraft, &raw.overrides, &aircraft_name);
         let cases = parse_cases(&mut v, &raw.cases, &aircraft, &aircraft_name);
         let grid = axes::parse_grid(
             &mut v,
@@ -341,6 +332,29 @@ impl SweepSpec {
 
 /// The sweep's aircraft: a file relative to the sweep file (read and parsed here) or an inline
 /// table. Returns the aircraft value and its file.
+/// Applies a file's `[overrides]` table to its `aircraft` TOML (named `aircraft_name` in
+/// messages): each dotted key path must name a key the aircraft has; one that does not is an
+/// issue at `overrides.PATH`. Returns the flattened overrides, in key order. The sweep and fit
+/// files share it.
+pub(crate) fn apply_overrides(
+    v: &mut Validator,
+    aircraft: &mut toml::Value,
+    overrides: &toml::Table,
+    aircraft_name: &str,
+) -> Vec<(String, toml::Value)> {
+    let overrides = keypath::flatten(overrides);
+    for (path, value) in &overrides {
+        if let Err(reason) = keypath::set_existing(aircraft, path, value) {
+            v.issue(
+                &format!("overrides.{path}"),
+                keypath::show(value),
+                format!("{reason} ({aircraft_name})"),
+            );
+        }
+    }
+    overrides
+}
+
 fn load_aircraft(
     aircraft: &toml::Value,
     file: &str,

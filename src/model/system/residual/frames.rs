@@ -36,17 +36,20 @@ pub(super) fn frames<T: Real>(
     let omega = model.rotor.omega_rad_s;
     let (wstart, _) = model.layout.wing;
     let mut tip = [Motion::<T>::default(); 6];
-    for (k, coord) in model.wing.coordinates.iter().enumerate() {
-        let s = coord.si_per_unit;
-        let qv = q[wstart + k] * s;
-        let qd = v[wstart + k] * (s * omega);
-        let qa = acc[wstart + k] * (s * omega * omega);
-        for (j, t) in tip.iter_mut().enumerate() {
-            let m = model.wing.tip_motion[(j, k)];
-            if m != 0.0 {
-                t.value += qv * m;
-                t.rate += qd * m;
-                t.accel += qa * m;
+    // A rigid support has no structure and no wing coordinates: the tip stays put.
+    if let Some(structure) = &model.wing.structure {
+        for (k, coord) in model.wing.coordinates.iter().enumerate() {
+            let s = coord.si_per_unit;
+            let qv = q[wstart + k] * s;
+            let qd = v[wstart + k] * (s * omega);
+            let qa = acc[wstart + k] * (s * omega * omega);
+            for (j, t) in tip.iter_mut().enumerate() {
+                let m = structure.tip_motion_matrix[(j, k)];
+                if m != 0.0 {
+                    t.value += qv * m;
+                    t.rate += qd * m;
+                    t.accel += qa * m;
+                }
             }
         }
     }

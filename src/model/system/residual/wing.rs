@@ -19,6 +19,10 @@ pub(super) fn wing_forces<T: Real>(
     hub: &HubLoads<T>,
     gen_force: &mut [T],
 ) {
+    // A rigid support has no structure and no wing coordinates: no wing rows.
+    let Some(structure) = &model.wing.structure else {
+        return;
+    };
     let (wstart, wcount) = model.layout.wing;
     let omega = model.rotor.omega_rad_s;
     let omega_r = omega * model.rotor.radius_m;
@@ -47,12 +51,7 @@ pub(super) fn wing_forces<T: Real>(
     }
     // Quasi-steady strip aerodynamics of the wing (airplane mode matters).
     let mut wing_aero = [T::zero(); 64];
-    if let Some(structure) = model
-        .wing
-        .structure
-        .as_ref()
-        .filter(|s| s.has_aerodynamics())
-    {
+    if structure.has_aerodynamics() {
         let mut q_si = [T::zero(); 64];
         let mut qd_si = [T::zero(); 64];
         for k in 0..wcount {
@@ -71,7 +70,7 @@ pub(super) fn wing_forces<T: Real>(
     for k in 0..wcount {
         let mut qk = wing_aero[k];
         for (j, qt) in q_tip.iter().enumerate() {
-            let m = model.wing.tip_motion[(j, k)];
+            let m = structure.tip_motion_matrix[(j, k)];
             if m != 0.0 {
                 qk += *qt * m;
             }
@@ -81,9 +80,9 @@ pub(super) fn wing_forces<T: Real>(
         for l in 0..wcount {
             let sl = model.wing.coordinates[l].si_per_unit;
             let (mm, cc, kk) = (
-                model.wing.mass[(k, l)],
-                model.wing.damping[(k, l)],
-                model.wing.stiffness[(k, l)],
+                structure.mass[(k, l)],
+                structure.damping[(k, l)],
+                structure.stiffness[(k, l)],
             );
             if mm != 0.0 {
                 structural += acc[wstart + l] * (mm * sl * omega * omega);
