@@ -703,9 +703,10 @@ mod tests {
             branch_base_name(&groups(GroupKind::Inflow)).as_deref(),
             Some("h1+beta_1reg")
         );
+        // As wing coordinates they stay apart: 0.42 leads, 0.3 is coupled to it.
         assert_eq!(
             branch_base_name(&groups(GroupKind::Wing)).as_deref(),
-            Some("beta_1reg")
+            Some("beta_1reg+h1")
         );
     }
 }
