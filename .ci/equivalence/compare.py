@@ -5,7 +5,8 @@ Usage: compare.py OLD_DIR NEW_DIR
 
 JSON and JSON lines are compared value by value (floats as parsed doubles, i.e. bit for bit),
 after renaming the old tree's keys by RENAMES and dropping timing fields; a key only the new
-tree has is allowed when ADDED_KEYS lists it. CSV files are compared
+tree has is allowed when ADDED_KEYS lists it, and items the new tree appends to the arrays
+under a key of ADDED_TUPLE_ITEMS are passed over. CSV files are compared
 cell by cell after renaming header cells. SVG charts are compared with the text of <text>
 elements removed (titles and legends may be renamed; every drawn path and point must be equal).
 HTML report pages are compared without their timings section and host-fact rows.
@@ -47,6 +48,16 @@ ADDED_KEYS = {
     # reading the label's text to learn what a mode is).
     "family",
 }
+# Keys whose values are lists of fixed-length arrays to which the new tree may have appended
+# items (fields that records gained), with the old length and the change that added them. An
+# old entry of that length is compared with the new entry's first items; an entry of any other
+# length is compared whole.
+ADDED_TUPLE_ITEMS = {
+    # A participation group's kind, stored from the coordinates' typed identities: [name,
+    # share] became [name, share, kind] (issue 14: no reading group names to learn what a
+    # group is).
+    "participation_groups": 2,
+}
 # Keys whose values are timings or host facts, never compared.
 IGNORED_KEYS = {"timings_s", "timings", "wall_s", "worker_busy_s", "parallel_utilization",
                 "elapsed_s", "crate_version", "sweep_hash", "threads"}
@@ -60,6 +71,7 @@ if os.environ.get("EQUIVALENCE_NO_RENAMES"):
     # Comparing a build with itself (a check of this script): no renames.
     RENAMES, COORD_RENAMES, VALUE_RENAMES, HEADER_RENAMES, FILE_RENAMES = {}, {}, {}, {}, []
     ADDED_KEYS = set()
+    ADDED_TUPLE_ITEMS = {}
 
 
 def rename_path(rel):
@@ -97,6 +109,11 @@ def diff(a, b, path, out):
                 continue
             if k not in a or k not in b:
                 out.append(f"{path}/{k}: only in {'new' if k in b else 'old'}")
+            elif k in ADDED_TUPLE_ITEMS and isinstance(a[k], list) and isinstance(b[k], list):
+                n = ADDED_TUPLE_ITEMS[k]
+                new = [y[:n] if isinstance(x, list) and isinstance(y, list) and len(x) == n
+                       else y for x, y in zip(a[k], b[k])] + b[k][len(a[k]):]
+                diff(a[k], new, f"{path}/{k}", out)
             else:
                 diff(a[k], b[k], f"{path}/{k}", out)
     elif isinstance(a, list) and isinstance(b, list):
