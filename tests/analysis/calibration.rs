@@ -23,22 +23,10 @@ use tiltsweep::analysis::vacuum_modes::vacuum_modes;
 use tiltsweep::model::aircraft::AircraftSpec;
 use tiltsweep::model::wing::WingSpec;
 
-const OMEGA: f64 = 48.0;
-const RADIUS: f64 = 3.82;
-const BLADES: f64 = 3.0;
-const MASS_PER_LENGTH: f64 = 9.5;
-
-fn aircraft(dofs: &str, pylon: &str, wing: &str) -> String {
-    format!(
-        "[rotor]\nblades = 3\nradius_m = {RADIUS}\nsolidity = 0.089\nrotor_speed_rad_s = {OMEGA}\n\
-         mass_per_length_kg_m = {MASS_PER_LENGTH}\nlag_spring_n_m_per_rad = 5.7e5\n\
-         lag_damper_n_m_s_per_rad = 370.0\n\
-         airfoil = {{ model = \"analytic\", lift_slope_per_rad = 5.7, drag_coefficient = 0.008 }}\n\
-         [pylon]\nlength_m = 1.31\n{pylon}\n\
-         [wing]\nmodel = \"modal\"\nspan_m = 5.09\naerodynamics = false\n{wing}\n\
-         [dofs]\n{dofs}\n"
-    )
-}
+use crate::support::vacuum::{
+    BLADES, MASS_PER_LENGTH_KG_M as MASS_PER_LENGTH, RADIUS_M as RADIUS,
+    ROTOR_SPEED_RAD_S as OMEGA, aircraft,
+};
 
 fn parse(text: &str) -> AircraftSpec {
     AircraftSpec::parse(text, "test.toml").unwrap()

@@ -19,9 +19,10 @@ use tiltsweep::analysis::linearize::{JacobianScratch, jacobians, state_matrix};
 use tiltsweep::model::aircraft::AircraftSpec;
 use tiltsweep::model::system::{Controls, FlightCondition, Model};
 
-const OMEGA: f64 = 47.962;
-const RADIUS: f64 = 3.81;
-const INERTIA: f64 = 139.0;
+use crate::support::rotor::{
+    MASSLESS_PYLON, XV15_FLAP_INERTIA_KG_M2 as INERTIA, XV15_ROTOR_SPEED_RAD_S as OMEGA,
+    after_pylon, model_of, xv15_rotor_head,
+};
 
 /// Hub and springs of one test rotor.
 struct Rotor {
@@ -56,13 +57,7 @@ impl Rotor {
             String::new()
         };
         let text = format!(
-            r#"
-[rotor]
-blades = {blades}
-radius_m = {RADIUS}
-chord_m = 0.3556
-rotor_speed_rad_s = {OMEGA}
-flap_inertia_kg_m2 = {INERTIA}
+            r#"{head}
 root_cutout = 0.1
 twist_deg = -30.0
 precone_deg = 2.0
@@ -71,31 +66,15 @@ lag_spring_n_m_per_rad = {k_lag}
 lag_damper_n_m_s_per_rad = {lag_damper}
 {hub}{coupling}airfoil = {{ model = "analytic", lift_slope_per_rad = 5.7, drag_coefficient = 0.01 }}
 unsteady_terms = true
-[pylon]
-length_m = 0.0
-mass_kg = 0.0
-[atmosphere]
-density_kg_m3 = 1.225
-speed_of_sound_m_s = 340.0
-[inflow]
-model = "uniform"
-[dofs]
-flap = true
-lag = true
-wing = false
-[trim]
-thrust_coefficient = 0.0
-collocation_points = 9
-max_iterations = 20
-tolerance = 1e-11
-"#,
-            blades = self.blades,
+{MASSLESS_PYLON}
+{tail}"#,
+            head = xv15_rotor_head(self.blades),
+            tail = after_pylon(1.225, 340.0, true, false),
             k_flap = self.k_flap,
             k_lag = self.k_lag,
             lag_damper = self.lag_damper,
         );
-        let spec = AircraftSpec::parse(&text, "<test>").expect("valid test aircraft");
-        let mut model = Model::new(&spec, std::path::Path::new(".")).expect("model");
+        let mut model = model_of(&text);
         // Vacuum (no air loads) is a model density of zero, as in `analysis::vacuum_modes`.
         model.density = self.density;
         model

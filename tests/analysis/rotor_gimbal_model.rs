@@ -7,23 +7,16 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use crate::support::linear::{eigenvalue_pairs, state_matrix_at_rest};
-use crate::support::rotor::{MASSLESS_PYLON, after_pylon, model_of};
+use crate::support::rotor::{
+    MASSLESS_PYLON, XV15_FLAP_INERTIA_KG_M2 as FLAP_INERTIA, XV15_ROTOR_SPEED_RAD_S as OMEGA,
+    after_pylon, model_of, xv15_rotor_head,
+};
 use tiltsweep::model::gimbal::{coning_frequency_per_rev, gimbal_frequency_per_rev};
 use tiltsweep::model::system::{Controls, FlightCondition, Model};
 
-const OMEGA: f64 = 47.962;
-const RADIUS: f64 = 3.81;
-const FLAP_INERTIA: f64 = 139.0;
-
 fn gimballed(density: f64, blades: usize, k_g: f64, k_0: f64, kp_g: f64, kp_0: f64) -> Model {
     let text = format!(
-        r#"
-[rotor]
-blades = {blades}
-radius_m = {RADIUS}
-chord_m = 0.3556
-rotor_speed_rad_s = {OMEGA}
-flap_inertia_kg_m2 = {FLAP_INERTIA}
+        r#"{}
 hub = "gimballed"
 gimbal_spring_n_m_per_rad = {k_g}
 flap_spring_n_m_per_rad = {k_0}
@@ -33,6 +26,7 @@ airfoil = {{ model = "analytic", lift_slope_per_rad = 5.7, drag_coefficient = 0.
 unsteady_terms = false
 {MASSLESS_PYLON}
 {}"#,
+        xv15_rotor_head(blades),
         after_pylon(density, 340.0, false, false)
     );
     model_of(&text)

@@ -13,22 +13,10 @@ use std::path::Path;
 use tiltsweep::analysis::vacuum_modes::{VacuumModes, vacuum_modes};
 use tiltsweep::model::aircraft::AircraftSpec;
 
-const OMEGA: f64 = 48.0;
-const RADIUS: f64 = 3.82;
-const BLADES: f64 = 3.0;
-const MASS_PER_LENGTH: f64 = 9.5;
-
-fn aircraft(dofs: &str, pylon: &str, modes: &str) -> String {
-    format!(
-        "[rotor]\nblades = 3\nradius_m = {RADIUS}\nsolidity = 0.089\nrotor_speed_rad_s = {OMEGA}\n\
-         mass_per_length_kg_m = {MASS_PER_LENGTH}\nlag_spring_n_m_per_rad = 5.7e5\n\
-         lag_damper_n_m_s_per_rad = 370.0\n\
-         airfoil = {{ model = \"analytic\", lift_slope_per_rad = 5.7, drag_coefficient = 0.008 }}\n\
-         [pylon]\nlength_m = 1.31\n{pylon}\n\
-         [wing]\nmodel = \"modal\"\nspan_m = 5.09\naerodynamics = false\n{modes}\n\
-         [dofs]\n{dofs}\n"
-    )
-}
+use crate::support::vacuum::{
+    BLADES, MASS_PER_LENGTH_KG_M as MASS_PER_LENGTH, RADIUS_M as RADIUS,
+    ROTOR_SPEED_RAD_S as OMEGA, aircraft,
+};
 
 fn modes_of(text: &str, tilt_deg: f64) -> VacuumModes {
     let spec = AircraftSpec::parse(text, "test.toml").unwrap();

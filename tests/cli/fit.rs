@@ -4,10 +4,10 @@
 //! any `--jobs`; the fitted aircraft keeps the input file's comments and marks the fitted keys.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use crate::support::{BASELINE, BINARY};
+use crate::support::{BASELINE, BINARY, kill_when};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 use tiltsweep::sweep::fit::FitSpec;
 use tiltsweep::sweep::fit::target::evaluate_target;
 
@@ -240,22 +240,11 @@ fn a_killed_fit_resumes_to_the_uninterrupted_result_for_any_jobs() {
 
     let killed: PathBuf = dir.path().join("killed");
     let log = killed.join("evaluations.jsonl");
-    let mut child = Command::new(BINARY)
-        .arg("fit")
-        .arg(&fit)
-        .arg("--out")
-        .arg(&killed)
-        .args(["--jobs", "1"])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while log_lines(&log).len() < 15 && start.elapsed() < Duration::from_secs(300) {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap(); // SIGKILL on Unix
-    child.wait().unwrap();
+    kill_when(
+        &[&"fit", &fit, &"--out", &killed, &"--jobs", &"1"],
+        || log_lines(&log).len() >= 15,
+        Duration::from_secs(300),
+    );
     let before = log_lines(&log).len();
     let total = log_lines(&clean.join("evaluations.jsonl")).len();
     assert!(

@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use crate::support::{self, PointKey};
 
@@ -150,16 +150,6 @@ fn thread_count_kill_resume_and_shards_leave_every_record_bit_identical() {
     // Killed (SIGKILL) part-way through a segment, then resumed with another thread count.
     let killed = dir.path().join("killed");
     let points = killed.join("points.jsonl");
-    let mut child = Command::new(bin())
-        .arg("run")
-        .arg(&sweep)
-        .arg("--out")
-        .arg(&killed)
-        .args(["--jobs", "1"])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
     let complete_lines = || {
         std::fs::read_to_string(&points)
             .unwrap_or_default()
@@ -167,12 +157,11 @@ fn thread_count_kill_resume_and_shards_leave_every_record_bit_identical() {
             .filter(|l| serde_json::from_str::<serde_json::Value>(l).is_ok())
             .count()
     };
-    let start = Instant::now();
-    while complete_lines() < 4 && start.elapsed() < Duration::from_secs(120) {
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
+    support::kill_when(
+        &[&"run", &sweep, &"--out", &killed, &"--jobs", &"1"],
+        || complete_lines() >= 4,
+        Duration::from_secs(120),
+    );
     let stored = complete_lines();
     assert!(
         (4..POINTS).contains(&stored),

@@ -2,10 +2,10 @@
 //! the resumed results equal an uninterrupted run point for point.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use crate::support::{BINARY, point_key, points_by_key, write_sweep};
+use crate::support::{BINARY, kill_when, point_key, points_by_key, write_sweep};
 use std::path::Path;
 use std::process::Command;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 fn sweep_file(dir: &Path) -> std::path::PathBuf {
     write_sweep(
@@ -42,22 +42,12 @@ fn sigkill_then_resume_loses_and_duplicates_nothing() {
     let sweep = sweep_file(dir.path());
     let out = dir.path().join("killed");
     let points = out.join("points.jsonl");
-    let mut child = Command::new(bin)
-        .arg("run")
-        .arg(&sweep)
-        .arg("--out")
-        .arg(&out)
-        .args(["--jobs", "1"])
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
     // Kill once some, but not all, of the 114 points are stored.
-    let start = Instant::now();
-    while lines(&points).len() < 10 && start.elapsed() < Duration::from_secs(120) {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap(); // SIGKILL on Unix
-    child.wait().unwrap();
+    kill_when(
+        &[&"run", &sweep, &"--out", &out, &"--jobs", &"1"],
+        || lines(&points).len() >= 10,
+        Duration::from_secs(120),
+    );
     let before: Vec<String> = lines(&points)
         .into_iter()
         .filter(|l| serde_json::from_str::<serde_json::Value>(l).is_ok())

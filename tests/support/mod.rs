@@ -6,6 +6,7 @@
 //! - [`linear`]: eigenvalues of state matrices, fixed-step monodromy matrices and the model's
 //!   linearization at rest;
 //! - [`rotor`]: the isolated test rotor (three blades on a rigid hub) as aircraft TOML;
+//! - [`vacuum`]: the aircraft of the wing-mode tests in vacuum (a modal wing, no air loads);
 //! - [`beam`]: a uniform cantilever beam wing;
 //! - [`inflow`]: the steady Peters-He inflow of given loads;
 //! - [`synthetic`]: a point evaluator with closed-form answers for the sweep engine and store;
@@ -18,6 +19,7 @@ pub mod inflow;
 pub mod linear;
 pub mod rotor;
 pub mod synthetic;
+pub mod vacuum;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -59,6 +61,28 @@ pub fn assets_dir() -> PathBuf {
 /// The built binary as an `assert_cmd` command.
 pub fn tiltsweep() -> assert_cmd::Command {
     assert_cmd::Command::new(BINARY)
+}
+
+/// Starts `tiltsweep ARGS` (its output thrown away), waits until `ready()` holds or `limit`
+/// has passed, then kills it (SIGKILL on Unix: no handler runs) and reaps it: a run cut off
+/// part-way, as a crash or a scheduler's kill would.
+pub fn kill_when(
+    args: &[&dyn AsRef<std::ffi::OsStr>],
+    ready: impl Fn() -> bool,
+    limit: std::time::Duration,
+) {
+    let mut child = std::process::Command::new(BINARY)
+        .args(args.iter().map(|a| a.as_ref()))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("start tiltsweep");
+    let start = std::time::Instant::now();
+    while !ready() && start.elapsed() < limit {
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.kill().expect("kill tiltsweep");
+    child.wait().expect("reap tiltsweep");
 }
 
 /// Asserts that a command succeeded, showing its standard error if not.

@@ -112,3 +112,19 @@ pub fn model_of(text: &str) -> Model {
     let spec = AircraftSpec::parse(text, "<test>").expect("valid test aircraft");
     Model::new(&spec, std::path::Path::new(".")).expect("model")
 }
+
+/// The gimballed-hub tests' rotor (the XV-15's): rotor speed Omega (rad/s).
+pub const XV15_ROTOR_SPEED_RAD_S: f64 = 47.962;
+/// The gimballed-hub tests' rotor radius R (m).
+pub const XV15_RADIUS_M: f64 = 3.81;
+/// The gimballed-hub tests' blade flap inertia (kg m^2).
+pub const XV15_FLAP_INERTIA_KG_M2: f64 = 139.0;
+
+/// The head of the gimballed-hub tests' `[rotor]` table: `blades` blades of the XV-15's radius,
+/// chord, rotor speed and flap inertia; the test adds the hub, springs and airfoil lines.
+pub fn xv15_rotor_head(blades: usize) -> String {
+    format!(
+        "[rotor]\nblades = {blades}\nradius_m = {XV15_RADIUS_M}\nchord_m = 0.3556\n\
+         rotor_speed_rad_s = {XV15_ROTOR_SPEED_RAD_S}\nflap_inertia_kg_m2 = {XV15_FLAP_INERTIA_KG_M2}\n"
+    )
+}
