@@ -13,10 +13,10 @@
 //! | [`stability`] | multi-blade coordinates, monodromy, Floquet theory, eigen-analysis, mode tracking, row-major grid indices, test systems | (leaf) |
 //! | [`plot`] | SVG charts: line charts, stacked frequency and damping panels, heat maps with contours | (leaf) |
 //! | [`model`] | aircraft and airfoil input, state layout, kinematics, loads, inflow: the residual | `stability` (multi-blade coordinates: `stability::mbc`) |
-//! | [`analysis`] | trim, time simulation, linearization, point analysis | `model`, `stability` |
-//! | [`sweep`] | sweep file, grid, parallel engine, tracked sweeps, boundaries, results store, sweep charts | `model`, `analysis`, `stability`, `plot` |
+//! | [`analysis`] | trim, time simulation, linearization, point analysis and mode labels, vacuum modes, wing-mode calibration | `model`, `stability` |
+//! | [`sweep`] | sweep file and key paths, grid, parallel engine, tracked sweeps, boundaries, results store and report, sweep charts, the inverse search (`fit`) | `model`, `analysis`, `stability`, `plot` |
 //! | [`tui`] | the terminal workstation (ratatui): model, update, pure view, worker bridge | `model`, `stability`, `sweep` |
-//! | [`cli`] | the command line: one thin function per command | all of the above |
+//! | [`cli`] | the command line: one file per command, each with an `exec` | all of the above |
 //!
 //! The reference paper is "Aeroelastic modelling and stability analysis of tiltrotor aircraft
 //! in conversion flight"; equation numbers in doc comments refer to it.

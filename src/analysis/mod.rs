@@ -1,4 +1,6 @@
-//! Trim, time simulation and linearization about the periodic trim orbit.
+//! Trim, time simulation and linearization about the periodic trim orbit; the stability
+//! analysis of one point with its mode labels ([`modes`]); the structure's modes in vacuum
+//! ([`vacuum_modes`]) and the wing modes given by target ([`calibration`]).
 
 pub mod calibration;
 pub mod linearize;
