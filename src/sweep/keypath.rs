@@ -6,6 +6,8 @@
 //! `wing.modes.q2.stiffness` and `wing.modes.1.stiffness` both name the stiffness of the wing
 //! mode called `q2` when it is the second one.
 
+use toml_edit::{Item, TableLike};
+
 use crate::model::input::Validator;
 
 /// The index of the element of `items` that `segment` names: a numeric index in range, or the
@@ -154,17 +156,22 @@ pub fn set_existing(root: &mut toml::Value, path: &str, value: &toml::Value) -> 
     Ok(())
 }
 
+/// The key path of `key` inside the table at path `prefix` (empty at the root).
+fn join(prefix: &str, key: &str) -> String {
+    if prefix.is_empty() {
+        key.to_string()
+    } else {
+        format!("{prefix}.{key}")
+    }
+}
+
 /// Flattens a table of overrides (dotted keys, quoted or as nested tables) into (key path,
 /// value) pairs, in the table's key order.
 #[must_use]
 pub fn flatten(table: &toml::Table) -> Vec<(String, toml::Value)> {
     fn walk(table: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::Value)>) {
         for (key, value) in table {
-            let path = if prefix.is_empty() {
-                key.clone()
-            } else {
-                format!("{prefix}.{key}")
-            };
+            let path = join(prefix, key);
             match value {
                 toml::Value::Table(t) => walk(t, &path, out),
                 _ => out.push((path, value.clone())),
@@ -174,6 +181,48 @@ pub fn flatten(table: &toml::Table) -> Vec<(String, toml::Value)> {
     let mut out = Vec::new();
     walk(table, "", &mut out);
     out
+}
+
+/// The leaf at flattened key path `path` (as [`flatten`] names it) of a table of a document
+/// being edited with its comments kept (toml_edit), wherever it is written: as nested tables,
+/// dotted or quoted keys.
+pub fn edit_leaf_mut<'a>(table: &'a mut dyn TableLike, path: &str) -> Option<&'a mut Item> {
+    fn walk<'a>(table: &'a mut dyn TableLike, prefix: &str, path: &str) -> Option<&'a mut Item> {
+        for (key, item) in table.iter_mut() {
+            let full = join(prefix, key.get());
+            if full == path && !item.is_table_like() {
+                return Some(item);
+            }
+            if path.starts_with(&format!("{full}."))
+                && let Some(inner) = item.as_table_like_mut()
+                && let Some(found) = walk(inner, &full, path)
+            {
+                return Some(found);
+            }
+        }
+        None
+    }
+    walk(table, "", path)
+}
+
+/// Replaces the value of `item`, keeping the comment and spacing around it.
+pub fn set_keeping_decor(item: &mut Item, value: impl Into<toml_edit::Value>) {
+    let mut value = value.into();
+    if let Some(old) = item.as_value() {
+        *value.decor_mut() = old.decor().clone();
+    }
+    *item = Item::Value(value);
+}
+
+/// Sets the leaf at flattened `path` of an edited `table` where it is written (keeping its
+/// comment, [`edit_leaf_mut`]), or adds it as one quoted dotted key
+/// (`"rotor.rotor_speed_rad_s" = 40.0`).
+pub fn edit_set(table: &mut dyn TableLike, path: &str, value: impl Into<toml_edit::Value>) {
+    if let Some(item) = edit_leaf_mut(table, path) {
+        set_keeping_decor(item, value);
+    } else {
+        table.insert(path, Item::Value(value.into()));
+    }
 }
 
 /// A value as messages show it: strings quoted, everything else as TOML writes it.

@@ -105,36 +105,15 @@ impl Field {
 }
 
 /// The value at flattened key path `path` of a case's `overrides` (keys joined by `.`, as
-/// [`keypath::flatten`] names them, so `"inflow.model" = ...` and `inflow.model = ...` agree).
-fn case_override<'a>(case: &'a toml::Value, path: &str) -> Option<&'a toml::Value> {
+/// [`keypath::flatten`] names them, so `"inflow.model" = ...` and `inflow.model = ...` agree;
+/// of two that agree, the later, as the sweep applies them).
+fn case_override(case: &toml::Value, path: &str) -> Option<toml::Value> {
     let overrides = case.get("overrides")?.as_table()?;
-    let mut found = None;
-    walk_flat(overrides, "", path, &mut found);
-    found
-}
-
-fn walk_flat<'a>(
-    table: &'a toml::Table,
-    prefix: &str,
-    path: &str,
-    found: &mut Option<&'a toml::Value>,
-) {
-    for (key, value) in table {
-        let full = join_path(prefix, key);
-        match value {
-            toml::Value::Table(t) => walk_flat(t, &full, path, found),
-            _ if full == path => *found = Some(value),
-            _ => {}
-        }
-    }
-}
-
-fn join_path(prefix: &str, key: &str) -> String {
-    if prefix.is_empty() {
-        key.to_string()
-    } else {
-        format!("{prefix}.{key}")
-    }
+    keypath::flatten(overrides)
+        .into_iter()
+        .filter(|(p, _)| p == path)
+        .last()
+        .map(|(_, value)| value)
 }
 
 /// The cases of a sweep document whose overrides select the Peters-He inflow.
@@ -144,48 +123,11 @@ fn peters_he_cases(document: &toml::Table) -> Vec<&toml::Value> {
             .iter()
             .filter(|c| {
                 case_override(c, INFLOW_MODEL_KEY)
-                    .and_then(toml::Value::as_str)
-                    .and_then(inflow_model_named)
+                    .and_then(|v| v.as_str().and_then(inflow_model_named))
                     == Some(InflowModelKind::PetersHe)
             })
             .collect(),
         _ => Vec::new(),
-    }
-}
-
-/// The leaf at flattened key path `path` below `table` (`prefix` is the table's own path).
-fn leaf_mut<'a>(table: &'a mut dyn TableLike, prefix: &str, path: &str) -> Option<&'a mut Item> {
-    for (key, item) in table.iter_mut() {
-        let full = join_path(prefix, key.get());
-        if full == path && !item.is_table_like() {
-            return Some(item);
-        }
-        if path.starts_with(&format!("{full}."))
-            && let Some(inner) = item.as_table_like_mut()
-            && let Some(found) = leaf_mut(inner, &full, path)
-        {
-            return Some(found);
-        }
-    }
-    None
-}
-
-/// Replaces the value of `item`, keeping the comment and spacing around it.
-fn set_keeping_decor(item: &mut Item, value: impl Into<toml_edit::Value>) {
-    let mut value = value.into();
-    if let Some(old) = item.as_value() {
-        *value.decor_mut() = old.decor().clone();
-    }
-    *item = Item::Value(value);
-}
-
-/// Sets the leaf at flattened `path` of `table` where it is written (keeping its comment), or
-/// adds it as one quoted dotted key (`"rotor.rotor_speed_rad_s" = 40.0`).
-fn set_path(table: &mut dyn TableLike, path: &str, value: impl Into<toml_edit::Value>) {
-    if let Some(item) = leaf_mut(table, "", path) {
-        set_keeping_decor(item, value);
-    } else {
-        table.insert(path, Item::Value(value.into()));
     }
 }
 
@@ -417,7 +359,7 @@ impl Setup {
                 .to_string()
                 .parse()
                 .map_err(|e| issue(&self.file, &shown, value, &format!("not a TOML value: {e}")))?;
-            set_path(
+            keypath::edit_set(
                 root_table(&mut edit, "overrides", &self.file, &shown)?,
                 key,
                 parsed,
@@ -544,7 +486,7 @@ impl Setup {
                     return Err(issue(&file, key, "\"\"", "give an aircraft file"));
                 }
                 let item = edit.as_table_mut().entry("aircraft").or_insert(Item::None);
-                set_keeping_decor(item, text);
+                keypath::set_keeping_decor(item, text);
             }
             Field::RotorSpeed | Field::WingBendingStiffness | Field::WingTorsionStiffness => {
                 let path = match field {
@@ -553,7 +495,7 @@ impl Setup {
                     _ => WING_TORSION_KEY,
                 };
                 let value = number(text)?;
-                set_path(root_table(&mut edit, "overrides", &file, key)?, path, value);
+                keypath::edit_set(root_table(&mut edit, "overrides", &file, key)?, path, value);
             }
             Field::WakeBending => {
                 let value = number(text)?;
@@ -564,10 +506,10 @@ impl Setup {
                     else {
                         return;
                     };
-                    let model = leaf_mut(overrides, "", INFLOW_MODEL_KEY)
+                    let model = keypath::edit_leaf_mut(overrides, INFLOW_MODEL_KEY)
                         .and_then(|item| item.as_str().and_then(inflow_model_named));
                     if model == Some(InflowModelKind::PetersHe) {
-                        set_path(overrides, WAKE_BENDING_KEY, value);
+                        keypath::edit_set(overrides, WAKE_BENDING_KEY, value);
                         applied += 1;
                     }
                 };
@@ -609,7 +551,7 @@ impl Setup {
                     trim.remove(other);
                 }
                 match trim.get_mut(quantity) {
-                    Some(item) => set_keeping_decor(item, value),
+                    Some(item) => keypath::set_keeping_decor(item, value),
                     None => {
                         trim.insert(quantity, toml_edit::value(value));
                     }
@@ -633,7 +575,7 @@ impl Setup {
                             table.insert(k, Item::Value(v.clone()));
                         }
                     }
-                    Some(item) => set_keeping_decor(item, axis),
+                    Some(item) => keypath::set_keeping_decor(item, axis),
                     None => {
                         grid.insert(axis_key, Item::Value(axis.into()));
                     }
@@ -661,7 +603,7 @@ impl Setup {
                     Some(jobs) => {
                         let run = root_table(&mut edit, "run", &file, key)?;
                         match run.get_mut("jobs") {
-                            Some(item) => set_keeping_decor(item, jobs),
+                            Some(item) => keypath::set_keeping_decor(item, jobs),
                             None => {
                                 run.insert("jobs", toml_edit::value(jobs));
                             }
@@ -733,7 +675,7 @@ impl Setup {
                     );
                 }
                 if let Some(item) = edit.get_mut("case") {
-                    set_keeping_decor(item, cases);
+                    keypath::set_keeping_decor(item, cases);
                 }
             }
             existing => {
@@ -786,7 +728,7 @@ impl Setup {
                 let absolute = joined.canonicalize().unwrap_or(joined);
                 let mut edit = self.edit.clone();
                 if let Some(item) = edit.get_mut("aircraft") {
-                    set_keeping_decor(item, absolute.display().to_string());
+                    keypath::set_keeping_decor(item, absolute.display().to_string());
                 }
                 Ok(edit.to_string())
             }
