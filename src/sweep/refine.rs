@@ -4,7 +4,7 @@
 use super::boundaries::{Crossing, refine_crossing};
 use super::engine::{PointEvaluator, PointFailure, WarmStart};
 use super::grid::Grid;
-use super::record::{PointOutcome, PointRecord};
+use super::record::{ModeReport, PointOutcome, PointRecord};
 use super::tracked::TrackedSweep;
 use crate::stability::tracking::{ModeSample, TrackingOptions, similarity};
 
@@ -13,6 +13,19 @@ pub const BRACKET_FRACTION: f64 = 1e-3;
 
 /// Bisections allowed per crossing (2^-12 < 1e-3).
 const MAX_BISECTIONS: usize = 12;
+
+/// A mode as the tracker's similarity sees it, without label or class (refinement compares
+/// shapes and eigenvalues only).
+fn unlabelled_sample(m: &ModeReport) -> ModeSample<'_> {
+    ModeSample {
+        frequency_hz: m.frequency_hz,
+        damping_per_s: m.damping_per_s,
+        shape: &m.shape,
+        candidate_label: None,
+        join_class: None,
+        dominance: 0.0,
+    }
+}
 
 /// Refines every crossing along the tilt or speed axis in place (`coordinate`, `refined`);
 /// crossings along parameter axes, and those whose mode cannot be followed, keep their
@@ -62,14 +75,7 @@ pub fn refine_boundaries<E: PointEvaluator>(
         });
         let x0 = grid.axes[axis].values[crossing.index_before[axis]];
         let x1 = grid.axes[axis].values[index_after[axis]];
-        let references = [m0, m1].map(|m| ModeSample {
-            frequency_hz: m.frequency_hz,
-            damping_per_s: m.damping_per_s,
-            shape: &m.shape,
-            candidate_label: None,
-            join_class: None,
-            dominance: 0.0,
-        });
+        let references = [m0, m1].map(unlabelled_sample);
         let damping_at = |x: f64| -> Result<f64, PointFailure> {
             let mut point = grid.point(id0);
             if axis == 0 {
@@ -82,14 +88,7 @@ pub fn refine_boundaries<E: PointEvaluator>(
                 .modes
                 .iter()
                 .map(|m| {
-                    let sample = ModeSample {
-                        frequency_hz: m.frequency_hz,
-                        damping_per_s: m.damping_per_s,
-                        shape: &m.shape,
-                        candidate_label: None,
-                        join_class: None,
-                        dominance: 0.0,
-                    };
+                    let sample = unlabelled_sample(m);
                     let s = references
                         .iter()
                         .map(|r| similarity(r, &sample, options))

@@ -25,7 +25,7 @@ use tiltsweep::model::wing::WingSpec;
 
 use crate::support::vacuum::{
     BLADES, MASS_PER_LENGTH_KG_M as MASS_PER_LENGTH, RADIUS_M as RADIUS,
-    ROTOR_SPEED_RAD_S as OMEGA, aircraft,
+    ROTOR_SPEED_RAD_S as OMEGA, aircraft, pylon_of_mass,
 };
 
 fn parse(text: &str) -> AircraftSpec {
@@ -60,10 +60,7 @@ fn one_wing_mode_alone_gets_the_closed_form_mass_and_damping() {
     let (stiffness, pylon_mass, f, zeta) = (3.7e6, 640.0, 0.61, 0.023);
     let text = aircraft(
         "flap = false\nlag = true\nwing = true",
-        &format!(
-            "mass_kg = {pylon_mass}\ncg_from_pivot_m = 0.45\npitch_inertia_kg_m2 = 900.0\n\
-             roll_inertia_kg_m2 = 700.0\nyaw_inertia_kg_m2 = 300.0"
-        ),
+        &pylon_of_mass(pylon_mass),
         &format!(
             "[[wing.modes]]\nname = \"q\"\nfrequency_per_rev = {f}\nstiffness = {stiffness}\n\
              damping_ratio = {zeta}\ntip_shape = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0]"

@@ -15,7 +15,7 @@ use tiltsweep::model::aircraft::AircraftSpec;
 
 use crate::support::vacuum::{
     BLADES, MASS_PER_LENGTH_KG_M as MASS_PER_LENGTH, RADIUS_M as RADIUS,
-    ROTOR_SPEED_RAD_S as OMEGA, aircraft,
+    ROTOR_SPEED_RAD_S as OMEGA, aircraft, pylon_of_mass,
 };
 
 fn modes_of(text: &str, tilt_deg: f64) -> VacuumModes {
@@ -28,10 +28,7 @@ fn one_wing_mode_alone_has_the_closed_form_frequency_and_damping_ratio() {
     let (mass, stiffness, damping, pylon_mass) = (1234.5, 3.7e6, 2900.0, 640.0);
     let text = aircraft(
         "flap = false\nlag = true\nwing = true",
-        &format!(
-            "mass_kg = {pylon_mass}\ncg_from_pivot_m = 0.45\npitch_inertia_kg_m2 = 900.0\n\
-             roll_inertia_kg_m2 = 700.0\nyaw_inertia_kg_m2 = 300.0"
-        ),
+        &pylon_of_mass(pylon_mass),
         &format!(
             "[[wing.modes]]\nname = \"q\"\nmass = {mass}\nstiffness = {stiffness}\n\
              damping = {damping}\ntip_shape = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0]"

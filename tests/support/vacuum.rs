@@ -24,3 +24,12 @@ pub fn aircraft(dofs: &str, pylon: &str, wing: &str) -> String {
          [dofs]\n{dofs}\n"
     )
 }
+
+/// The `[pylon]` lines after its length for a pylon of `mass_kg`: its CG 0.45 m from the pivot,
+/// inertias 900 (pitch), 700 (roll) and 300 kg m^2 (yaw).
+pub fn pylon_of_mass(mass_kg: f64) -> String {
+    format!(
+        "mass_kg = {mass_kg}\ncg_from_pivot_m = 0.45\npitch_inertia_kg_m2 = 900.0\n\
+         roll_inertia_kg_m2 = 700.0\nyaw_inertia_kg_m2 = 300.0"
+    )
+}
