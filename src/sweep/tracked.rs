@@ -13,8 +13,9 @@
 //! whose second group holds at least [`COUPLED_FRACTION`] of the first's share takes the two
 //! names (`xi_1prog+beta_1prog`) if no branch has them, and the rest take the suffixes `#2`,
 //! `#3`, ... (round-off branches in the tracker's order). A beam wing's branches named by one
-//! motion alone ([`BEAM_MOTION_GROUPS`]) are numbered by ascending mean frequency instead
-//! (`wing.torsion_1` is the lowest torsion mode).
+//! motion alone (a group of kind [`GroupKind::BeamMotion`]) are numbered by ascending mean
+//! frequency instead (`wing.torsion_1` is the lowest torsion mode). Groups are told apart by
+//! their stored kind ([`ParticipationGroup::kind`]), never by their names.
 //!
 //! Modes at round-off ([`mode_at_roundoff`]: a multiplier at round-off, or damping beyond any
 //! physical range) carry no physical information: they do not count toward a branch's name, a

@@ -111,8 +111,8 @@ fn case_override(case: &toml::Value, path: &str) -> Option<toml::Value> {
     let overrides = case.get("overrides")?.as_table()?;
     keypath::flatten(overrides)
         .into_iter()
-        .filter(|(p, _)| p == path)
-        .last()
+        .rev()
+        .find(|(p, _)| p == path)
         .map(|(_, value)| value)
 }
 

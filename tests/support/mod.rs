@@ -72,7 +72,7 @@ pub fn kill_when(
     limit: std::time::Duration,
 ) {
     let mut child = std::process::Command::new(BINARY)
-        .args(args.iter().map(|a| a.as_ref()))
+        .args(args.iter().map(AsRef::<std::ffi::OsStr>::as_ref))
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
         .spawn()
