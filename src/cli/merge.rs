@@ -2,7 +2,7 @@
 
 use super::error::CliError;
 use crate::stability::tracking::TrackingOptions;
-use crate::sweep::charts::{ChartInputs, render_sweep_charts};
+use crate::sweep::charts::{ChartInputs, chart_window, render_sweep_charts};
 use crate::sweep::report::write_report;
 use crate::sweep::store::{StoreError, finalize, merge_shards};
 use crate::sweep::tracked::track_sweep;
@@ -53,7 +53,10 @@ pub fn exec(args: &MergeArgs) -> Result<(), CliError> {
         },
     )
     .map_err(CliError::analysis)?;
-    let summary_json = serde_json::to_value(&summary).map_err(CliError::analysis)?;
+    let mut summary_json = serde_json::to_value(&summary).map_err(CliError::analysis)?;
+    // What the charts leave out, for the report (not part of summary.json).
+    summary_json["chart_window"] =
+        serde_json::to_value(chart_window(&records, &tracked, &charts)).map_err(CliError::analysis)?;
     write_report(out, &summary_json, &chart_files).map_err(CliError::analysis)?;
     for read in &report.reads {
         println!(

@@ -3,7 +3,7 @@
 use super::error::CliError;
 use crate::stability::tracking::TrackingOptions;
 use crate::sweep::boundaries::find_boundaries;
-use crate::sweep::charts::{ChartInputs, render_sweep_charts};
+use crate::sweep::charts::{ChartInputs, chart_window, render_sweep_charts};
 use crate::sweep::report::write_report;
 use crate::sweep::store::{POINTS_FILE, StoreError, load_results_counted, read_summary};
 use crate::sweep::tracked::track_sweep;
@@ -72,7 +72,7 @@ pub fn exec(args: &PlotArgs) -> Result<(), CliError> {
     .map_err(CliError::analysis)?;
     println!("{} charts in {}", charts.len(), out.display());
     // The report beside the results, from the summary (or, without one, the identity alone).
-    let summary_json = match &summary {
+    let mut summary_json = match &summary {
         Some(s) => serde_json::to_value(s).map_err(CliError::analysis)?,
         None => serde_json::json!({
             "sweep_hash": identity.sweep_hash,
@@ -82,6 +82,9 @@ pub fn exec(args: &PlotArgs) -> Result<(), CliError> {
             "boundaries": boundaries,
         }),
     };
+    // What the charts leave out, for the report (not part of summary.json).
+    summary_json["chart_window"] =
+        serde_json::to_value(chart_window(&records, &tracked, &spec)).map_err(CliError::analysis)?;
     let report = write_report(dir, &summary_json, &charts).map_err(CliError::analysis)?;
     println!("report: {}", report.display());
     Ok(())

@@ -4,7 +4,7 @@
 use super::error::CliError;
 use crate::model::input::ranges;
 use crate::stability::tracking::TrackingOptions;
-use crate::sweep::charts::{ChartInputs, render_sweep_charts};
+use crate::sweep::charts::{ChartInputs, chart_window, render_sweep_charts};
 use crate::sweep::engine::{EngineOptions, Progress, run_sweep};
 use crate::sweep::evaluator::ModelEvaluator;
 use crate::sweep::grid::Shard;
@@ -228,7 +228,10 @@ pub fn exec(args: &RunArgs) -> Result<(), CliError> {
         },
     )
     .map_err(CliError::analysis)?;
-    let summary_json = serde_json::to_value(&summary).map_err(CliError::analysis)?;
+    let mut summary_json = serde_json::to_value(&summary).map_err(CliError::analysis)?;
+    // What the charts leave out, for the report (not part of summary.json).
+    summary_json["chart_window"] =
+        serde_json::to_value(chart_window(&result.records, &tracked, &spec.charts)).map_err(CliError::analysis)?;
     let report = write_report(&out_dir, &summary_json, &charts).map_err(CliError::analysis)?;
     eprintln!("report: {}", report.display());
     eprintln!(

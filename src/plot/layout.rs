@@ -147,6 +147,8 @@ pub(crate) enum LegendSample {
     Hatch,
     /// A heat-map contour: black on a white halo.
     Contour,
+    /// No sample: a line of text from the legend's left edge (a note).
+    Note,
 }
 
 /// One legend row.
@@ -240,6 +242,11 @@ pub(crate) fn draw_legend(
                 if let Some(marker) = marker {
                     draw_marker_px(area, *marker, (left + sample / 2, y), *colour)?;
                 }
+            }
+            LegendSample::Note => {
+                area.draw(&Text::new(entry.label.clone(), (left, y), text_style.clone()))
+                    .map_err(drawing)?;
+                continue;
             }
             LegendSample::Heading => {
                 let mut style = TextStyle::from(

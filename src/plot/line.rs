@@ -165,6 +165,8 @@ pub struct LineChart {
     pub unstable_right: Option<String>,
     /// Legend rows under the heading `cases` explaining the dashes: `(case name, dash)`.
     pub dash_legend: Vec<(String, LineStyle)>,
+    /// Text lines at the end of the legend (what the chart leaves out, say).
+    pub legend_notes: Vec<String>,
 }
 
 impl LineChart {
@@ -189,6 +191,7 @@ impl LineChart {
             reference_y: Vec::new(),
             unstable_right: None,
             dash_legend: Vec::new(),
+            legend_notes: Vec::new(),
         }
     }
 
@@ -473,6 +476,18 @@ pub fn render_stacked(
                 colour: theme.foreground(),
             },
         });
+    }
+
+    for panel in &stacked.panels {
+        for note in &panel.legend_notes {
+            let entry = LegendEntry {
+                label: note.clone(),
+                sample: LegendSample::Note,
+            };
+            if !legend.contains(&entry) {
+                legend.push(entry);
+            }
+        }
     }
 
     let mut svg = String::new();

@@ -171,6 +171,107 @@ impl FrequencyUnit {
     }
 }
 
+/// Which branches the frequency, damping, per-rev and locus charts (and the workstation's
+/// charts) draw (`[charts] max_frequency_per_rev` or `max_frequency_hz`): a branch is drawn when
+/// its lowest charted frequency lies at or below the window's top, so a beam's structural modes
+/// far above the rotor's range do not squash the rotor's. Branches outside are listed (chart
+/// legends count them, the report names them) and stay in every data file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum FrequencyWindow {
+    /// [`AUTO_WINDOW_FACTOR`] times the highest mean frequency per rev of a rotor (flap or
+    /// lag) branch; every branch when there is none (the default).
+    #[default]
+    Auto,
+    /// Up to `max` per rotor revolution.
+    PerRev {
+        /// The top of the window, per rev (> 0).
+        max: f64,
+    },
+    /// Up to `max` Hz.
+    Hz {
+        /// The top of the window, Hz (> 0).
+        max: f64,
+    },
+    /// Every branch (a top of `inf`).
+    All,
+}
+
+/// The automatic window ([`FrequencyWindow::Auto`]) reaches this factor times the highest
+/// mean frequency per rev of the rotor's branches: the rotor's modes and the wing modes they
+/// couple with, not a beam's higher structural modes.
+pub const AUTO_WINDOW_FACTOR: f64 = 1.5;
+
+/// The frequency window of a study resolved against its branches ([`ModeStyles::window`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ChartWindow {
+    /// The top of the window in its unit, `None` when every branch is drawn.
+    pub top: Option<f64>,
+    /// The unit of `top`.
+    pub unit: FrequencyUnit,
+    /// How the top was chosen, in words (`1.5 x the highest rotor branch, xi_1prog at
+    /// 2.42/rev`, or `[charts] max_frequency_hz`).
+    pub rule: String,
+    /// The rotor and wing branches whose every charted frequency lies above the top, by
+    /// name: not drawn in the charts, kept in `modes.csv` and `points.jsonl`.
+    pub above: Vec<String>,
+}
+
+impl ChartWindow {
+    /// True when branch `label` is drawn (it is not above the window).
+    #[must_use]
+    pub fn contains(&self, label: &str) -> bool {
+        !self.above.iter().any(|a| a == label)
+    }
+
+    /// The top as charts print it: `3.63/rev`, `25 Hz` (`None` without a window).
+    #[must_use]
+    pub fn top_text(&self) -> Option<String> {
+        let top = self.top?;
+        let text = crate::plot::numbers::format_significant(top, 3);
+        Some(match self.unit {
+            FrequencyUnit::PerRev => format!("{text}/rev"),
+            FrequencyUnit::Hz => format!("{text} Hz"),
+        })
+    }
+
+    /// Legend lines for a chart that leaves branches out: `not drawn: 27 branches` and
+    /// `above 3.63/rev (report.html)`; empty when every branch is drawn.
+    #[must_use]
+    pub fn legend_note(&self) -> Vec<String> {
+        match (self.top_text(), self.above.len()) {
+            (Some(top), n) if n > 0 => vec![
+                format!(
+                    "not drawn: {n} branch{}",
+                    if n == 1 { "" } else { "es" }
+                ),
+                format!("above {top} (report.html)"),
+            ],
+            _ => Vec::new(),
+        }
+    }
+}
+
+/// The frequencies a branch reaches over its charted points.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct FrequencySpan {
+    lowest_per_rev: f64,
+    lowest_hz: f64,
+    per_rev_sum: f64,
+    points: usize,
+}
+
+impl Default for FrequencySpan {
+    fn default() -> Self {
+        Self {
+            lowest_per_rev: f64::INFINITY,
+            lowest_hz: f64::INFINITY,
+            per_rev_sum: 0.0,
+            points: 0,
+        }
+    }
+}
+
 /// What every drawing of a branch shares.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct BranchInfo {
@@ -216,6 +317,7 @@ fn family_index(family: ModeFamily) -> usize {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ModeStyles {
     shares: BTreeMap<String, [f64; 4]>,
+    spans: BTreeMap<String, FrequencySpan>,
     branches: BTreeMap<String, BranchInfo>,
 }
 
@@ -260,6 +362,13 @@ impl ModeStyles {
             };
             // The evaluator's own classification of the mode at this point (from the
             // participation of every state, inflow states summed), counted per point.
+            if mode.frequency_hz.is_finite() && mode.frequency_per_rev.is_finite() {
+                let span = self.spans.entry(label.clone()).or_default();
+                span.lowest_per_rev = span.lowest_per_rev.min(mode.frequency_per_rev);
+                span.lowest_hz = span.lowest_hz.min(mode.frequency_hz);
+                span.per_rev_sum += mode.frequency_per_rev;
+                span.points += 1;
+            }
             let shares = self.shares.entry(label).or_insert([0.0; 4]);
             shares[family_index(mode.family())] += 1.0;
         }
@@ -309,6 +418,81 @@ impl ModeStyles {
     /// Every branch, by name.
     pub fn iter(&self) -> impl Iterator<Item = (&String, &BranchInfo)> {
         self.branches.iter()
+    }
+
+    /// The frequency window `window` resolved against these branches: its top and the rotor
+    /// and wing branches above it ([`FrequencyWindow`]). Inflow branches are not counted: the
+    /// charts leave them out for their own reason.
+    #[must_use]
+    pub fn window(&self, window: FrequencyWindow) -> ChartWindow {
+        let (top, unit, rule) = match window {
+            FrequencyWindow::All => (None, FrequencyUnit::PerRev, "every branch".to_owned()),
+            FrequencyWindow::PerRev { max } => (
+                Some(max),
+                FrequencyUnit::PerRev,
+                "[charts] max_frequency_per_rev".to_owned(),
+            ),
+            FrequencyWindow::Hz { max } => (
+                Some(max),
+                FrequencyUnit::Hz,
+                "[charts] max_frequency_hz".to_owned(),
+            ),
+            FrequencyWindow::Auto => {
+                // The rotor branch of highest mean frequency per rev (ties: by name).
+                let highest = self
+                    .branches
+                    .iter()
+                    .filter(|(_, info)| info.group() == ModeGroup::Rotor)
+                    .filter_map(|(label, _)| {
+                        let span = self.spans.get(label)?;
+                        (span.points > 0).then(|| (label, span.per_rev_sum / span.points as f64))
+                    })
+                    .fold(None::<(&String, f64)>, |best, (label, mean)| match best {
+                        Some((_, b)) if b >= mean => best,
+                        _ => Some((label, mean)),
+                    });
+                match highest {
+                    Some((label, mean)) if mean > 0.0 => (
+                        Some(AUTO_WINDOW_FACTOR * mean),
+                        FrequencyUnit::PerRev,
+                        format!(
+                            "automatic: {AUTO_WINDOW_FACTOR} x the highest rotor branch, {label} \
+                             at {}/rev",
+                            crate::plot::numbers::format_significant(mean, 3)
+                        ),
+                    ),
+                    _ => (
+                        None,
+                        FrequencyUnit::PerRev,
+                        "automatic: no rotor branch, every branch".to_owned(),
+                    ),
+                }
+            }
+        };
+        let above = match top {
+            None => Vec::new(),
+            Some(top) => self
+                .branches
+                .iter()
+                .filter(|(_, info)| info.group() != ModeGroup::Inflow)
+                .filter(|(label, _)| {
+                    self.spans.get(*label).is_some_and(|span| {
+                        let lowest = match unit {
+                            FrequencyUnit::PerRev => span.lowest_per_rev,
+                            FrequencyUnit::Hz => span.lowest_hz,
+                        };
+                        lowest > top
+                    })
+                })
+                .map(|(label, _)| label.clone())
+                .collect(),
+        };
+        ChartWindow {
+            top,
+            unit,
+            rule,
+            above,
+        }
     }
 
     /// Number of branches.

@@ -15,7 +15,9 @@
 //! values where the run refined them), drawn with their values.
 
 use super::boundaries::{Crossing as Boundary, CrossingDirection};
-use super::chart_data::{Branch, DampingUnit, ModeStyles, branches_along, least_damped, line_ids};
+use super::chart_data::{
+    Branch, ChartWindow, DampingUnit, ModeStyles, branches_along, least_damped, line_ids,
+};
 use super::grid::{Grid, SpeedUnit};
 use super::record::PointRecord;
 use super::spec::ChartsSpec;
@@ -39,6 +41,18 @@ const CASE_STYLES: [LineStyle; 3] = [LineStyle::Solid, LineStyle::Dashed, LineSt
 #[must_use]
 pub fn mode_styles(records: &[Option<PointRecord>], tracked: &TrackedSweep) -> ModeStyles {
     ModeStyles::of_records(records, &|id, k| tracked.label(id, k).map(str::to_owned))
+}
+
+/// The study's frequency window (`[charts] max_frequency_per_rev` / `max_frequency_hz`)
+/// resolved against its branches: what the charts draw and what they leave out, for the
+/// report.
+#[must_use]
+pub fn chart_window(
+    records: &[Option<PointRecord>],
+    tracked: &TrackedSweep,
+    charts: &ChartsSpec,
+) -> ChartWindow {
+    mode_styles(records, tracked).window(charts.frequency_window)
 }
 
 /// Which damping panel a branch is drawn in (the paper's Fig. 12/13 split: flap modes, then
@@ -258,6 +272,7 @@ pub fn render_sweep_charts(
     })?;
     let grid = inputs.grid;
     let styles = mode_styles(inputs.records, inputs.tracked);
+    let window = styles.window(inputs.charts.frequency_window);
     let mut written = Vec::new();
     let shape = grid.shape();
     for along in 0..shape.len() {
@@ -265,7 +280,9 @@ pub fn render_sweep_charts(
             continue;
         }
         for line in lines_along(&shape, along) {
-            written.extend(render_line(out_dir, inputs, &styles, &line, along)?);
+            written.extend(render_line(
+                out_dir, inputs, &styles, &window, &line, along,
+            )?);
         }
     }
     if inputs.charts.map && shape.len() >= 2 && shape[0] >= 2 && shape[1] >= 2 {
@@ -286,6 +303,7 @@ fn render_line(
     out_dir: &Path,
     inputs: &ChartInputs<'_>,
     styles: &ModeStyles,
+    window: &ChartWindow,
     line: &[usize],
     along: usize,
 ) -> Result<Vec<PathBuf>, PlotError> {
@@ -332,6 +350,10 @@ fn render_line(
             }
         };
         for branch in branches_along(records, &ids, styles, &label_of) {
+            // Above the frequency window: counted in the legend, named in the report.
+            if !window.contains(&branch.label) {
+                continue;
+            }
             let group = branch.info.group().name();
             let style = branch.info.style;
             // One legend row per branch; the cases' dashes have their own rows.
@@ -401,6 +423,10 @@ fn render_line(
             chart.dash_legend.clone_from(&dashes);
         }
         damp[1].dash_legend.clone_from(&dashes);
+    }
+    let note = window.legend_note();
+    for chart in [&mut freq, &mut per_rev, &mut locus] {
+        chart.legend_notes.clone_from(&note);
     }
     if let Some((lo, hi)) = robust_range(locus_x.iter().copied().chain([0.0])) {
         let pad = 0.05 * (hi - lo).max(1e-9);

@@ -164,6 +164,61 @@ fn record_table(out: &mut String, caption: &str, items: &[Value]) {
     }
 }
 
+/// The charts' frequency window (`chart_window`, [`crate::sweep::chart_data::ChartWindow`]):
+/// its top, how it was chosen, and the branches above it by name. Nothing when absent.
+fn chart_window_section(out: &mut String, window: &Value) {
+    let Some(rule) = window["rule"].as_str() else {
+        return;
+    };
+    let above: Vec<&str> = window["above"]
+        .as_array()
+        .map(|a| a.iter().filter_map(Value::as_str).collect())
+        .unwrap_or_default();
+    let top = window["top"].as_f64().map(|t| {
+        let unit = if window["unit"].as_str() == Some("hz") {
+            " Hz"
+        } else {
+            "/rev"
+        };
+        format!("{}{unit}", crate::plot::numbers::format_significant(t, 3))
+    });
+    match top {
+        None => {
+            let _ = writeln!(
+                out,
+                "<p>The charts draw every rotor and wing branch ({}).</p>",
+                escape_html(rule)
+            );
+        }
+        Some(top) => {
+            let _ = writeln!(
+                out,
+                "<p id=\"chart-window\">The frequency, damping, per-rev and root-locus charts draw \
+                 the rotor and wing branches that reach {} or less ({}; <code>[charts] \
+                 max_frequency_per_rev</code> or <code>max_frequency_hz</code> sets it). {} \
+                 above it {} not drawn; they are in <code>modes.csv</code> and \
+                 <code>points.jsonl</code>{}</p>",
+                escape_html(&top),
+                escape_html(rule),
+                above.len(),
+                if above.len() == 1 { "branch is" } else { "branches are" },
+                if above.is_empty() {
+                    ".".to_owned()
+                } else {
+                    format!(
+                        ": {}.",
+                        above
+                            .iter()
+                            .map(|a| format!("<code>{}</code>", escape_html(a)))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                }
+            );
+        }
+    }
+}
+
 /// A link target for `path` from `dir`: relative when inside it, else the absolute path.
 fn link_from(dir: &Path, path: &Path) -> String {
     path.strip_prefix(dir)
@@ -404,6 +459,7 @@ pub fn render_report(dir: &Path, summary: &Value, charts: &[PathBuf]) -> String 
 
     // Charts.
     let _ = writeln!(out, "<h2 id=\"charts\">Charts ({})</h2>", charts.len());
+    chart_window_section(&mut out, &summary["chart_window"]);
     for chart in charts {
         let name = chart
             .file_name()

@@ -161,6 +161,9 @@ fn line_series(app: &App) -> (Vec<Series>, Vec<Series>) {
     // Inflow branches (damping of tens to hundreds per second) are left out, as in the SVG
     // charts; they stay in the mode table.
     branches.retain(|b| b.info.group() != ModeGroup::Inflow);
+    // Branches above the frequency window are left out, as in the SVG charts.
+    let window = app.styles.window(spec.charts.frequency_window);
+    branches.retain(|b| window.contains(&b.label));
     let selected = app.selected_branch();
     branches.sort_by_key(|b| Some(b.label.as_str()) == selected);
     for branch in &branches {

@@ -22,7 +22,7 @@ mod trim;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use super::chart_data::{DampingUnit, FrequencyUnit};
+use super::chart_data::{DampingUnit, FrequencyUnit, FrequencyWindow};
 use super::grid::{Grid, GridPoint, Speed};
 use super::keypath;
 use crate::model::input::{InputError, InputIssue, Validator, from_toml_error, ranges};
@@ -56,6 +56,9 @@ pub struct ChartsSpec {
     /// Frequency in Hz or per rotor revolution.
     #[serde(default)]
     pub frequency: FrequencyUnit,
+    /// Which branches the frequency, damping, per-rev and locus charts draw.
+    #[serde(default)]
+    pub frequency_window: FrequencyWindow,
 }
 
 impl ChartsSpec {
@@ -77,6 +80,7 @@ impl ChartsSpec {
             trim: true,
             damping: DampingUnit::default(),
             frequency: FrequencyUnit::default(),
+            frequency_window: FrequencyWindow::default(),
         }
     }
 }
@@ -481,6 +485,7 @@ fn parse_charts(v: &mut Validator, raw: &raw::RawCharts, grid: &Grid) -> ChartsS
             FrequencyUnit::default()
         }),
     };
+    let frequency_window = parse_frequency_window(v, raw);
     ChartsSpec {
         vs,
         frequency_damping: raw.frequency_damping.unwrap_or(true),
@@ -488,6 +493,41 @@ fn parse_charts(v: &mut Validator, raw: &raw::RawCharts, grid: &Grid) -> ChartsS
         trim: raw.trim.unwrap_or(true),
         damping,
         frequency,
+        frequency_window,
+    }
+}
+
+/// `max_frequency_per_rev` or `max_frequency_hz` (at most one, each > 0; `inf` draws every
+/// branch); neither: the automatic window.
+fn parse_frequency_window(v: &mut Validator, raw: &raw::RawCharts) -> FrequencyWindow {
+    let mut top = |key: &str, value: Option<f64>| -> Option<f64> {
+        let x = value?;
+        if x > 0.0 {
+            Some(x)
+        } else {
+            v.issue(
+                &format!("charts.{key}"),
+                x,
+                "must be a number > 0 (inf draws every branch)",
+            );
+            None
+        }
+    };
+    let per_rev = top("max_frequency_per_rev", raw.max_frequency_per_rev);
+    let hz = top("max_frequency_hz", raw.max_frequency_hz);
+    match (per_rev, hz) {
+        (Some(_), Some(x)) => {
+            v.issue(
+                "charts.max_frequency_hz",
+                x,
+                "give max_frequency_per_rev or max_frequency_hz, not both",
+            );
+            FrequencyWindow::Auto
+        }
+        (Some(x), None) | (None, Some(x)) if x.is_infinite() => FrequencyWindow::All,
+        (Some(max), None) => FrequencyWindow::PerRev { max },
+        (None, Some(max)) => FrequencyWindow::Hz { max },
+        (None, None) => FrequencyWindow::Auto,
     }
 }
 

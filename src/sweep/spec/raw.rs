@@ -111,6 +111,8 @@ pub(super) struct RawCharts {
     pub(super) trim: Option<bool>,
     pub(super) damping: Option<String>,
     pub(super) frequency: Option<String>,
+    pub(super) max_frequency_per_rev: Option<f64>,
+    pub(super) max_frequency_hz: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
