@@ -55,8 +55,8 @@ pub fn exec(args: &MergeArgs) -> Result<(), CliError> {
     .map_err(CliError::analysis)?;
     let mut summary_json = serde_json::to_value(&summary).map_err(CliError::analysis)?;
     // What the charts leave out, for the report (not part of summary.json).
-    summary_json["chart_window"] =
-        serde_json::to_value(chart_window(&records, &tracked, &charts)).map_err(CliError::analysis)?;
+    summary_json["chart_window"] = serde_json::to_value(chart_window(&records, &tracked, &charts))
+        .map_err(CliError::analysis)?;
     write_report(out, &summary_json, &chart_files).map_err(CliError::analysis)?;
     for read in &report.reads {
         println!(

@@ -83,8 +83,8 @@ pub fn exec(args: &PlotArgs) -> Result<(), CliError> {
         }),
     };
     // What the charts leave out, for the report (not part of summary.json).
-    summary_json["chart_window"] =
-        serde_json::to_value(chart_window(&records, &tracked, &spec)).map_err(CliError::analysis)?;
+    summary_json["chart_window"] = serde_json::to_value(chart_window(&records, &tracked, &spec))
+        .map_err(CliError::analysis)?;
     let report = write_report(dir, &summary_json, &charts).map_err(CliError::analysis)?;
     println!("report: {}", report.display());
     Ok(())

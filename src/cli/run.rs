@@ -231,7 +231,8 @@ pub fn exec(args: &RunArgs) -> Result<(), CliError> {
     let mut summary_json = serde_json::to_value(&summary).map_err(CliError::analysis)?;
     // What the charts leave out, for the report (not part of summary.json).
     summary_json["chart_window"] =
-        serde_json::to_value(chart_window(&result.records, &tracked, &spec.charts)).map_err(CliError::analysis)?;
+        serde_json::to_value(chart_window(&result.records, &tracked, &spec.charts))
+            .map_err(CliError::analysis)?;
     let report = write_report(&out_dir, &summary_json, &charts).map_err(CliError::analysis)?;
     eprintln!("report: {}", report.display());
     eprintln!(

@@ -244,8 +244,12 @@ pub(crate) fn draw_legend(
                 }
             }
             LegendSample::Note => {
-                area.draw(&Text::new(entry.label.clone(), (left, y), text_style.clone()))
-                    .map_err(drawing)?;
+                area.draw(&Text::new(
+                    entry.label.clone(),
+                    (left, y),
+                    text_style.clone(),
+                ))
+                .map_err(drawing)?;
                 continue;
             }
             LegendSample::Heading => {

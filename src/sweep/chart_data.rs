@@ -228,7 +228,7 @@ impl ChartWindow {
     #[must_use]
     pub fn top_text(&self) -> Option<String> {
         let top = self.top?;
-        let text = crate::plot::numbers::format_significant(top, 3);
+        let text = short_number(top);
         Some(match self.unit {
             FrequencyUnit::PerRev => format!("{text}/rev"),
             FrequencyUnit::Hz => format!("{text} Hz"),
@@ -241,14 +241,22 @@ impl ChartWindow {
     pub fn legend_note(&self) -> Vec<String> {
         match (self.top_text(), self.above.len()) {
             (Some(top), n) if n > 0 => vec![
-                format!(
-                    "not drawn: {n} branch{}",
-                    if n == 1 { "" } else { "es" }
-                ),
+                format!("not drawn: {n} branch{}", if n == 1 { "" } else { "es" }),
                 format!("above {top} (report.html)"),
             ],
             _ => Vec::new(),
         }
+    }
+}
+
+/// `value` to three significant digits without trailing zeros: `3.48`, `9.5`, `25`.
+#[must_use]
+pub fn short_number(value: f64) -> String {
+    let text = crate::plot::numbers::format_significant(value, 3);
+    if text.contains('.') && !text.contains('e') {
+        text.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        text
     }
 }
 
@@ -458,7 +466,7 @@ impl ModeStyles {
                         format!(
                             "automatic: {AUTO_WINDOW_FACTOR} x the highest rotor branch, {label} \
                              at {}/rev",
-                            crate::plot::numbers::format_significant(mean, 3)
+                            short_number(mean)
                         ),
                     ),
                     _ => (

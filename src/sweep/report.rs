@@ -180,7 +180,7 @@ fn chart_window_section(out: &mut String, window: &Value) {
         } else {
             "/rev"
         };
-        format!("{}{unit}", crate::plot::numbers::format_significant(t, 3))
+        format!("{}{unit}", crate::sweep::chart_data::short_number(t))
     });
     match top {
         None => {
@@ -195,13 +195,17 @@ fn chart_window_section(out: &mut String, window: &Value) {
                 out,
                 "<p id=\"chart-window\">The frequency, damping, per-rev and root-locus charts draw \
                  the rotor and wing branches that reach {} or less ({}; <code>[charts] \
-                 max_frequency_per_rev</code> or <code>max_frequency_hz</code> sets it). {} \
-                 above it {} not drawn; they are in <code>modes.csv</code> and \
-                 <code>points.jsonl</code>{}</p>",
+                 max_frequency_per_rev</code> or <code>max_frequency_hz</code> sets it). {} {} \
+                 not drawn (every frequency above the window); they stay in \
+                 <code>modes.csv</code> and <code>points.jsonl</code>{}</p>",
                 escape_html(&top),
                 escape_html(rule),
                 above.len(),
-                if above.len() == 1 { "branch is" } else { "branches are" },
+                if above.len() == 1 {
+                    "branch is"
+                } else {
+                    "branches are"
+                },
                 if above.is_empty() {
                     ".".to_owned()
                 } else {

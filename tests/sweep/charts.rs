@@ -302,3 +302,81 @@ fn damping_ratio_and_per_rev_units_are_drawn() {
     assert!(text.iter().any(|t| t == "damping ratio (%)"), "{text:?}");
     assert!(text.iter().any(|t| t == "frequency (per rev)"), "{text:?}");
 }
+
+#[test]
+fn the_frequency_window_leaves_high_branches_out_of_the_charts_and_counts_them() {
+    use tiltsweep::sweep::chart_data::{AUTO_WINDOW_FACTOR, FrequencyWindow};
+    let (grid, records, tracked) = study();
+    let styles = mode_styles(&records, &tracked);
+    // Automatic: the rotor branches are at 1 to 6 Hz (1/7 to 6/7 per rev), so the window
+    // reaches 1.5 x 6/7 per rev = 9 Hz; the wing modes at 10, 11 and 12 Hz are above it.
+    // The inflow branch is left out of these charts for its own reason and not counted.
+    let auto = styles.window(FrequencyWindow::Auto);
+    let top = auto.top.unwrap();
+    assert!(
+        (top - AUTO_WINDOW_FACTOR * 6.0 / 7.0).abs() < 1e-12,
+        "{top}"
+    );
+    assert!(auto.rule.contains("xi_1prog"), "{}", auto.rule);
+    assert_eq!(auto.above, ["wing.q3", "wing.q4", "wing.q5"]);
+    assert!(auto.contains("wing.p") && !auto.contains("wing.q4"));
+    assert!(styles.window(FrequencyWindow::All).above.is_empty());
+    assert_eq!(
+        styles.window(FrequencyWindow::Hz { max: 10.5 }).above,
+        ["wing.q4", "wing.q5"]
+    );
+    // A branch reaching into the window anywhere is drawn whole.
+    assert_eq!(
+        styles
+            .window(FrequencyWindow::PerRev { max: 11.5 / 7.0 })
+            .above,
+        ["wing.q5"]
+    );
+
+    let dir = tempfile::tempdir().unwrap();
+    let mut spec = ChartsSpec::for_grid(&grid);
+    spec.vs = vec!["tilt_deg".into()];
+    spec.map = false;
+    spec.frequency_window = FrequencyWindow::Hz { max: 9.5 };
+    render(dir.path(), (&grid, &records, &tracked), &[], &spec);
+    for stem in ["", "per_rev_", "locus_"] {
+        let file = format!("{stem}vs_tilt_deg_at_speed_ratio_0.35.svg");
+        let text = texts(&std::fs::read_to_string(dir.path().join(&file)).unwrap());
+        assert!(text.iter().any(|t| t == "wing.p"), "{file}: {text:?}");
+        for high in ["wing.q3", "wing.q4", "wing.q5"] {
+            assert!(!text.iter().any(|t| t == high), "{file}: {high} drawn");
+        }
+        assert!(
+            text.iter().any(|t| t == "not drawn: 3 branches"),
+            "{file}: {text:?}"
+        );
+        assert!(
+            text.iter().any(|t| t == "above 9.5 Hz (report.html)"),
+            "{file}: {text:?}"
+        );
+    }
+    // Every branch: no note, the highest wing mode drawn.
+    spec.frequency_window = FrequencyWindow::All;
+    render(dir.path(), (&grid, &records, &tracked), &[], &spec);
+    let text = texts(
+        &std::fs::read_to_string(dir.path().join("vs_tilt_deg_at_speed_ratio_0.35.svg")).unwrap(),
+    );
+    assert!(text.iter().any(|t| t == "wing.q5"), "{text:?}");
+    assert!(!text.iter().any(|t| t.starts_with("not drawn")), "{text:?}");
+
+    // The report names what the charts leave out.
+    let summary = serde_json::json!({
+        "inputs": {},
+        "chart_window": styles.window(FrequencyWindow::Hz { max: 9.5 }),
+    });
+    let html = tiltsweep::sweep::report::render_report(dir.path(), &summary, &[]);
+    let start = html.find("id=\"chart-window\"").expect("window paragraph");
+    let paragraph = &html[start..start + html[start..].find("</p>").unwrap()];
+    assert!(paragraph.contains("9.5 Hz or less"), "{paragraph}");
+    assert!(
+        paragraph.contains("3 branches are not drawn")
+            && paragraph
+                .contains("<code>wing.q3</code>, <code>wing.q4</code>, <code>wing.q5</code>"),
+        "{paragraph}"
+    );
+}

@@ -331,6 +331,56 @@ fn charts_are_checked_against_the_grid() {
 }
 
 #[test]
+fn the_frequency_window_is_one_positive_top() {
+    use tiltsweep::sweep::chart_data::FrequencyWindow;
+    let window = |table: &str| parse(&with_inline(&format!("{BODY}\n[charts]\n{table}\n")));
+    assert_eq!(
+        parse(&with_inline(BODY)).unwrap().charts.frequency_window,
+        FrequencyWindow::Auto
+    );
+    assert_eq!(
+        window("max_frequency_per_rev = 3")
+            .unwrap()
+            .charts
+            .frequency_window,
+        FrequencyWindow::PerRev { max: 3.0 }
+    );
+    assert_eq!(
+        window("max_frequency_hz = 25.5")
+            .unwrap()
+            .charts
+            .frequency_window,
+        FrequencyWindow::Hz { max: 25.5 }
+    );
+    assert_eq!(
+        window("max_frequency_hz = inf")
+            .unwrap()
+            .charts
+            .frequency_window,
+        FrequencyWindow::All
+    );
+    let both = with_inline(&format!(
+        "{BODY}\n[charts]\nmax_frequency_per_rev = 3.0\nmax_frequency_hz = 20.0\n"
+    ));
+    assert!(
+        one_error(&both).contains("charts.max_frequency_hz = 20: give max_frequency_per_rev"),
+        "{}",
+        one_error(&both)
+    );
+    for bad in ["-1.0", "0.0", "nan"] {
+        let text = with_inline(&format!(
+            "{BODY}\n[charts]\nmax_frequency_per_rev = {bad}\n"
+        ));
+        let error = one_error(&text);
+        assert!(
+            error.contains("charts.max_frequency_per_rev")
+                && error.contains("must be a number > 0"),
+            "{bad}: {error}"
+        );
+    }
+}
+
+#[test]
 fn the_hash_depends_on_the_resolved_specification_only() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("aircraft.toml"), AIRCRAFT).unwrap();
