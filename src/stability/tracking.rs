@@ -40,6 +40,10 @@ pub struct TrackingOptions {
     /// a mode, score at least this ([`join_score`]: MAC times the continuity of the
     /// eigenvalue, predicted by extrapolation along the branch).
     pub join_similarity: f64,
+    /// A cross-line match that contradicts the labels is a close approach, not a
+    /// disagreement, when the mode carrying its own label at the other point scores at least
+    /// `1 - close_approach_margin` of the match ([`CloseApproach`]).
+    pub close_approach_margin: f64,
 }
 
 impl Default for TrackingOptions {
@@ -50,6 +54,7 @@ impl Default for TrackingOptions {
             seed_dominance: 0.6,
             weak_similarity: 0.5,
             join_similarity: 0.8,
+            close_approach_margin: 0.1,
         }
     }
 }
@@ -344,6 +349,28 @@ pub struct Disagreement {
     pub similarity: f64,
 }
 
+/// Two neighbouring points where two modes come so close (a veering or a near-coalescence:
+/// near-equal eigenvalues and near-parallel shapes) that the cross-line check cannot tell
+/// them apart: the mode of `label_a` at `point_a` matches the mode of `label_b` at `point_b`
+/// best, but the mode of its own label there scores within
+/// [`TrackingOptions::close_approach_margin`] of it. Following the shapes across such a place
+/// is ambiguous, so it is named here rather than reported as a disagreement.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CloseApproach {
+    /// Grid index of the first point.
+    pub point_a: Vec<usize>,
+    /// Grid index of the second point.
+    pub point_b: Vec<usize>,
+    /// Label at the first point.
+    pub label_a: String,
+    /// Label of the mode it matched best at the second point.
+    pub label_b: String,
+    /// Similarity of that match.
+    pub similarity: f64,
+    /// Similarity to the mode carrying `label_a` at the second point.
+    pub own_label_similarity: f64,
+}
+
 /// A match along the tracking tree whose similarity is below the weak threshold.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WeakMatch {
@@ -384,6 +411,8 @@ pub struct Tracked {
     pub seed: Option<Vec<usize>>,
     /// Cross-line pairs whose labels disagree.
     pub disagreements: Vec<Disagreement>,
+    /// Cross-line pairs whose labels disagree where two modes come too close to tell apart.
+    pub close_approaches: Vec<CloseApproach>,
     /// Weak matches along the tracking tree.
     pub weak_matches: Vec<WeakMatch>,
     /// Per label (each label is one tracked branch: a label is never given twice), how well
@@ -767,6 +796,25 @@ pub fn track_grid(
                 // A match below the weak threshold identifies nothing: the two modes were
                 // only paired because each point's modes must be paired.
                 if la[i] != lb[j] && s >= options.weak_similarity {
+                    // The mode of the same label at the other point nearly as similar: two
+                    // modes too close to tell apart, not a contradiction.
+                    let own = lb
+                        .iter()
+                        .position(|l| *l == la[i])
+                        .map(|k| similarity(&ma[i], &mb[k], options));
+                    if let Some(own) = own
+                        && own >= (1.0 - options.close_approach_margin) * s
+                    {
+                        tracked.close_approaches.push(CloseApproach {
+                            point_a: index.clone(),
+                            point_b: next.clone(),
+                            label_a: la[i].clone(),
+                            label_b: lb[j].clone(),
+                            similarity: s,
+                            own_label_similarity: own,
+                        });
+                        continue;
+                    }
                     for label in [&la[i], &lb[j]] {
                         tracked
                             .quality

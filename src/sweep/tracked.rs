@@ -28,7 +28,7 @@ use serde::{Deserialize, Serialize};
 use super::grid::Grid;
 use super::record::{ModeReport, PointRecord};
 use crate::stability::tracking::{
-    Disagreement, ModeSample, TrackingError, TrackingOptions, WeakMatch, track_grid,
+    CloseApproach, Disagreement, ModeSample, TrackingError, TrackingOptions, WeakMatch, track_grid,
 };
 
 /// A mode whose multiplier over one rotor revolution is below `exp(-ROUNDOFF_DECAY_PER_REV)`
@@ -110,6 +110,11 @@ pub struct CaseTracking {
     pub branches: Vec<BranchSummary>,
     /// Neighbouring points across lines whose matched modes belong to different branches.
     pub disagreements: Vec<Disagreement>,
+    /// Neighbouring points across lines where two branches come too close to tell apart
+    /// (a veering or near-coalescence): the match contradicts the names, but the mode of the
+    /// same name scores nearly as well. Not counted as disagreements or reassignments.
+    #[serde(default)]
+    pub close_approaches: Vec<CloseApproach>,
     /// Weak matches along the tracking tree.
     pub weak_matches: Vec<WeakMatch>,
 }
@@ -446,6 +451,16 @@ pub fn track_sweep(
             .filter(|d| physical(&d.point_a, &d.label_a) && physical(&d.point_b, &d.label_b))
             .cloned()
             .collect();
+        let close_approaches: Vec<CloseApproach> = tracked
+            .close_approaches
+            .iter()
+            .filter(|d| physical(&d.point_a, &d.label_a) && physical(&d.point_b, &d.label_b))
+            .map(|d| CloseApproach {
+                label_a: rename(&d.label_a),
+                label_b: rename(&d.label_b),
+                ..d.clone()
+            })
+            .collect();
         let weak_matches: Vec<WeakMatch> = tracked
             .weak_matches
             .iter()
@@ -496,6 +511,7 @@ pub fn track_sweep(
                     ..d
                 })
                 .collect(),
+            close_approaches,
             weak_matches: weak_matches
                 .into_iter()
                 .map(|w| WeakMatch {

@@ -416,3 +416,84 @@ fn fragments_whose_eigenvalues_jump_are_not_joined() {
     assert_eq!(tracked.quality[&labels[0]].joins, 1);
     assert_eq!(tracked.quality[&labels[2]].joins, 0);
 }
+
+/// A 2 x 2 grid (lines along axis 0, seed (0, 0)) where the tree carries `x1` to the mode
+/// `S` at (1, 1) by its shape, while the cross-line check from (1, 0) matches `x1` there to
+/// the other mode `R` (same frequency). With `S` nearly as similar as `R` (MAC 0.61 each,
+/// eigenvalues 0.08 Hz apart), the two modes cannot be told apart from (1, 0): a close
+/// approach, named as such and not a disagreement. With `S` clearly different (MAC 0.08), the
+/// same contradiction is a disagreement.
+#[test]
+fn a_close_approach_is_named_and_not_a_disagreement() {
+    let mode = |frequency_hz: f64, shape: [f64; 3], label: &str, dominance: f64| Mode {
+        frequency_hz,
+        shape: shape.iter().map(|x| [*x, 0.0]).collect(),
+        label: label.to_owned(),
+        dominance,
+    };
+    let grid_with = |s_shape: [f64; 3]| {
+        vec![
+            // (0, 0), the seed, and (1, 0) below it in flat order [1, 0] = 2.
+            vec![
+                mode(1.0, [1.0, 0.0, 0.0], "x1", 1.0),
+                mode(1.1, [0.0, 1.0, 0.0], "x2", 1.0),
+            ],
+            // (0, 1)
+            vec![
+                mode(1.1, [1.0, 0.0, -1.0], "x1", 0.5),
+                mode(1.1, [0.0, 1.0, 0.0], "x2", 0.5),
+            ],
+            // (1, 0)
+            vec![
+                mode(1.0, [1.0, 0.0, 0.0], "x1", 0.5),
+                mode(1.1, [0.0, 1.0, 0.0], "x2", 0.5),
+            ],
+            // (1, 1): R, then S.
+            vec![
+                mode(1.0, [1.0, 0.1, 0.8], "x1", 0.5),
+                mode(1.08, s_shape, "x1", 0.5),
+            ],
+        ]
+    };
+    let close = grid_with([1.0, -0.1, -0.8]);
+    let tracked = track(&[2, 2], 0, &close);
+    assert_eq!(label_of(&tracked, 3, 1), "x1", "the tree follows S's shape");
+    assert!(
+        tracked.disagreements.is_empty(),
+        "{:?}",
+        tracked.disagreements
+    );
+    assert_eq!(
+        tracked.close_approaches.len(),
+        1,
+        "{:?}",
+        tracked.close_approaches
+    );
+    let c = &tracked.close_approaches[0];
+    assert_eq!(
+        (c.point_a.as_slice(), c.point_b.as_slice()),
+        (&[1, 0][..], &[1, 1][..])
+    );
+    assert_eq!((c.label_a.as_str(), c.label_b.as_str()), ("x1", "x2"));
+    // MAC 1/1.65 each; the own label's eigenvalue 0.08 Hz off on a scale of 0.216 Hz.
+    let closeness = (-0.5 * (0.08_f64 / 0.216).powi(2)).exp();
+    assert!((c.similarity - 1.0 / 1.65).abs() < 1e-12, "{c:?}");
+    assert!(
+        (c.own_label_similarity - closeness / 1.65).abs() < 1e-12,
+        "{c:?}"
+    );
+    assert_eq!(tracked.quality["x1"].reassignments, 0);
+
+    let distinct = grid_with([0.3, -0.1, -1.0]);
+    let tracked = track(&[2, 2], 0, &distinct);
+    assert_eq!(label_of(&tracked, 3, 1), "x1");
+    assert!(tracked.close_approaches.is_empty());
+    assert_eq!(
+        tracked.disagreements.len(),
+        1,
+        "{:?}",
+        tracked.disagreements
+    );
+    assert_eq!(tracked.disagreements[0].label_a, "x1");
+    assert_eq!(tracked.disagreements[0].label_b, "x2");
+}
