@@ -351,3 +351,58 @@ trim = false
         "{boundaries:?}"
     );
 }
+
+#[test]
+fn variant_d_veering_is_named_a_close_approach_not_a_disagreement() {
+    let dir = tempfile::tempdir().unwrap();
+    // Variant D with uniform inflow: between V/(Omega R) 0.4 and 0.5, at tilts of 60 deg and
+    // more, the progressive lag and flap modes come within 0.5 Hz and 3 1/s of each other
+    // with near-parallel shapes. The labels carried from the clean seed (tilt 0) along the
+    // tilt lines then cross over between the two speeds, and the cross-line check matches
+    // each mode to the other's label, with its own label's mode nearly as similar.
+    let file = sweep(
+        dir.path(),
+        "veering.toml",
+        &format!(
+            "[grid]\ntilt_deg = {{ values = [0, 30, 60, 65, 70] }}\n\
+             speed_ratio = {{ values = [0.4, 0.5] }}\n\
+             [[case]]\nname = \"D uniform\"\noverrides = {{ {VARIANT_D}, \
+             \"inflow.model\" = \"uniform\" }}\n\
+             [trim]\nthrust_over_solidity = 0.08\n\
+             [charts]\nfrequency_damping = false\nmap = false\ntrim = false\n"
+        ),
+    );
+    let out = dir.path().join("out");
+    run(&file, &out);
+    let summary = check_names(&out, &support::BASELINE_MODE_GROUPS);
+    let case = &summary["tracking"][0];
+    assert_eq!(
+        case["disagreements"].as_array().unwrap().len(),
+        0,
+        "{}",
+        case["disagreements"]
+    );
+    let close = case["close_approaches"].as_array().unwrap();
+    assert!(!close.is_empty(), "the veering is named");
+    for c in close {
+        let labels: BTreeSet<&str> = [&c["label_a"], &c["label_b"]]
+            .iter()
+            .map(|l| l.as_str().unwrap())
+            .collect();
+        assert_eq!(labels, BTreeSet::from(["beta_1prog", "xi_1prog"]), "{c}");
+        // Across the two speeds at one tilt of 60 deg or more.
+        let (a, b) = (&c["point_a"], &c["point_b"]);
+        assert_eq!((a[1].as_u64(), b[1].as_u64()), (Some(0), Some(1)), "{c}");
+        assert_eq!(a[0], b[0], "{c}");
+        assert!(a[0].as_u64().unwrap() >= 2, "{c}");
+        let (s, own) = (
+            c["similarity"].as_f64().unwrap(),
+            c["own_label_similarity"].as_f64().unwrap(),
+        );
+        assert!(own >= 0.9 * s && own <= s, "{c}");
+    }
+    // Neither branch counts a reassignment for it.
+    for b in &branches(&summary)["D uniform"] {
+        assert_eq!(b["reassignments"].as_u64(), Some(0), "{b}");
+    }
+}
