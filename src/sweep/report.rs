@@ -191,33 +191,33 @@ fn chart_window_section(out: &mut String, window: &Value) {
             );
         }
         Some(top) => {
+            let left_out = if above.is_empty() {
+                "Every rotor and wing branch reaches into it; none is left out.".to_owned()
+            } else {
+                format!(
+                    "{} {} not drawn (every frequency above the window); they stay in \
+                     <code>modes.csv</code> and <code>points.jsonl</code>: {}.",
+                    above.len(),
+                    if above.len() == 1 {
+                        "branch is"
+                    } else {
+                        "branches are"
+                    },
+                    above
+                        .iter()
+                        .map(|a| format!("<code>{}</code>", escape_html(a)))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            };
             let _ = writeln!(
                 out,
                 "<p id=\"chart-window\">The frequency, damping, per-rev and root-locus charts draw \
                  the rotor and wing branches that reach {} or less ({}; <code>[charts] \
-                 max_frequency_per_rev</code> or <code>max_frequency_hz</code> sets it). {} {} \
-                 not drawn (every frequency above the window); they stay in \
-                 <code>modes.csv</code> and <code>points.jsonl</code>{}</p>",
+                 max_frequency_per_rev</code> or <code>max_frequency_hz</code> sets it). \
+                 {left_out}</p>",
                 escape_html(&top),
                 escape_html(rule),
-                above.len(),
-                if above.len() == 1 {
-                    "branch is"
-                } else {
-                    "branches are"
-                },
-                if above.is_empty() {
-                    ".".to_owned()
-                } else {
-                    format!(
-                        ": {}.",
-                        above
-                            .iter()
-                            .map(|a| format!("<code>{}</code>", escape_html(a)))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    )
-                }
             );
         }
     }
