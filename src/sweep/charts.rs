@@ -12,7 +12,9 @@
 //! `AXIS` is the axis key the line runs along; the fixed coordinates follow as `KEY_VALUE`,
 //! values printed at the grid's precision. Branches keep their style (colour and marker) in every
 //! chart; cases are told apart by dash. Zero crossings are the summary's boundaries (refined
-//! values where the run refined them), drawn with their values.
+//! values where the run refined them), drawn with their values. Branches above the frequency
+//! window ([`super::chart_data::FrequencyWindow`]) are left out of the line charts, which count
+//! them in the legend.
 
 use super::boundaries::{Crossing as Boundary, CrossingDirection};
 use super::chart_data::{
