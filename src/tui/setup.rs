@@ -18,7 +18,7 @@ use toml_edit::{DocumentMut, Item, TableLike};
 /// The built-in default study (`sweeps/default.toml`).
 pub const DEFAULT_STUDY: &str = include_str!("../../sweeps/default.toml");
 /// The aircraft of the built-in default study, inlined so the study runs from any directory.
-pub const DEFAULT_AIRCRAFT: &str = include_str!("../../assets/aircraft/baseline.toml");
+pub const DEFAULT_AIRCRAFT: &str = include_str!("../../assets/aircraft/paper_fit.toml");
 
 /// Override key of the rotor speed.
 const ROTOR_SPEED_KEY: &str = "rotor.rotor_speed_rad_s";
@@ -363,7 +363,7 @@ impl Setup {
             grid.decor_mut().set_prefix(format!("{header}{own}"));
         }
         aircraft.decor_mut().set_prefix(
-            "\n# The built-in aircraft (assets/aircraft/baseline.toml), inlined so that the study \
+            "\n# The built-in aircraft (assets/aircraft/paper_fit.toml), inlined so that the study \
              runs from any directory.\n",
         );
         edit.insert("aircraft", Item::Table(aircraft));
