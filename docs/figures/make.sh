@@ -47,6 +47,22 @@ for chart in map_wake_bending map_uniform; do
     copy_one "$results/map" "$chart.svg" "$figures/stability/$chart.svg"
 done
 
+# The same on the plausible-bound fit of Table 1 (docs/VALIDATION.md, variant iv; the default
+# study's aircraft): sweeps/paper_fit/ mirrors the figure sweeps and the map.
+rm -rf "$figures/paper_fit"
+mkdir -p "$figures/paper_fit"
+for sweep in sweeps/paper_fit/fig*.toml; do
+    name=$(basename "$sweep" .toml)
+    rm -rf "${results:?}/paper_fit_figures/$name"
+    "$TILTSWEEP" run "$sweep" --out "$results/paper_fit_figures/$name" --refine
+    copy_one "$results/paper_fit_figures/$name" 'vs_*.svg' "$figures/paper_fit/$name.svg"
+done
+rm -rf "${results:?}/paper_fit_figures/map"
+"$TILTSWEEP" run sweeps/paper_fit/map_tilt_speed.toml --out "$results/paper_fit_figures/map"
+for chart in map_wake_bending map_uniform; do
+    copy_one "$results/paper_fit_figures/map" "$chart.svg" "$figures/paper_fit/$chart.svg"
+done
+
 # XV-15 whirl flutter (docs/VALIDATION.md): each speed sweep and build-up with its refined
 # zero-damping crossings; the frequency/damping chart against speed.
 rm -rf "$figures/xv15"
