@@ -260,7 +260,15 @@ pub fn table(spec: &FitSpec, result: &FitResult) -> String {
     for (t, o) in spec.targets.iter().zip(&best.targets) {
         let kind = match &t.kind {
             TargetKind::Crossing { axis, .. } => format!("crossing {axis}"),
+            TargetKind::DampingTrend { axis, rises, .. } => {
+                format!("{} {axis}", if *rises { "rises" } else { "falls" })
+            }
             other => other.key().to_string(),
+        };
+        // A trend wants a sign of the slope, not a value.
+        let wanted = match &t.kind {
+            TargetKind::DampingTrend { rises, .. } => (if *rises { "> 0" } else { "< 0" }).to_string(),
+            other => number(Some(other.wanted())),
         };
         let met = o.residual.is_some_and(|r| r.abs() <= 1.0);
         let _ = writeln!(
@@ -268,7 +276,7 @@ pub fn table(spec: &FitSpec, result: &FitResult) -> String {
             "{:<36} {:<18} {:>12} {:>12} {:>12} {:>10} {:>5}",
             t.name,
             kind,
-            number(Some(t.kind.wanted())),
+            wanted,
             number(o.value),
             number(o.value.map(|v| v - t.kind.wanted())),
             t.tolerance,

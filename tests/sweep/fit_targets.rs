@@ -93,6 +93,116 @@ fn a_crossing_is_the_interpolated_zero_of_its_bracketing_points_dampings() {
 }
 
 #[test]
+fn a_damping_trend_is_the_least_squares_slope_of_its_points_dampings_and_only_the_wrong_sign_counts()
+ {
+    // wing.p loses damping with speed in airplane mode on the baseline (it crosses near 0.25).
+    let speeds = [0.1, 0.2, 0.3];
+    let trend = |t: &str| {
+        format!(
+            "[[target]]\nkind = \"damping_trend\"\ntrend = \"{t}\"\nmode = \"wing.p\"\ntilt_deg = 90\nspeed_ratio = {{ values = [0.1, 0.2, 0.3] }}\ntolerance = 0.5\n"
+        )
+    };
+    let point = |v: f64| {
+        format!(
+            "[[target]]\nkind = \"damping_per_s\"\nmode = \"wing.p\"\ntilt_deg = 90\nspeed_ratio = {v}\nvalue = 0.0\ntolerance = 0.01\n"
+        )
+    };
+    let mut text = format!("{}{}", trend("falls"), trend("rises"));
+    for v in speeds {
+        text.push_str(&point(v));
+    }
+    let s = spec(VARY_Q1, &text);
+    let x = [4750.0];
+    let o: Vec<_> = s
+        .targets
+        .iter()
+        .map(|t| {
+            let o = evaluate_target(t, &s.keys, &x, 1e4);
+            assert!(o.failure.is_none(), "{}: {:?}", t.name, o.failure);
+            o
+        })
+        .collect();
+    // The slope by hand from the three points, each trimmed on its own.
+    let d: Vec<f64> = o[2..].iter().map(|o| o.value.unwrap()).collect();
+    let by_hand = (d[2] - d[0]) / (speeds[2] - speeds[0]); // equal spacing: the end points' slope
+    let slope = o[0].value.unwrap();
+    assert!(slope < 0.0, "wing.p should lose damping with speed: {slope}");
+    assert!((slope - by_hand).abs() < 1e-6, "slope {slope}, by hand {by_hand}");
+    assert_eq!(o[1].value, o[0].value);
+    // Right sign: no residual; wrong sign: the slope over the tolerance.
+    assert_eq!(o[0].residual, Some(0.0));
+    assert_eq!(o[0].contribution, 0.0);
+    assert!((o[1].residual.unwrap() - (-slope / 0.5)).abs() < 1e-12);
+    assert!((o[1].contribution - (slope / 0.5).powi(2)).abs() < 1e-12);
+}
+
+#[test]
+fn a_damping_trend_runs_along_a_parameter_line() {
+    // Along wing.modes.q2.damping (N s/m), q2's own damping must rise with its damper: the
+    // slope is positive, and equals the slope of the two points run one by one.
+    let trend = "[[target]]\nkind = \"damping_trend\"\ntrend = \"rises\"\nmode = \"wing.q2\"\ntilt_deg = 90\nspeed_ratio = 0.3\nparameter = { key = \"wing.modes.q2.damping\", values = [20000.0, 40000.0] }\ntolerance = 1e-6\n";
+    let point = |c: f64| {
+        format!(
+            "[[target]]\nkind = \"damping_per_s\"\nmode = \"wing.q2\"\ntilt_deg = 90\nspeed_ratio = 0.3\nvalue = 0.0\ntolerance = 0.01\noverrides = {{ \"wing.modes.q2.damping\" = {c:?} }}\n"
+        )
+    };
+    let s = spec(VARY_Q1, &format!("{trend}{}{}", point(20000.0), point(40000.0)));
+    let x = [4750.0];
+    let o: Vec<_> = s
+        .targets
+        .iter()
+        .map(|t| {
+            let o = evaluate_target(t, &s.keys, &x, 1e4);
+            assert!(o.failure.is_none(), "{}: {:?}", t.name, o.failure);
+            o.value.unwrap()
+        })
+        .collect();
+    let by_hand = (o[2] - o[1]) / 20000.0;
+    assert!(o[0] > 0.0, "{o:?}");
+    assert!((o[0] - by_hand).abs() < 1e-9 * by_hand.abs().max(1e-12) + 1e-15, "{o:?}");
+}
+
+#[test]
+fn a_component_match_finds_the_crossing_of_a_coupled_branch_that_an_exact_name_misses() {
+    // On the fitted paper aircraft with a heavy q1 (docs/VALIDATION.md, "what comes closest"),
+    // the airplane-mode instability is a coupled `wing.q1+wing.p` branch.
+    let text = |matching: &str| {
+        format!(
+            "aircraft = \"{}/assets/aircraft/paper_fit.toml\"\noverrides = {{ \"inflow.model\" = \"uniform\", \"pylon.pitch_inertia_kg_m2\" = 1512.38 }}\n[trim]\nthrust_over_solidity = 0.08\n{VARY_Q1}\n[[target]]\nkind = \"crossing\"\nmode = \"wing.q1\"\n{matching}tilt_deg = 90\nspeed_ratio = {{ values = [1.0, 1.1, 1.2] }}\nvalue = 1.12\ntolerance = 0.02\n",
+            env!("CARGO_MANIFEST_DIR")
+        )
+    };
+    let x = [10314.21];
+    let exact = FitSpec::parse(&text(""), "exact.toml", Path::new("")).unwrap();
+    let o = evaluate_target(&exact.targets[0], &exact.keys, &x, 1e4);
+    assert_eq!(o.value, None, "{o:?}");
+    let component =
+        FitSpec::parse(&text("mode_match = \"component\"\n"), "part.toml", Path::new(""))
+            .unwrap();
+    let o = evaluate_target(&component.targets[0], &component.keys, &x, 1e4);
+    let crossing = o.value.unwrap_or_else(|| panic!("{:?}", o.failure));
+    assert!((1.0..1.2).contains(&crossing), "{crossing}");
+}
+
+#[test]
+fn a_trend_or_match_given_where_it_does_not_belong_names_the_key() {
+    let bad = |target: &str| {
+        let text = format!(
+            "aircraft = {:?}\n[trim]\nthrust_over_solidity = 0.08\n{VARY_Q1}\n[[target]]\n{target}\n",
+            baseline()
+        );
+        let e = FitSpec::parse(&text, "bad-fit.toml", Path::new("")).unwrap_err();
+        e.to_string()
+    };
+    let e = bad("kind = \"damping_trend\"\nmode = \"wing.p\"\ntilt_deg = 90\nspeed_ratio = { values = [0.1, 0.2] }\ntolerance = 1.0\ntrend = \"up\"");
+    assert!(e.contains("target[0].trend") && e.contains("\"up\""), "{e}");
+    let e = bad("kind = \"damping_per_s\"\nmode = \"wing.p\"\ntilt_deg = 90\nspeed_ratio = 0.2\nvalue = 0.0\ntolerance = 1.0\nmode_match = \"component\"");
+    assert!(e.contains("target[0].mode_match"), "{e}");
+    let e = bad("kind = \"damping_trend\"\ntrend = \"rises\"\nmode = \"wing.p\"\ntilt_deg = 90\nspeed_ratio = 0.2\nparameter = { key = \"wing.modes.q1.mass\", values = [1000.0, 2000.0] }\ntolerance = 1.0");
+    assert!(e.contains("target[0].parameter.key"), "{e}");
+}
+
+#[test]
 fn a_frequency_order_measures_its_inversions_in_hz_and_a_lost_mode_is_a_penalty() {
     let target = |kind: &str, what: &str| {
         format!(

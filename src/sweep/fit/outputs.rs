@@ -236,9 +236,18 @@ pub fn fit_json(spec: &FitSpec, result: &FitResult) -> serde_json::Value {
                 }
                 TargetKind::Mode { mode, .. } => (serde_json::json!(mode), None),
                 TargetKind::FrequencyOrder { modes } => (serde_json::json!(modes), None),
+                TargetKind::DampingTrend { mode, axis, .. } => {
+                    (serde_json::json!(mode), Some(axis.clone()))
+                }
+            };
+            let trend = match &t.kind {
+                TargetKind::DampingTrend { rises, .. } => {
+                    Some(if *rises { "rises" } else { "falls" })
+                }
+                _ => None,
             };
             serde_json::json!({
-                "name": t.name, "kind": t.kind.key(), "mode": mode, "along": axis,
+                "name": t.name, "kind": t.kind.key(), "mode": mode, "along": axis, "trend": trend,
                 "wanted": t.kind.wanted(), "value": o.value, "residual": o.residual,
                 "difference": o.value.map(|v| v - t.kind.wanted()),
                 "tolerance": t.tolerance, "weight": t.weight, "contribution": o.contribution,

@@ -120,6 +120,10 @@ pub enum TargetKind {
         direction: Option<CrossingDirection>,
         /// Wanted coordinate.
         value: f64,
+        /// Whether a coupled branch whose name has `mode` as one of its `+`-joined components
+        /// (`wing.q1+wing.p`) counts too (`mode_match = "component"`), or only the branch of
+        /// exactly that name (`"exact"`, the default).
+        component_match: bool,
     },
     /// A quantity of the named mode at the target's one flight condition.
     Mode {
@@ -135,6 +139,17 @@ pub enum TargetKind {
         /// Branch names, lowest frequency first.
         modes: Vec<String>,
     },
+    /// The sign of how the named mode's damping changes along the target's line: its
+    /// least-squares slope (1/s per unit of the axis) must have the wanted sign. A soft target
+    /// for statements such as "speed lowers p's damping" or "wake bending raises p's damping".
+    DampingTrend {
+        /// Tracked branch name.
+        mode: String,
+        /// The axis of the line (`tilt_deg`, the speed key or a parameter's key path).
+        axis: String,
+        /// Whether the damping must rise (true) or fall (false) along increasing coordinate.
+        rises: bool,
+    },
 }
 
 impl TargetKind {
@@ -145,15 +160,31 @@ impl TargetKind {
             Self::Crossing { .. } => "crossing",
             Self::Mode { quantity, .. } => quantity.key(),
             Self::FrequencyOrder { .. } => "frequency_order",
+            Self::DampingTrend { .. } => "damping_trend",
         }
     }
 
-    /// The wanted value (0 for an ordering: no violation).
+    /// The wanted value (0 for an ordering: no violation; 0 for a trend: the slope's sign
+    /// is wanted, and only a slope of the wrong sign is a residual).
     #[must_use]
     pub fn wanted(&self) -> f64 {
         match self {
             Self::Crossing { value, .. } | Self::Mode { value, .. } => *value,
-            Self::FrequencyOrder { .. } => 0.0,
+            Self::FrequencyOrder { .. } | Self::DampingTrend { .. } => 0.0,
+        }
+    }
+
+    /// The residual of a measured value, in tolerances: (value - wanted) / tolerance, except
+    /// for a trend, whose residual is the slope's part of the wrong sign over the tolerance
+    /// (0 when the sign is right).
+    #[must_use]
+    pub fn residual(&self, measured: f64, tolerance: f64) -> f64 {
+        match self {
+            Self::DampingTrend { rises, .. } => {
+                let wrong = if *rises { -measured } else { measured };
+                wrong.max(0.0) / tolerance
+            }
+            _ => (measured - self.wanted()) / tolerance,
         }
     }
 }
@@ -264,6 +295,9 @@ struct RawTarget {
     tolerance: f64,
     weight: Option<f64>,
     direction: Option<String>,
+    trend: Option<String>,
+    mode_match: Option<String>,
+    parameter: Option<RawTargetParameter>,
     tilt_deg: Option<toml::Value>,
     speed_ratio: Option<toml::Value>,
     speed_m_s: Option<toml::Value>,
@@ -271,6 +305,15 @@ struct RawTarget {
     #[serde(default)]
     overrides: toml::Table,
     figure: Option<String>,
+}
+
+/// A target's line over an aircraft key (`parameter = { key = "inflow.wake_bending",
+/// values = [0.0, 1.0] }`), a `[[grid.parameter]]` axis of the target's sweep.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTargetParameter {
+    key: String,
+    values: Vec<f64>,
 }
 
 /// Largest number of starts.
@@ -623,11 +666,48 @@ fn parse_target(
             "give exactly one speed: speed_ratio (V/(Omega R)), speed_m_s or speed_knots",
         );
     }
-    let lines: Vec<&str> = axes
+    let mut lines: Vec<&str> = axes
         .iter()
         .filter(|(_, x)| !is_number(x))
         .map(|(k, _)| *k)
         .collect();
+    if let Some(p) = &t.parameter {
+        lines.push(p.key.as_str());
+        if p.values.len() < 2 || p.values.iter().any(|x| !x.is_finite()) {
+            v.issue(
+                &format!("{at}.parameter.values"),
+                format!("{:?}", p.values),
+                "a target's parameter is a line: give at least two finite values",
+            );
+        }
+        if ctx.keys.iter().any(|k| k.key == p.key) {
+            v.issue(
+                &format!("{at}.parameter.key"),
+                format!("{:?}", p.key),
+                "is a fitted key ([[vary]]): a target's line cannot run over it",
+            );
+        }
+    }
+    let component_match = match t.mode_match.as_deref() {
+        None | Some("exact") => false,
+        Some("component") => true,
+        Some(other) => {
+            v.issue(
+                &format!("{at}.mode_match"),
+                format!("{other:?}"),
+                "must be \"exact\" (the branch of that name) or \"component\" (also a coupled \
+                 branch with the mode as one of its `+`-joined components)",
+            );
+            false
+        }
+    };
+    if t.mode_match.is_some() && t.kind != "crossing" {
+        v.issue(
+            &format!("{at}.mode_match"),
+            "",
+            "only a crossing target matches by component: a point quantity needs one mode",
+        );
+    }
     let kind_key = t.kind.as_str();
     let single_mode = |v: &mut Validator| -> Option<String> {
         if t.modes.is_some() {
@@ -697,6 +777,47 @@ fn parse_target(
                     axis: (*axis).to_string(),
                     direction,
                     value,
+                    component_match,
+                }),
+                _ => None,
+            }
+        }
+        "damping_trend" => {
+            let mode = single_mode(v);
+            if t.value.is_some() {
+                v.issue(
+                    &format!("{at}.value"),
+                    "",
+                    "a damping_trend target has no value: give `trend = \"rises\"` or \
+                     `\"falls\"`",
+                );
+            }
+            if lines.len() != 1 {
+                v.issue(
+                    &at,
+                    lines.join(", "),
+                    "a damping_trend target runs along one line: give exactly one of tilt_deg, \
+                     the speed and `parameter` as a line and the others as numbers",
+                );
+            }
+            let rises = match t.trend.as_deref() {
+                Some("rises") => Some(true),
+                Some("falls") => Some(false),
+                other => {
+                    v.issue(
+                        &format!("{at}.trend"),
+                        other.map(|o| format!("{o:?}")).unwrap_or_default(),
+                        "must be \"rises\" or \"falls\": how the damping must change along \
+                         increasing coordinate",
+                    );
+                    None
+                }
+            };
+            match (mode, rises, lines.first()) {
+                (Some(mode), Some(rises), Some(axis)) => Some(TargetKind::DampingTrend {
+                    mode,
+                    axis: (*axis).to_string(),
+                    rises,
                 }),
                 _ => None,
             }
@@ -748,12 +869,27 @@ fn parse_target(
                     &format!("{at}.kind"),
                     format!("{other:?}"),
                     "must be one of \"crossing\", \"damping_per_s\", \"damping_ratio\", \
-                     \"frequency_hz\", \"frequency_per_rev\", \"frequency_order\"",
+                     \"frequency_hz\", \"frequency_per_rev\", \"frequency_order\", \
+                     \"damping_trend\"",
                 );
                 None
             }
         }
     };
+    if kind_key != "damping_trend" && t.trend.is_some() {
+        v.issue(
+            &format!("{at}.trend"),
+            "",
+            "only a damping_trend target has a trend",
+        );
+    }
+    if !matches!(kind_key, "crossing" | "damping_trend") && t.parameter.is_some() {
+        v.issue(
+            &format!("{at}.parameter"),
+            "",
+            "only a crossing or damping_trend target runs along a parameter line",
+        );
+    }
     if kind_key != "crossing" && t.direction.is_some() {
         v.issue(
             &format!("{at}.direction"),
@@ -813,9 +949,21 @@ fn parse_target(
         };
         grid.insert((*key).to_string(), axis);
     }
+    if let Some(p) = &t.parameter {
+        let mut axis = toml::Table::new();
+        axis.insert("key".into(), toml::Value::String(p.key.clone()));
+        axis.insert(
+            "values".into(),
+            toml::Value::Array(p.values.iter().map(|x| toml::Value::Float(*x)).collect()),
+        );
+        grid.insert(
+            "parameter".into(),
+            toml::Value::Array(vec![toml::Value::Table(axis)]),
+        );
+    }
     table.insert("grid".into(), toml::Value::Table(grid));
     table.insert("trim".into(), toml::Value::Table(ctx.trim.clone()));
-    if let TargetKind::Crossing { axis, .. } = &kind {
+    if let TargetKind::Crossing { axis, .. } | TargetKind::DampingTrend { axis, .. } = &kind {
         let mut charts = toml::Table::new();
         charts.insert(
             "vs".into(),
@@ -855,7 +1003,7 @@ fn parse_target(
             return None;
         }
     };
-    if let TargetKind::Crossing { axis, .. } = &kind
+    if let TargetKind::Crossing { axis, .. } | TargetKind::DampingTrend { axis, .. } = &kind
         && sweep
             .grid
             .axes
@@ -865,7 +1013,7 @@ fn parse_target(
         v.issue(
             &format!("{at}.{axis}"),
             "",
-            "a crossing target's line needs at least two values",
+            "a crossing or damping_trend target's line needs at least two values",
         );
         return None;
     }

@@ -103,17 +103,32 @@ pub fn evaluate_target(
             axis,
             direction,
             value,
-        } => measure_crossing(&sweep, &records, &tracked, mode, axis, *direction, *value),
+            component_match,
+        } => measure_crossing(
+            &sweep,
+            &records,
+            &tracked,
+            &ModeName {
+                name: mode,
+                component_match: *component_match,
+            },
+            axis,
+            *direction,
+            *value,
+        ),
         TargetKind::Mode { mode, quantity, .. } => {
             measure_mode(&records, &tracked, mode, *quantity).map_err(|r| (r, 0.0))
         }
         TargetKind::FrequencyOrder { modes } => {
             measure_order(&records, &tracked, modes).map_err(|r| (r, 0.0))
         }
+        TargetKind::DampingTrend { mode, axis, .. } => {
+            measure_trend(&sweep, &records, &tracked, mode, axis).map_err(|r| (r, 0.0))
+        }
     };
     match measured {
         Ok(x) => {
-            let r = (x - target.kind.wanted()) / target.tolerance;
+            let r = target.kind.residual(x, target.tolerance);
             TargetOutcome {
                 value: Some(x),
                 residual: Some(r),
@@ -137,6 +152,77 @@ fn first_point(records: &[Option<PointRecord>]) -> Result<&PointRecord, String> 
         }
         super::super::record::PointOutcome::Ok { .. } => Ok(record),
     }
+}
+
+/// The name a target looks for, and whether coupled branches of it count.
+struct ModeName<'a> {
+    name: &'a str,
+    component_match: bool,
+}
+
+impl ModeName<'_> {
+    /// Whether a branch label is this mode: the same name, or (component matching) a name
+    /// whose `+`-joined components include it.
+    fn matches(&self, label: &str) -> bool {
+        label == self.name || (self.component_match && label.split('+').any(|c| c == self.name))
+    }
+}
+
+/// The least-squares slope of the named mode's damping (1/s) against the line's coordinate,
+/// over the points where the mode is found and not at round-off (at least two).
+fn measure_trend(
+    sweep: &SweepSpec,
+    records: &[Option<PointRecord>],
+    tracked: &TrackedSweep,
+    name: &str,
+    axis: &str,
+) -> Result<f64, String> {
+    let mut samples: Vec<(f64, f64)> = Vec::new();
+    let mut failed = 0_usize;
+    for (id, record) in records.iter().enumerate() {
+        let Some(record) = record.as_ref().filter(|r| r.is_ok()) else {
+            failed += 1;
+            continue;
+        };
+        let Some(&x) = sweep.grid.point(id).coords().get(axis) else {
+            return Err(format!("the target's sweep has no axis {axis}"));
+        };
+        if let Ok(k) = mode_index(tracked, id, name)
+            && !tracked.is_roundoff(id, k)
+        {
+            let d = record.modes()[k].damping_per_s;
+            if d.is_finite() {
+                samples.push((x, d));
+            }
+        }
+    }
+    if samples.len() < 2 {
+        return Err(format!(
+            "{name} is found at {} point(s) along {axis}{}: a trend needs two",
+            samples.len(),
+            if failed > 0 {
+                format!(" ({failed} points failed)")
+            } else {
+                String::new()
+            }
+        ));
+    }
+    Ok(least_squares_slope(&samples))
+}
+
+/// The slope of the least-squares line through `(x, y)` samples (at least two distinct x).
+#[must_use]
+pub fn least_squares_slope(samples: &[(f64, f64)]) -> f64 {
+    #[allow(clippy::cast_precision_loss)]
+    let n = samples.len() as f64;
+    let mean_x = samples.iter().map(|s| s.0).sum::<f64>() / n;
+    let mean_y = samples.iter().map(|s| s.1).sum::<f64>() / n;
+    let sxy: f64 = samples
+        .iter()
+        .map(|s| (s.0 - mean_x) * (s.1 - mean_y))
+        .sum();
+    let sxx: f64 = samples.iter().map(|s| (s.0 - mean_x).powi(2)).sum();
+    sxy / sxx
 }
 
 /// The index of the mode named `name` at point `id`, or a failure listing the names there.
@@ -202,15 +288,16 @@ fn measure_crossing(
     sweep: &SweepSpec,
     records: &[Option<PointRecord>],
     tracked: &TrackedSweep,
-    name: &str,
+    mode: &ModeName<'_>,
     axis: &str,
     direction: Option<super::super::boundaries::CrossingDirection>,
     wanted: f64,
 ) -> Result<f64, (String, f64)> {
+    let name = mode.name;
     let crossings = find_boundaries(&sweep.grid, records, tracked);
     let best = crossings
         .iter()
-        .filter(|c| c.mode == name && c.axis == axis)
+        .filter(|c| mode.matches(&c.mode) && c.axis == axis)
         .filter(|c| direction.is_none_or(|d| c.direction == d))
         .min_by(|a, b| {
             (a.coordinate - wanted)
@@ -226,9 +313,13 @@ fn measure_crossing(
         let Some(record) = record.as_ref().filter(|r| r.is_ok()) else {
             continue;
         };
-        if let Ok(k) = mode_index(tracked, id, name)
-            && !tracked.is_roundoff(id, k)
-        {
+        let Some(labels) = tracked.labels.get(id).and_then(Option::as_ref) else {
+            continue;
+        };
+        for (k, label) in labels.iter().enumerate() {
+            if !mode.matches(label) || tracked.is_roundoff(id, k) {
+                continue;
+            }
             let d = record.modes()[k].damping_per_s;
             if d.is_finite() && nearest.is_none_or(|n| d.abs() < n.abs()) {
                 nearest = Some(d);
