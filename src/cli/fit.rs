@@ -254,7 +254,7 @@ pub fn table(spec: &FitSpec, result: &FitResult) -> String {
     out.push('\n');
     let _ = writeln!(
         out,
-        "{:<36} {:<18} {:>12} {:>12} {:>12} {:>10} {:>5}",
+        "{:<36} {:<30} {:>12} {:>12} {:>12} {:>10} {:>5}",
         "target", "kind", "wanted", "fitted", "difference", "tolerance", "met"
     );
     for (t, o) in spec.targets.iter().zip(&best.targets) {
@@ -270,10 +270,10 @@ pub fn table(spec: &FitSpec, result: &FitResult) -> String {
             TargetKind::DampingTrend { rises, .. } => (if *rises { "> 0" } else { "< 0" }).to_string(),
             other => number(Some(other.wanted())),
         };
-        let met = o.residual.is_some_and(|r| r.abs() <= 1.0);
+        let met = t.kind.is_met(o.residual);
         let _ = writeln!(
             out,
-            "{:<36} {:<18} {:>12} {:>12} {:>12} {:>10} {:>5}",
+            "{:<36} {:<30} {:>12} {:>12} {:>12} {:>10} {:>5}",
             t.name,
             kind,
             wanted,

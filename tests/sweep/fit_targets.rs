@@ -134,6 +134,9 @@ fn a_damping_trend_is_the_least_squares_slope_of_its_points_dampings_and_only_th
     assert_eq!(o[0].contribution, 0.0);
     assert!((o[1].residual.unwrap() - (-slope / 0.5)).abs() < 1e-12);
     assert!((o[1].contribution - (slope / 0.5).powi(2)).abs() < 1e-12);
+    // Met means the right sign, however small the wrong slope is against the tolerance.
+    assert!(s.targets[0].kind.is_met(o[0].residual));
+    assert!(!s.targets[1].kind.is_met(o[1].residual));
 }
 
 #[test]

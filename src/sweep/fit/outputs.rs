@@ -251,7 +251,7 @@ pub fn fit_json(spec: &FitSpec, result: &FitResult) -> serde_json::Value {
                 "wanted": t.kind.wanted(), "value": o.value, "residual": o.residual,
                 "difference": o.value.map(|v| v - t.kind.wanted()),
                 "tolerance": t.tolerance, "weight": t.weight, "contribution": o.contribution,
-                "met": o.residual.is_some_and(|r| r.abs() <= 1.0),
+                "met": t.kind.is_met(o.residual),
                 "failure": o.failure,
             })
         })

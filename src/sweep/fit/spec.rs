@@ -174,6 +174,16 @@ impl TargetKind {
         }
     }
 
+    /// Whether a target with this residual is met: within one tolerance, or for a trend,
+    /// the slope of the wanted sign (no residual at all).
+    #[must_use]
+    pub fn is_met(&self, residual: Option<f64>) -> bool {
+        match self {
+            Self::DampingTrend { .. } => residual == Some(0.0),
+            _ => residual.is_some_and(|r| r.abs() <= 1.0),
+        }
+    }
+
     /// The residual of a measured value, in tolerances: (value - wanted) / tolerance, except
     /// for a trend, whose residual is the slope's part of the wrong sign over the tolerance
     /// (0 when the sign is right).
