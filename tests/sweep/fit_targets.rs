@@ -167,11 +167,12 @@ fn a_damping_trend_runs_along_a_parameter_line() {
 
 #[test]
 fn a_component_match_finds_the_crossing_of_a_coupled_branch_that_an_exact_name_misses() {
-    // On the fitted paper aircraft with a heavy q1 (docs/VALIDATION.md, "what comes closest"),
-    // the airplane-mode instability is a coupled `wing.q1+wing.p` branch.
+    // Table 1 with a heavy q1 beside p (docs/VALIDATION.md, "what comes closest": q1 10.3 t,
+    // q2 3.8 t, pylon pitch 1512 and roll 7386 kg m^2, lag 3.87e5 N m/rad): the airplane-mode
+    // instability is a coupled `wing.q1+wing.p` branch.
     let text = |matching: &str| {
         format!(
-            "aircraft = \"{}/assets/aircraft/paper_fit.toml\"\noverrides = {{ \"inflow.model\" = \"uniform\", \"pylon.pitch_inertia_kg_m2\" = 1512.38 }}\n[trim]\nthrust_over_solidity = 0.08\n{VARY_Q1}\n[[target]]\nkind = \"crossing\"\nmode = \"wing.q1\"\n{matching}tilt_deg = 90\nspeed_ratio = {{ values = [1.0, 1.1, 1.2] }}\nvalue = 1.12\ntolerance = 0.02\n",
+            "aircraft = \"{}/assets/aircraft/paper_fit.toml\"\noverrides = {{ \"inflow.model\" = \"uniform\", \"pylon.pitch_inertia_kg_m2\" = 1512.38, \"pylon.roll_inertia_kg_m2\" = 7386.45, \"rotor.lag_spring_n_m_per_rad\" = 387033.48, \"wing.modes.q2.mass\" = 3800.0 }}\n[trim]\nthrust_over_solidity = 0.08\n{VARY_Q1}\n[[target]]\nkind = \"crossing\"\nmode = \"wing.q1\"\n{matching}tilt_deg = 90\nspeed_ratio = {{ values = [1.0, 1.1, 1.2] }}\nvalue = 1.12\ntolerance = 0.02\n",
             env!("CARGO_MANIFEST_DIR")
         )
     };
