@@ -267,7 +267,9 @@ pub fn table(spec: &FitSpec, result: &FitResult) -> String {
         };
         // A trend wants a sign of the slope, not a value.
         let wanted = match &t.kind {
-            TargetKind::DampingTrend { rises, .. } => (if *rises { "> 0" } else { "< 0" }).to_string(),
+            TargetKind::DampingTrend { rises, .. } => {
+                (if *rises { "> 0" } else { "< 0" }).to_string()
+            }
             other => number(Some(other.wanted())),
         };
         let met = t.kind.is_met(o.residual);

@@ -126,8 +126,14 @@ fn a_damping_trend_is_the_least_squares_slope_of_its_points_dampings_and_only_th
     let d: Vec<f64> = o[2..].iter().map(|o| o.value.unwrap()).collect();
     let by_hand = (d[2] - d[0]) / (speeds[2] - speeds[0]); // equal spacing: the end points' slope
     let slope = o[0].value.unwrap();
-    assert!(slope < 0.0, "wing.p should lose damping with speed: {slope}");
-    assert!((slope - by_hand).abs() < 1e-6, "slope {slope}, by hand {by_hand}");
+    assert!(
+        slope < 0.0,
+        "wing.p should lose damping with speed: {slope}"
+    );
+    assert!(
+        (slope - by_hand).abs() < 1e-6,
+        "slope {slope}, by hand {by_hand}"
+    );
     assert_eq!(o[1].value, o[0].value);
     // Right sign: no residual; wrong sign: the slope over the tolerance.
     assert_eq!(o[0].residual, Some(0.0));
@@ -149,7 +155,10 @@ fn a_damping_trend_runs_along_a_parameter_line() {
             "[[target]]\nkind = \"damping_per_s\"\nmode = \"wing.q2\"\ntilt_deg = 90\nspeed_ratio = 0.3\nvalue = 0.0\ntolerance = 0.01\noverrides = {{ \"wing.modes.q2.damping\" = {c:?} }}\n"
         )
     };
-    let s = spec(VARY_Q1, &format!("{trend}{}{}", point(20000.0), point(40000.0)));
+    let s = spec(
+        VARY_Q1,
+        &format!("{trend}{}{}", point(20000.0), point(40000.0)),
+    );
     let x = [4750.0];
     let o: Vec<_> = s
         .targets
@@ -162,7 +171,10 @@ fn a_damping_trend_runs_along_a_parameter_line() {
         .collect();
     let by_hand = (o[2] - o[1]) / 20000.0;
     assert!(o[0] > 0.0, "{o:?}");
-    assert!((o[0] - by_hand).abs() < 1e-9 * by_hand.abs().max(1e-12) + 1e-15, "{o:?}");
+    assert!(
+        (o[0] - by_hand).abs() < 1e-9 * by_hand.abs().max(1e-12) + 1e-15,
+        "{o:?}"
+    );
 }
 
 #[test]
@@ -180,9 +192,12 @@ fn a_component_match_finds_the_crossing_of_a_coupled_branch_that_an_exact_name_m
     let exact = FitSpec::parse(&text(""), "exact.toml", Path::new("")).unwrap();
     let o = evaluate_target(&exact.targets[0], &exact.keys, &x, 1e4);
     assert_eq!(o.value, None, "{o:?}");
-    let component =
-        FitSpec::parse(&text("mode_match = \"component\"\n"), "part.toml", Path::new(""))
-            .unwrap();
+    let component = FitSpec::parse(
+        &text("mode_match = \"component\"\n"),
+        "part.toml",
+        Path::new(""),
+    )
+    .unwrap();
     let o = evaluate_target(&component.targets[0], &component.keys, &x, 1e4);
     let crossing = o.value.unwrap_or_else(|| panic!("{:?}", o.failure));
     assert!((1.0..1.2).contains(&crossing), "{crossing}");
@@ -198,11 +213,17 @@ fn a_trend_or_match_given_where_it_does_not_belong_names_the_key() {
         let e = FitSpec::parse(&text, "bad-fit.toml", Path::new("")).unwrap_err();
         e.to_string()
     };
-    let e = bad("kind = \"damping_trend\"\nmode = \"wing.p\"\ntilt_deg = 90\nspeed_ratio = { values = [0.1, 0.2] }\ntolerance = 1.0\ntrend = \"up\"");
+    let e = bad(
+        "kind = \"damping_trend\"\nmode = \"wing.p\"\ntilt_deg = 90\nspeed_ratio = { values = [0.1, 0.2] }\ntolerance = 1.0\ntrend = \"up\"",
+    );
     assert!(e.contains("target[0].trend") && e.contains("\"up\""), "{e}");
-    let e = bad("kind = \"damping_per_s\"\nmode = \"wing.p\"\ntilt_deg = 90\nspeed_ratio = 0.2\nvalue = 0.0\ntolerance = 1.0\nmode_match = \"component\"");
+    let e = bad(
+        "kind = \"damping_per_s\"\nmode = \"wing.p\"\ntilt_deg = 90\nspeed_ratio = 0.2\nvalue = 0.0\ntolerance = 1.0\nmode_match = \"component\"",
+    );
     assert!(e.contains("target[0].mode_match"), "{e}");
-    let e = bad("kind = \"damping_trend\"\ntrend = \"rises\"\nmode = \"wing.p\"\ntilt_deg = 90\nspeed_ratio = 0.2\nparameter = { key = \"wing.modes.q1.mass\", values = [1000.0, 2000.0] }\ntolerance = 1.0");
+    let e = bad(
+        "kind = \"damping_trend\"\ntrend = \"rises\"\nmode = \"wing.p\"\ntilt_deg = 90\nspeed_ratio = 0.2\nparameter = { key = \"wing.modes.q1.mass\", values = [1000.0, 2000.0] }\ntolerance = 1.0",
+    );
     assert!(e.contains("target[0].parameter.key"), "{e}");
 }
 

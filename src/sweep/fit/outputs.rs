@@ -231,14 +231,12 @@ pub fn fit_json(spec: &FitSpec, result: &FitResult) -> serde_json::Value {
         .zip(&best.targets)
         .map(|(t, o)| {
             let (mode, axis) = match &t.kind {
-                TargetKind::Crossing { mode, axis, .. } => {
+                TargetKind::Crossing { mode, axis, .. }
+                | TargetKind::DampingTrend { mode, axis, .. } => {
                     (serde_json::json!(mode), Some(axis.clone()))
                 }
                 TargetKind::Mode { mode, .. } => (serde_json::json!(mode), None),
                 TargetKind::FrequencyOrder { modes } => (serde_json::json!(modes), None),
-                TargetKind::DampingTrend { mode, axis, .. } => {
-                    (serde_json::json!(mode), Some(axis.clone()))
-                }
             };
             let trend = match &t.kind {
                 TargetKind::DampingTrend { rises, .. } => {
