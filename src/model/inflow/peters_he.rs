@@ -582,8 +582,10 @@ impl PetersHe {
     }
 
     /// Paper eq. 19: induced inflow `lambda_w` at quadrature radius `radius_index` and azimuth
-    /// `psi` (positive down through the disk).
-    pub fn inflow_at<T: Real>(&self, states: &[T], radius_index: usize, psi: T) -> T {
+    /// `psi` (positive down through the disk). The azimuth is a plain number (a blade's azimuth
+    /// does not depend on the states), so the harmonics `cos(m psi)`, `sin(m psi)` are `f64`
+    /// and only the states carry derivatives.
+    pub fn inflow_at<T: Real>(&self, states: &[T], radius_index: usize, psi: f64) -> T {
         debug_assert_eq!(states.len(), self.states.len());
         let s = self.shapes_per_harmonic;
         let phi = self.shape_row(radius_index);
@@ -619,7 +621,7 @@ impl PetersHe {
         &self,
         tau: &mut [T],
         radius_index: usize,
-        psi: T,
+        psi: f64,
         weight: f64,
         normal_load: T,
     ) {

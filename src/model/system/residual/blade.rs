@@ -5,7 +5,7 @@
 use super::HubLoads;
 use super::frames::Frames;
 use super::inflow::InducedFlow;
-use crate::model::kinematics::{Frame, Motion, Vec3};
+use crate::model::kinematics::{Motion, Vec3};
 use crate::model::scalar::Real;
 use crate::model::system::{Controls, Model, ModelError};
 use std::f64::consts::PI;
@@ -227,33 +227,51 @@ pub(super) fn add_blade_loads<T: Real>(
     };
     let theta_couplings = -pitch_from_flap - xi[0] * rot.pitch_lag;
     let theta_rate_couplings = -(pitch_rate_from_flap * omega) - xi[1] * (rot.pitch_lag * omega);
-    let mut blade_aero_force = Vec3::<T>::zero();
-    let mut blade_aero_moment = Vec3::<T>::zero();
+    // The section loop works in the blade frame's components (span, lead, normal): every
+    // vector that varies along the span is affine in the distance `s` from the lag hinge, so
+    // its components are per-blade constants plus `s` times per-blade slopes, and a section
+    // costs scalar operations only. The section velocity is `v_0 + s (w x e_span)`, its
+    // acceleration `a_0 + s b_acc`; the relative wind is `air - velocity`.
+    let span_lead_norm = |v: Vec3<T>| [v.dot(e_span), v.dot(e_lead), v.dot(e_norm)];
+    let uniform_air = match &flow.wake {
+        Some(_) => free_stream,
+        None => free_stream + induced,
+    };
+    let rel_base = span_lead_norm(uniform_air - blade_frame.velocity);
+    let rel_slope = span_lead_norm(w.cross(e_span));
+    let shaft_z = span_lead_norm(frames.shaft_z);
+    let normal_acc_base = a0.dot(e_norm);
+    let normal_acc_slope = b_acc.dot(e_norm);
+    let (half_rho_chord, apparent_mass) = (0.5 * rho * chord, rho * PI * chord * chord / 4.0);
+    let theta_common = theta_controls + theta_couplings;
+    let theta_rate = theta_rate_controls + theta_rate_couplings;
+    // Sums over the sections, blade components: the force, its first moment in `s` (the arm
+    // is `s e_span`) and the pitching moment about `e_span`.
+    let mut force_sum = [T::zero(); 3];
+    let mut force_moment_sum = [T::zero(); 3];
+    let mut pitch_moment_sum = T::zero();
     for (k, (&r, &wgt)) in rot.stations.iter().zip(&rot.weights).enumerate() {
         let s = r * rot.radius_m - rot.lag_hinge_m;
         let ds = wgt * rot.radius_m;
-        let arm = e_span.scale_f(s);
-        let vel = blade_frame.velocity + w.cross(arm);
-        let air = match &flow.wake {
-            Some(wake) => {
-                free_stream
-                    + frames
-                        .shaft_z
-                        .scale(-(wake.model.inflow_at(wake.states, k, T::cst(psi_i)) * omega_r))
+        let mut rel = [
+            rel_base[0] - rel_slope[0] * s,
+            rel_base[1] - rel_slope[1] * s,
+            rel_base[2] - rel_slope[2] * s,
+        ];
+        if let Some(wake) = &flow.wake {
+            let induced_down = wake.model.inflow_at(wake.states, k, psi_i) * omega_r;
+            for (c, z) in rel.iter_mut().zip(shaft_z) {
+                *c -= z * induced_down;
             }
-            None => free_stream + induced,
-        };
+        }
         let section = Section {
-            frame: &blade_frame,
-            s,
-            e_span,
-            e_lead,
-            e_norm,
-            theta: theta_controls + theta_couplings + rot.twist_rad * (r - theta_station),
-            theta_rate: theta_rate_controls + theta_rate_couplings,
+            theta: theta_common + rot.twist_rad * (r - theta_station),
+            theta_rate,
+            normal_acceleration: normal_acc_base + normal_acc_slope * s,
         };
-        let (f, m_pitch) = section_loads(model, &section, air - vel, rho, chord);
-        if !(f.is_finite() && m_pitch.is_finite()) {
+        let (f, m_pitch) =
+            section_loads(model, &section, rel, half_rho_chord, apparent_mass, chord);
+        if !(f.iter().all(|c| c.is_finite()) && m_pitch.is_finite()) {
             return Err(ModelError::NonFinite {
                 quantity: "blade section load",
                 location: format!(
@@ -263,17 +281,21 @@ pub(super) fn add_blade_loads<T: Real>(
             });
         }
         if let Some(wake) = &flow.wake {
-            wake.model.accumulate_load(
-                load_projections,
-                k,
-                T::cst(psi_i),
-                wgt,
-                f.dot(frames.shaft_z) * load_scale,
-            );
+            let thrust_load = f[0] * shaft_z[0] + f[1] * shaft_z[1] + f[2] * shaft_z[2];
+            wake.model
+                .accumulate_load(load_projections, k, psi_i, wgt, thrust_load * load_scale);
         }
-        blade_aero_force = blade_aero_force + f.scale_f(ds);
-        blade_aero_moment = blade_aero_moment + (arm.cross(f) + m_pitch).scale_f(ds);
+        for c in 0..3 {
+            let element = f[c] * ds;
+            force_sum[c] += element;
+            force_moment_sum[c] += element * s;
+        }
+        pitch_moment_sum += m_pitch * ds;
     }
+    let from_components = |c: [T; 3]| e_span.scale(c[0]) + e_lead.scale(c[1]) + e_norm.scale(c[2]);
+    let blade_aero_force = from_components(force_sum);
+    let blade_aero_moment =
+        e_span.cross(from_components(force_moment_sum)) + e_span.scale(pitch_moment_sum);
     force = force + blade_aero_force;
     moment_lag = moment_lag + blade_aero_moment;
     // Hinge spring moments: flap (before the sign of the generalized force), lag, and with
@@ -413,45 +435,37 @@ fn bending_flap<T: Real>(
     angle
 }
 
-/// One blade section: its frame, span position and pitch.
-struct Section<'a, T> {
-    /// The blade frame.
-    frame: &'a Frame<T>,
-    /// Distance from the lag hinge (m).
-    s: f64,
-    /// Span axis.
-    e_span: Vec3<T>,
-    /// Lead axis.
-    e_lead: Vec3<T>,
-    /// Normal axis.
-    e_norm: Vec3<T>,
+/// One blade section's pitch and the normal component of its acceleration.
+struct Section<T> {
     /// Pitch (rad).
     theta: T,
     /// Pitch time rate (rad/s).
     theta_rate: T,
+    /// Acceleration of the section along the blade normal `e_norm` (m/s^2), for the apparent
+    /// mass.
+    normal_acceleration: T,
 }
 
-/// The aerodynamic force and pitching moment per unit span of one section in the relative
-/// wind `rel` (air velocity minus section velocity, m/s).
+/// The aerodynamic force per unit span of one section in blade components (span, lead,
+/// normal) and its pitching moment about the span axis, in the relative wind `rel` (air
+/// velocity minus section velocity, m/s, blade components); `half_rho_chord` is
+/// `rho c / 2`, `apparent_mass` `rho pi c^2 / 4`.
 fn section_loads<T: Real>(
     model: &Model,
-    section: &Section<'_, T>,
-    rel: Vec3<T>,
-    rho: f64,
+    section: &Section<T>,
+    rel: [T; 3],
+    half_rho_chord: f64,
+    apparent_mass: f64,
     chord: f64,
-) -> (Vec3<T>, Vec3<T>) {
+) -> ([T; 3], T) {
     let rot = &model.rotor;
     let Section {
-        frame,
-        s,
-        e_span,
-        e_lead,
-        e_norm,
         theta,
         theta_rate,
+        normal_acceleration,
     } = *section;
-    let u_t = -rel.dot(e_lead);
-    let u_p = -rel.dot(e_norm);
+    let u_t = -rel[1];
+    let u_p = -rel[2];
     let u_sq = u_t * u_t + u_p * u_p;
     let u = u_sq.sqrt();
     let u_p_eff = if rot.unsteady {
@@ -464,20 +478,22 @@ fn section_loads<T: Real>(
     let mach = u / model.speed_of_sound;
     let c = rot.airfoil.coefficients(alpha, mach);
     let (cl, cd, cm) = (c.lift, c.drag, c.moment);
-    let q_dyn = u_sq * (0.5 * rho * chord);
-    // Lift perpendicular to the section-plane relative wind, drag along the full
-    // relative wind (paper eq. 13, 15).
-    let lift_dir = (e_norm.scale(u_t) - e_lead.scale(u_p)).scale(T::one() / u);
-    let mut f = lift_dir.scale(q_dyn * cl) + rel.scale(rel.norm() * cd * (0.5 * rho * chord));
+    let q_dyn = u_sq * half_rho_chord;
+    // Lift perpendicular to the section-plane relative wind, along
+    // `(u_t e_norm - u_p e_lead) / u`, drag along the full relative wind (paper eq. 13, 15).
+    let lift_over_u = q_dyn * cl / u;
+    let rel_norm = (rel[0] * rel[0] + rel[1] * rel[1] + rel[2] * rel[2]).sqrt();
+    let drag_over_rel = rel_norm * cd * half_rho_chord;
+    let mut f = [
+        rel[0] * drag_over_rel,
+        -(u_p * lift_over_u) + rel[1] * drag_over_rel,
+        u_t * lift_over_u + rel[2] * drag_over_rel,
+    ];
     if rot.unsteady {
         // Apparent mass (paper eq. 14): (rho pi c^2 / 4) (U_T theta' - a_n).
-        let (_, _, a_sec) = frame.point(Vec3::new(T::cst(s), T::zero(), T::zero()));
-        let a_n = a_sec.dot(e_norm);
-        let l_nc = (u_t * theta_rate - a_n) * (rho * PI * chord * chord / 4.0);
-        f = f + e_norm.scale(l_nc);
+        f[2] += (u_t * theta_rate - normal_acceleration) * apparent_mass;
     }
-    let m_pitch = e_span.scale(q_dyn * cm * chord);
-    (f, m_pitch)
+    (f, q_dyn * cm * chord)
 }
 
 /// Wraps an angle into [-pi, pi).
