@@ -75,6 +75,78 @@ pub fn lu_solve<T: Real>(a: &[T], n: usize, pivots: &[usize], b: &mut [T]) {
     }
 }
 
+/// Solves `A x = b` in place for a vector `b` of any [`Real`] with the `f64` factors of
+/// [`lu_factor`] (the same operations as [`lu_solve`]; each derivative direction of `b` is
+/// solved with the same factors).
+pub fn lu_solve_values<T: Real>(a: &[f64], n: usize, pivots: &[usize], b: &mut [T]) {
+    for (k, &p) in pivots.iter().enumerate().take(n) {
+        if p != k {
+            b.swap(k, p);
+        }
+    }
+    for i in 0..n {
+        let mut sum = b[i];
+        for k in 0..i {
+            sum -= b[k] * a[i * n + k];
+        }
+        b[i] = sum;
+    }
+    for i in (0..n).rev() {
+        let mut sum = b[i];
+        for k in i + 1..n {
+            sum -= b[k] * a[i * n + k];
+        }
+        b[i] = sum / a[i * n + i];
+    }
+}
+
+/// Solves `A(p) x = b` for a matrix `a` and right side `b` of any [`Real`] (dual numbers: both
+/// carry derivatives with respect to parameters `p`) with one `f64` factorization: the value
+/// `x_0 = A_0^-1 b_0` and each derivative direction from the implicit-function identity
+/// `A_0 dx = db - dA x_0`, all with the factors of `A_0`, the matrix of values. `factors`
+/// (`n x n`) and `pivots` receive that factorization; `values` is scratch of length `n`.
+/// False if `A_0` is singular ([`lu_factor`]). For `f64` the result is [`lu_solve`]'s.
+pub fn solve_by_value_factors<T: Real>(
+    a: &[T],
+    n: usize,
+    factors: &mut [f64],
+    pivots: &mut [usize],
+    values: &mut [f64],
+    b: &mut [T],
+) -> bool {
+    for (f, v) in factors.iter_mut().zip(a) {
+        *f = v.re();
+    }
+    if !lu_factor(factors, n, pivots) {
+        return false;
+    }
+    lu_solve_into_values(factors, n, pivots, b, values);
+    // b - (A - A_0) x_0: the values of b are kept, the derivatives get -dA x_0.
+    for (i, bi) in b.iter_mut().enumerate().take(n) {
+        let mut correction = T::zero();
+        for (aij, &xj) in a[i * n..(i + 1) * n].iter().zip(values.iter()) {
+            correction += (*aij - T::cst(aij.re())) * xj;
+        }
+        *bi -= correction;
+    }
+    lu_solve_values(factors, n, pivots, b);
+    true
+}
+
+/// The values of `b` solved with `f64` factors into `x`.
+fn lu_solve_into_values<T: Real>(
+    factors: &[f64],
+    n: usize,
+    pivots: &[usize],
+    b: &[T],
+    x: &mut [f64],
+) {
+    for (xi, bi) in x.iter_mut().zip(b) {
+        *xi = bi.re();
+    }
+    lu_solve(factors, n, pivots, &mut x[..n]);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -35,7 +35,7 @@
 
 use super::wake_bending::{WakeBending, wake_curvature};
 use super::{InflowError, MIN_MASS_FLOW};
-use crate::model::dense::{lu_factor, lu_solve};
+use crate::model::dense::{lu_factor, lu_solve, solve_by_value_factors};
 use crate::model::scalar::Real;
 use std::f64::consts::PI;
 
@@ -224,6 +224,9 @@ pub struct InflowScratch<T> {
     sine_gain: Vec<T>,
     cosine_pivots: Vec<usize>,
     sine_pivots: Vec<usize>,
+    cosine_factors: Vec<f64>,
+    sine_factors: Vec<f64>,
+    values_re: Vec<f64>,
     work: Vec<T>,
     powers: Vec<T>,
     cosine_gain_re: Vec<f64>,
@@ -564,6 +567,9 @@ impl PetersHe {
             sine_gain: vec![T::zero(); ns * ns],
             cosine_pivots: vec![0; nc],
             sine_pivots: vec![0; ns],
+            cosine_factors: vec![0.0; nc * nc],
+            sine_factors: vec![0.0; ns * ns],
+            values_re: vec![0.0; nc.max(ns)],
             work: vec![T::zero(); self.states.len()],
             powers: vec![T::zero(); powers],
             cosine_gain_re: vec![0.0; nc * nc],
@@ -690,11 +696,17 @@ impl PetersHe {
         }
     }
 
-    /// Assembles `L'_c` (with the wake-bending entry) and `L_s` at `flow` and factors them.
-    fn factor<T: Real>(
+    /// `out = L'^-1 a` at `flow`: assembles `L'_c` (with the wake-bending entry) and `L_s` and
+    /// solves with `f64` factorizations of their values, the derivatives that `T` carries by
+    /// the implicit-function identity ([`solve_by_value_factors`]). The sine states see the
+    /// cosine `(0,1)` column through the lateral wake-bending entry (block lower-triangular
+    /// `L'`).
+    fn solve_gains<T: Real>(
         &self,
         flow: &FlowParams<T>,
         scratch: &mut InflowScratch<T>,
+        states: &[T],
+        out: &mut [T],
     ) -> Result<(), InflowError> {
         let nc = self.cosine_count;
         let ns = self.states.len() - nc;
@@ -702,32 +714,32 @@ impl PetersHe {
         let singular = InflowError::SingularGain {
             skew_parameter: flow.skew_parameter.re(),
         };
-        if !lu_factor(&mut scratch.cosine_gain, nc, &mut scratch.cosine_pivots)
-            || !lu_factor(&mut scratch.sine_gain, ns, &mut scratch.sine_pivots)
-        {
-            return Err(singular);
-        }
-        Ok(())
-    }
-
-    /// `out = L'^-1 a` with the factors from [`Self::factor`]. The sine states see the cosine
-    /// `(0,1)` column through the lateral wake-bending entry (block lower-triangular `L'`).
-    fn solve_factored<T: Real>(
-        &self,
-        flow: &FlowParams<T>,
-        scratch: &InflowScratch<T>,
-        states: &[T],
-        out: &mut [T],
-    ) {
-        let nc = self.cosine_count;
-        let ns = self.states.len() - nc;
         out.copy_from_slice(states);
         let (cosine, sine) = out.split_at_mut(nc);
-        lu_solve(&scratch.cosine_gain, nc, &scratch.cosine_pivots, cosine);
+        if !solve_by_value_factors(
+            &scratch.cosine_gain,
+            nc,
+            &mut scratch.cosine_factors,
+            &mut scratch.cosine_pivots,
+            &mut scratch.values_re,
+            cosine,
+        ) {
+            return Err(singular);
+        }
         if let Some((_, row)) = self.bending_rows() {
             sine[row] -= flow.curvature_s * flow.bending_coupling * cosine[0];
         }
-        lu_solve(&scratch.sine_gain, ns, &scratch.sine_pivots, sine);
+        if !solve_by_value_factors(
+            &scratch.sine_gain,
+            ns,
+            &mut scratch.sine_factors,
+            &mut scratch.sine_pivots,
+            &mut scratch.values_re,
+            sine,
+        ) {
+            return Err(singular);
+        }
+        Ok(())
     }
 
     /// The mean induced inflow `lambda_0 = (2 / sqrt 3) (L'^-1 a)_(0,1)` of states `a` at
@@ -749,12 +761,11 @@ impl PetersHe {
         scratch: &mut InflowScratch<T>,
     ) -> Result<T, InflowError> {
         check_len("states", states.len(), self.states.len())?;
-        self.factor(flow, scratch)?;
         let mut work = std::mem::take(&mut scratch.work);
-        self.solve_factored(flow, scratch, states, &mut work);
+        let solved = self.solve_gains(flow, scratch, states, &mut work);
         let mean = work[0] * (2.0 / 3f64.sqrt());
         scratch.work = work;
-        Ok(mean)
+        solved.map(|()| mean)
     }
 
     /// `(2 / sqrt 3) (L'^-1 a)_(0,1)` in `f64` at a trial mean inflow (cosine block only).
@@ -900,8 +911,7 @@ impl PetersHe {
         check_len("states", states.len(), n)?;
         check_len("tau", tau.len(), n)?;
         check_len("out", out.len(), n)?;
-        self.factor(flow, scratch)?;
-        self.solve_factored(flow, scratch, states, out);
+        self.solve_gains(flow, scratch, states, out)?;
         for (i, rate) in out.iter_mut().enumerate() {
             let mass_flow = if i == 0 {
                 flow.mean_mass_flow
