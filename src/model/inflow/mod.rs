@@ -24,7 +24,9 @@ pub use momentum::{
     MomentumSolution, MomentumState, momentum_inflow, momentum_inflow_rate, momentum_residual,
     momentum_time_constant,
 };
-pub use peters_he::{FlowConditions, FlowParams, InflowScratch, InflowState, PetersHe, StateKind};
+pub use peters_he::{
+    AzimuthHarmonics, FlowConditions, FlowParams, InflowScratch, InflowState, PetersHe, StateKind,
+};
 pub use wake_bending::{WakeBending, wake_curvature};
 
 /// Inflow model choice: the one name of each model, read by serde in files and by clap's

@@ -254,6 +254,14 @@ impl<T> InflowScratch<T> {
     }
 }
 
+/// The azimuthal harmonics `(cos(m psi), sin(m psi))`, `m = 1..=count`, of one azimuth
+/// ([`PetersHe::azimuth_harmonics`]).
+#[derive(Clone, Copy, Debug)]
+pub struct AzimuthHarmonics {
+    cos_sin: [(f64, f64); MAX_TRUNCATION],
+    count: usize,
+}
+
 /// Inputs (bit patterns of the states' values and of the flow conditions) and result
 /// (root, slope) of one [`PetersHe::solve_mean_inflow`].
 #[derive(Clone, Debug)]
@@ -587,12 +595,43 @@ impl PetersHe {
         &self.shape_values[radius_index * count..(radius_index + 1) * count]
     }
 
+    /// The azimuthal harmonics `cos(m psi)`, `sin(m psi)`, `m = 1..=max_harmonic`, by the
+    /// angle-addition recurrence from `psi.sin_cos()`: what [`Self::inflow_at`] and
+    /// [`Self::accumulate_load`] use, computed once for every station of a blade.
+    #[must_use]
+    pub fn azimuth_harmonics(&self, psi: f64) -> AzimuthHarmonics {
+        let mut harmonics = AzimuthHarmonics {
+            cos_sin: [(0.0, 0.0); MAX_TRUNCATION],
+            count: self.max_harmonic,
+        };
+        let (sin1, cos1) = psi.sin_cos();
+        let (mut sin_m, mut cos_m) = (sin1, cos1);
+        for slot in harmonics.cos_sin.iter_mut().take(self.max_harmonic) {
+            *slot = (cos_m, sin_m);
+            let next_cos = cos_m * cos1 - sin_m * sin1;
+            sin_m = sin_m * cos1 + cos_m * sin1;
+            cos_m = next_cos;
+        }
+        harmonics
+    }
+
     /// Paper eq. 19: induced inflow `lambda_w` at quadrature radius `radius_index` and azimuth
     /// `psi` (positive down through the disk). The azimuth is a plain number (a blade's azimuth
     /// does not depend on the states), so the harmonics `cos(m psi)`, `sin(m psi)` are `f64`
     /// and only the states carry derivatives.
     pub fn inflow_at<T: Real>(&self, states: &[T], radius_index: usize, psi: f64) -> T {
+        self.inflow_with(states, radius_index, &self.azimuth_harmonics(psi))
+    }
+
+    /// [`Self::inflow_at`] with the azimuth's harmonics given ([`Self::azimuth_harmonics`]).
+    pub fn inflow_with<T: Real>(
+        &self,
+        states: &[T],
+        radius_index: usize,
+        harmonics: &AzimuthHarmonics,
+    ) -> T {
         debug_assert_eq!(states.len(), self.states.len());
+        debug_assert_eq!(harmonics.count, self.max_harmonic);
         let s = self.shapes_per_harmonic;
         let phi = self.shape_row(radius_index);
         let nc = self.cosine_count;
@@ -600,9 +639,8 @@ impl PetersHe {
         for k in 0..s {
             inflow += states[k] * phi[k];
         }
-        let (sin1, cos1) = psi.sin_cos();
-        let (mut sin_m, mut cos_m) = (sin1, cos1);
         for m in 1..=self.max_harmonic {
+            let (cos_m, sin_m) = harmonics.cos_sin[m - 1];
             let mut cosine_part = T::zero();
             let mut sine_part = T::zero();
             for k in 0..s {
@@ -610,9 +648,6 @@ impl PetersHe {
                 sine_part += states[nc + (m - 1) * s + k] * phi[m * s + k];
             }
             inflow += cosine_part * cos_m + sine_part * sin_m;
-            let next_cos = cos_m * cos1 - sin_m * sin1;
-            sin_m = sin_m * cos1 + cos_m * sin1;
-            cos_m = next_cos;
         }
         inflow
     }
@@ -631,7 +666,22 @@ impl PetersHe {
         weight: f64,
         normal_load: T,
     ) {
+        let harmonics = self.azimuth_harmonics(psi);
+        self.accumulate_load_with(tau, radius_index, &harmonics, weight, normal_load);
+    }
+
+    /// [`Self::accumulate_load`] with the azimuth's harmonics given
+    /// ([`Self::azimuth_harmonics`]).
+    pub fn accumulate_load_with<T: Real>(
+        &self,
+        tau: &mut [T],
+        radius_index: usize,
+        harmonics: &AzimuthHarmonics,
+        weight: f64,
+        normal_load: T,
+    ) {
         debug_assert_eq!(tau.len(), self.states.len());
+        debug_assert_eq!(harmonics.count, self.max_harmonic);
         let s = self.shapes_per_harmonic;
         let phi = self.shape_row(radius_index);
         let nc = self.cosine_count;
@@ -640,18 +690,14 @@ impl PetersHe {
             tau[k] += mean_load * phi[k];
         }
         let harmonic_load = normal_load * (weight / PI);
-        let (sin1, cos1) = psi.sin_cos();
-        let (mut sin_m, mut cos_m) = (sin1, cos1);
         for m in 1..=self.max_harmonic {
+            let (cos_m, sin_m) = harmonics.cos_sin[m - 1];
             let cosine_load = harmonic_load * cos_m;
             let sine_load = harmonic_load * sin_m;
             for k in 0..s {
                 tau[m * s + k] += cosine_load * phi[m * s + k];
                 tau[nc + (m - 1) * s + k] += sine_load * phi[m * s + k];
             }
-            let next_cos = cos_m * cos1 - sin_m * sin1;
-            sin_m = sin_m * cos1 + cos_m * sin1;
-            cos_m = next_cos;
         }
     }
 

@@ -8,6 +8,7 @@ use super::inflow::InducedFlow;
 use crate::model::kinematics::{Motion, Vec3};
 use crate::model::scalar::Real;
 use crate::model::system::{Controls, Model, ModelError};
+use crate::stability::mbc::MultiBlade;
 use std::f64::consts::PI;
 
 /// What every blade of one evaluation shares.
@@ -108,8 +109,9 @@ pub(super) fn gimbal_tilt<T: Real>(
     for blade in 0..nb {
         let psi_i = inputs.psi + 2.0 * PI * blade as f64 / nb as f64;
         let (sn, cs) = psi_i.sin_cos();
-        let beta = blade_motion(model, model.layout.flap, blade, inputs);
-        let xi = blade_motion(model, model.layout.lag, blade, inputs);
+        let basis = BladeBasis::new(model, blade, inputs.psi);
+        let beta = blade_motion(model.layout.flap, &basis, inputs);
+        let xi = blade_motion(model.layout.lag, &basis, inputs);
         let (theta, _) = controls_pitch(inputs.controls, sn, cs, rot.omega_rad_s);
         let [k_bb, k_bx, _] = flexure_matrix(model, theta);
         let moment = k_bb * (beta[0] - rot.precone_rad) + k_bx * xi[0];
@@ -185,8 +187,9 @@ pub(super) fn add_blade_loads<T: Real>(
     let psi_i = psi + 2.0 * PI * blade as f64 / nb as f64;
     let (sin_psi, cos_psi) = psi_i.sin_cos();
     // Blade angles and their psi-derivatives from the multi-blade coordinates.
-    let beta = blade_motion(model, layout.flap, blade, inputs);
-    let xi = blade_motion(model, layout.lag, blade, inputs);
+    let basis = BladeBasis::new(model, blade, psi);
+    let beta = blade_motion(layout.flap, &basis, inputs);
+    let xi = blade_motion(layout.lag, &basis, inputs);
     let flap = Motion::new(-beta[0], -beta[1] * omega, -beta[2] * (omega * omega));
     let lag = Motion::new(-xi[0], -xi[1] * omega, -xi[2] * (omega * omega));
     let azimuth = Motion::new(T::cst(psi_i), T::cst(omega), T::zero());
@@ -215,7 +218,7 @@ pub(super) fn add_blade_loads<T: Real>(
     // Per multi-blade coordinate: the flap spring moment and the pitch-flap coupling (equal
     // for every coordinate of an articulated hub; a gimbal's cyclic coordinates differ).
     let (spring_moment, pitch_from_flap, pitch_rate_from_flap) = match gimbal_and_bending {
-        None => flap_spring_and_coupling(model, layout.flap, blade, inputs),
+        None => flap_spring_and_coupling(model, layout.flap, &basis, inputs),
         Some((g, g_rate, bent, bent_rate)) => {
             let hub = &rot.hub;
             (
@@ -244,6 +247,11 @@ pub(super) fn add_blade_loads<T: Real>(
     let normal_acc_slope = b_acc.dot(e_norm);
     let (half_rho_chord, apparent_mass) = (0.5 * rho * chord, rho * PI * chord * chord / 4.0);
     let theta_common = theta_controls + theta_couplings;
+    // The dynamic wake and this blade's azimuthal harmonics, shared by its sections.
+    let wake_at_blade = flow
+        .wake
+        .as_ref()
+        .map(|wake| (wake, wake.model.azimuth_harmonics(psi_i)));
     let theta_rate = theta_rate_controls + theta_rate_couplings;
     // Sums over the sections, blade components: the force, its first moment in `s` (the arm
     // is `s e_span`) and the pitching moment about `e_span`.
@@ -258,8 +266,8 @@ pub(super) fn add_blade_loads<T: Real>(
             rel_base[1] - rel_slope[1] * s,
             rel_base[2] - rel_slope[2] * s,
         ];
-        if let Some(wake) = &flow.wake {
-            let induced_down = wake.model.inflow_at(wake.states, k, psi_i) * omega_r;
+        if let Some((wake, harmonics)) = &wake_at_blade {
+            let induced_down = wake.model.inflow_with(wake.states, k, harmonics) * omega_r;
             for (c, z) in rel.iter_mut().zip(shaft_z) {
                 *c -= z * induced_down;
             }
@@ -280,10 +288,15 @@ pub(super) fn add_blade_loads<T: Real>(
                 ),
             });
         }
-        if let Some(wake) = &flow.wake {
+        if let Some((wake, harmonics)) = &wake_at_blade {
             let thrust_load = f[0] * shaft_z[0] + f[1] * shaft_z[1] + f[2] * shaft_z[2];
-            wake.model
-                .accumulate_load(load_projections, k, psi_i, wgt, thrust_load * load_scale);
+            wake.model.accumulate_load_with(
+                load_projections,
+                k,
+                harmonics,
+                wgt,
+                thrust_load * load_scale,
+            );
         }
         for c in 0..3 {
             let element = f[c] * ds;
@@ -325,7 +338,7 @@ pub(super) fn add_blade_loads<T: Real>(
                 // moment is projected on the bending coordinates only, and the gimbal keeps its
                 // own spring.
                 let [k_bb, k_bx, k_xx] = elastic.matrix(theta_controls);
-                let bending = bending_flap(model, layout.flap, blade, inputs);
+                let bending = bending_flap(model, layout.flap, &basis, inputs);
                 let bent = bending - rot.precone_rad;
                 (
                     spring_moment - bending * rot.hub.bending_spring_n_m_per_rad,
@@ -340,7 +353,7 @@ pub(super) fn add_blade_loads<T: Real>(
     let moment_flap = moment_lag + (lag_origin.position - flap_origin.position).cross(force);
     let q_flap = -(flap_origin.orientation.col(1).dot(moment_flap)) - flap_spring_moment;
     for c in 0..fcount {
-        let (b, _, _) = model.basis.basis_with_derivatives(c, blade, psi);
+        let (b, _, _) = basis.at(c);
         let q = match bending_spring_moment {
             Some(m)
                 if !rot
@@ -356,7 +369,7 @@ pub(super) fn add_blade_loads<T: Real>(
         gen_force[fstart + c] += q * (b * model.basis.projection_weight(c));
     }
     for c in 0..lcount {
-        let (b, _, _) = model.basis.basis_with_derivatives(c, blade, psi);
+        let (b, _, _) = basis.at(c);
         gen_force[lstart + c] += q_lag * (b * model.basis.projection_weight(c));
     }
     let to_hub = flap_origin.position - hub.position;
@@ -369,18 +382,55 @@ pub(super) fn add_blade_loads<T: Real>(
     Ok(())
 }
 
+/// Most multi-blade coordinates of a rotor (one per blade; at most 12 blades, checked when
+/// the aircraft is read).
+const MAX_BLADE_COORDINATES: usize = 12;
+
+/// One blade's values of the multi-blade basis functions `T_c(psi_i)` and their first two
+/// psi-derivatives (`MultiBlade::basis_with_derivatives`), evaluated once per blade and
+/// evaluation (the first [`MAX_BLADE_COORDINATES`]; any further one when asked).
+struct BladeBasis<'a> {
+    values: [(f64, f64, f64); MAX_BLADE_COORDINATES],
+    basis: &'a MultiBlade,
+    blade: usize,
+    psi: f64,
+}
+
+impl<'a> BladeBasis<'a> {
+    fn new(model: &'a Model, blade: usize, psi: f64) -> Self {
+        let mut values = [(0.0, 0.0, 0.0); MAX_BLADE_COORDINATES];
+        let count = model.layout.flap.1.max(model.layout.lag.1);
+        for (c, slot) in values.iter_mut().enumerate().take(count) {
+            *slot = model.basis.basis_with_derivatives(c, blade, psi);
+        }
+        Self {
+            values,
+            basis: &model.basis,
+            blade,
+            psi,
+        }
+    }
+
+    /// `(T_c, T_c', T_c'')` of coordinate `c`.
+    fn at(&self, c: usize) -> (f64, f64, f64) {
+        match self.values.get(c) {
+            Some(&v) => v,
+            None => self.basis.basis_with_derivatives(c, self.blade, self.psi),
+        }
+    }
+}
+
 /// One blade's angle and its first two psi-derivatives from the multi-blade coordinates at
 /// `(start, count)` of `q` (flap or lag): `beta_i = sum_c b_c T_c(psi_i)`, differentiated.
 fn blade_motion<T: Real>(
-    model: &Model,
     (start, count): (usize, usize),
-    blade: usize,
+    basis: &BladeBasis,
     inputs: &BladeInputs<'_, T>,
 ) -> [T; 3] {
-    let (q, v, acc, psi) = (inputs.q, inputs.v, inputs.acc, inputs.psi);
+    let (q, v, acc) = (inputs.q, inputs.v, inputs.acc);
     let mut angle = [T::zero(); 3];
     for c in 0..count {
-        let (b, db, ddb) = model.basis.basis_with_derivatives(c, blade, psi);
+        let (b, db, ddb) = basis.at(c);
         let k = start + c;
         angle[0] += q[k] * b;
         angle[1] += v[k] * b + q[k] * db;
@@ -396,14 +446,14 @@ fn blade_motion<T: Real>(
 fn flap_spring_and_coupling<T: Real>(
     model: &Model,
     (start, count): (usize, usize),
-    blade: usize,
+    basis: &BladeBasis,
     inputs: &BladeInputs<'_, T>,
 ) -> (T, T, T) {
-    let (q, v, psi) = (inputs.q, inputs.v, inputs.psi);
+    let (q, v) = (inputs.q, inputs.v);
     let hub = &model.rotor.hub;
     let (mut spring, mut pitch, mut pitch_rate) = (T::zero(), T::zero(), T::zero());
     for c in 0..count {
-        let (b, db, _) = model.basis.basis_with_derivatives(c, blade, psi);
+        let (b, db, _) = basis.at(c);
         let kind = crate::model::gimbal::MultiBladeKind::from(model.basis.coordinate(c));
         let k = start + c;
         let kp = hub.pitch_flap(kind);
@@ -419,7 +469,7 @@ fn flap_spring_and_coupling<T: Real>(
 fn bending_flap<T: Real>(
     model: &Model,
     (start, count): (usize, usize),
-    blade: usize,
+    basis: &BladeBasis,
     inputs: &BladeInputs<'_, T>,
 ) -> T {
     let hub = &model.rotor.hub;
@@ -429,7 +479,7 @@ fn bending_flap<T: Real>(
         if hub.is_gimbal(kind) {
             continue;
         }
-        let (b, _, _) = model.basis.basis_with_derivatives(c, blade, inputs.psi);
+        let (b, _, _) = basis.at(c);
         angle += inputs.q[start + c] * b;
     }
     angle
