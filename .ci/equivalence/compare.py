@@ -11,6 +11,13 @@ elements removed (titles and legends may be renamed; every drawn path and point 
 HTML report pages are compared without their timings section and host-fact rows.
 .npy files are compared byte for byte. File names are mapped through FILE_RENAMES.
 Exit 0 when equal, 1 with a list of differences otherwise.
+
+Round-off mode: compare.py OLD_DIR NEW_DIR --relative R [--absolute A]
+accepts a number that moved by at most R * max(|old|, |new|) + A (JSON and CSV numbers, the
+numbers printed in SVG and HTML, with one unit of their last printed digit on top, and .npy
+arrays, relative to each array's largest entry), for changes that reorder floating-point
+operations. Everything else (keys, strings, integers, labels, file sets) must still be equal.
+It prints, per JSON key or CSV column, the largest absolute and relative change found.
 """
 import csv
 import json
@@ -104,8 +111,78 @@ def diff(a, b, path, out):
             out.append(f"{path}: length {len(a)} vs {len(b)}")
         for i, (x, y) in enumerate(zip(a, b)):
             diff(x, y, f"{path}[{i}]", out)
+    elif TOLERANCE is not None and is_number(a) and is_number(b) and not (
+            isinstance(a, int) and isinstance(b, int)):
+        record_change(path, a, b, out)
     elif type(a) is not type(b) or a != b:
         out.append(f"{path}: {a!r} vs {b!r}")
+
+
+# Round-off mode (--relative R [--absolute A]): (R, A), or None for bit-for-bit.
+TOLERANCE = None
+# Per key (last path component, indices dropped): [largest |change|, largest relative change,
+# the (old, new) pair of that relative change, values compared].
+CHANGES = {}
+LEAF = re.compile(r"([^/\[\]]+)(?:\[\d+\])*$")
+
+
+def is_number(x):
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def within(a, b, slack=0.0):
+    relative, absolute = TOLERANCE
+    return abs(a - b) <= relative * max(abs(a), abs(b)) + absolute + slack
+
+
+def record_change(path, a, b, out):
+    a, b = float(a), float(b)
+    if a == b or (a != a and b != b):
+        change, rel = 0.0, 0.0
+    else:
+        change = abs(a - b)
+        rel = change / max(abs(a), abs(b))
+    m = LEAF.search(path)
+    key = m.group(1) if m else path
+    entry = CHANGES.setdefault(key, [0.0, 0.0, None, 0])
+    entry[3] += 1
+    entry[0] = max(entry[0], change)
+    if rel > entry[1]:
+        entry[1], entry[2] = rel, (a, b)
+    if not within(a, b):
+        out.append(f"{path}: {a!r} vs {b!r} (beyond the tolerance)")
+
+
+NUMBER = re.compile(r"-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?")
+
+
+def numbers_within(old_text, new_text):
+    """Texts equal apart from numbers within the tolerance (plus one unit of the last printed
+    digit, for rounding); returns (ok, largest relative change)."""
+    old_parts, new_parts = NUMBER.split(old_text), NUMBER.split(new_text)
+    if old_parts != new_parts:
+        return False, None
+    largest = 0.0
+    for x, y in zip(NUMBER.findall(old_text), NUMBER.findall(new_text)):
+        if x == y:
+            continue
+        a, b = float(x), float(y)
+        digits = len(x.split(".")[1].split("e")[0].split("E")[0]) if "." in x else 0
+        if not within(a, b, 10.0 ** -digits):
+            return False, None
+        largest = max(largest, abs(a - b) / max(abs(a), abs(b)))
+    return True, largest
+
+
+def npy_within(old, new):
+    import numpy as np
+    a, b = np.load(old), np.load(new)
+    if a.shape != b.shape or a.dtype != b.dtype:
+        return False, None
+    scale = float(np.abs(a).max()) if a.size else 0.0
+    change = float(np.abs(a - b).max()) if a.size else 0.0
+    relative, absolute = TOLERANCE
+    return change <= relative * scale + absolute, (change / scale if scale else change)
 
 
 def load_json(path):
@@ -123,6 +200,18 @@ def load_csv(path, renamed):
     if rows and renamed:
         rows[0] = [HEADER_RENAMES.get(c, RENAMES.get(c, c)) for c in rows[0]]
     return rows
+
+
+def csv_records(rows):
+    """Rows as {header: cell} with numeric cells as floats (round-off mode)."""
+    def cell(text):
+        try:
+            return float(text)
+        except ValueError:
+            return text
+    if not rows:
+        return rows
+    return [rows[0]] + [{h: cell(c) for h, c in zip(rows[0], row)} for row in rows[1:]]
 
 
 TEXT = re.compile(r"(<text[^>]*>)(.*?)(</text>)", re.S)
@@ -147,7 +236,20 @@ def load_svg(path):
 
 
 def main():
-    old_root, new_root = sys.argv[1], sys.argv[2]
+    global TOLERANCE
+    args = sys.argv[1:]
+    if "--relative" in args:
+        i = args.index("--relative")
+        relative = float(args[i + 1])
+        del args[i:i + 2]
+        absolute = 0.0
+        if "--absolute" in args:
+            j = args.index("--absolute")
+            absolute = float(args[j + 1])
+            del args[j:j + 2]
+        TOLERANCE = (relative, absolute)
+    old_root, new_root = args[0], args[1]
+    text_changes = {}
     old_files = {}
     for d, _, files in os.walk(old_root):
         for name in files:
@@ -171,13 +273,28 @@ def main():
         if rel.endswith(".json") or rel.endswith(".jsonl"):
             diff(rename(load_json(old)), strip_ignored(load_json(new)), "", out)
         elif rel.endswith(".csv"):
-            diff(load_csv(old, True), load_csv(new, False), "", out)
-        elif rel.endswith(".html"):
-            if load_html(old) != load_html(new):
-                out.append("page differs (timings and host facts aside)")
-        elif rel.endswith(".svg"):
-            if load_svg(old) != load_svg(new):
-                out.append("drawing differs")
+            old_rows, new_rows = load_csv(old, True), load_csv(new, False)
+            if TOLERANCE is not None:
+                old_rows, new_rows = csv_records(old_rows), csv_records(new_rows)
+            diff(old_rows, new_rows, "", out)
+        elif rel.endswith(".html") or rel.endswith(".svg"):
+            loader = load_html if rel.endswith(".html") else load_svg
+            old_text, new_text = loader(old), loader(new)
+            if old_text != new_text:
+                ok, largest = (numbers_within(old_text, new_text) if TOLERANCE is not None
+                               else (False, None))
+                if ok:
+                    kind = os.path.splitext(rel)[1]
+                    text_changes[kind] = max(text_changes.get(kind, 0.0), largest)
+                else:
+                    out.append("page differs (timings and host facts aside)"
+                               if rel.endswith(".html") else "drawing differs")
+        elif rel.endswith(".npy") and TOLERANCE is not None:
+            ok, largest = npy_within(old, new)
+            if ok:
+                text_changes[".npy"] = max(text_changes.get(".npy", 0.0), largest)
+            else:
+                out.append("array differs beyond the tolerance")
         else:
             with open(old, "rb") as f, open(new, "rb") as g:
                 if f.read() != g.read():
@@ -186,6 +303,13 @@ def main():
         problems.extend(f"{rel}: {p}" for p in out)
     for p in problems:
         print(p)
+    if TOLERANCE is not None:
+        print(f"round-off mode: relative {TOLERANCE[0]:g}, absolute {TOLERANCE[1]:g}")
+        print(f"{'key':32s} {'values':>8s} {'max |change|':>13s} {'max relative':>13s}  (old, new)")
+        for key, (change, rel, pair, count) in sorted(CHANGES.items()):
+            print(f"{key:32s} {count:8d} {change:13.3e} {rel:13.3e}  {pair if pair else ''}")
+        for kind, largest in sorted(text_changes.items()):
+            print(f"{kind} files: numbers moved by at most {largest:.3e} (relative)")
     print(f"{compared} files compared, {len(problems)} differences")
     sys.exit(1 if problems else 0)
 
