@@ -10,8 +10,8 @@
 //! predecessor when that succeeded (cold otherwise). Shards deal whole segments. A resumed run
 //! re-evaluates an unfinished segment from its first point, handing only the missing points to
 //! the sink, so the warm start and the trim cache of every point are those of an uninterrupted
-//! run. Workers take the next segment from a shared counter, so they finish together up to one
-//! segment.
+//! run. Workers take the next segment from a shared counter, longest segments first, so they
+//! finish together up to one short segment.
 
 use std::any::Any;
 use std::collections::BTreeMap;
@@ -264,7 +264,7 @@ pub fn run_sweep<E: PointEvaluator>(
         v
     };
     // Each unit runs up to its last missing point; earlier finished points are replayed.
-    let units: Vec<Vec<PointId>> = work_units(grid, &todo)
+    let mut units: Vec<Vec<PointId>> = work_units(grid, &todo)
         .into_iter()
         .map(|mut unit| {
             let last = unit
@@ -275,6 +275,10 @@ pub fn run_sweep<E: PointEvaluator>(
             unit
         })
         .collect();
+    // Longest units first (stable: segment order among equals), so that the workers end on
+    // the short ones and wait for each other at most one short unit. Only the order in which
+    // units are taken changes: a point's record depends on its segment alone.
+    units.sort_by_key(|unit| std::cmp::Reverse(unit.len()));
 
     let next_unit = AtomicUsize::new(0);
     let done = AtomicUsize::new(resumed);
