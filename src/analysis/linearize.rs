@@ -32,10 +32,10 @@ pub struct PointJacobians {
 
 /// Directions carried by one residual evaluation of the Jacobian ([`DualVec`] width). Each
 /// direction is computed independently of the others, so the width changes the cost only
-/// (every column is bit for bit the same): 16 lets one evaluation carry a third of the 42
-/// directions of the 33-state Peters-He system and half of the modal wing's 27-28 (3 and 2
-/// evaluations instead of 6 and 4 with 8, 5-9% less CPU for the linearization).
-pub const JACOBIAN_LANES: usize = 16;
+/// (every column is bit for bit the same): 14 carries the 42 directions of the 33-state
+/// Peters-He system in 3 evaluations and the modal wing's 27-28 in 2 (6 and 4 with 8; about
+/// 18% less CPU for the linearization than 8, 10% less than 16).
+pub const JACOBIAN_LANES: usize = 14;
 
 /// The dual number type of the Jacobian evaluation.
 type Lanes = DualVec<JACOBIAN_LANES>;
