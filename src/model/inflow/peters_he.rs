@@ -35,7 +35,7 @@
 
 use super::wake_bending::{WakeBending, wake_curvature};
 use super::{InflowError, MIN_MASS_FLOW};
-use crate::model::dense::{lu_factor, lu_solve};
+use crate::model::dense::{lu_factor, lu_solve, solve_by_value_factors};
 use crate::model::scalar::Real;
 use std::f64::consts::PI;
 
@@ -224,6 +224,9 @@ pub struct InflowScratch<T> {
     sine_gain: Vec<T>,
     cosine_pivots: Vec<usize>,
     sine_pivots: Vec<usize>,
+    cosine_factors: Vec<f64>,
+    sine_factors: Vec<f64>,
+    values_re: Vec<f64>,
     work: Vec<T>,
     powers: Vec<T>,
     cosine_gain_re: Vec<f64>,
@@ -249,6 +252,14 @@ impl<T> InflowScratch<T> {
         self.last_solve = None;
         self.share_solves = true;
     }
+}
+
+/// The azimuthal harmonics `(cos(m psi), sin(m psi))`, `m = 1..=count`, of one azimuth
+/// ([`PetersHe::azimuth_harmonics`]).
+#[derive(Clone, Copy, Debug)]
+pub struct AzimuthHarmonics {
+    cos_sin: [(f64, f64); MAX_TRUNCATION],
+    count: usize,
 }
 
 /// Inputs (bit patterns of the states' values and of the flow conditions) and result
@@ -564,6 +575,9 @@ impl PetersHe {
             sine_gain: vec![T::zero(); ns * ns],
             cosine_pivots: vec![0; nc],
             sine_pivots: vec![0; ns],
+            cosine_factors: vec![0.0; nc * nc],
+            sine_factors: vec![0.0; ns * ns],
+            values_re: vec![0.0; nc.max(ns)],
             work: vec![T::zero(); self.states.len()],
             powers: vec![T::zero(); powers],
             cosine_gain_re: vec![0.0; nc * nc],
@@ -581,10 +595,43 @@ impl PetersHe {
         &self.shape_values[radius_index * count..(radius_index + 1) * count]
     }
 
+    /// The azimuthal harmonics `cos(m psi)`, `sin(m psi)`, `m = 1..=max_harmonic`, by the
+    /// angle-addition recurrence from `psi.sin_cos()`: what [`Self::inflow_at`] and
+    /// [`Self::accumulate_load`] use, computed once for every station of a blade.
+    #[must_use]
+    pub fn azimuth_harmonics(&self, psi: f64) -> AzimuthHarmonics {
+        let mut harmonics = AzimuthHarmonics {
+            cos_sin: [(0.0, 0.0); MAX_TRUNCATION],
+            count: self.max_harmonic,
+        };
+        let (sin1, cos1) = psi.sin_cos();
+        let (mut sin_m, mut cos_m) = (sin1, cos1);
+        for slot in harmonics.cos_sin.iter_mut().take(self.max_harmonic) {
+            *slot = (cos_m, sin_m);
+            let next_cos = cos_m * cos1 - sin_m * sin1;
+            sin_m = sin_m * cos1 + cos_m * sin1;
+            cos_m = next_cos;
+        }
+        harmonics
+    }
+
     /// Paper eq. 19: induced inflow `lambda_w` at quadrature radius `radius_index` and azimuth
-    /// `psi` (positive down through the disk).
-    pub fn inflow_at<T: Real>(&self, states: &[T], radius_index: usize, psi: T) -> T {
+    /// `psi` (positive down through the disk). The azimuth is a plain number (a blade's azimuth
+    /// does not depend on the states), so the harmonics `cos(m psi)`, `sin(m psi)` are `f64`
+    /// and only the states carry derivatives.
+    pub fn inflow_at<T: Real>(&self, states: &[T], radius_index: usize, psi: f64) -> T {
+        self.inflow_with(states, radius_index, &self.azimuth_harmonics(psi))
+    }
+
+    /// [`Self::inflow_at`] with the azimuth's harmonics given ([`Self::azimuth_harmonics`]).
+    pub fn inflow_with<T: Real>(
+        &self,
+        states: &[T],
+        radius_index: usize,
+        harmonics: &AzimuthHarmonics,
+    ) -> T {
         debug_assert_eq!(states.len(), self.states.len());
+        debug_assert_eq!(harmonics.count, self.max_harmonic);
         let s = self.shapes_per_harmonic;
         let phi = self.shape_row(radius_index);
         let nc = self.cosine_count;
@@ -592,9 +639,8 @@ impl PetersHe {
         for k in 0..s {
             inflow += states[k] * phi[k];
         }
-        let (sin1, cos1) = psi.sin_cos();
-        let (mut sin_m, mut cos_m) = (sin1, cos1);
         for m in 1..=self.max_harmonic {
+            let (cos_m, sin_m) = harmonics.cos_sin[m - 1];
             let mut cosine_part = T::zero();
             let mut sine_part = T::zero();
             for k in 0..s {
@@ -602,9 +648,6 @@ impl PetersHe {
                 sine_part += states[nc + (m - 1) * s + k] * phi[m * s + k];
             }
             inflow += cosine_part * cos_m + sine_part * sin_m;
-            let next_cos = cos_m * cos1 - sin_m * sin1;
-            sin_m = sin_m * cos1 + cos_m * sin1;
-            cos_m = next_cos;
         }
         inflow
     }
@@ -619,11 +662,26 @@ impl PetersHe {
         &self,
         tau: &mut [T],
         radius_index: usize,
-        psi: T,
+        psi: f64,
+        weight: f64,
+        normal_load: T,
+    ) {
+        let harmonics = self.azimuth_harmonics(psi);
+        self.accumulate_load_with(tau, radius_index, &harmonics, weight, normal_load);
+    }
+
+    /// [`Self::accumulate_load`] with the azimuth's harmonics given
+    /// ([`Self::azimuth_harmonics`]).
+    pub fn accumulate_load_with<T: Real>(
+        &self,
+        tau: &mut [T],
+        radius_index: usize,
+        harmonics: &AzimuthHarmonics,
         weight: f64,
         normal_load: T,
     ) {
         debug_assert_eq!(tau.len(), self.states.len());
+        debug_assert_eq!(harmonics.count, self.max_harmonic);
         let s = self.shapes_per_harmonic;
         let phi = self.shape_row(radius_index);
         let nc = self.cosine_count;
@@ -632,18 +690,14 @@ impl PetersHe {
             tau[k] += mean_load * phi[k];
         }
         let harmonic_load = normal_load * (weight / PI);
-        let (sin1, cos1) = psi.sin_cos();
-        let (mut sin_m, mut cos_m) = (sin1, cos1);
         for m in 1..=self.max_harmonic {
+            let (cos_m, sin_m) = harmonics.cos_sin[m - 1];
             let cosine_load = harmonic_load * cos_m;
             let sine_load = harmonic_load * sin_m;
             for k in 0..s {
                 tau[m * s + k] += cosine_load * phi[m * s + k];
                 tau[nc + (m - 1) * s + k] += sine_load * phi[m * s + k];
             }
-            let next_cos = cos_m * cos1 - sin_m * sin1;
-            sin_m = sin_m * cos1 + cos_m * sin1;
-            cos_m = next_cos;
         }
     }
 
@@ -688,11 +742,17 @@ impl PetersHe {
         }
     }
 
-    /// Assembles `L'_c` (with the wake-bending entry) and `L_s` at `flow` and factors them.
-    fn factor<T: Real>(
+    /// `out = L'^-1 a` at `flow`: assembles `L'_c` (with the wake-bending entry) and `L_s` and
+    /// solves with `f64` factorizations of their values, the derivatives that `T` carries by
+    /// the implicit-function identity ([`solve_by_value_factors`]). The sine states see the
+    /// cosine `(0,1)` column through the lateral wake-bending entry (block lower-triangular
+    /// `L'`).
+    fn solve_gains<T: Real>(
         &self,
         flow: &FlowParams<T>,
         scratch: &mut InflowScratch<T>,
+        states: &[T],
+        out: &mut [T],
     ) -> Result<(), InflowError> {
         let nc = self.cosine_count;
         let ns = self.states.len() - nc;
@@ -700,32 +760,32 @@ impl PetersHe {
         let singular = InflowError::SingularGain {
             skew_parameter: flow.skew_parameter.re(),
         };
-        if !lu_factor(&mut scratch.cosine_gain, nc, &mut scratch.cosine_pivots)
-            || !lu_factor(&mut scratch.sine_gain, ns, &mut scratch.sine_pivots)
-        {
-            return Err(singular);
-        }
-        Ok(())
-    }
-
-    /// `out = L'^-1 a` with the factors from [`Self::factor`]. The sine states see the cosine
-    /// `(0,1)` column through the lateral wake-bending entry (block lower-triangular `L'`).
-    fn solve_factored<T: Real>(
-        &self,
-        flow: &FlowParams<T>,
-        scratch: &InflowScratch<T>,
-        states: &[T],
-        out: &mut [T],
-    ) {
-        let nc = self.cosine_count;
-        let ns = self.states.len() - nc;
         out.copy_from_slice(states);
         let (cosine, sine) = out.split_at_mut(nc);
-        lu_solve(&scratch.cosine_gain, nc, &scratch.cosine_pivots, cosine);
+        if !solve_by_value_factors(
+            &scratch.cosine_gain,
+            nc,
+            &mut scratch.cosine_factors,
+            &mut scratch.cosine_pivots,
+            &mut scratch.values_re,
+            cosine,
+        ) {
+            return Err(singular);
+        }
         if let Some((_, row)) = self.bending_rows() {
             sine[row] -= flow.curvature_s * flow.bending_coupling * cosine[0];
         }
-        lu_solve(&scratch.sine_gain, ns, &scratch.sine_pivots, sine);
+        if !solve_by_value_factors(
+            &scratch.sine_gain,
+            ns,
+            &mut scratch.sine_factors,
+            &mut scratch.sine_pivots,
+            &mut scratch.values_re,
+            sine,
+        ) {
+            return Err(singular);
+        }
+        Ok(())
     }
 
     /// The mean induced inflow `lambda_0 = (2 / sqrt 3) (L'^-1 a)_(0,1)` of states `a` at
@@ -747,12 +807,11 @@ impl PetersHe {
         scratch: &mut InflowScratch<T>,
     ) -> Result<T, InflowError> {
         check_len("states", states.len(), self.states.len())?;
-        self.factor(flow, scratch)?;
         let mut work = std::mem::take(&mut scratch.work);
-        self.solve_factored(flow, scratch, states, &mut work);
+        let solved = self.solve_gains(flow, scratch, states, &mut work);
         let mean = work[0] * (2.0 / 3f64.sqrt());
         scratch.work = work;
-        Ok(mean)
+        solved.map(|()| mean)
     }
 
     /// `(2 / sqrt 3) (L'^-1 a)_(0,1)` in `f64` at a trial mean inflow (cosine block only).
@@ -898,8 +957,7 @@ impl PetersHe {
         check_len("states", states.len(), n)?;
         check_len("tau", tau.len(), n)?;
         check_len("out", out.len(), n)?;
-        self.factor(flow, scratch)?;
-        self.solve_factored(flow, scratch, states, out);
+        self.solve_gains(flow, scratch, states, out)?;
         for (i, rate) in out.iter_mut().enumerate() {
             let mass_flow = if i == 0 {
                 flow.mean_mass_flow

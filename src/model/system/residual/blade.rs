@@ -5,9 +5,10 @@
 use super::HubLoads;
 use super::frames::Frames;
 use super::inflow::InducedFlow;
-use crate::model::kinematics::{Frame, Motion, Vec3};
+use crate::model::kinematics::{Motion, Vec3};
 use crate::model::scalar::Real;
 use crate::model::system::{Controls, Model, ModelError};
+use crate::stability::mbc::MultiBlade;
 use std::f64::consts::PI;
 
 /// What every blade of one evaluation shares.
@@ -108,8 +109,9 @@ pub(super) fn gimbal_tilt<T: Real>(
     for blade in 0..nb {
         let psi_i = inputs.psi + 2.0 * PI * blade as f64 / nb as f64;
         let (sn, cs) = psi_i.sin_cos();
-        let beta = blade_motion(model, model.layout.flap, blade, inputs);
-        let xi = blade_motion(model, model.layout.lag, blade, inputs);
+        let basis = BladeBasis::new(model, blade, inputs.psi);
+        let beta = blade_motion(model.layout.flap, &basis, inputs);
+        let xi = blade_motion(model.layout.lag, &basis, inputs);
         let (theta, _) = controls_pitch(inputs.controls, sn, cs, rot.omega_rad_s);
         let [k_bb, k_bx, _] = flexure_matrix(model, theta);
         let moment = k_bb * (beta[0] - rot.precone_rad) + k_bx * xi[0];
@@ -185,8 +187,9 @@ pub(super) fn add_blade_loads<T: Real>(
     let psi_i = psi + 2.0 * PI * blade as f64 / nb as f64;
     let (sin_psi, cos_psi) = psi_i.sin_cos();
     // Blade angles and their psi-derivatives from the multi-blade coordinates.
-    let beta = blade_motion(model, layout.flap, blade, inputs);
-    let xi = blade_motion(model, layout.lag, blade, inputs);
+    let basis = BladeBasis::new(model, blade, psi);
+    let beta = blade_motion(layout.flap, &basis, inputs);
+    let xi = blade_motion(layout.lag, &basis, inputs);
     let flap = Motion::new(-beta[0], -beta[1] * omega, -beta[2] * (omega * omega));
     let lag = Motion::new(-xi[0], -xi[1] * omega, -xi[2] * (omega * omega));
     let azimuth = Motion::new(T::cst(psi_i), T::cst(omega), T::zero());
@@ -215,7 +218,7 @@ pub(super) fn add_blade_loads<T: Real>(
     // Per multi-blade coordinate: the flap spring moment and the pitch-flap coupling (equal
     // for every coordinate of an articulated hub; a gimbal's cyclic coordinates differ).
     let (spring_moment, pitch_from_flap, pitch_rate_from_flap) = match gimbal_and_bending {
-        None => flap_spring_and_coupling(model, layout.flap, blade, inputs),
+        None => flap_spring_and_coupling(model, layout.flap, &basis, inputs),
         Some((g, g_rate, bent, bent_rate)) => {
             let hub = &rot.hub;
             (
@@ -227,33 +230,56 @@ pub(super) fn add_blade_loads<T: Real>(
     };
     let theta_couplings = -pitch_from_flap - xi[0] * rot.pitch_lag;
     let theta_rate_couplings = -(pitch_rate_from_flap * omega) - xi[1] * (rot.pitch_lag * omega);
-    let mut blade_aero_force = Vec3::<T>::zero();
-    let mut blade_aero_moment = Vec3::<T>::zero();
+    // The section loop works in the blade frame's components (span, lead, normal): every
+    // vector that varies along the span is affine in the distance `s` from the lag hinge, so
+    // its components are per-blade constants plus `s` times per-blade slopes, and a section
+    // costs scalar operations only. The section velocity is `v_0 + s (w x e_span)`, its
+    // acceleration `a_0 + s b_acc`; the relative wind is `air - velocity`.
+    let span_lead_norm = |v: Vec3<T>| [v.dot(e_span), v.dot(e_lead), v.dot(e_norm)];
+    let uniform_air = match &flow.wake {
+        Some(_) => free_stream,
+        None => free_stream + induced,
+    };
+    let rel_base = span_lead_norm(uniform_air - blade_frame.velocity);
+    let rel_slope = span_lead_norm(w.cross(e_span));
+    let shaft_z = span_lead_norm(frames.shaft_z);
+    let normal_acc_base = a0.dot(e_norm);
+    let normal_acc_slope = b_acc.dot(e_norm);
+    let (half_rho_chord, apparent_mass) = (0.5 * rho * chord, rho * PI * chord * chord / 4.0);
+    let theta_common = theta_controls + theta_couplings;
+    // The dynamic wake and this blade's azimuthal harmonics, shared by its sections.
+    let wake_at_blade = flow
+        .wake
+        .as_ref()
+        .map(|wake| (wake, wake.model.azimuth_harmonics(psi_i)));
+    let theta_rate = theta_rate_controls + theta_rate_couplings;
+    // Sums over the sections, blade components: the force, its first moment in `s` (the arm
+    // is `s e_span`) and the pitching moment about `e_span`.
+    let mut force_sum = [T::zero(); 3];
+    let mut force_moment_sum = [T::zero(); 3];
+    let mut pitch_moment_sum = T::zero();
     for (k, (&r, &wgt)) in rot.stations.iter().zip(&rot.weights).enumerate() {
         let s = r * rot.radius_m - rot.lag_hinge_m;
         let ds = wgt * rot.radius_m;
-        let arm = e_span.scale_f(s);
-        let vel = blade_frame.velocity + w.cross(arm);
-        let air = match &flow.wake {
-            Some(wake) => {
-                free_stream
-                    + frames
-                        .shaft_z
-                        .scale(-(wake.model.inflow_at(wake.states, k, T::cst(psi_i)) * omega_r))
+        let mut rel = [
+            rel_base[0] - rel_slope[0] * s,
+            rel_base[1] - rel_slope[1] * s,
+            rel_base[2] - rel_slope[2] * s,
+        ];
+        if let Some((wake, harmonics)) = &wake_at_blade {
+            let induced_down = wake.model.inflow_with(wake.states, k, harmonics) * omega_r;
+            for (c, z) in rel.iter_mut().zip(shaft_z) {
+                *c -= z * induced_down;
             }
-            None => free_stream + induced,
-        };
+        }
         let section = Section {
-            frame: &blade_frame,
-            s,
-            e_span,
-            e_lead,
-            e_norm,
-            theta: theta_controls + theta_couplings + rot.twist_rad * (r - theta_station),
-            theta_rate: theta_rate_controls + theta_rate_couplings,
+            theta: theta_common + rot.twist_rad * (r - theta_station),
+            theta_rate,
+            normal_acceleration: normal_acc_base + normal_acc_slope * s,
         };
-        let (f, m_pitch) = section_loads(model, &section, air - vel, rho, chord);
-        if !(f.is_finite() && m_pitch.is_finite()) {
+        let (f, m_pitch) =
+            section_loads(model, &section, rel, half_rho_chord, apparent_mass, chord);
+        if !(f.iter().all(|c| c.is_finite()) && m_pitch.is_finite()) {
             return Err(ModelError::NonFinite {
                 quantity: "blade section load",
                 location: format!(
@@ -262,18 +288,27 @@ pub(super) fn add_blade_loads<T: Real>(
                 ),
             });
         }
-        if let Some(wake) = &flow.wake {
-            wake.model.accumulate_load(
+        if let Some((wake, harmonics)) = &wake_at_blade {
+            let thrust_load = f[0] * shaft_z[0] + f[1] * shaft_z[1] + f[2] * shaft_z[2];
+            wake.model.accumulate_load_with(
                 load_projections,
                 k,
-                T::cst(psi_i),
+                harmonics,
                 wgt,
-                f.dot(frames.shaft_z) * load_scale,
+                thrust_load * load_scale,
             );
         }
-        blade_aero_force = blade_aero_force + f.scale_f(ds);
-        blade_aero_moment = blade_aero_moment + (arm.cross(f) + m_pitch).scale_f(ds);
+        for c in 0..3 {
+            let element = f[c] * ds;
+            force_sum[c] += element;
+            force_moment_sum[c] += element * s;
+        }
+        pitch_moment_sum += m_pitch * ds;
     }
+    let from_components = |c: [T; 3]| e_span.scale(c[0]) + e_lead.scale(c[1]) + e_norm.scale(c[2]);
+    let blade_aero_force = from_components(force_sum);
+    let blade_aero_moment =
+        e_span.cross(from_components(force_moment_sum)) + e_span.scale(pitch_moment_sum);
     force = force + blade_aero_force;
     moment_lag = moment_lag + blade_aero_moment;
     // Hinge spring moments: flap (before the sign of the generalized force), lag, and with
@@ -303,7 +338,7 @@ pub(super) fn add_blade_loads<T: Real>(
                 // moment is projected on the bending coordinates only, and the gimbal keeps its
                 // own spring.
                 let [k_bb, k_bx, k_xx] = elastic.matrix(theta_controls);
-                let bending = bending_flap(model, layout.flap, blade, inputs);
+                let bending = bending_flap(model, layout.flap, &basis, inputs);
                 let bent = bending - rot.precone_rad;
                 (
                     spring_moment - bending * rot.hub.bending_spring_n_m_per_rad,
@@ -318,7 +353,7 @@ pub(super) fn add_blade_loads<T: Real>(
     let moment_flap = moment_lag + (lag_origin.position - flap_origin.position).cross(force);
     let q_flap = -(flap_origin.orientation.col(1).dot(moment_flap)) - flap_spring_moment;
     for c in 0..fcount {
-        let (b, _, _) = model.basis.basis_with_derivatives(c, blade, psi);
+        let (b, _, _) = basis.at(c);
         let q = match bending_spring_moment {
             Some(m)
                 if !rot
@@ -334,7 +369,7 @@ pub(super) fn add_blade_loads<T: Real>(
         gen_force[fstart + c] += q * (b * model.basis.projection_weight(c));
     }
     for c in 0..lcount {
-        let (b, _, _) = model.basis.basis_with_derivatives(c, blade, psi);
+        let (b, _, _) = basis.at(c);
         gen_force[lstart + c] += q_lag * (b * model.basis.projection_weight(c));
     }
     let to_hub = flap_origin.position - hub.position;
@@ -347,18 +382,55 @@ pub(super) fn add_blade_loads<T: Real>(
     Ok(())
 }
 
+/// Most multi-blade coordinates of a rotor (one per blade; at most 12 blades, checked when
+/// the aircraft is read).
+const MAX_BLADE_COORDINATES: usize = 12;
+
+/// One blade's values of the multi-blade basis functions `T_c(psi_i)` and their first two
+/// psi-derivatives (`MultiBlade::basis_with_derivatives`), evaluated once per blade and
+/// evaluation (the first [`MAX_BLADE_COORDINATES`]; any further one when asked).
+struct BladeBasis<'a> {
+    values: [(f64, f64, f64); MAX_BLADE_COORDINATES],
+    basis: &'a MultiBlade,
+    blade: usize,
+    psi: f64,
+}
+
+impl<'a> BladeBasis<'a> {
+    fn new(model: &'a Model, blade: usize, psi: f64) -> Self {
+        let mut values = [(0.0, 0.0, 0.0); MAX_BLADE_COORDINATES];
+        let count = model.layout.flap.1.max(model.layout.lag.1);
+        for (c, slot) in values.iter_mut().enumerate().take(count) {
+            *slot = model.basis.basis_with_derivatives(c, blade, psi);
+        }
+        Self {
+            values,
+            basis: &model.basis,
+            blade,
+            psi,
+        }
+    }
+
+    /// `(T_c, T_c', T_c'')` of coordinate `c`.
+    fn at(&self, c: usize) -> (f64, f64, f64) {
+        match self.values.get(c) {
+            Some(&v) => v,
+            None => self.basis.basis_with_derivatives(c, self.blade, self.psi),
+        }
+    }
+}
+
 /// One blade's angle and its first two psi-derivatives from the multi-blade coordinates at
 /// `(start, count)` of `q` (flap or lag): `beta_i = sum_c b_c T_c(psi_i)`, differentiated.
 fn blade_motion<T: Real>(
-    model: &Model,
     (start, count): (usize, usize),
-    blade: usize,
+    basis: &BladeBasis,
     inputs: &BladeInputs<'_, T>,
 ) -> [T; 3] {
-    let (q, v, acc, psi) = (inputs.q, inputs.v, inputs.acc, inputs.psi);
+    let (q, v, acc) = (inputs.q, inputs.v, inputs.acc);
     let mut angle = [T::zero(); 3];
     for c in 0..count {
-        let (b, db, ddb) = model.basis.basis_with_derivatives(c, blade, psi);
+        let (b, db, ddb) = basis.at(c);
         let k = start + c;
         angle[0] += q[k] * b;
         angle[1] += v[k] * b + q[k] * db;
@@ -374,14 +446,14 @@ fn blade_motion<T: Real>(
 fn flap_spring_and_coupling<T: Real>(
     model: &Model,
     (start, count): (usize, usize),
-    blade: usize,
+    basis: &BladeBasis,
     inputs: &BladeInputs<'_, T>,
 ) -> (T, T, T) {
-    let (q, v, psi) = (inputs.q, inputs.v, inputs.psi);
+    let (q, v) = (inputs.q, inputs.v);
     let hub = &model.rotor.hub;
     let (mut spring, mut pitch, mut pitch_rate) = (T::zero(), T::zero(), T::zero());
     for c in 0..count {
-        let (b, db, _) = model.basis.basis_with_derivatives(c, blade, psi);
+        let (b, db, _) = basis.at(c);
         let kind = crate::model::gimbal::MultiBladeKind::from(model.basis.coordinate(c));
         let k = start + c;
         let kp = hub.pitch_flap(kind);
@@ -397,7 +469,7 @@ fn flap_spring_and_coupling<T: Real>(
 fn bending_flap<T: Real>(
     model: &Model,
     (start, count): (usize, usize),
-    blade: usize,
+    basis: &BladeBasis,
     inputs: &BladeInputs<'_, T>,
 ) -> T {
     let hub = &model.rotor.hub;
@@ -407,51 +479,43 @@ fn bending_flap<T: Real>(
         if hub.is_gimbal(kind) {
             continue;
         }
-        let (b, _, _) = model.basis.basis_with_derivatives(c, blade, inputs.psi);
+        let (b, _, _) = basis.at(c);
         angle += inputs.q[start + c] * b;
     }
     angle
 }
 
-/// One blade section: its frame, span position and pitch.
-struct Section<'a, T> {
-    /// The blade frame.
-    frame: &'a Frame<T>,
-    /// Distance from the lag hinge (m).
-    s: f64,
-    /// Span axis.
-    e_span: Vec3<T>,
-    /// Lead axis.
-    e_lead: Vec3<T>,
-    /// Normal axis.
-    e_norm: Vec3<T>,
+/// One blade section's pitch and the normal component of its acceleration.
+struct Section<T> {
     /// Pitch (rad).
     theta: T,
     /// Pitch time rate (rad/s).
     theta_rate: T,
+    /// Acceleration of the section along the blade normal `e_norm` (m/s^2), for the apparent
+    /// mass.
+    normal_acceleration: T,
 }
 
-/// The aerodynamic force and pitching moment per unit span of one section in the relative
-/// wind `rel` (air velocity minus section velocity, m/s).
+/// The aerodynamic force per unit span of one section in blade components (span, lead,
+/// normal) and its pitching moment about the span axis, in the relative wind `rel` (air
+/// velocity minus section velocity, m/s, blade components); `half_rho_chord` is
+/// `rho c / 2`, `apparent_mass` `rho pi c^2 / 4`.
 fn section_loads<T: Real>(
     model: &Model,
-    section: &Section<'_, T>,
-    rel: Vec3<T>,
-    rho: f64,
+    section: &Section<T>,
+    rel: [T; 3],
+    half_rho_chord: f64,
+    apparent_mass: f64,
     chord: f64,
-) -> (Vec3<T>, Vec3<T>) {
+) -> ([T; 3], T) {
     let rot = &model.rotor;
     let Section {
-        frame,
-        s,
-        e_span,
-        e_lead,
-        e_norm,
         theta,
         theta_rate,
+        normal_acceleration,
     } = *section;
-    let u_t = -rel.dot(e_lead);
-    let u_p = -rel.dot(e_norm);
+    let u_t = -rel[1];
+    let u_p = -rel[2];
     let u_sq = u_t * u_t + u_p * u_p;
     let u = u_sq.sqrt();
     let u_p_eff = if rot.unsteady {
@@ -464,20 +528,22 @@ fn section_loads<T: Real>(
     let mach = u / model.speed_of_sound;
     let c = rot.airfoil.coefficients(alpha, mach);
     let (cl, cd, cm) = (c.lift, c.drag, c.moment);
-    let q_dyn = u_sq * (0.5 * rho * chord);
-    // Lift perpendicular to the section-plane relative wind, drag along the full
-    // relative wind (paper eq. 13, 15).
-    let lift_dir = (e_norm.scale(u_t) - e_lead.scale(u_p)).scale(T::one() / u);
-    let mut f = lift_dir.scale(q_dyn * cl) + rel.scale(rel.norm() * cd * (0.5 * rho * chord));
+    let q_dyn = u_sq * half_rho_chord;
+    // Lift perpendicular to the section-plane relative wind, along
+    // `(u_t e_norm - u_p e_lead) / u`, drag along the full relative wind (paper eq. 13, 15).
+    let lift_over_u = q_dyn * cl / u;
+    let rel_norm = (rel[0] * rel[0] + rel[1] * rel[1] + rel[2] * rel[2]).sqrt();
+    let drag_over_rel = rel_norm * cd * half_rho_chord;
+    let mut f = [
+        rel[0] * drag_over_rel,
+        -(u_p * lift_over_u) + rel[1] * drag_over_rel,
+        u_t * lift_over_u + rel[2] * drag_over_rel,
+    ];
     if rot.unsteady {
         // Apparent mass (paper eq. 14): (rho pi c^2 / 4) (U_T theta' - a_n).
-        let (_, _, a_sec) = frame.point(Vec3::new(T::cst(s), T::zero(), T::zero()));
-        let a_n = a_sec.dot(e_norm);
-        let l_nc = (u_t * theta_rate - a_n) * (rho * PI * chord * chord / 4.0);
-        f = f + e_norm.scale(l_nc);
+        f[2] += (u_t * theta_rate - normal_acceleration) * apparent_mass;
     }
-    let m_pitch = e_span.scale(q_dyn * cm * chord);
-    (f, m_pitch)
+    (f, q_dyn * cm * chord)
 }
 
 /// Wraps an angle into [-pi, pi).
