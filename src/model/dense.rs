@@ -52,33 +52,9 @@ pub fn lu_factor<T: Real>(a: &mut [T], n: usize, pivots: &mut [usize]) -> bool {
     true
 }
 
-/// Solves `A x = b` in place with the factors of [`lu_factor`].
-pub fn lu_solve<T: Real>(a: &[T], n: usize, pivots: &[usize], b: &mut [T]) {
-    for (k, &p) in pivots.iter().enumerate().take(n) {
-        if p != k {
-            b.swap(k, p);
-        }
-    }
-    for i in 0..n {
-        let mut sum = b[i];
-        for k in 0..i {
-            sum -= a[i * n + k] * b[k];
-        }
-        b[i] = sum;
-    }
-    for i in (0..n).rev() {
-        let mut sum = b[i];
-        for k in i + 1..n {
-            sum -= a[i * n + k] * b[k];
-        }
-        b[i] = sum / a[i * n + i];
-    }
-}
-
-/// Solves `A x = b` in place for a vector `b` of any [`Real`] with the `f64` factors of
-/// [`lu_factor`] (the same operations as [`lu_solve`]; each derivative direction of `b` is
-/// solved with the same factors).
-pub fn lu_solve_values<T: Real>(a: &[f64], n: usize, pivots: &[usize], b: &mut [T]) {
+/// Solves `A x = b` in place with the `f64` factors of [`lu_factor`], for a vector `b` of any
+/// [`Real`] (each derivative direction of a dual `b` is solved with the same factors).
+pub fn lu_solve<T: Real>(a: &[f64], n: usize, pivots: &[usize], b: &mut [T]) {
     for (k, &p) in pivots.iter().enumerate().take(n) {
         if p != k {
             b.swap(k, p);
@@ -129,7 +105,7 @@ pub fn solve_by_value_factors<T: Real>(
         }
         *bi -= correction;
     }
-    lu_solve_values(factors, n, pivots, b);
+    lu_solve(factors, n, pivots, b);
     true
 }
 

@@ -8,7 +8,7 @@ use std::path::Path;
 use tiltsweep::sweep::fit::FitSpec;
 use tiltsweep::sweep::fit::outputs::fitted_aircraft_text;
 use tiltsweep::sweep::fit::search::halton;
-use tiltsweep::sweep::fit::target::evaluate_target;
+use tiltsweep::sweep::fit::target::{TargetOutcome, evaluate_target};
 
 fn baseline() -> String {
     format!(
@@ -24,6 +24,18 @@ fn spec(vary: &str, targets: &str) -> FitSpec {
         baseline()
     );
     FitSpec::parse(&text, "test-fit.toml", Path::new("")).unwrap()
+}
+
+/// Every target of `s` measured at `x` (penalty 1e4), each required to be measured.
+fn measured(s: &FitSpec, x: &[f64]) -> Vec<TargetOutcome> {
+    s.targets
+        .iter()
+        .map(|t| {
+            let o = evaluate_target(t, &s.keys, x, 1e4);
+            assert!(o.failure.is_none(), "{}: {:?}", t.name, o.failure);
+            o
+        })
+        .collect()
 }
 
 const VARY_Q1: &str =
@@ -68,15 +80,7 @@ fn a_crossing_is_the_interpolated_zero_of_its_bracketing_points_dampings() {
     };
     let s = spec(VARY_Q1, &format!("{line}{}{}", point(0.2), point(0.3)));
     let x = [4750.0];
-    let measured: Vec<f64> = s
-        .targets
-        .iter()
-        .map(|t| {
-            let o = evaluate_target(t, &s.keys, &x, 1e4);
-            assert!(o.failure.is_none(), "{}: {:?}", t.name, o.failure);
-            o.value.unwrap()
-        })
-        .collect();
+    let measured: Vec<f64> = measured(&s, &x).iter().map(|o| o.value.unwrap()).collect();
     let (crossing, d0, d1) = (measured[0], measured[1], measured[2]);
     assert!(d0 > 0.0 && d1 < 0.0, "not bracketed: {d0}, {d1}");
     // Linear interpolation of the damping between the two points, each trimmed on its own
@@ -113,15 +117,7 @@ fn a_damping_trend_is_the_least_squares_slope_of_its_points_dampings_and_only_th
     }
     let s = spec(VARY_Q1, &text);
     let x = [4750.0];
-    let o: Vec<_> = s
-        .targets
-        .iter()
-        .map(|t| {
-            let o = evaluate_target(t, &s.keys, &x, 1e4);
-            assert!(o.failure.is_none(), "{}: {:?}", t.name, o.failure);
-            o
-        })
-        .collect();
+    let o = measured(&s, &x);
     // The slope by hand from the three points, each trimmed on its own.
     let d: Vec<f64> = o[2..].iter().map(|o| o.value.unwrap()).collect();
     let by_hand = (d[2] - d[0]) / (speeds[2] - speeds[0]); // equal spacing: the end points' slope
@@ -160,15 +156,7 @@ fn a_damping_trend_runs_along_a_parameter_line() {
         &format!("{trend}{}{}", point(20000.0), point(40000.0)),
     );
     let x = [4750.0];
-    let o: Vec<_> = s
-        .targets
-        .iter()
-        .map(|t| {
-            let o = evaluate_target(t, &s.keys, &x, 1e4);
-            assert!(o.failure.is_none(), "{}: {:?}", t.name, o.failure);
-            o.value.unwrap()
-        })
-        .collect();
+    let o: Vec<f64> = measured(&s, &x).iter().map(|o| o.value.unwrap()).collect();
     let by_hand = (o[2] - o[1]) / 20000.0;
     assert!(o[0] > 0.0, "{o:?}");
     assert!(
