@@ -13,9 +13,9 @@
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
 use faer::linalg::matmul::matmul;
-use faer::reborrow::{Reborrow, ReborrowMut};
-use faer::{Accum, Mat, MatMut, MatRef, Par};
+use faer::{Accum, MatMut, MatRef, Par};
 
+use super::elementwise::{self, Lanes, Square};
 use super::error::StabilityError;
 
 /// Theta_m of Higham (2005), Table 2.3: the largest 1-norm for which the degree-m Padé
@@ -57,14 +57,18 @@ impl ExpmInfo {
 /// Buffers for [`expm`], reused across calls.
 pub struct ExpmWorkspace {
     dim: usize,
-    scaled: Mat<f64>,
-    pow2: Mat<f64>,
-    pow4: Mat<f64>,
-    pow6: Mat<f64>,
-    pow8: Mat<f64>,
-    odd: Mat<f64>,
-    even: Mat<f64>,
-    tmp: Mat<f64>,
+    lanes: Lanes,
+    scaled: Square,
+    pow2: Square,
+    pow4: Square,
+    pow6: Square,
+    pow8: Square,
+    odd: Square,
+    even: Square,
+    tmp: Square,
+    /// The input and output of [`expm`] (any strides) in flat form.
+    input: Square,
+    output: Square,
     perm: Vec<usize>,
     perm_inv: Vec<usize>,
     stack: MemBuffer,
@@ -86,16 +90,20 @@ impl ExpmWorkspace {
             factor::lu_in_place_scratch::<usize, f64>(dim, dim, Par::Seq, faer::Spec::default()),
             solve::solve_in_place_scratch::<usize, f64>(dim, dim, Par::Seq),
         ]);
+        let z = || Square::zeros(dim);
         Self {
             dim,
-            scaled: Mat::zeros(dim, dim),
-            pow2: Mat::zeros(dim, dim),
-            pow4: Mat::zeros(dim, dim),
-            pow6: Mat::zeros(dim, dim),
-            pow8: Mat::zeros(dim, dim),
-            odd: Mat::zeros(dim, dim),
-            even: Mat::zeros(dim, dim),
-            tmp: Mat::zeros(dim, dim),
+            lanes: Lanes::detect(),
+            scaled: z(),
+            pow2: z(),
+            pow4: z(),
+            pow6: z(),
+            pow8: z(),
+            odd: z(),
+            even: z(),
+            tmp: z(),
+            input: z(),
+            output: z(),
             perm: vec![0; dim],
             perm_inv: vec![0; dim],
             stack: MemBuffer::new(req),
@@ -118,47 +126,6 @@ fn pade_coefficients(m: usize) -> [f64; 14] {
         c[j + 1] = c[j] * (m - j) as f64 / (((2 * m - j) * (j + 1)) as f64);
     }
     c
-}
-
-/// Maximum column sum.
-fn norm_one(a: MatRef<'_, f64>) -> f64 {
-    let mut best = 0.0_f64;
-    for j in 0..a.ncols() {
-        let mut s = 0.0;
-        for i in 0..a.nrows() {
-            s += a[(i, j)].abs();
-        }
-        // NaN propagates through `max` only if tested explicitly.
-        if s.is_nan() {
-            return f64::NAN;
-        }
-        best = best.max(s);
-    }
-    best
-}
-
-/// dst = sum_k coef_k * mats_k + diag * I, column by column over contiguous slices (all
-/// operands are the workspace's column-major matrices).
-fn combine(mut dst: MatMut<'_, f64>, terms: &[(f64, MatRef<'_, f64>)], diag: f64) {
-    let n = dst.nrows();
-    for j in 0..dst.ncols() {
-        let Some(d) = dst.rb_mut().col_mut(j).try_as_col_major_mut() else {
-            unreachable!("workspace matrices are column-major")
-        };
-        let d = d.as_slice_mut();
-        d.fill(0.0);
-        for (c, m) in terms {
-            let Some(col) = m.col(j).try_as_col_major() else {
-                unreachable!("workspace matrices are column-major")
-            };
-            for (x, y) in d.iter_mut().zip(col.as_slice()) {
-                *x += c * y;
-            }
-        }
-        if j < n {
-            d[j] += diag;
-        }
-    }
 }
 
 /// Writes exp(a) into `out` (n x n), using `ws`.
@@ -186,7 +153,42 @@ pub fn expm(
             });
         }
     }
-    let norm = norm_one(a);
+    let mut input = std::mem::replace(&mut ws.input, Square::zeros(0));
+    let mut output = std::mem::replace(&mut ws.output, Square::zeros(0));
+    input.copy_from_mat(a);
+    let result = expm_square(&input, &mut output, ws, par);
+    if result.is_ok() {
+        out.copy_from(output.mat());
+    }
+    ws.input = input;
+    ws.output = output;
+    result
+}
+
+/// [`expm`] on flat matrices of the workspace's size (the Magnus steps' form): exp(a) into
+/// `out`.
+///
+/// # Errors
+/// As [`expm`]; sizes are the caller's to get right (a mismatch is a
+/// [`StabilityError::DimensionMismatch`]).
+pub fn expm_square(
+    a: &Square,
+    out: &mut Square,
+    ws: &mut ExpmWorkspace,
+    par: Par,
+) -> Result<ExpmInfo, StabilityError> {
+    let n = ws.dim;
+    for (what, found) in [("expm input", a.dim()), ("expm output", out.dim())] {
+        if found != n {
+            return Err(StabilityError::DimensionMismatch {
+                what,
+                expected: n,
+                found,
+            });
+        }
+    }
+    let lanes = ws.lanes;
+    let norm = a.norm_one();
     if !norm.is_finite() {
         return Err(StabilityError::NonFinite("expm input"));
     }
@@ -205,19 +207,29 @@ pub fn expm(
         }
         squarings = s as u32;
     }
-    let scale = 0.5_f64.powi(squarings as i32);
-    zip_scale(ws.scaled.as_mut(), a, scale);
+    // Unscaled, X is `a` itself (1 x = x exactly).
+    let scaled = squarings > 0;
+    if scaled {
+        elementwise::scale(
+            lanes,
+            ws.scaled.values_mut(),
+            a.values(),
+            0.5_f64.powi(squarings as i32),
+        );
+    }
     let c = pade_coefficients(degree);
     let mut products = 0_u32;
-    let x = ws.scaled.as_ref();
-    matmul(ws.pow2.as_mut(), Accum::Replace, x, x, 1.0, par);
+    {
+        let x = if scaled { ws.scaled.mat() } else { a.mat() };
+        matmul(ws.pow2.mat_mut(), Accum::Replace, x, x, 1.0, par);
+    }
     products += 1;
     if degree >= 5 {
         matmul(
-            ws.pow4.as_mut(),
+            ws.pow4.mat_mut(),
             Accum::Replace,
-            ws.pow2.as_ref(),
-            ws.pow2.as_ref(),
+            ws.pow2.mat(),
+            ws.pow2.mat(),
             1.0,
             par,
         );
@@ -225,10 +237,10 @@ pub fn expm(
     }
     if degree >= 7 {
         matmul(
-            ws.pow6.as_mut(),
+            ws.pow6.mat_mut(),
             Accum::Replace,
-            ws.pow4.as_ref(),
-            ws.pow2.as_ref(),
+            ws.pow4.mat(),
+            ws.pow2.mat(),
             1.0,
             par,
         );
@@ -236,10 +248,10 @@ pub fn expm(
     }
     if degree == 9 {
         matmul(
-            ws.pow8.as_mut(),
+            ws.pow8.mat_mut(),
             Accum::Replace,
-            ws.pow6.as_ref(),
-            ws.pow2.as_ref(),
+            ws.pow6.mat(),
+            ws.pow2.mat(),
             1.0,
             par,
         );
@@ -251,8 +263,8 @@ pub fn expm(
         // degree-13 approximant is bounded through alpha_p = max(d_2p, d_2p+2), d_k =
         // ||X^k||^(1/k), with d_8 <= d_4 and d_10 <= (||X^4|| ||X^6||)^(1/10) from the powers at
         // hand. For a non-normal X, d_k is far below ||X||_1, the scaling by ||X||_1 alone.
-        let n4 = norm_one(ws.pow4.as_ref());
-        let n6 = norm_one(ws.pow6.as_ref());
+        let n4 = ws.pow4.norm_one();
+        let n6 = ws.pow6.norm_one();
         let d4 = n4.powf(0.25);
         let d6 = n6.powf(1.0 / 6.0);
         let d10 = (n4 * n6).powf(0.1);
@@ -269,85 +281,104 @@ pub fn expm(
                     (&mut ws.pow4, 4),
                     (&mut ws.pow6, 6),
                 ] {
-                    let g = f.powi(power);
-                    faer::zip!(m.as_mut()).for_each(|faer::unzip!(v)| *v *= g);
+                    elementwise::scale_in_place(lanes, m.values_mut(), f.powi(power));
                 }
             }
         }
     }
-    let x = ws.scaled.as_ref();
+    let x = if scaled { ws.scaled.mat() } else { a.mat() };
     let (p2, p4, p6, p8) = (
-        ws.pow2.as_ref(),
-        ws.pow4.as_ref(),
-        ws.pow6.as_ref(),
-        ws.pow8.as_ref(),
+        ws.pow2.values(),
+        ws.pow4.values(),
+        ws.pow6.values(),
+        ws.pow8.values(),
     );
     if degree <= 9 {
         // U = X * (sum_{odd j} c_j X^(j-1)), V = sum_{even j} c_j X^j.
         let powers = [p2, p4, p6, p8];
         let half = degree / 2; // number of even powers above X^0
-        let mut odd_terms: [(f64, MatRef<'_, f64>); 4] = [(0.0, p2); 4];
-        let mut even_terms: [(f64, MatRef<'_, f64>); 4] = [(0.0, p2); 4];
+        let mut odd_c = [0.0; 4];
+        let mut even_c = [0.0; 4];
         for k in 0..half {
-            odd_terms[k] = (c[2 * k + 3], powers[k]);
-            even_terms[k] = (c[2 * k + 2], powers[k]);
+            odd_c[k] = c[2 * k + 3];
+            even_c[k] = c[2 * k + 2];
         }
-        combine(ws.tmp.as_mut(), &odd_terms[..half], c[1]);
-        combine(ws.even.as_mut(), &even_terms[..half], c[0]);
-        matmul(
-            ws.odd.as_mut(),
-            Accum::Replace,
-            x,
-            ws.tmp.as_ref(),
-            1.0,
-            par,
+        elementwise::pade_sums(
+            lanes,
+            n,
+            &powers[..half],
+            (&odd_c[..half], c[1]),
+            (&even_c[..half], c[0]),
+            ws.tmp.values_mut(),
+            ws.even.values_mut(),
         );
+        matmul(ws.odd.mat_mut(), Accum::Replace, x, ws.tmp.mat(), 1.0, par);
         products += 1;
     } else {
         // Degree 13 with three powers: U = X [X6 (c13 X6 + c11 X4 + c9 X2) + c7 X6 + c5 X4 +
         // c3 X2 + c1 I], V = X6 (c12 X6 + c10 X4 + c8 X2) + c6 X6 + c4 X4 + c2 X2 + c0 I.
-        combine(
-            ws.tmp.as_mut(),
+        elementwise::combine(
+            lanes,
+            n,
             &[(c[13], p6), (c[11], p4), (c[9], p2)],
             0.0,
+            ws.tmp.values_mut(),
         );
-        combine(ws.odd.as_mut(), &[(c[7], p6), (c[5], p4), (c[3], p2)], c[1]);
-        matmul(ws.odd.as_mut(), Accum::Add, p6, ws.tmp.as_ref(), 1.0, par);
-        combine(
-            ws.tmp.as_mut(),
-            &[(c[12], p6), (c[10], p4), (c[8], p2)],
-            0.0,
+        elementwise::combine(
+            lanes,
+            n,
+            &[(c[7], p6), (c[5], p4), (c[3], p2)],
+            c[1],
+            ws.odd.values_mut(),
         );
-        combine(
-            ws.even.as_mut(),
-            &[(c[6], p6), (c[4], p4), (c[2], p2)],
-            c[0],
-        );
-        matmul(ws.even.as_mut(), Accum::Add, p6, ws.tmp.as_ref(), 1.0, par);
-        // tmp <- odd, odd <- X * tmp
-        ws.tmp.as_mut().copy_from(ws.odd.as_ref());
         matmul(
-            ws.odd.as_mut(),
-            Accum::Replace,
-            x,
-            ws.tmp.as_ref(),
+            ws.odd.mat_mut(),
+            Accum::Add,
+            ws.pow6.mat(),
+            ws.tmp.mat(),
             1.0,
             par,
         );
+        let (p2, p4, p6) = (ws.pow2.values(), ws.pow4.values(), ws.pow6.values());
+        elementwise::combine(
+            lanes,
+            n,
+            &[(c[12], p6), (c[10], p4), (c[8], p2)],
+            0.0,
+            ws.tmp.values_mut(),
+        );
+        elementwise::combine(
+            lanes,
+            n,
+            &[(c[6], p6), (c[4], p4), (c[2], p2)],
+            c[0],
+            ws.even.values_mut(),
+        );
+        matmul(
+            ws.even.mat_mut(),
+            Accum::Add,
+            ws.pow6.mat(),
+            ws.tmp.mat(),
+            1.0,
+            par,
+        );
+        // tmp <- odd, odd <- X * tmp
+        ws.tmp.copy_from(&ws.odd);
+        let x = if scaled { ws.scaled.mat() } else { a.mat() };
+        matmul(ws.odd.mat_mut(), Accum::Replace, x, ws.tmp.mat(), 1.0, par);
         products += 3;
     }
     // Solve (V - U) R = (V + U): tmp <- V - U (factorized), out <- V + U.
-    for j in 0..n {
-        for i in 0..n {
-            let u = ws.odd[(i, j)];
-            let v = ws.even[(i, j)];
-            ws.tmp[(i, j)] = v - u;
-            out[(i, j)] = v + u;
-        }
-    }
+    elementwise::pade_sides(
+        lanes,
+        ws.odd.values(),
+        ws.even.values(),
+        ws.tmp.values_mut(),
+        out.values_mut(),
+    );
     let stack = MemStack::new(&mut ws.stack);
     let (_, perm) = factor::lu_in_place(
-        ws.tmp.as_mut(),
+        ws.tmp.mat_mut(),
         &mut ws.perm,
         &mut ws.perm_inv,
         par,
@@ -355,25 +386,18 @@ pub fn expm(
         faer::Spec::default(),
     );
     for i in 0..n {
-        if ws.tmp[(i, i)] == 0.0 {
+        if ws.tmp.values()[i * n + i] == 0.0 {
             return Err(StabilityError::Singular("Padé denominator of expm"));
         }
     }
-    solve::solve_in_place(
-        ws.tmp.as_ref(),
-        ws.tmp.as_ref(),
-        perm,
-        out.rb_mut(),
-        par,
-        stack,
-    );
+    solve::solve_in_place(ws.tmp.mat(), ws.tmp.mat(), perm, out.mat_mut(), par, stack);
     for _ in 0..squarings {
-        ws.tmp.as_mut().copy_from(out.rb());
+        ws.tmp.copy_from(out);
         matmul(
-            out.rb_mut(),
+            out.mat_mut(),
             Accum::Replace,
-            ws.tmp.as_ref(),
-            ws.tmp.as_ref(),
+            ws.tmp.mat(),
+            ws.tmp.mat(),
             1.0,
             par,
         );
@@ -386,20 +410,18 @@ pub fn expm(
     })
 }
 
-/// dst = scale * src.
-fn zip_scale(mut dst: MatMut<'_, f64>, src: MatRef<'_, f64>, scale: f64) {
-    for j in 0..src.ncols() {
-        for i in 0..src.nrows() {
-            dst[(i, j)] = scale * src[(i, j)];
-        }
-    }
-}
-
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+    use faer::Mat;
     use faer::linalg::solvers::DenseSolveCore;
+
+    fn norm_one(a: MatRef<'_, f64>) -> f64 {
+        let mut s = Square::zeros(a.nrows());
+        s.copy_from_mat(a);
+        s.norm_one()
+    }
 
     /// exp of a 2x2 rotation generator [[0, -w], [w, 0]] is the rotation by w.
     #[test]

@@ -23,6 +23,7 @@ use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par, c64};
 use serde::{Deserialize, Serialize};
 
+use super::elementwise::Square;
 use super::error::StabilityError;
 use super::periodic::{
     MonodromyOptions, MonodromyReport, MonodromyWorkspace, PeriodicSystem, StepControl, monodromy,
@@ -780,7 +781,7 @@ const NOISE_PER_SAMPLE: f64 = 64.0 * f64::EPSILON;
 /// Bin b holds every harmonic m = b (mod N); the averaged system's seed picks the member, and
 /// the choice is recorded in [`FrequencyResolution`].
 fn resolve_harmonics(
-    trajectory: &[Mat<f64>],
+    trajectory: &[Square],
     period: f64,
     selected: &[usize],
     exponents: &[c64],
@@ -824,7 +825,7 @@ fn resolve_harmonics(
     ws.trajectory_norms.resize(count, 0.0);
     ws.power.as_mut().fill(0.0);
     for k in 0..count {
-        let phi = trajectory[k * stride].as_ref();
+        let phi = trajectory[k * stride].mat();
         let t = period * k as f64 / count as f64;
         matmul(
             ws.products.as_mut().subcols_mut(0, 2 * modes),
@@ -875,7 +876,7 @@ fn resolve_harmonics(
     );
     let spacing = std::f64::consts::TAU / period;
     let half = count as i64 / 2;
-    let final_norm = trajectory[steps].norm_l2();
+    let final_norm = trajectory[steps].mat().norm_l2();
     let mut harmonic = Vec::with_capacity(modes);
     let mut share = Vec::with_capacity(modes);
     let mut how = Vec::with_capacity(modes);

@@ -22,6 +22,7 @@
 //! Every iteration is capped (step doubling by `max_steps`, faer's QR by its iteration limit,
 //! the exponential's squarings by the f64 range) and failures are [`StabilityError`]s.
 
+pub mod elementwise;
 pub mod error;
 pub mod expm;
 pub mod floquet;

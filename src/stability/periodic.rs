@@ -20,8 +20,9 @@
 use faer::reborrow::ReborrowMut;
 use faer::{Accum, Mat, MatMut, MatRef, Par, linalg::matmul::matmul};
 
+use super::elementwise::{self, Lanes, Square};
 use super::error::StabilityError;
-use super::expm::{ExpmInfo, ExpmWorkspace, expm};
+use super::expm::{ExpmInfo, ExpmWorkspace, expm_square};
 
 /// A linear system `x' = A(t) x` whose state matrix has period T.
 ///
@@ -491,20 +492,21 @@ pub struct MonodromyReport {
 /// Every buffer a worker needs for [`monodromy`], reused across calls.
 pub struct MonodromyWorkspace {
     dim: usize,
-    phi: Mat<f64>,
-    coarse: Mat<f64>,
-    next: Mat<f64>,
-    a1: Mat<f64>,
-    a2: Mat<f64>,
-    a3: Mat<f64>,
-    stage: Mat<f64>,
-    sum: Mat<f64>,
-    omega: Mat<f64>,
-    comm: Mat<f64>,
-    comm2: Mat<f64>,
-    exponential: Mat<f64>,
+    lanes: Lanes,
+    phi: Square,
+    coarse: Square,
+    next: Square,
+    a1: Square,
+    a2: Square,
+    a3: Square,
+    stage: Square,
+    sum: Square,
+    omega: Square,
+    comm: Square,
+    comm2: Square,
+    exponential: Square,
     expm: ExpmWorkspace,
-    trajectory: Vec<Mat<f64>>,
+    trajectory: Vec<Square>,
     recorded: usize,
     period: f64,
     /// Gauss-point values A(t_g) of a run of steps, column-major n x n blocks.
@@ -513,7 +515,12 @@ pub struct MonodromyWorkspace {
     /// Balancing D = diag(d) (powers of two); ratio(i, j) = d_j / d_i, so that the balanced
     /// matrix is D^-1 A D = ratio .* A.
     balance: Vec<f64>,
-    ratio: Mat<f64>,
+    ratio: Square,
+    /// unratio(i, j) = d_i / d_j = 1 / ratio(i, j) exactly (powers of two), so that unbalancing
+    /// multiplies; `unratio_exact` is false if some quotient left the normal range, and then
+    /// unbalancing divides by `ratio`.
+    unratio: Square,
+    unratio_exact: bool,
     magnitude: Mat<f64>,
     eigen: Option<EigenvalueBuffers>,
 }
@@ -542,9 +549,10 @@ impl MonodromyWorkspace {
     /// given step count and are reused afterwards.
     #[must_use]
     pub fn new(dim: usize) -> Self {
-        let z = || Mat::zeros(dim, dim);
+        let z = || Square::zeros(dim);
         Self {
             dim,
+            lanes: Lanes::detect(),
             phi: z(),
             coarse: z(),
             next: z(),
@@ -564,8 +572,10 @@ impl MonodromyWorkspace {
             gauss_values: Vec::new(),
             gauss_times: Vec::new(),
             balance: vec![1.0; dim],
-            ratio: Mat::from_fn(dim, dim, |_, _| 1.0),
-            magnitude: z(),
+            ratio: Square::filled(dim, 1.0),
+            unratio: Square::filled(dim, 1.0),
+            unratio_exact: true,
+            magnitude: Mat::zeros(dim, dim),
             eigen: None,
         }
     }
@@ -579,7 +589,7 @@ impl MonodromyWorkspace {
     /// Phi(T) of the last successful [`monodromy`] call.
     #[must_use]
     pub fn monodromy(&self) -> MatRef<'_, f64> {
-        self.phi.as_ref()
+        self.phi.mat()
     }
 
     /// The period of the last integrated system.
@@ -590,7 +600,7 @@ impl MonodromyWorkspace {
 
     /// Phi(t_k) at t_k = k T / N, k = 0..=N, of the last call if it recorded (empty otherwise).
     #[must_use]
-    pub fn trajectory(&self) -> &[Mat<f64>] {
+    pub fn trajectory(&self) -> &[Square] {
         &self.trajectory[..self.recorded]
     }
 
@@ -768,10 +778,10 @@ impl Doubling {
             Self::Richardson { richardson, .. } => {
                 let mut diff = 0.0;
                 let mut norm = 0.0;
-                faer::zip!(ws.phi.as_ref(), ws.coarse.as_ref()).for_each(|faer::unzip!(f, c)| {
+                for (f, c) in ws.phi.values().iter().zip(ws.coarse.values()) {
                     diff += (f - c) * (f - c);
                     norm += f * f;
-                });
+                }
                 Ok(diff.sqrt() / (richardson * norm.sqrt()))
             }
             Self::Exponents {
@@ -889,7 +899,7 @@ fn eigenvalues_into(ws: &mut MonodromyWorkspace, fine: bool) -> Result<(), Stabi
         fine: Vec::with_capacity(n),
     });
     evd_real(
-        ws.phi.as_ref(),
+        ws.phi.mat(),
         buffers.re.as_mut(),
         buffers.im.as_mut(),
         None,
@@ -974,11 +984,17 @@ fn prepare_balance<S: PeriodicSystem + ?Sized>(
             ws.balance.fill(1.0);
         }
     }
+    let mut exact = true;
     for j in 0..n {
         for i in 0..n {
-            ws.ratio[(i, j)] = ws.balance[j] / ws.balance[i];
+            let ratio = ws.balance[j] / ws.balance[i];
+            let unratio = ws.balance[i] / ws.balance[j];
+            exact &= ratio * unratio == 1.0 && unratio.is_normal() && ratio.is_normal();
+            ws.ratio.values_mut()[j * n + i] = ratio;
+            ws.unratio.values_mut()[j * n + i] = unratio;
         }
     }
+    ws.unratio_exact = exact;
 }
 
 fn check_steps(steps: usize) -> Result<(), StabilityError> {
@@ -993,9 +1009,22 @@ fn check_steps(steps: usize) -> Result<(), StabilityError> {
     }
 }
 
-/// Writes D x D^-1 (x balanced) into `dst`: entry (i, j) times d_i / d_j = 1 / ratio(i, j).
-fn unbalance(dst: MatMut<'_, f64>, x: MatRef<'_, f64>, ratio: MatRef<'_, f64>) {
-    faer::zip!(dst, x, ratio).for_each(|faer::unzip!(d, x, r)| *d = *x / *r);
+/// Writes D x D^-1 (x balanced) into `dst` (n^2 values, column-major): entry (i, j) divided by
+/// ratio(i, j) = d_j / d_i, i.e. multiplied by d_i / d_j (the same number: both are exact
+/// scalings by a power of two).
+fn unbalance(
+    lanes: Lanes,
+    dst: &mut [f64],
+    x: &[f64],
+    ratio: &Square,
+    unratio: &Square,
+    exact: bool,
+) {
+    if exact {
+        elementwise::multiply(lanes, dst, x, unratio.values());
+    } else {
+        elementwise::divide(lanes, dst, x, ratio.values());
+    }
 }
 
 /// Largest number of f64 values of Gauss-point matrices held at once (4 MB).
@@ -1014,13 +1043,12 @@ fn integrate<S: PeriodicSystem + ?Sized>(
     let h = period / steps as f64;
     let par = options.parallelism;
     let n3 = (n as f64).powi(3);
-    ws.phi.as_mut().fill(0.0);
-    ws.phi.as_mut().diagonal_mut().fill(1.0);
+    ws.phi.set_identity();
     if options.record_trajectory {
         if ws.trajectory.len() < steps + 1 {
-            ws.trajectory.resize_with(steps + 1, || Mat::zeros(n, n));
+            ws.trajectory.resize_with(steps + 1, || Square::zeros(n));
         }
-        ws.trajectory[0].as_mut().copy_from(ws.phi.as_ref());
+        ws.trajectory[0].copy_from(&ws.phi);
         ws.recorded = steps + 1;
     } else {
         ws.recorded = 0;
@@ -1029,7 +1057,7 @@ fn integrate<S: PeriodicSystem + ?Sized>(
     let continuous = system.is_continuous();
     if options.integrator == Integrator::Rk4 {
         if continuous {
-            system.state_matrix(0.0, ws.a1.as_mut());
+            system.state_matrix(0.0, ws.a1.mat_mut());
             report.state_matrix_evaluations += 1;
         }
         for k in 0..steps {
@@ -1039,7 +1067,7 @@ fn integrate<S: PeriodicSystem + ?Sized>(
             report.matrix_products += 4;
             report.flops += 8.0 * n3;
             if options.record_trajectory {
-                ws.trajectory[k + 1].as_mut().copy_from(ws.phi.as_ref());
+                ws.trajectory[k + 1].copy_from(&ws.phi);
             }
         }
     } else {
@@ -1052,10 +1080,17 @@ fn integrate<S: PeriodicSystem + ?Sized>(
         let result = magnus_run(system, options, steps, points, &mut gauss, ws, report);
         ws.gauss_values = gauss;
         result?;
-        ws.next.as_mut().copy_from(ws.phi.as_ref());
-        unbalance(ws.phi.as_mut(), ws.next.as_ref(), ws.ratio.as_ref());
+        ws.next.copy_from(&ws.phi);
+        unbalance(
+            ws.lanes,
+            ws.phi.values_mut(),
+            ws.next.values(),
+            &ws.ratio,
+            &ws.unratio,
+            ws.unratio_exact,
+        );
     }
-    if !ws.phi.as_ref().is_all_finite() {
+    if !ws.phi.is_all_finite() {
         return Err(StabilityError::NonFinite("monodromy matrix"));
     }
     Ok(())
@@ -1107,9 +1142,12 @@ fn magnus_run<S: PeriodicSystem + ?Sized>(
             record_exp(report, info, n, if points == 2 { 3 } else { 7 });
             if options.record_trajectory {
                 unbalance(
-                    ws.trajectory[k + 1].as_mut(),
-                    ws.phi.as_ref(),
-                    ws.ratio.as_ref(),
+                    ws.lanes,
+                    ws.trajectory[k + 1].values_mut(),
+                    ws.phi.values(),
+                    &ws.ratio,
+                    &ws.unratio,
+                    ws.unratio_exact,
                 );
             }
         }
@@ -1137,9 +1175,11 @@ fn record_exp(report: &mut MonodromyReport, info: ExpmInfo, n: usize, other_prod
     report.max_squarings = report.max_squarings.max(info.squarings);
 }
 
-/// dst = x + c * y.
-fn axpy(dst: MatMut<'_, f64>, x: MatRef<'_, f64>, c: f64, y: MatRef<'_, f64>) {
-    faer::zip!(dst, x, y).for_each(|faer::unzip!(d, x, y)| *d = *x + c * *y);
+/// sum += 2 k, entry by entry.
+fn add_twice(sum: &mut Square, k: &Square) {
+    for (s, k) in sum.values_mut().iter_mut().zip(k.values()) {
+        *s += 2.0 * *k;
+    }
 }
 
 /// One classical RK4 step from t; on entry `ws.a1` holds A(t) when the system is continuous
@@ -1152,85 +1192,95 @@ fn rk4_step<S: PeriodicSystem + ?Sized>(
     ws: &mut MonodromyWorkspace,
     par: Par,
 ) {
+    let lanes = ws.lanes;
     if !continuous {
-        system.state_matrix(t, ws.a1.as_mut());
+        system.state_matrix(t, ws.a1.mat_mut());
     }
-    system.state_matrix(t + 0.5 * h, ws.a2.as_mut());
-    system.state_matrix_left(t + h, ws.a3.as_mut());
+    system.state_matrix(t + 0.5 * h, ws.a2.mat_mut());
+    system.state_matrix_left(t + h, ws.a3.mat_mut());
     // k1 = A1 X
     matmul(
-        ws.sum.as_mut(),
+        ws.sum.mat_mut(),
         Accum::Replace,
-        ws.a1.as_ref(),
-        ws.phi.as_ref(),
+        ws.a1.mat(),
+        ws.phi.mat(),
         1.0,
         par,
     );
     // k2 = A2 (X + h/2 k1)
-    axpy(ws.stage.as_mut(), ws.phi.as_ref(), 0.5 * h, ws.sum.as_ref());
+    elementwise::axpy(
+        lanes,
+        ws.stage.values_mut(),
+        ws.phi.values(),
+        0.5 * h,
+        ws.sum.values(),
+    );
     matmul(
-        ws.next.as_mut(),
+        ws.next.mat_mut(),
         Accum::Replace,
-        ws.a2.as_ref(),
-        ws.stage.as_ref(),
+        ws.a2.mat(),
+        ws.stage.mat(),
         1.0,
         par,
     );
     // k3 = A2 (X + h/2 k2); sum = k1 + 2 k2
-    axpy(
-        ws.stage.as_mut(),
-        ws.phi.as_ref(),
+    elementwise::axpy(
+        lanes,
+        ws.stage.values_mut(),
+        ws.phi.values(),
         0.5 * h,
-        ws.next.as_ref(),
+        ws.next.values(),
     );
-    faer::zip!(ws.sum.as_mut(), ws.next.as_ref()).for_each(|faer::unzip!(s, k)| *s += 2.0 * *k);
+    add_twice(&mut ws.sum, &ws.next);
     matmul(
-        ws.next.as_mut(),
+        ws.next.mat_mut(),
         Accum::Replace,
-        ws.a2.as_ref(),
-        ws.stage.as_ref(),
+        ws.a2.mat(),
+        ws.stage.mat(),
         1.0,
         par,
     );
     // k4 = A3 (X + h k3); sum += 2 k3
-    axpy(ws.stage.as_mut(), ws.phi.as_ref(), h, ws.next.as_ref());
-    faer::zip!(ws.sum.as_mut(), ws.next.as_ref()).for_each(|faer::unzip!(s, k)| *s += 2.0 * *k);
+    elementwise::axpy(
+        lanes,
+        ws.stage.values_mut(),
+        ws.phi.values(),
+        h,
+        ws.next.values(),
+    );
+    add_twice(&mut ws.sum, &ws.next);
     // sum += k4 (accumulated by the product directly)
     matmul(
-        ws.sum.as_mut(),
+        ws.sum.mat_mut(),
         Accum::Add,
-        ws.a3.as_ref(),
-        ws.stage.as_ref(),
+        ws.a3.mat(),
+        ws.stage.mat(),
         1.0,
         par,
     );
     let c = h / 6.0;
-    faer::zip!(ws.phi.as_mut(), ws.sum.as_ref()).for_each(|faer::unzip!(x, s)| *x += c * *s);
+    for (x, s) in ws.phi.values_mut().iter_mut().zip(ws.sum.values()) {
+        *x += c * *s;
+    }
     if continuous {
         std::mem::swap(&mut ws.a1, &mut ws.a3);
     }
 }
 
 /// dst = alpha (a b - b a).
-fn commutator(dst: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, alpha: f64, par: Par) {
-    let mut dst = dst;
-    matmul(dst.rb_mut(), Accum::Replace, a, b, alpha, par);
-    matmul(dst.rb_mut(), Accum::Add, b, a, -alpha, par);
+fn commutator(dst: &mut Square, a: &Square, b: &Square, alpha: f64, par: Par) {
+    matmul(dst.mat_mut(), Accum::Replace, a.mat(), b.mat(), alpha, par);
+    matmul(dst.mat_mut(), Accum::Add, b.mat(), a.mat(), -alpha, par);
 }
 
 /// Phi <- exp(omega) Phi.
 fn apply_exponential(ws: &mut MonodromyWorkspace, par: Par) -> Result<ExpmInfo, StabilityError> {
-    let info = expm(
-        ws.omega.as_ref(),
-        ws.exponential.as_mut(),
-        &mut ws.expm,
-        par,
-    )?;
+    let info = expm_square(&ws.omega, &mut ws.exponential, &mut ws.expm, par)?;
     matmul(
-        ws.next.as_mut(),
+        ws.next.mat_mut(),
         Accum::Replace,
-        ws.exponential.as_ref(),
-        ws.phi.as_ref(),
+        ws.exponential.mat(),
+        ws.phi.mat(),
         1.0,
         par,
     );
@@ -1247,26 +1297,28 @@ fn magnus4_step(
     ws: &mut MonodromyWorkspace,
     par: Par,
 ) -> Result<ExpmInfo, StabilityError> {
-    let n = ws.dim;
-    let n2 = n * n;
-    let g1 = MatRef::from_column_major_slice(&gauss[..n2], n, n);
-    let g2 = MatRef::from_column_major_slice(&gauss[n2..2 * n2], n, n);
-    faer::zip!(ws.a1.as_mut(), ws.a2.as_mut(), g1, g2, ws.ratio.as_ref()).for_each(
-        |faer::unzip!(x1, x2, v1, v2, r)| {
-            *x1 = *r * *v1;
-            *x2 = *r * *v2;
-        },
+    let n2 = ws.dim * ws.dim;
+    elementwise::magnus4_balance(
+        ws.lanes,
+        [&gauss[..n2], &gauss[n2..2 * n2]],
+        ws.ratio.values(),
+        ws.a1.values_mut(),
+        ws.a2.values_mut(),
     );
     commutator(
-        ws.omega.as_mut(),
-        ws.a2.as_ref(),
-        ws.a1.as_ref(),
+        &mut ws.omega,
+        &ws.a2,
+        &ws.a1,
         3.0_f64.sqrt() / 12.0 * h * h,
         par,
     );
-    let half = 0.5 * h;
-    faer::zip!(ws.omega.as_mut(), ws.a1.as_ref(), ws.a2.as_ref())
-        .for_each(|faer::unzip!(o, a, b)| *o += half * (*a + *b));
+    elementwise::magnus4_finish(
+        ws.lanes,
+        ws.omega.values_mut(),
+        ws.a1.values(),
+        ws.a2.values(),
+        0.5 * h,
+    );
     apply_exponential(ws, par)
 }
 
@@ -1282,59 +1334,43 @@ fn magnus6_step(
     ws: &mut MonodromyWorkspace,
     par: Par,
 ) -> Result<ExpmInfo, StabilityError> {
-    let n = ws.dim;
-    let n2 = n * n;
-    let g1 = MatRef::from_column_major_slice(&gauss[..n2], n, n);
-    let g2 = MatRef::from_column_major_slice(&gauss[n2..2 * n2], n, n);
-    let g3 = MatRef::from_column_major_slice(&gauss[2 * n2..3 * n2], n, n);
+    let n2 = ws.dim * ws.dim;
+    let lanes = ws.lanes;
     let c2 = 15.0_f64.sqrt() / 3.0 * h;
     let c3 = 10.0 / 3.0 * h;
-    // a1 <- alpha2 (uses A1, A3), a3 <- alpha3 (uses A1, A2, A3), a2 <- alpha1, balanced.
-    faer::zip!(
-        ws.a1.as_mut(),
-        ws.a2.as_mut(),
-        ws.a3.as_mut(),
-        g1,
-        g2,
-        g3,
-        ws.ratio.as_ref()
-    )
-    .for_each(|faer::unzip!(x1, x2, x3, v1, v2, v3, r)| {
-        let (v1, v2, v3) = (*r * *v1, *r * *v2, *r * *v3);
-        *x1 = c2 * (v3 - v1);
-        *x3 = c3 * (v3 - 2.0 * v2 + v1);
-        *x2 = h * v2;
-    });
-    let (alpha1, alpha2, alpha3) = (&ws.a2, &ws.a1, &ws.a3);
+    // alpha1 in a1, alpha2 in a2, alpha3 in a3, balanced.
+    elementwise::magnus6_alphas(
+        lanes,
+        [&gauss[..n2], &gauss[n2..2 * n2], &gauss[2 * n2..3 * n2]],
+        ws.ratio.values(),
+        (h, c2, c3),
+        ws.a1.values_mut(),
+        ws.a2.values_mut(),
+        ws.a3.values_mut(),
+    );
     // comm = C1 = [alpha1, alpha2]
-    commutator(ws.comm.as_mut(), alpha1.as_ref(), alpha2.as_ref(), 1.0, par);
+    commutator(&mut ws.comm, &ws.a1, &ws.a2, 1.0, par);
     // stage = 2 alpha3 + C1; comm2 = C2 = -(1/60) [alpha1, stage]
-    axpy(ws.stage.as_mut(), ws.comm.as_ref(), 2.0, alpha3.as_ref());
-    commutator(
-        ws.comm2.as_mut(),
-        alpha1.as_ref(),
-        ws.stage.as_ref(),
-        -1.0 / 60.0,
-        par,
+    elementwise::axpy(
+        lanes,
+        ws.stage.values_mut(),
+        ws.comm.values(),
+        2.0,
+        ws.a3.values(),
     );
+    commutator(&mut ws.comm2, &ws.a1, &ws.stage, -1.0 / 60.0, par);
     // stage = -20 alpha1 - alpha3 + C1; sum = alpha2 + C2
-    faer::zip!(
-        ws.stage.as_mut(),
-        alpha1.as_ref(),
-        alpha3.as_ref(),
-        ws.comm.as_ref()
-    )
-    .for_each(|faer::unzip!(s, a1, a3, c1)| *s = -20.0 * *a1 - *a3 + *c1);
-    faer::zip!(ws.sum.as_mut(), alpha2.as_ref(), ws.comm2.as_ref())
-        .for_each(|faer::unzip!(s, a2, c2)| *s = *a2 + *c2);
-    commutator(
-        ws.omega.as_mut(),
-        ws.stage.as_ref(),
-        ws.sum.as_ref(),
-        1.0 / 240.0,
-        par,
+    elementwise::magnus6_middle(
+        lanes,
+        ws.a1.values(),
+        ws.a2.values(),
+        ws.a3.values(),
+        ws.comm.values(),
+        ws.comm2.values(),
+        ws.stage.values_mut(),
+        ws.sum.values_mut(),
     );
-    faer::zip!(ws.omega.as_mut(), alpha1.as_ref(), alpha3.as_ref())
-        .for_each(|faer::unzip!(o, a1, a3)| *o += *a1 + *a3 / 12.0);
+    commutator(&mut ws.omega, &ws.stage, &ws.sum, 1.0 / 240.0, par);
+    elementwise::magnus6_finish(lanes, ws.omega.values_mut(), ws.a1.values(), ws.a3.values());
     apply_exponential(ws, par)
 }

@@ -182,7 +182,7 @@ fn reference_frequencies(
     let mut p = Mat::<c64>::zeros(n * n, steps);
     let mut y = Mat::<c64>::zeros(n, n);
     for k in 0..steps {
-        let phi = Mat::<c64>::from_fn(n, n, |i, j| c64::new(trajectory[k][(i, j)], 0.0));
+        let phi = Mat::<c64>::from_fn(n, n, |i, j| c64::new(trajectory[k].mat()[(i, j)], 0.0));
         matmul(
             y.as_mut(),
             Accum::Replace,

@@ -430,8 +430,8 @@ fn recorded_trajectory_starts_at_identity_and_ends_at_phi() {
     monodromy(&system, &opts, &mut ws).unwrap();
     let traj = ws.trajectory();
     assert_eq!(traj.len(), 11);
-    assert_eq!(traj[0], Mat::<f64>::identity(2, 2));
-    assert_eq!(traj[10], ws.monodromy().to_owned());
+    assert_eq!(traj[0].mat(), Mat::<f64>::identity(2, 2));
+    assert_eq!(traj[10].mat(), ws.monodromy());
     // Wrong workspace size is an error, not a panic.
     let mut small = MonodromyWorkspace::new(3);
     assert!(matches!(
