@@ -142,14 +142,17 @@ fn bench_floquet_step(c: &mut Criterion) {
             monodromy(&system, &bare, &mut mono).expect("monodromy");
         }
         let secs = start.elapsed().as_secs_f64() / f64::from(reps);
-        let rate = report.flops / secs * 1e-9;
+        let rate = (report.flops + report.state_matrix_flops) / secs * 1e-9;
+        let steps_rate = report.flops / secs * 1e-9;
         let reference = matmul_gflops(n);
         println!(
             "floquet_step {name}: n = {n}, {steps} steps, monodromy {:.3} ms, {rate:.1} GFLOP/s \
-             = {:.0}% of faer's {n} x {n} matmul ({reference:.1} GFLOP/s) \
+             = {:.0}% of faer's {n} x {n} matmul ({reference:.1} GFLOP/s); the steps alone \
+             (without the interpolation of A) {steps_rate:.1} GFLOP/s = {:.0}% \
              (Padé degree <= {}, squarings <= {})",
             secs * 1e3,
             100.0 * rate / reference,
+            100.0 * steps_rate / reference,
             report.max_pade_degree,
             report.max_squarings
         );

@@ -58,6 +58,12 @@ pub trait PeriodicSystem: Sync {
             self.state_matrix(t, MatMut::from_column_major_slice_mut(a, n, n));
         }
     }
+    /// Floating-point operations of one [`PeriodicSystem::state_matrices`] call for `count`
+    /// times, where the system knows them (a linear map of stored data); 0 otherwise.
+    fn state_matrices_flops(&self, count: usize) -> f64 {
+        let _ = count;
+        0.0
+    }
     /// Writes the period average A_0 = (1/T) int_0^T A dt into `out` (the state matrix of the
     /// constant-coefficient approximation). The default is the mean of
     /// [`AVERAGE_POINTS`] equally spaced values (exact for trigonometric polynomials of lower
@@ -248,8 +254,9 @@ impl SampledPeriodicSystem {
     /// Writes the interpolation weights w_k(t), k = 0..N, into `w`:
     /// w_k = (2/N) [1/2 + sum_{h=1}^{H} Re(z^h r^(-h k)) (+ Re(z^(N/2) r^(-N k/2)) / 2, N even)]
     /// with z = exp(i w t) and r = exp(2 pi i / N): one sin_cos per time, the powers of z by
-    /// multiplication, r^(-h k) from a table of the N roots of unity.
-    fn weights(&self, t: f64, roots: &[(f64, f64)], w: &mut [f64]) {
+    /// multiplication, r^(-h k) from [`RootTable`] (row h, contiguous in k, so that the sum over
+    /// k is one vectorized pass per harmonic).
+    fn weights(&self, t: f64, roots: &RootTable, lanes: Lanes, w: &mut [f64]) {
         let count = self.stacked.ncols();
         let inv = 1.0 / count as f64;
         let harmonics = (count - 1) / 2;
@@ -259,31 +266,64 @@ impl SampledPeriodicSystem {
         for h in 1..=count / 2 {
             (c, s) = (c * c1 - s * s1, s * c1 + c * s1);
             let half = if h > harmonics { 0.5 } else { 1.0 };
-            let mut index = 0;
-            for wk in w.iter_mut() {
-                // Re(z^h conj(r^(h k))), index = h k mod N.
-                let (rc, rs) = roots[index];
-                *wk += half * (c * rc + s * rs);
-                index += h;
-                if index >= count {
-                    index -= count;
-                }
-            }
+            let (rc, rs) = roots.row(h);
+            lanes.run(
+                #[inline(always)]
+                || {
+                    let len = w.len();
+                    let (rc, rs) = (&rc[..len], &rs[..len]);
+                    for k in 0..len {
+                        // Re(z^h conj(r^(h k))).
+                        w[k] += half * (c * rc[k] + s * rs[k]);
+                    }
+                },
+            );
         }
         for wk in w.iter_mut() {
             *wk *= 2.0 * inv;
         }
     }
 
-    /// The N roots of unity (cos, sin of 2 pi j / N).
-    fn roots(&self) -> Vec<(f64, f64)> {
-        let count = self.stacked.ncols();
-        (0..count)
+    /// The table of cos and sin of 2 pi h k / N for the harmonics h of the weights.
+    fn roots(&self) -> RootTable {
+        RootTable::new(self.stacked.ncols())
+    }
+}
+
+/// cos and sin of 2 pi (h k mod N) / N for h = 0..=N/2 and k = 0..N, row h contiguous: the
+/// factors r^(-h k) of [`SampledPeriodicSystem`]'s interpolation weights, each the value of
+/// one of the N roots of unity.
+struct RootTable {
+    count: usize,
+    cos: Vec<f64>,
+    sin: Vec<f64>,
+}
+
+impl RootTable {
+    fn new(count: usize) -> Self {
+        let roots: Vec<(f64, f64)> = (0..count)
             .map(|j| {
                 let (s, c) = (std::f64::consts::TAU * j as f64 / count as f64).sin_cos();
                 (c, s)
             })
-            .collect()
+            .collect();
+        let rows = count / 2 + 1;
+        let mut cos = Vec::with_capacity(rows * count);
+        let mut sin = Vec::with_capacity(rows * count);
+        for h in 0..rows {
+            for k in 0..count {
+                let (c, s) = roots[(h * k) % count];
+                cos.push(c);
+                sin.push(s);
+            }
+        }
+        Self { count, cos, sin }
+    }
+
+    /// cos and sin of 2 pi h k / N for k = 0..N.
+    fn row(&self, h: usize) -> (&[f64], &[f64]) {
+        let range = h * self.count..(h + 1) * self.count;
+        (&self.cos[range.clone()], &self.sin[range])
     }
 }
 
@@ -297,7 +337,7 @@ impl PeriodicSystem for SampledPeriodicSystem {
     fn state_matrix(&self, t: f64, a: MatMut<'_, f64>) {
         let n = self.dim;
         let mut w = vec![0.0; self.stacked.ncols()];
-        self.weights(t, &self.roots(), &mut w);
+        self.weights(t, &self.roots(), Lanes::detect(), &mut w);
         let mut a = a;
         a.fill(0.0);
         for (k, &wk) in w.iter().enumerate() {
@@ -310,8 +350,9 @@ impl PeriodicSystem for SampledPeriodicSystem {
         let count = self.stacked.ncols();
         let mut weights = Mat::<f64>::zeros(count, times.len());
         let roots = self.roots();
+        let lanes = Lanes::detect();
         for (j, &t) in times.iter().enumerate() {
-            self.weights(t, &roots, weights.col_as_slice_mut(j));
+            self.weights(t, &roots, lanes, weights.col_as_slice_mut(j));
         }
         let out =
             MatMut::from_column_major_slice_mut(&mut out[..n2 * times.len()], n2, times.len());
@@ -323,6 +364,10 @@ impl PeriodicSystem for SampledPeriodicSystem {
             1.0,
             Par::Seq,
         );
+    }
+    /// The interpolation product: 2 n^2 N flops per time.
+    fn state_matrices_flops(&self, count: usize) -> f64 {
+        2.0 * (self.dim * self.dim) as f64 * self.stacked.ncols() as f64 * count as f64
     }
     fn period_average(&self, mut out: MatMut<'_, f64>) {
         out.copy_from(self.mean.as_ref());
@@ -477,8 +522,13 @@ pub struct MonodromyReport {
     /// n x n x n matrix products over all integrations (exponentials included).
     pub matrix_products: u64,
     /// Floating-point operations over all integrations, counting 2 n^3 per product and, per
-    /// exponential, 2/3 n^3 (LU) + 2 n^3 (solves); element-wise work not counted.
+    /// exponential, 2/3 n^3 (LU) + 2 n^3 (solves); element-wise work not counted, nor the
+    /// evaluation of A (in [`MonodromyReport::state_matrix_flops`]).
     pub flops: f64,
+    /// Floating-point operations of the evaluations of A(t) over all integrations, where the
+    /// system counts them ([`PeriodicSystem::state_matrices_flops`]: for a
+    /// [`SampledPeriodicSystem`], the interpolation product, 2 n^2 N per Gauss point).
+    pub state_matrix_flops: f64,
     /// Evaluations of A(t).
     pub state_matrix_evaluations: u64,
     /// Integrations run (1 for fixed steps; for step doubling, each attempt).
@@ -1131,6 +1181,7 @@ fn magnus_run<S: PeriodicSystem + ?Sized>(
         }
         system.state_matrices(&ws.gauss_times, &mut gauss[..count * points * n2]);
         report.state_matrix_evaluations += (count * points) as u64;
+        report.state_matrix_flops += system.state_matrices_flops(count * points);
         for s in 0..count {
             let k = first + s;
             let block = &gauss[s * points * n2..(s + 1) * points * n2];
