@@ -23,7 +23,7 @@ use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par, c64};
 use serde::{Deserialize, Serialize};
 
-use super::elementwise::Square;
+use super::elementwise::{Lanes, Square};
 use super::error::StabilityError;
 use super::periodic::{
     MonodromyOptions, MonodromyReport, MonodromyWorkspace, PeriodicSystem, StepControl, monodromy,
@@ -252,6 +252,8 @@ pub struct FloquetWorkspace {
     /// exp(-2 pi i j / N), j = 0..N, for the N of the last transform.
     twiddle: Vec<c64>,
     trajectory_norms: Vec<f64>,
+    /// The vector instruction set of the element-wise passes.
+    simd: Lanes,
     /// The period-averaged state matrix and its modes (the seeds of the resolution).
     average: Mat<f64>,
     seed_values: Vec<c64>,
@@ -300,6 +302,7 @@ impl FloquetWorkspace {
             butterfly_im: Vec::new(),
             twiddle: Vec::new(),
             trajectory_norms: Vec::new(),
+            simd: Lanes::detect(),
             average: Mat::zeros(dim, dim),
             seed_values: Vec::new(),
             seed_vectors: Mat::zeros(dim, dim),
@@ -837,22 +840,29 @@ fn resolve_harmonics(
         );
         ws.trajectory_norms[k] = phi.norm_l2();
         let block = k * lanes;
+        let (products, power) = (&ws.products, &mut ws.power);
+        let (series_re, series_im) = (&mut ws.series_re, &mut ws.series_im);
         for (c, eta) in exponents.iter().enumerate() {
             // p = exp(-eta t) y
             let decay = (-eta.re * t).exp();
             let (sn, cs) = (eta.im * t).sin_cos();
             let (fr, fi) = (decay * cs, -decay * sn);
-            let yr = ws.products.col_as_slice(c);
-            let yi = ws.products.col_as_slice(modes + c);
-            let pr = &mut ws.series_re[block + c * n..block + (c + 1) * n];
-            let pi = &mut ws.series_im[block + c * n..block + (c + 1) * n];
-            let pw = ws.power.col_as_slice_mut(c);
-            for i in 0..n {
-                let (a, b) = (yr[i], yi[i]);
-                pr[i] = fr * a - fi * b;
-                pi[i] = fr * b + fi * a;
-                pw[i] += pr[i] * pr[i] + pi[i] * pi[i];
-            }
+            let yr = &products.col_as_slice(c)[..n];
+            let yi = &products.col_as_slice(modes + c)[..n];
+            let pr = &mut series_re[block + c * n..block + (c + 1) * n];
+            let pi = &mut series_im[block + c * n..block + (c + 1) * n];
+            let pw = &mut power.col_as_slice_mut(c)[..n];
+            ws.simd.run(
+                #[inline(always)]
+                || {
+                    for i in 0..n {
+                        let (a, b) = (yr[i], yi[i]);
+                        pr[i] = fr * a - fi * b;
+                        pi[i] = fr * b + fi * a;
+                        pw[i] += pr[i] * pr[i] + pi[i] * pi[i];
+                    }
+                },
+            );
         }
     }
     if ws.twiddle.len() != count {
@@ -873,6 +883,7 @@ fn resolve_harmonics(
         &ws.twiddle,
         1,
         (&mut ws.butterfly_re, &mut ws.butterfly_im),
+        ws.simd,
     );
     let spacing = std::f64::consts::TAU / period;
     let half = count as i64 / 2;
@@ -1020,6 +1031,7 @@ fn fft_lanes(
     twiddle: &[c64],
     twiddle_stride: usize,
     scratch: (&mut Vec<f64>, &mut Vec<f64>),
+    simd: Lanes,
 ) {
     let (dst_re, dst_im) = dst;
     if count == 1 {
@@ -1043,35 +1055,42 @@ fn fft_lanes(
             twiddle,
             twiddle_stride * radix,
             (&mut *scratch_re, &mut *scratch_im),
+            simd,
         );
     }
     // X[b + q sub] = sum_r W^(r (b + q sub)) Y_r[b], W = exp(-2 pi i / count).
     scratch_re.resize(radix * lanes, 0.0);
     scratch_im.resize(radix * lanes, 0.0);
     let full = twiddle.len();
-    for b in 0..sub {
-        scratch_re.fill(0.0);
-        scratch_im.fill(0.0);
-        for q in 0..radix {
-            let out_re = &mut scratch_re[q * lanes..(q + 1) * lanes];
-            let out_im = &mut scratch_im[q * lanes..(q + 1) * lanes];
-            for r in 0..radix {
-                let w = twiddle[(r * (b + q * sub) * twiddle_stride) % full];
-                let at = (r * sub + b) * lanes;
-                let y_re = &dst_re[at..at + lanes];
-                let y_im = &dst_im[at..at + lanes];
-                for l in 0..lanes {
-                    out_re[l] += w.re * y_re[l] - w.im * y_im[l];
-                    out_im[l] += w.re * y_im[l] + w.im * y_re[l];
+    // The butterflies are element-wise over the lanes: vectorized for this processor.
+    simd.run(
+        #[inline(always)]
+        || {
+            for b in 0..sub {
+                scratch_re.fill(0.0);
+                scratch_im.fill(0.0);
+                for q in 0..radix {
+                    let out_re = &mut scratch_re[q * lanes..(q + 1) * lanes];
+                    let out_im = &mut scratch_im[q * lanes..(q + 1) * lanes];
+                    for r in 0..radix {
+                        let w = twiddle[(r * (b + q * sub) * twiddle_stride) % full];
+                        let at = (r * sub + b) * lanes;
+                        let y_re = &dst_re[at..at + lanes];
+                        let y_im = &dst_im[at..at + lanes];
+                        for l in 0..lanes {
+                            out_re[l] += w.re * y_re[l] - w.im * y_im[l];
+                            out_im[l] += w.re * y_im[l] + w.im * y_re[l];
+                        }
+                    }
+                }
+                for q in 0..radix {
+                    let at = (b + q * sub) * lanes;
+                    dst_re[at..at + lanes].copy_from_slice(&scratch_re[q * lanes..(q + 1) * lanes]);
+                    dst_im[at..at + lanes].copy_from_slice(&scratch_im[q * lanes..(q + 1) * lanes]);
                 }
             }
-        }
-        for q in 0..radix {
-            let at = (b + q * sub) * lanes;
-            dst_re[at..at + lanes].copy_from_slice(&scratch_re[q * lanes..(q + 1) * lanes]);
-            dst_im[at..at + lanes].copy_from_slice(&scratch_im[q * lanes..(q + 1) * lanes]);
-        }
-    }
+        },
+    );
 }
 
 /// The smallest count n 2^k >= `minimum` (n itself if already enough, or if `minimum` exceeds
