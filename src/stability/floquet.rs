@@ -320,7 +320,8 @@ impl FloquetWorkspace {
     /// frequency resolution ([`floquet_modes_seeded`]).
     fn set_seeds(&mut self, average: MatRef<'_, f64>) -> Result<(), StabilityError> {
         self.has_seeds = false;
-        self.eigen(average)?;
+        // The seeds need no left eigenvectors.
+        self.eigen_with(average, false)?;
         self.seed_values.clear();
         self.seed_values.extend_from_slice(&self.values);
         self.seed_vectors.copy_from(self.right.as_ref());
@@ -358,6 +359,13 @@ impl FloquetWorkspace {
     /// # Errors
     /// Wrong size, non-finite entries, or the QR iteration cap reached.
     pub fn eigen(&mut self, matrix: MatRef<'_, f64>) -> Result<(), StabilityError> {
+        self.eigen_with(matrix, true)
+    }
+
+    /// [`Self::eigen`], with the left eigenvectors and condition numbers only if `left`
+    /// (without, those of the previous call are left as they were, the conditions NaN). The
+    /// eigenvalues and right eigenvectors are the same either way.
+    fn eigen_with(&mut self, matrix: MatRef<'_, f64>, left: bool) -> Result<(), StabilityError> {
         let n = self.dim;
         if matrix.nrows() != n || matrix.ncols() != n {
             return Err(StabilityError::DimensionMismatch {
@@ -377,7 +385,7 @@ impl FloquetWorkspace {
             matrix,
             self.s_re.as_mut(),
             self.s_im.as_mut(),
-            Some(self.ul.as_mut()),
+            left.then(|| self.ul.as_mut()),
             Some(self.ur.as_mut()),
             Par::Seq,
             MemStack::new(&mut self.stack),
@@ -392,7 +400,9 @@ impl FloquetWorkspace {
                 self.values[j] = c64::new(s_re[j], 0.0);
                 for i in 0..n {
                     self.right[(i, j)] = c64::new(self.ur[(i, j)], 0.0);
-                    self.left[(i, j)] = c64::new(self.ul[(i, j)], 0.0);
+                    if left {
+                        self.left[(i, j)] = c64::new(self.ul[(i, j)], 0.0);
+                    }
                 }
                 j += 1;
             } else {
@@ -400,17 +410,24 @@ impl FloquetWorkspace {
                 self.values[j + 1] = c64::new(s_re[j], -s_im[j]);
                 for i in 0..n {
                     let (vr, vi) = (self.ur[(i, j)], self.ur[(i, j + 1)]);
-                    let (wr, wi) = (self.ul[(i, j)], self.ul[(i, j + 1)]);
                     self.right[(i, j)] = c64::new(vr, vi);
                     self.right[(i, j + 1)] = c64::new(vr, -vi);
-                    self.left[(i, j)] = c64::new(wr, wi);
-                    self.left[(i, j + 1)] = c64::new(wr, -wi);
+                    if left {
+                        let (wr, wi) = (self.ul[(i, j)], self.ul[(i, j + 1)]);
+                        self.left[(i, j)] = c64::new(wr, wi);
+                        self.left[(i, j + 1)] = c64::new(wr, -wi);
+                    }
                 }
                 j += 2;
             }
         }
         for j in 0..n {
-            self.condition[j] = normalize_pair(&mut self.right, &mut self.left, j);
+            self.condition[j] = if left {
+                normalize_pair(&mut self.right, &mut self.left, j)
+            } else {
+                normalize_right(&mut self.right, j);
+                f64::NAN
+            };
         }
         Ok(())
     }
@@ -444,24 +461,8 @@ impl FloquetWorkspace {
 /// returns the eigenvalue condition number (`f64::MAX` if w^H v vanishes).
 fn normalize_pair(right: &mut Mat<c64>, left: &mut Mat<c64>, j: usize) -> f64 {
     let n = right.nrows();
-    let mut norm2 = 0.0;
-    let mut largest = 0;
-    let mut largest_abs = -1.0;
-    for i in 0..n {
-        let a = right[(i, j)].norm();
-        norm2 += a * a;
-        if a > largest_abs {
-            largest_abs = a;
-            largest = i;
-        }
-    }
-    let norm = norm2.sqrt();
-    if norm == 0.0 {
+    if !normalize_right(right, j) {
         return f64::MAX;
-    }
-    let phase = right[(largest, j)].conj() / largest_abs;
-    for i in 0..n {
-        right[(i, j)] = right[(i, j)] * phase / norm;
     }
     let mut wv = c64::new(0.0, 0.0);
     for i in 0..n {
@@ -477,6 +478,31 @@ fn normalize_pair(right: &mut Mat<c64>, left: &mut Mat<c64>, j: usize) -> f64 {
         wnorm2 += left[(i, j)].norm_sqr();
     }
     wnorm2.sqrt()
+}
+
+/// Normalizes v_j to unit norm with its largest entry real positive; false if v_j is zero.
+fn normalize_right(right: &mut Mat<c64>, j: usize) -> bool {
+    let n = right.nrows();
+    let mut norm2 = 0.0;
+    let mut largest = 0;
+    let mut largest_abs = -1.0;
+    for i in 0..n {
+        let a = right[(i, j)].norm();
+        norm2 += a * a;
+        if a > largest_abs {
+            largest_abs = a;
+            largest = i;
+        }
+    }
+    let norm = norm2.sqrt();
+    if norm == 0.0 {
+        return false;
+    }
+    let phase = right[(largest, j)].conj() / largest_abs;
+    for i in 0..n {
+        right[(i, j)] = right[(i, j)] * phase / norm;
+    }
+    true
 }
 
 /// The indices of the eigenvalues reported as modes: Im >= 0 (one of each conjugate pair).
