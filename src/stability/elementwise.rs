@@ -335,7 +335,7 @@ pub fn magnus4_finish(lanes: Lanes, omega: &mut [f64], alpha1: &[f64], alpha2: &
 }
 
 /// The odd and even Padé sums of the exponential at once, from the even powers X^2, X^4, ...:
-/// odd = sum_k odd_c[k] X^(2k+2) + odd_diagonal I and even = sum_k even_c[k] X^(2k+2) +
+/// odd = sum_k odd_c_k X^(2k+2) + odd_diagonal I and even = sum_k even_c_k X^(2k+2) +
 /// even_diagonal I, each entry summed from zero in the order of the powers and the identity's
 /// term added last on the diagonal.
 pub fn pade_sums(
