@@ -162,6 +162,10 @@ pub struct SampledPeriodicSystem {
     stacked: Mat<f64>,
     mean: Mat<f64>,
     mean_magnitude: Mat<f64>,
+    /// The roots of unity of the interpolation weights, built once with the samples.
+    roots: RootTable,
+    /// The vector instruction set of the weights' passes.
+    lanes: Lanes,
 }
 
 impl SampledPeriodicSystem {
@@ -215,6 +219,8 @@ impl SampledPeriodicSystem {
             stacked,
             mean,
             mean_magnitude,
+            roots: RootTable::new(count),
+            lanes: Lanes::detect(),
         })
     }
 
@@ -256,7 +262,8 @@ impl SampledPeriodicSystem {
     /// with z = exp(i w t) and r = exp(2 pi i / N): one sin_cos per time, the powers of z by
     /// multiplication, r^(-h k) from [`RootTable`] (row h, contiguous in k, so that the sum over
     /// k is one vectorized pass per harmonic).
-    fn weights(&self, t: f64, roots: &RootTable, lanes: Lanes, w: &mut [f64]) {
+    fn weights(&self, t: f64, w: &mut [f64]) {
+        let (roots, lanes) = (&self.roots, self.lanes);
         let count = self.stacked.ncols();
         let inv = 1.0 / count as f64;
         let harmonics = (count - 1) / 2;
@@ -283,16 +290,12 @@ impl SampledPeriodicSystem {
             *wk *= 2.0 * inv;
         }
     }
-
-    /// The table of cos and sin of 2 pi h k / N for the harmonics h of the weights.
-    fn roots(&self) -> RootTable {
-        RootTable::new(self.stacked.ncols())
-    }
 }
 
 /// cos and sin of 2 pi (h k mod N) / N for h = 0..=N/2 and k = 0..N, row h contiguous: the
 /// factors r^(-h k) of [`SampledPeriodicSystem`]'s interpolation weights, each the value of
 /// one of the N roots of unity.
+#[derive(Debug, Clone)]
 struct RootTable {
     count: usize,
     cos: Vec<f64>,
@@ -337,7 +340,7 @@ impl PeriodicSystem for SampledPeriodicSystem {
     fn state_matrix(&self, t: f64, a: MatMut<'_, f64>) {
         let n = self.dim;
         let mut w = vec![0.0; self.stacked.ncols()];
-        self.weights(t, &self.roots(), Lanes::detect(), &mut w);
+        self.weights(t, &mut w);
         let mut a = a;
         a.fill(0.0);
         for (k, &wk) in w.iter().enumerate() {
@@ -349,10 +352,8 @@ impl PeriodicSystem for SampledPeriodicSystem {
         let n2 = self.dim * self.dim;
         let count = self.stacked.ncols();
         let mut weights = Mat::<f64>::zeros(count, times.len());
-        let roots = self.roots();
-        let lanes = Lanes::detect();
         for (j, &t) in times.iter().enumerate() {
-            self.weights(t, &roots, lanes, weights.col_as_slice_mut(j));
+            self.weights(t, weights.col_as_slice_mut(j));
         }
         let out =
             MatMut::from_column_major_slice_mut(&mut out[..n2 * times.len()], n2, times.len());
