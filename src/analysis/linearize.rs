@@ -93,6 +93,60 @@ pub fn jacobians(
         &mut residual,
         residual_scratch,
     )?;
+    let ResidualDerivatives {
+        d_state,
+        d_rate,
+        d_controls,
+        thrust_d_state,
+        thrust_d_rate,
+        thrust_d_controls,
+    } = derivatives(model, cond, controls, psi, x, xdot, with_controls, scratch)?;
+    Ok(PointJacobians {
+        residual,
+        d_state,
+        d_rate,
+        d_controls,
+        outputs,
+        thrust_d_state,
+        thrust_d_rate,
+        thrust_d_controls,
+    })
+}
+
+/// The derivatives of the residual at one azimuth without its value: the fields of
+/// [`PointJacobians`] that [`derivatives`] computes.
+#[derive(Clone, Debug)]
+pub struct ResidualDerivatives {
+    /// dG/dx (n x n).
+    pub d_state: Mat<f64>,
+    /// dG/dx' (n x n).
+    pub d_rate: Mat<f64>,
+    /// dG/du (n x 3): collective, cosine cyclic, sine cyclic (zero without controls).
+    pub d_controls: Mat<f64>,
+    /// dC_T/dx.
+    pub thrust_d_state: Vec<f64>,
+    /// dC_T/dx'.
+    pub thrust_d_rate: Vec<f64>,
+    /// dC_T/du (zero without controls).
+    pub thrust_d_controls: [f64; 3],
+}
+
+/// The derivatives of [`jacobians`] (the same dual directions, every entry bit for bit the
+/// same) without the `f64` evaluation of the residual's value and rotor outputs: for the
+/// callers that use the derivatives alone (the linearization's samples, the trim's Newton
+/// matrix), one residual evaluation fewer per azimuth.
+pub fn derivatives(
+    model: &Model,
+    cond: &FlightCondition,
+    controls: &Controls<f64>,
+    psi: f64,
+    x: &[f64],
+    xdot: &[f64],
+    with_controls: bool,
+    scratch: &mut JacobianScratch,
+) -> Result<ResidualDerivatives, ModelError> {
+    let n = model.n_states();
+    scratch.fit(model);
     let mut d_state = Mat::<f64>::zeros(n, n);
     let mut d_rate = Mat::<f64>::zeros(n, n);
     let mut d_controls = Mat::<f64>::zeros(n, 3);
@@ -131,12 +185,10 @@ pub fn jacobians(
             }
         },
     )?;
-    Ok(PointJacobians {
-        residual,
+    Ok(ResidualDerivatives {
         d_state,
         d_rate,
         d_controls,
-        outputs,
         thrust_d_state,
         thrust_d_rate,
         thrust_d_controls,
@@ -326,8 +378,13 @@ pub fn central_difference_jacobians(
 
 /// The first-order state matrix `A = -(dG/dx')^-1 dG/dx` at one azimuth (paper eq. 36).
 pub fn state_matrix(jac: &PointJacobians) -> Result<Mat<f64>, ModelError> {
-    let lu = jac.d_rate.partial_piv_lu();
-    let mut a = -&jac.d_state;
+    state_matrix_of(&jac.d_state, &jac.d_rate)
+}
+
+/// [`state_matrix`] from `dG/dx` (`d_state`) and `dG/dx'` (`d_rate`).
+pub fn state_matrix_of(d_state: &Mat<f64>, d_rate: &Mat<f64>) -> Result<Mat<f64>, ModelError> {
+    let lu = d_rate.partial_piv_lu();
+    let mut a = -d_state;
     lu.solve_in_place(&mut a);
     let n = a.nrows();
     for j in 0..n {

@@ -1,7 +1,7 @@
 //! One flight condition end to end: trim, linearization at `N_psi` azimuths, Floquet analysis,
 //! and mode labels from the participation of the named states.
 
-use super::linearize::{JacobianScratch, jacobians, state_matrix};
+use super::linearize::{JacobianScratch, derivatives, state_matrix_of};
 use super::trim::{TrimCache, TrimError, TrimSettings, TrimSolution, trim_with_cache};
 use crate::model::layout::{Coordinate, CoordinateId, CoordinateKind, StateLayout};
 use crate::model::system::{FlightCondition, Model, ModelError};
@@ -212,7 +212,7 @@ fn sample_with_energy_weights(
         .map(|k| {
             let psi = sol.period * k as f64 / count as f64;
             let (x, xd) = sol.state_at(psi);
-            let jac = jacobians(
+            let jac = derivatives(
                 model,
                 &sol.residual_condition(),
                 &sol.controls,
@@ -225,7 +225,7 @@ fn sample_with_energy_weights(
             if k == 0 {
                 weights = weights_from_mass_matrix(model, &jac.d_rate);
             }
-            state_matrix(&jac)
+            state_matrix_of(&jac.d_state, &jac.d_rate)
         })
         .collect::<Result<Vec<_>, _>>()?;
     Ok((samples, weights))
@@ -669,7 +669,7 @@ pub fn energy_weights(
     scratch: &mut JacobianScratch,
 ) -> Result<Vec<f64>, ModelError> {
     let (x, xd) = sol.state_at(0.0);
-    let jac = jacobians(
+    let jac = derivatives(
         model,
         &sol.residual_condition(),
         &sol.controls,

@@ -12,7 +12,7 @@
 //! ([`TrimSolution::states`], one column per collocation azimuth, so that each state is a
 //! contiguous slice for the residual), the differentiation matrix and the collocation Jacobian.
 
-use super::linearize::{JacobianScratch, jacobians};
+use super::linearize::{JacobianScratch, derivatives};
 use crate::model::system::{Controls, FlightCondition, Model, ModelError, RotorOutputs};
 use crate::stability::mbc::MbcHarmonic;
 use faer::Mat;
@@ -375,7 +375,7 @@ pub fn trim_with_cache(
         let mut xdot = vec![0.0; n];
         for k in 0..n_pts {
             collocation_rate(&diff, states, k, &mut xdot);
-            let pj = jacobians(
+            let pj = derivatives(
                 model,
                 &cond,
                 controls,

@@ -144,6 +144,34 @@ impl<T: Real> Mat3<T> {
             self.m[2][0] * v.x + self.m[2][1] * v.y + self.m[2][2] * v.z,
         )
     }
+    /// `self * Mat3::rotation(axis, angle)` without the products by the rotation's zero and
+    /// unit entries: the column along `axis` is kept and the other two mix by the angle's sine
+    /// and cosine, in the same order of operations as the full product. The two agree exactly,
+    /// except that an entry which is exactly zero may differ in the sign of that zero (the full
+    /// product adds `x * 0`).
+    #[must_use]
+    pub fn times_rotation(&self, axis: usize, angle: T) -> Self {
+        let (s, c) = angle.sin_cos();
+        let ns = -s;
+        let mut m = self.m;
+        for (row, out) in self.m.iter().zip(m.iter_mut()) {
+            match axis {
+                0 => {
+                    out[1] = row[1] * c + row[2] * s;
+                    out[2] = row[1] * ns + row[2] * c;
+                }
+                1 => {
+                    out[0] = row[0] * c + row[2] * ns;
+                    out[2] = row[0] * s + row[2] * c;
+                }
+                _ => {
+                    out[0] = row[0] * c + row[1] * s;
+                    out[1] = row[0] * ns + row[1] * c;
+                }
+            }
+        }
+        Self { m }
+    }
     /// Transposed matrix-vector product (the inverse for a rotation).
     pub fn apply_t(&self, v: Vec3<T>) -> Vec3<T> {
         Vec3::new(
@@ -271,7 +299,7 @@ impl<T: Real> Frame<T> {
             position: self.position,
             velocity: self.velocity,
             acceleration: self.acceleration,
-            orientation: self.orientation * Mat3::rotation(axis, q.value),
+            orientation: self.orientation.times_rotation(axis, q.value),
             angular_velocity: w + rel_w,
             angular_acceleration: self.angular_acceleration + e.scale(q.accel) + w.cross(rel_w),
         }
@@ -325,6 +353,34 @@ mod tests {
         // eps * |p| / h^2 ~ 1e-8 for the second difference.
         assert!(close(v0, v_fd, 1e-5), "{v0:?} vs {v_fd:?}");
         assert!(close(a0, a_fd, 1e-4), "{a0:?} vs {a_fd:?}");
+    }
+
+    /// The specialized product by a rotation equals the full product exactly (entries away
+    /// from zero, where only the sign of a zero could differ), for dual numbers too.
+    #[test]
+    fn times_rotation_equals_the_full_product() {
+        use crate::model::multidual::DualVec;
+        let entry = |i: usize, j: usize| 0.37 + 0.91 * (i as f64) - 0.53 * (j as f64).powi(2);
+        let m = Mat3::<f64> {
+            m: [0, 1, 2].map(|i| [0, 1, 2].map(|j| entry(i, j))),
+        };
+        let dual = |x: f64, k: f64| DualVec::<2> {
+            re: x,
+            eps: [k * x - 0.2, 1.0 / (1.5 + x.abs())],
+        };
+        let md = Mat3::<DualVec<2>> {
+            m: [0, 1, 2].map(|i| [0, 1, 2].map(|j| dual(entry(i, j), 0.3))),
+        };
+        for axis in 0..3 {
+            for angle in [0.3, -1.7, 2.9] {
+                assert_eq!(
+                    m.times_rotation(axis, angle),
+                    m * Mat3::rotation(axis, angle)
+                );
+                let a = dual(angle, -0.8);
+                assert_eq!(md.times_rotation(axis, a), md * Mat3::rotation(axis, a));
+            }
+        }
     }
 
     #[test]
