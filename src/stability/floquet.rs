@@ -26,7 +26,8 @@ use serde::{Deserialize, Serialize};
 use super::elementwise::{Lanes, Square};
 use super::error::StabilityError;
 use super::periodic::{
-    MonodromyOptions, MonodromyReport, MonodromyWorkspace, PeriodicSystem, StepControl, monodromy,
+    FineDecomposition, MonodromyOptions, MonodromyReport, MonodromyWorkspace, PeriodicSystem,
+    StepControl, monodromy_with,
 };
 
 /// The time variable of a periodic system.
@@ -259,6 +260,9 @@ pub struct FloquetWorkspace {
     seed_values: Vec<c64>,
     seed_vectors: Mat<c64>,
     has_seeds: bool,
+    /// Set when [`FineDecomposition::decompose_fine`] decomposed a Phi(T): the eigen buffers
+    /// then hold that decomposition ([`analyze`] reads and clears it).
+    fine_decomposed: bool,
 }
 
 impl std::fmt::Debug for FloquetWorkspace {
@@ -307,6 +311,7 @@ impl FloquetWorkspace {
             seed_values: Vec::new(),
             seed_vectors: Mat::zeros(dim, dim),
             has_seeds: false,
+            fine_decomposed: false,
         }
     }
 
@@ -454,6 +459,24 @@ impl FloquetWorkspace {
     #[must_use]
     pub fn eigenvalue_conditions(&self) -> &[f64] {
         &self.condition
+    }
+}
+
+impl FineDecomposition for FloquetWorkspace {
+    /// [`FloquetWorkspace::eigen`] of `phi` (left and right eigenvectors), its eigenvalues
+    /// listed as the Schur form's diagonal gives them.
+    fn decompose_fine(
+        &mut self,
+        phi: MatRef<'_, f64>,
+        values: &mut Vec<c64>,
+    ) -> Result<(), StabilityError> {
+        self.fine_decomposed = false;
+        self.eigen(phi)?;
+        values.clear();
+        let (s_re, s_im) = (self.s_re.column_vector(), self.s_im.column_vector());
+        values.extend((0..self.dim).map(|i| c64::new(s_re[i], s_im[i])));
+        self.fine_decomposed = true;
+        Ok(())
     }
 }
 
@@ -605,6 +628,17 @@ fn modes_from(
     options: &FloquetOptions,
     ws: &mut FloquetWorkspace,
 ) -> Result<Vec<FloquetMode>, StabilityError> {
+    modes_with(mono, options, ws, false)
+}
+
+/// [`modes_from`]; `decomposed` says that `ws` already holds the eigen-decomposition of
+/// `mono.monodromy()` ([`FineDecomposition`]).
+fn modes_with(
+    mono: &MonodromyWorkspace,
+    options: &FloquetOptions,
+    ws: &mut FloquetWorkspace,
+    decomposed: bool,
+) -> Result<Vec<FloquetMode>, StabilityError> {
     options.validate()?;
     let n = ws.dim;
     if mono.dim() != n {
@@ -614,7 +648,9 @@ fn modes_from(
             found: n,
         });
     }
-    ws.eigen(mono.monodromy())?;
+    if !decomposed {
+        ws.eigen(mono.monodromy())?;
+    }
     let period = mono.period();
     let rate = options.time_rate();
     let selected = selected_modes(&ws.values);
@@ -1197,8 +1233,13 @@ pub fn analyze<S: PeriodicSystem + ?Sized>(
             }
         };
     }
-    let report = monodromy(system, &mono_opts, mono)?;
-    let modes = modes_from(mono, options, ws)?;
+    // The exponent step control decomposes each finer Phi(T) in full here, so that the
+    // accepted one need not be decomposed again.
+    ws.fine_decomposed = false;
+    let report = monodromy_with(system, &mono_opts, mono, Some(&mut *ws));
+    let decomposed = std::mem::take(&mut ws.fine_decomposed);
+    let report = report?;
+    let modes = modes_with(mono, options, ws, decomposed)?;
     Ok(FloquetResult {
         period_s: system.period() / options.time_rate(),
         modes,

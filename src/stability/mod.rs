@@ -43,6 +43,7 @@ pub use floquet::{
 pub use mbc::{MbcGroup, MbcLayout, MbcScratch};
 pub use mbc::{MbcHarmonic, MultiBlade, coordinate_names, coordinates, mbc_period};
 pub use periodic::{
-    ConstantSystem, Integrator, MonodromyOptions, MonodromyReport, MonodromyWorkspace,
-    PeriodicSystem, SampledPeriodicSystem, StepControl, monodromy,
+    ConstantSystem, FineDecomposition, Integrator, MonodromyOptions, MonodromyReport,
+    MonodromyWorkspace, PeriodicSystem, SampledPeriodicSystem, StepControl, monodromy,
+    monodromy_with,
 };

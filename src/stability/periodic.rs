@@ -726,6 +726,39 @@ pub fn monodromy<S: PeriodicSystem + ?Sized>(
     options: &MonodromyOptions,
     ws: &mut MonodromyWorkspace,
 ) -> Result<MonodromyReport, StabilityError> {
+    monodromy_with(system, options, ws, None)
+}
+
+/// A full eigen-decomposition of the finer monodromy of each comparison of the exponent step
+/// control ([`StepControl::Exponents`]), kept by its owner: when the control accepts, the last
+/// decomposition is that of the returned Phi(T), so the Floquet analysis need not decompose
+/// Phi(T) again ([`crate::stability::floquet::analyze`]).
+pub trait FineDecomposition {
+    /// Decomposes `phi` and writes its eigenvalues into `values`, one per entry of the real
+    /// Schur form in its order, `re + i im` from its diagonal (conjugate pairs adjacent).
+    ///
+    /// # Errors
+    /// The decomposition failed.
+    fn decompose_fine(
+        &mut self,
+        phi: MatRef<'_, f64>,
+        values: &mut Vec<faer::c64>,
+    ) -> Result<(), StabilityError>;
+}
+
+/// [`monodromy`], the finer Phi(T) of every comparison of the exponent step control
+/// decomposed by `fine` (when given) instead of an eigenvalue-only decomposition. The coarse
+/// one of the first comparison stays eigenvalue-only; the fixed step count and the Richardson
+/// control decompose nothing.
+///
+/// # Errors
+/// As [`monodromy`], and a failed decomposition of `fine`.
+pub fn monodromy_with<S: PeriodicSystem + ?Sized>(
+    system: &S,
+    options: &MonodromyOptions,
+    ws: &mut MonodromyWorkspace,
+    fine: Option<&mut dyn FineDecomposition>,
+) -> Result<MonodromyReport, StabilityError> {
     if system.dim() != ws.dim {
         return Err(StabilityError::DimensionMismatch {
             what: "monodromy workspace",
@@ -779,6 +812,7 @@ pub fn monodromy<S: PeriodicSystem + ?Sized>(
         max_steps,
         ws,
         &mut report,
+        fine,
     )?;
     Ok(report)
 }
@@ -823,8 +857,13 @@ impl Doubling {
         }
     }
 
-    /// Compares the integration just done (`ws.phi`, 2N steps) with the kept coarse one.
-    fn change(self, ws: &mut MonodromyWorkspace) -> Result<f64, StabilityError> {
+    /// Compares the integration just done (`ws.phi`, 2N steps) with the kept coarse one; the
+    /// exponent criterion decomposes it with `fine` when given.
+    fn change<'f>(
+        self,
+        ws: &mut MonodromyWorkspace,
+        fine: Option<&mut (dyn FineDecomposition + 'f)>,
+    ) -> Result<f64, StabilityError> {
         match self {
             Self::Richardson { richardson, .. } => {
                 let mut diff = 0.0;
@@ -838,7 +877,12 @@ impl Doubling {
             Self::Exponents {
                 least_damped_below, ..
             } => {
-                eigenvalues_into(ws, true)?;
+                match (fine, ws.eigen.as_mut()) {
+                    (Some(fine), Some(buffers)) => {
+                        fine.decompose_fine(ws.phi.mat(), &mut buffers.fine)?;
+                    }
+                    _ => eigenvalues_into(ws, true)?,
+                }
                 Ok(exponent_change(ws, least_damped_below))
             }
         }
@@ -868,6 +912,7 @@ fn step_doubling<S: PeriodicSystem + ?Sized>(
     max_steps: usize,
     ws: &mut MonodromyWorkspace,
     report: &mut MonodromyReport,
+    mut fine: Option<&mut dyn FineDecomposition>,
 ) -> Result<(), StabilityError> {
     let tolerance = criterion.tolerance();
     check_doubling(tolerance, initial_steps, max_steps)?;
@@ -890,7 +935,7 @@ fn step_doubling<S: PeriodicSystem + ?Sized>(
     loop {
         steps *= 2;
         integrate(system, options, steps, ws, report)?;
-        let change = criterion.change(ws)?;
+        let change = criterion.change(ws, fine.as_deref_mut())?;
         report.error_estimate = Some(change);
         report.steps = steps;
         if change <= tolerance {
