@@ -30,16 +30,17 @@ pub(super) fn wing_forces<T: Real>(
     let tip = &frames.tip;
     let m_tip = hub.moment + (frames.hub.position - frames.tip_frame.position).cross(hub.force);
     // Joint axes of the tip chain: slides along the root axes, then x, y', z''.
-    let f0 = frames.tip_base;
-    let rx = f0.rotate(0, tip[3]);
-    let ry = rx.rotate(1, tip[4]);
+    // Only the orientations of the rotated frames are needed (those of `Frame::rotate`).
+    let f0 = frames.tip_base.orientation;
+    let rx = f0.times_rotation(0, tip[3].value);
+    let ry = rx.times_rotation(1, tip[4].value);
     let axes = [
         (true, Vec3::unit(0)),
         (true, Vec3::unit(1)),
         (true, Vec3::unit(2)),
-        (false, f0.orientation.col(0)),
-        (false, rx.orientation.col(1)),
-        (false, ry.orientation.col(2)),
+        (false, f0.col(0)),
+        (false, rx.col(1)),
+        (false, ry.col(2)),
     ];
     let mut q_tip = [T::zero(); 6];
     for (j, (is_slide, axis)) in axes.iter().enumerate() {
