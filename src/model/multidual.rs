@@ -45,6 +45,17 @@ impl<const N: usize> DualVec<N> {
         Self { re, eps }
     }
 
+    /// The derivatives of `atan2(self, x)` (its value left zero).
+    #[inline]
+    fn atan2_slopes(self, x: Self) -> Self {
+        let r2 = self.re * self.re + x.re * x.re;
+        let mut eps = [0.0; N];
+        for ((e, a), b) in eps.iter_mut().zip(self.eps).zip(x.eps) {
+            *e = (x.re * a - self.re * b) / r2;
+        }
+        Self { re: 0.0, eps }
+    }
+
     /// `f(re)` with derivative `f'(re) * eps` (chain rule).
     #[inline]
     fn chain(self, value: f64, slope: f64) -> Self {
@@ -252,16 +263,24 @@ impl<const N: usize> Real for DualVec<N> {
         if self.re < 0.0 { -self } else { self }
     }
     #[inline]
+    fn sin_values(re: f64) -> (f64, f64) {
+        re.sin_cos()
+    }
+    #[inline]
+    fn sin_with(self, sin_re: f64, cos_re: f64) -> Self {
+        self.chain(sin_re, cos_re)
+    }
+    #[inline]
+    fn atan2_with(self, x: Self, angle_re: f64) -> Self {
+        let mut out = self.atan2_slopes(x);
+        out.re = angle_re;
+        out
+    }
+    #[inline]
     fn atan2(self, x: Self) -> Self {
-        let r2 = self.re * self.re + x.re * x.re;
-        let mut eps = [0.0; N];
-        for ((e, a), b) in eps.iter_mut().zip(self.eps).zip(x.eps) {
-            *e = (x.re * a - self.re * b) / r2;
-        }
-        Self {
-            re: self.re.atan2(x.re),
-            eps,
-        }
+        let mut out = self.atan2_slopes(x);
+        out.re = self.re.atan2(x.re);
+        out
     }
     #[inline]
     fn atan(self) -> Self {

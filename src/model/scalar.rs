@@ -67,6 +67,15 @@ pub trait Real:
             0.0
         }
     }
+    /// The library values [`Real::sin`] computes for a value `re`: its sine and (where the
+    /// type carries derivatives) its cosine, for [`Real::sin_with`].
+    fn sin_values(re: f64) -> (f64, f64);
+    /// [`Real::sin`] with the values of [`Real::sin_values`] of [`Real::re`] given: the same
+    /// result without the library call.
+    fn sin_with(self, sin_re: f64, cos_re: f64) -> Self;
+    /// [`Real::atan2`] with the values' arctangent given (`angle_re`, what `f64::atan2` returns
+    /// for the two values): the same result without the call.
+    fn atan2_with(self, x: Self, angle_re: f64) -> Self;
     /// Four-quadrant arctangent of `self / x`.
     fn atan2(self, x: Self) -> Self;
     /// Arctangent.
@@ -133,6 +142,18 @@ impl Real for f64 {
     #[inline]
     fn abs(self) -> Self {
         f64::abs(self)
+    }
+    #[inline]
+    fn sin_values(re: f64) -> (f64, f64) {
+        (f64::sin(re), 0.0)
+    }
+    #[inline]
+    fn sin_with(self, sin_re: f64, _cos_re: f64) -> Self {
+        sin_re
+    }
+    #[inline]
+    fn atan2_with(self, _x: Self, angle_re: f64) -> Self {
+        angle_re
     }
     #[inline]
     fn atan2(self, x: Self) -> Self {

@@ -54,13 +54,29 @@ impl Airfoil {
     /// containing the point).
     #[inline]
     pub fn coefficients<T: Real>(&self, alpha_rad: T, mach: T) -> SectionCoefficients<T> {
+        self.coefficients_with(alpha_rad, mach, T::sin_values)
+    }
+
+    /// [`Self::coefficients`], with the library values of the analytic model's `sin(2 alpha)`
+    /// from `sin_values` (which must return [`Real::sin_values`] of its argument, e.g. from a
+    /// cache of earlier calls).
+    pub fn coefficients_with<T: Real>(
+        &self,
+        alpha_rad: T,
+        mach: T,
+        sin_values: impl FnOnce(f64) -> (f64, f64),
+    ) -> SectionCoefficients<T> {
         match self {
             Self::Analytic {
                 lift_slope_per_rad,
                 drag_coefficient,
                 moment_coefficient,
             } => SectionCoefficients {
-                lift: (alpha_rad * 2.0).sin() * (lift_slope_per_rad / 2.0),
+                lift: {
+                    let double = alpha_rad * 2.0;
+                    let (s, c) = sin_values(double.re());
+                    double.sin_with(s, c) * (lift_slope_per_rad / 2.0)
+                },
                 drag: T::cst(*drag_coefficient),
                 moment: T::cst(*moment_coefficient),
             },

@@ -151,9 +151,47 @@ pub(super) fn gimbal_tilt<T: Real>(
     Ok(GimbalTilt { tilt, rate })
 }
 
+/// The library values of one blade section's two transcendental calls, the inflow angle's
+/// `atan2` and the analytic airfoil's `sin(2 alpha)` ([`Real::sin_values`]), with the bit
+/// patterns of their arguments. The dual-number evaluations of one Jacobian see the same
+/// values, so all but the first take them from here; a call with other arguments computes
+/// them and replaces the entry. Either way the result is the library's, bit for bit.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct SectionCalls {
+    inflow_angle: Option<([u64; 2], f64)>,
+    double_alpha: Option<(u64, (f64, f64))>,
+}
+
+impl SectionCalls {
+    /// `y.atan2(x)`.
+    fn atan2(&mut self, y: f64, x: f64) -> f64 {
+        let key = [y.to_bits(), x.to_bits()];
+        match self.inflow_angle {
+            Some((k, angle)) if k == key => angle,
+            _ => {
+                let angle = y.atan2(x);
+                self.inflow_angle = Some((key, angle));
+                angle
+            }
+        }
+    }
+
+    /// `T::sin_values(a)`.
+    fn sin_values<T: Real>(&mut self, a: f64) -> (f64, f64) {
+        match self.double_alpha {
+            Some((k, values)) if k == a.to_bits() => values,
+            _ => {
+                let values = T::sin_values(a);
+                self.double_alpha = Some((a.to_bits(), values));
+                values
+            }
+        }
+    }
+}
+
 /// Adds blade `blade`'s hinge generalized forces to `gen_force` (projected on the multi-blade
 /// coordinates), its loads at the hub to `hub` and its section loads to the Peters-He
-/// projections `load_projections`.
+/// projections `load_projections`; `calls` holds the library calls of its sections.
 pub(super) fn add_blade_loads<T: Real>(
     model: &Model,
     inputs: &BladeInputs<'_, T>,
@@ -161,6 +199,7 @@ pub(super) fn add_blade_loads<T: Real>(
     gen_force: &mut [T],
     hub_loads: &mut HubLoads<T>,
     load_projections: &mut [T],
+    calls: &mut [SectionCalls],
 ) -> Result<(), ModelError> {
     let BladeInputs {
         psi,
@@ -277,8 +316,15 @@ pub(super) fn add_blade_loads<T: Real>(
             theta_rate,
             normal_acceleration: normal_acc_base + normal_acc_slope * s,
         };
-        let (f, m_pitch) =
-            section_loads(model, &section, rel, half_rho_chord, apparent_mass, chord);
+        let (f, m_pitch) = section_loads(
+            model,
+            &section,
+            rel,
+            half_rho_chord,
+            apparent_mass,
+            chord,
+            &mut calls[k],
+        );
         if !(f.iter().all(|c| c.is_finite()) && m_pitch.is_finite()) {
             return Err(ModelError::NonFinite {
                 quantity: "blade section load",
@@ -499,7 +545,7 @@ struct Section<T> {
 /// The aerodynamic force per unit span of one section in blade components (span, lead,
 /// normal) and its pitching moment about the span axis, in the relative wind `rel` (air
 /// velocity minus section velocity, m/s, blade components); `half_rho_chord` is
-/// `rho c / 2`, `apparent_mass` `rho pi c^2 / 4`.
+/// `rho c / 2`, `apparent_mass` `rho pi c^2 / 4`; `calls` holds the section's library calls.
 fn section_loads<T: Real>(
     model: &Model,
     section: &Section<T>,
@@ -507,6 +553,7 @@ fn section_loads<T: Real>(
     half_rho_chord: f64,
     apparent_mass: f64,
     chord: f64,
+    calls: &mut SectionCalls,
 ) -> ([T; 3], T) {
     let rot = &model.rotor;
     let Section {
@@ -523,10 +570,12 @@ fn section_loads<T: Real>(
     } else {
         u_p
     };
-    let phi = u_p_eff.atan2(u_t);
+    let phi = u_p_eff.atan2_with(u_t, calls.atan2(u_p_eff.re(), u_t.re()));
     let alpha = wrap_angle(theta - phi);
     let mach = u / model.speed_of_sound;
-    let c = rot.airfoil.coefficients(alpha, mach);
+    let c = rot
+        .airfoil
+        .coefficients_with(alpha, mach, |a| calls.sin_values::<T>(a));
     let (cl, cd, cm) = (c.lift, c.drag, c.moment);
     let q_dyn = u_sq * half_rho_chord;
     // Lift perpendicular to the section-plane relative wind, along

@@ -26,6 +26,8 @@ pub struct ResidualScratch<T> {
     inflow: Option<InflowScratch<T>>,
     load_projections: Vec<T>,
     inflow_rates: Vec<T>,
+    /// The library calls of every blade section of the last evaluation (blade-major).
+    section_calls: Vec<blade::SectionCalls>,
 }
 
 /// Loads accumulated at the hub over the blades and the pylon (inertial components): all
@@ -86,6 +88,7 @@ impl Model {
             inflow: peters_he.map(PetersHe::scratch),
             load_projections: vec![T::zero(); n],
             inflow_rates: vec![T::zero(); n],
+            section_calls: Vec::new(),
         }
     }
 
@@ -160,6 +163,10 @@ impl Model {
             aero_force: Vec3::<T>::zero(),
             aero_moment: Vec3::<T>::zero(),
         };
+        let stations = self.rotor.stations.len();
+        scratch
+            .section_calls
+            .resize(self.rotor.blades * stations, blade::SectionCalls::default());
         for blade in 0..self.rotor.blades {
             blade::add_blade_loads(
                 self,
@@ -168,6 +175,7 @@ impl Model {
                 gen_force,
                 &mut hub,
                 &mut scratch.load_projections,
+                &mut scratch.section_calls[blade * stations..(blade + 1) * stations],
             )?;
         }
         pylon::add_pylon_loads(&self.pylon, &frames, &mut hub);
