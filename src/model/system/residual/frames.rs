@@ -7,12 +7,11 @@ use crate::model::system::{FlightCondition, Model};
 
 /// The frames of one evaluation (inertial components).
 pub(super) struct Frames<T> {
-    /// The six tip motions (u_x, u_y, u_z, theta_x, theta_y, theta_z) in SI.
-    pub tip: [Motion<T>; 6],
-    /// The undeformed tip: the root frame offset by the span.
-    pub tip_base: Frame<T>,
     /// The moved tip.
     pub tip_frame: Frame<T>,
+    /// The axes of the tip's three rotation joints: x of the undeformed tip, y' after the
+    /// rotation about x, z'' after the rotation about y'.
+    pub tip_joint_axes: [Vec3<T>; 3],
     /// The pylon: the tip rotated by `-alpha_p` about y.
     pub pylon_frame: Frame<T>,
     /// The hub on the shaft.
@@ -54,13 +53,19 @@ pub(super) fn frames<T: Real>(
         }
     }
     let tip_base = Frame::<T>::inertial().offset(Vec3::cst(0.0, model.wing.span_m, 0.0));
-    let tip_frame = tip_base
+    let rotated_x = tip_base
         .slide(0, tip[0])
         .slide(1, tip[1])
         .slide(2, tip[2])
-        .rotate(0, tip[3])
-        .rotate(1, tip[4])
-        .rotate(2, tip[5]);
+        .rotate(0, tip[3]);
+    let rotated_xy = rotated_x.rotate(1, tip[4]);
+    let tip_frame = rotated_xy.rotate(2, tip[5]);
+    // Slides keep the orientation, so these are the joint axes of the rotations above.
+    let tip_joint_axes = [
+        tip_base.orientation.col(0),
+        rotated_x.orientation.col(1),
+        rotated_xy.orientation.col(2),
+    ];
     let tilt = Motion::new(
         T::cst(-cond.tilt_rad),
         T::cst(-cond.tilt_rate_rad_s),
@@ -72,9 +77,8 @@ pub(super) fn frames<T: Real>(
     let shaft_x = hub.orientation.col(0);
     let shaft_y = hub.orientation.col(1);
     Frames {
-        tip,
-        tip_base,
         tip_frame,
+        tip_joint_axes,
         pylon_frame,
         hub,
         shaft_x,

@@ -27,20 +27,16 @@ pub(super) fn wing_forces<T: Real>(
     let omega = model.rotor.omega_rad_s;
     let omega_r = omega * model.rotor.radius_m;
     let rho = model.density;
-    let tip = &frames.tip;
     let m_tip = hub.moment + (frames.hub.position - frames.tip_frame.position).cross(hub.force);
     // Joint axes of the tip chain: slides along the root axes, then x, y', z''.
-    // Only the orientations of the rotated frames are needed (those of `Frame::rotate`).
-    let f0 = frames.tip_base.orientation;
-    let rx = f0.times_rotation(0, tip[3].value);
-    let ry = rx.times_rotation(1, tip[4].value);
+    let [axis_x, axis_y, axis_z] = frames.tip_joint_axes;
     let axes = [
         (true, Vec3::unit(0)),
         (true, Vec3::unit(1)),
         (true, Vec3::unit(2)),
-        (false, f0.col(0)),
-        (false, rx.col(1)),
-        (false, ry.col(2)),
+        (false, axis_x),
+        (false, axis_y),
+        (false, axis_z),
     ];
     let mut q_tip = [T::zero(); 6];
     for (j, (is_slide, axis)) in axes.iter().enumerate() {
