@@ -1174,7 +1174,7 @@ fn widened(n: usize, minimum: usize) -> usize {
 /// [`resolution_steps`]), up to [`MAX_RESOLUTION_STEPS`]. The steps taken are in the report.
 ///
 /// # Errors
-/// Any error of [`monodromy`] or [`floquet_modes`].
+/// Any error of [`monodromy_with`] or [`floquet_modes`].
 pub fn analyze<S: PeriodicSystem + ?Sized>(
     system: &S,
     monodromy_options: &MonodromyOptions,
