@@ -8,26 +8,24 @@ use crate::model::system::{
 use faer::Mat;
 use faer::linalg::solvers::Solve;
 
-/// Jacobians of the residual at one azimuth: `G`, `dG/dx`, `dG/dx'`, `dG/du` (controls), and
-/// the same derivatives of the thrust coefficient.
+/// Jacobians of the residual at one azimuth: `G` and the rotor outputs with the derivatives
+/// of [`ResidualDerivatives`] (`dG/dx`, `dG/dx'`, `dG/du` and those of the thrust
+/// coefficient), which it dereferences to.
 #[derive(Clone, Debug)]
 pub struct PointJacobians {
     /// Residual value.
     pub residual: Vec<f64>,
-    /// dG/dx (n x n).
-    pub d_state: Mat<f64>,
-    /// dG/dx' (n x n).
-    pub d_rate: Mat<f64>,
-    /// dG/du (n x 3): collective, cosine cyclic, sine cyclic.
-    pub d_controls: Mat<f64>,
     /// Rotor outputs (values).
     pub outputs: RotorOutputs<f64>,
-    /// dC_T/dx.
-    pub thrust_d_state: Vec<f64>,
-    /// dC_T/dx'.
-    pub thrust_d_rate: Vec<f64>,
-    /// dC_T/du.
-    pub thrust_d_controls: [f64; 3],
+    /// The derivatives.
+    pub derivatives: ResidualDerivatives,
+}
+
+impl std::ops::Deref for PointJacobians {
+    type Target = ResidualDerivatives;
+    fn deref(&self) -> &ResidualDerivatives {
+        &self.derivatives
+    }
 }
 
 /// Directions carried by one residual evaluation of the Jacobian ([`DualVec`] width). Each
@@ -93,28 +91,15 @@ pub fn jacobians(
         &mut residual,
         residual_scratch,
     )?;
-    let ResidualDerivatives {
-        d_state,
-        d_rate,
-        d_controls,
-        thrust_d_state,
-        thrust_d_rate,
-        thrust_d_controls,
-    } = derivatives(model, cond, controls, psi, x, xdot, with_controls, scratch)?;
+    let derivatives = derivatives(model, cond, controls, psi, x, xdot, with_controls, scratch)?;
     Ok(PointJacobians {
         residual,
-        d_state,
-        d_rate,
-        d_controls,
         outputs,
-        thrust_d_state,
-        thrust_d_rate,
-        thrust_d_controls,
+        derivatives,
     })
 }
 
-/// The derivatives of the residual at one azimuth without its value: the fields of
-/// [`PointJacobians`] that [`derivatives`] computes.
+/// The derivatives of the residual at one azimuth without its value ([`derivatives`]).
 #[derive(Clone, Debug)]
 pub struct ResidualDerivatives {
     /// dG/dx (n x n).
