@@ -5,6 +5,7 @@ use crate::model::multidual::DualVec;
 use crate::model::system::{
     Controls, FlightCondition, Model, ModelError, ResidualScratch, RotorOutputs,
 };
+use crate::stability::elementwise::Lanes as VectorLanes;
 use faer::Mat;
 use faer::linalg::solvers::Solve;
 
@@ -271,6 +272,7 @@ fn seeded_columns(
     // One model, condition, azimuth and state for every evaluation below: they share the
     // inflow's f64 mean-inflow solve (bit for bit the same inputs).
     model.share_inflow_solves(dual_scratch);
+    let vector_lanes = VectorLanes::detect();
     let mut seeds = seeds.peekable();
     while seeds.peek().is_some() {
         let mut chunk = [Seed::State(0); JACOBIAN_LANES];
@@ -293,14 +295,10 @@ fn seeded_columns(
                 Seed::Control(_) => u.cyclic_sin.eps[k] = 1.0,
             }
         }
-        let o = model.residual_with(
-            cond,
-            &u,
-            psi,
-            &scratch.x,
-            &scratch.xdot,
-            &mut scratch.out,
-            dual_scratch,
+        let (xs, xdots, outs) = (&scratch.x, &scratch.xdot, &mut scratch.out);
+        let o = vector_lanes.run(
+            #[inline(always)]
+            || model.residual_inlined(cond, &u, psi, xs, xdots, outs, dual_scratch),
         )?;
         // Conversion edge (model -> faer): lane `k` of the residual's dual numbers is one
         // Jacobian column, written into the faer matrices here and by `column`.

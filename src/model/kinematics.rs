@@ -23,18 +23,22 @@ pub struct Vec3<T> {
 
 impl<T: Real> Vec3<T> {
     /// A vector from components.
+    #[inline(always)]
     pub fn new(x: T, y: T, z: T) -> Self {
         Self { x, y, z }
     }
     /// The zero vector.
+    #[inline(always)]
     pub fn zero() -> Self {
         Self::new(T::zero(), T::zero(), T::zero())
     }
     /// A constant vector.
+    #[inline(always)]
     pub fn cst(x: f64, y: f64, z: f64) -> Self {
         Self::new(T::cst(x), T::cst(y), T::cst(z))
     }
     /// Unit vector along axis `i` (0 = x, 1 = y, 2 = z).
+    #[inline(always)]
     pub fn unit(i: usize) -> Self {
         match i {
             0 => Self::cst(1.0, 0.0, 0.0),
@@ -43,10 +47,12 @@ impl<T: Real> Vec3<T> {
         }
     }
     /// Dot product.
+    #[inline(always)]
     pub fn dot(self, o: Self) -> T {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
     /// Cross product.
+    #[inline(always)]
     pub fn cross(self, o: Self) -> Self {
         Self::new(
             self.y * o.z - self.z * o.y,
@@ -55,18 +61,22 @@ impl<T: Real> Vec3<T> {
         )
     }
     /// Multiplication by a scalar.
+    #[inline(always)]
     pub fn scale(self, s: T) -> Self {
         Self::new(self.x * s, self.y * s, self.z * s)
     }
     /// Multiplication by a constant.
+    #[inline(always)]
     pub fn scale_f(self, s: f64) -> Self {
         Self::new(self.x * s, self.y * s, self.z * s)
     }
     /// Euclidean norm.
+    #[inline(always)]
     pub fn norm(self) -> T {
         self.dot(self).sqrt()
     }
     /// Component `i`.
+    #[inline(always)]
     pub fn get(self, i: usize) -> T {
         match i {
             0 => self.x,
@@ -75,6 +85,7 @@ impl<T: Real> Vec3<T> {
         }
     }
     /// Are all components finite?
+    #[inline(always)]
     pub fn is_finite(self) -> bool {
         self.x.is_finite() && self.y.is_finite() && self.z.is_finite()
     }
@@ -82,18 +93,21 @@ impl<T: Real> Vec3<T> {
 
 impl<T: Real> Add for Vec3<T> {
     type Output = Self;
+    #[inline(always)]
     fn add(self, o: Self) -> Self {
         Self::new(self.x + o.x, self.y + o.y, self.z + o.z)
     }
 }
 impl<T: Real> Sub for Vec3<T> {
     type Output = Self;
+    #[inline(always)]
     fn sub(self, o: Self) -> Self {
         Self::new(self.x - o.x, self.y - o.y, self.z - o.z)
     }
 }
 impl<T: Real> Neg for Vec3<T> {
     type Output = Self;
+    #[inline(always)]
     fn neg(self) -> Self {
         Self::new(-self.x, -self.y, -self.z)
     }
@@ -108,6 +122,7 @@ pub struct Mat3<T> {
 
 impl<T: Real> Mat3<T> {
     /// The identity.
+    #[inline(always)]
     pub fn identity() -> Self {
         let o = T::one();
         let z = T::zero();
@@ -116,6 +131,7 @@ impl<T: Real> Mat3<T> {
         }
     }
     /// Rotation by `angle` about body axis `axis` (0 = x, 1 = y, 2 = z), right-handed.
+    #[inline(always)]
     pub fn rotation(axis: usize, angle: T) -> Self {
         let (s, c) = angle.sin_cos();
         let o = T::one();
@@ -133,10 +149,12 @@ impl<T: Real> Mat3<T> {
         }
     }
     /// Column `j`: the image of the `j`-th unit vector.
+    #[inline(always)]
     pub fn col(&self, j: usize) -> Vec3<T> {
         Vec3::new(self.m[0][j], self.m[1][j], self.m[2][j])
     }
     /// Matrix-vector product.
+    #[inline(always)]
     pub fn apply(&self, v: Vec3<T>) -> Vec3<T> {
         Vec3::new(
             self.m[0][0] * v.x + self.m[0][1] * v.y + self.m[0][2] * v.z,
@@ -150,6 +168,7 @@ impl<T: Real> Mat3<T> {
     /// except that an entry which is exactly zero may differ in the sign of that zero (the full
     /// product adds `x * 0`).
     #[must_use]
+    #[inline(always)]
     pub fn times_rotation(&self, axis: usize, angle: T) -> Self {
         let (s, c) = angle.sin_cos();
         let ns = -s;
@@ -173,6 +192,7 @@ impl<T: Real> Mat3<T> {
         Self { m }
     }
     /// Transposed matrix-vector product (the inverse for a rotation).
+    #[inline(always)]
     pub fn apply_t(&self, v: Vec3<T>) -> Vec3<T> {
         Vec3::new(
             self.m[0][0] * v.x + self.m[1][0] * v.y + self.m[2][0] * v.z,
@@ -184,6 +204,7 @@ impl<T: Real> Mat3<T> {
 
 impl<T: Real> Mul for Mat3<T> {
     type Output = Self;
+    #[inline(always)]
     fn mul(self, o: Self) -> Self {
         let mut m = [[T::zero(); 3]; 3];
         for (i, row) in m.iter_mut().enumerate() {
@@ -225,10 +246,12 @@ pub struct Motion<T> {
 
 impl<T: Real> Motion<T> {
     /// A motion from value, rate and acceleration.
+    #[inline(always)]
     pub fn new(value: T, rate: T, accel: T) -> Self {
         Self { value, rate, accel }
     }
     /// A motion that does not change in time.
+    #[inline(always)]
     pub fn fixed(value: T) -> Self {
         Self::new(value, T::zero(), T::zero())
     }
@@ -236,6 +259,7 @@ impl<T: Real> Motion<T> {
 
 impl<T: Real> Frame<T> {
     /// The inertial frame itself.
+    #[inline(always)]
     pub fn inertial() -> Self {
         Self {
             position: Vec3::zero(),
@@ -248,6 +272,7 @@ impl<T: Real> Frame<T> {
     }
 
     /// Position, velocity and acceleration of a point fixed in this frame at body offset `r`.
+    #[inline(always)]
     pub fn point(&self, r_body: Vec3<T>) -> (Vec3<T>, Vec3<T>, Vec3<T>) {
         let r = self.orientation.apply(r_body);
         let w = self.angular_velocity;
@@ -258,6 +283,7 @@ impl<T: Real> Frame<T> {
 
     /// The child frame whose origin is at body offset `r` (a rigid link, no joint).
     #[must_use]
+    #[inline(always)]
     pub fn offset(&self, r_body: Vec3<T>) -> Self {
         let (p, v, a) = self.point(r_body);
         Self {
@@ -270,6 +296,7 @@ impl<T: Real> Frame<T> {
 
     /// The child frame translated along body axis `axis` by the motion `s`.
     #[must_use]
+    #[inline(always)]
     pub fn slide(&self, axis: usize, s: Motion<T>) -> Self {
         let e = self.orientation.col(axis);
         let w = self.angular_velocity;
@@ -291,6 +318,7 @@ impl<T: Real> Frame<T> {
     /// The child frame rotated about body axis `axis` by the angle motion `q`
     /// (right-handed; same origin).
     #[must_use]
+    #[inline(always)]
     pub fn rotate(&self, axis: usize, q: Motion<T>) -> Self {
         let e = self.orientation.col(axis);
         let w = self.angular_velocity;

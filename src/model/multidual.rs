@@ -22,6 +22,7 @@ pub struct DualVec<const N: usize> {
 }
 
 impl<const N: usize> Default for DualVec<N> {
+    #[inline(always)]
     fn default() -> Self {
         Self {
             re: 0.0,
@@ -33,12 +34,14 @@ impl<const N: usize> Default for DualVec<N> {
 impl<const N: usize> DualVec<N> {
     /// A constant (all derivatives zero).
     #[must_use]
+    #[inline(always)]
     pub const fn constant(re: f64) -> Self {
         Self { re, eps: [0.0; N] }
     }
 
     /// The value `re` seeded in direction `k` (derivative 1 there, 0 elsewhere).
     #[must_use]
+    #[inline(always)]
     pub fn seeded(re: f64, k: usize) -> Self {
         let mut eps = [0.0; N];
         eps[k] = 1.0;
@@ -46,7 +49,7 @@ impl<const N: usize> DualVec<N> {
     }
 
     /// The derivatives of `atan2(self, x)` (its value left zero).
-    #[inline]
+    #[inline(always)]
     fn atan2_slopes(self, x: Self) -> Self {
         let r2 = self.re * self.re + x.re * x.re;
         let mut eps = [0.0; N];
@@ -57,7 +60,7 @@ impl<const N: usize> DualVec<N> {
     }
 
     /// `f(re)` with derivative `f'(re) * eps` (chain rule).
-    #[inline]
+    #[inline(always)]
     fn chain(self, value: f64, slope: f64) -> Self {
         let mut eps = self.eps;
         for e in &mut eps {
@@ -73,6 +76,7 @@ pub type Dual = DualVec<1>;
 impl DualVec<1> {
     /// A width-1 dual with the given value and derivative.
     #[must_use]
+    #[inline(always)]
     pub const fn new(re: f64, derivative: f64) -> Self {
         Self {
             re,
@@ -81,17 +85,20 @@ impl DualVec<1> {
     }
     /// The variable of differentiation: value `re`, derivative 1.
     #[must_use]
+    #[inline(always)]
     pub const fn var(re: f64) -> Self {
         Self::new(re, 1.0)
     }
     /// The one directional derivative.
     #[must_use]
+    #[inline(always)]
     pub const fn derivative(self) -> f64 {
         self.eps[0]
     }
 }
 
 impl<const N: usize> PartialOrd for DualVec<N> {
+    #[inline(always)]
     fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
         self.re.partial_cmp(&other.re)
     }
@@ -99,7 +106,7 @@ impl<const N: usize> PartialOrd for DualVec<N> {
 
 impl<const N: usize> Add for DualVec<N> {
     type Output = Self;
-    #[inline]
+    #[inline(always)]
     fn add(mut self, o: Self) -> Self {
         self.re += o.re;
         for (a, b) in self.eps.iter_mut().zip(o.eps) {
@@ -110,7 +117,7 @@ impl<const N: usize> Add for DualVec<N> {
 }
 impl<const N: usize> Sub for DualVec<N> {
     type Output = Self;
-    #[inline]
+    #[inline(always)]
     fn sub(mut self, o: Self) -> Self {
         self.re -= o.re;
         for (a, b) in self.eps.iter_mut().zip(o.eps) {
@@ -121,7 +128,7 @@ impl<const N: usize> Sub for DualVec<N> {
 }
 impl<const N: usize> Mul for DualVec<N> {
     type Output = Self;
-    #[inline]
+    #[inline(always)]
     fn mul(self, o: Self) -> Self {
         let mut eps = [0.0; N];
         for ((e, a), b) in eps.iter_mut().zip(self.eps).zip(o.eps) {
@@ -135,7 +142,7 @@ impl<const N: usize> Mul for DualVec<N> {
 }
 impl<const N: usize> Div for DualVec<N> {
     type Output = Self;
-    #[inline]
+    #[inline(always)]
     fn div(self, o: Self) -> Self {
         let q = self.re / o.re;
         let mut eps = [0.0; N];
@@ -147,7 +154,7 @@ impl<const N: usize> Div for DualVec<N> {
 }
 impl<const N: usize> Neg for DualVec<N> {
     type Output = Self;
-    #[inline]
+    #[inline(always)]
     fn neg(mut self) -> Self {
         self.re = -self.re;
         for e in &mut self.eps {
@@ -158,7 +165,7 @@ impl<const N: usize> Neg for DualVec<N> {
 }
 impl<const N: usize> Add<f64> for DualVec<N> {
     type Output = Self;
-    #[inline]
+    #[inline(always)]
     fn add(mut self, o: f64) -> Self {
         self.re += o;
         self
@@ -166,7 +173,7 @@ impl<const N: usize> Add<f64> for DualVec<N> {
 }
 impl<const N: usize> Sub<f64> for DualVec<N> {
     type Output = Self;
-    #[inline]
+    #[inline(always)]
     fn sub(mut self, o: f64) -> Self {
         self.re -= o;
         self
@@ -174,7 +181,7 @@ impl<const N: usize> Sub<f64> for DualVec<N> {
 }
 impl<const N: usize> Mul<f64> for DualVec<N> {
     type Output = Self;
-    #[inline]
+    #[inline(always)]
     fn mul(mut self, o: f64) -> Self {
         self.re *= o;
         for e in &mut self.eps {
@@ -185,7 +192,7 @@ impl<const N: usize> Mul<f64> for DualVec<N> {
 }
 impl<const N: usize> Div<f64> for DualVec<N> {
     type Output = Self;
-    #[inline]
+    #[inline(always)]
     fn div(mut self, o: f64) -> Self {
         self.re /= o;
         for e in &mut self.eps {
@@ -195,60 +202,60 @@ impl<const N: usize> Div<f64> for DualVec<N> {
     }
 }
 impl<const N: usize> AddAssign for DualVec<N> {
-    #[inline]
+    #[inline(always)]
     fn add_assign(&mut self, o: Self) {
         *self = *self + o;
     }
 }
 impl<const N: usize> SubAssign for DualVec<N> {
-    #[inline]
+    #[inline(always)]
     fn sub_assign(&mut self, o: Self) {
         *self = *self - o;
     }
 }
 impl<const N: usize> MulAssign for DualVec<N> {
-    #[inline]
+    #[inline(always)]
     fn mul_assign(&mut self, o: Self) {
         *self = *self * o;
     }
 }
 impl<const N: usize> DivAssign for DualVec<N> {
-    #[inline]
+    #[inline(always)]
     fn div_assign(&mut self, o: Self) {
         *self = *self / o;
     }
 }
 
 impl<const N: usize> Real for DualVec<N> {
-    #[inline]
+    #[inline(always)]
     fn cst(x: f64) -> Self {
         Self::constant(x)
     }
-    #[inline]
+    #[inline(always)]
     fn re(self) -> f64 {
         self.re
     }
-    #[inline]
+    #[inline(always)]
     fn sin(self) -> Self {
         let (s, c) = self.re.sin_cos();
         self.chain(s, c)
     }
-    #[inline]
+    #[inline(always)]
     fn cos(self) -> Self {
         let (s, c) = self.re.sin_cos();
         self.chain(c, -s)
     }
-    #[inline]
+    #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
         let (s, c) = self.re.sin_cos();
         (self.chain(s, c), self.chain(c, -s))
     }
-    #[inline]
+    #[inline(always)]
     fn tan(self) -> Self {
         let t = self.re.tan();
         self.chain(t, 1.0 + t * t)
     }
-    #[inline]
+    #[inline(always)]
     fn sqrt(self) -> Self {
         let s = self.re.sqrt();
         let mut out = self;
@@ -258,31 +265,31 @@ impl<const N: usize> Real for DualVec<N> {
         }
         out
     }
-    #[inline]
+    #[inline(always)]
     fn abs(self) -> Self {
         if self.re < 0.0 { -self } else { self }
     }
-    #[inline]
+    #[inline(always)]
     fn sin_values(re: f64) -> (f64, f64) {
         re.sin_cos()
     }
-    #[inline]
+    #[inline(always)]
     fn sin_with(self, sin_re: f64, cos_re: f64) -> Self {
         self.chain(sin_re, cos_re)
     }
-    #[inline]
+    #[inline(always)]
     fn atan2_with(self, x: Self, angle_re: f64) -> Self {
         let mut out = self.atan2_slopes(x);
         out.re = angle_re;
         out
     }
-    #[inline]
+    #[inline(always)]
     fn atan2(self, x: Self) -> Self {
         let mut out = self.atan2_slopes(x);
         out.re = self.re.atan2(x.re);
         out
     }
-    #[inline]
+    #[inline(always)]
     fn atan(self) -> Self {
         let mut out = self;
         out.re = self.re.atan();
@@ -291,12 +298,12 @@ impl<const N: usize> Real for DualVec<N> {
         }
         out
     }
-    #[inline]
+    #[inline(always)]
     fn exp(self) -> Self {
         let e = self.re.exp();
         self.chain(e, e)
     }
-    #[inline]
+    #[inline(always)]
     fn ln(self) -> Self {
         let mut out = self;
         out.re = self.re.ln();
@@ -305,7 +312,7 @@ impl<const N: usize> Real for DualVec<N> {
         }
         out
     }
-    #[inline]
+    #[inline(always)]
     fn powi(self, n: i32) -> Self {
         if n == 0 {
             return Self::cst(1.0);
@@ -318,7 +325,7 @@ impl<const N: usize> Real for DualVec<N> {
         }
         out
     }
-    #[inline]
+    #[inline(always)]
     fn is_finite(self) -> bool {
         self.re.is_finite() && self.eps.iter().all(|e| e.is_finite())
     }

@@ -45,10 +45,12 @@ pub trait Real:
     /// Cosine.
     fn cos(self) -> Self;
     /// Sine and cosine together.
+    #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
         (self.sin(), self.cos())
     }
     /// Tangent.
+    #[inline(always)]
     fn tan(self) -> Self {
         self.sin() / self.cos()
     }
@@ -57,6 +59,7 @@ pub trait Real:
     /// Absolute value.
     fn abs(self) -> Self;
     /// Sign of the value as a constant: -1, 0 or 1.
+    #[inline(always)]
     fn signum(self) -> f64 {
         let v = self.re();
         if v > 0.0 {
@@ -89,93 +92,98 @@ pub trait Real:
     /// Is the value finite (derivative included)?
     fn is_finite(self) -> bool;
     /// Square.
+    #[inline(always)]
     fn sq(self) -> Self {
         self * self
     }
     /// The larger of two values by value.
+    #[inline(always)]
     fn max_re(self, other: Self) -> Self {
         if self.re() >= other.re() { self } else { other }
     }
     /// The smaller of two values by value.
+    #[inline(always)]
     fn min_re(self, other: Self) -> Self {
         if self.re() <= other.re() { self } else { other }
     }
     /// The zero of the type.
+    #[inline(always)]
     fn zero() -> Self {
         Self::cst(0.0)
     }
     /// The one of the type.
+    #[inline(always)]
     fn one() -> Self {
         Self::cst(1.0)
     }
 }
 
 impl Real for f64 {
-    #[inline]
+    #[inline(always)]
     fn cst(x: f64) -> Self {
         x
     }
-    #[inline]
+    #[inline(always)]
     fn re(self) -> f64 {
         self
     }
-    #[inline]
+    #[inline(always)]
     fn sin(self) -> Self {
         f64::sin(self)
     }
-    #[inline]
+    #[inline(always)]
     fn cos(self) -> Self {
         f64::cos(self)
     }
-    #[inline]
+    #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
         f64::sin_cos(self)
     }
-    #[inline]
+    #[inline(always)]
     fn tan(self) -> Self {
         f64::tan(self)
     }
-    #[inline]
+    #[inline(always)]
     fn sqrt(self) -> Self {
         f64::sqrt(self)
     }
-    #[inline]
+    #[inline(always)]
     fn abs(self) -> Self {
         f64::abs(self)
     }
-    #[inline]
+    #[inline(always)]
     fn sin_values(re: f64) -> (f64, f64) {
         (f64::sin(re), 0.0)
     }
-    #[inline]
+    #[inline(always)]
     fn sin_with(self, sin_re: f64, _cos_re: f64) -> Self {
         sin_re
     }
-    #[inline]
+    #[inline(always)]
     fn atan2_with(self, _x: Self, angle_re: f64) -> Self {
         angle_re
     }
-    #[inline]
+    #[inline(always)]
     fn atan2(self, x: Self) -> Self {
         f64::atan2(self, x)
     }
-    #[inline]
+    #[inline(always)]
     fn atan(self) -> Self {
         f64::atan(self)
     }
-    #[inline]
+    #[inline(always)]
     fn exp(self) -> Self {
         f64::exp(self)
     }
-    #[inline]
+    #[inline(always)]
     fn ln(self) -> Self {
         f64::ln(self)
     }
-    #[inline]
+    #[inline(always)]
     fn powi(self, n: i32) -> Self {
         f64::powi(self, n)
     }
-    #[inline]
+    #[inline(always)]
     fn is_finite(self) -> bool {
         f64::is_finite(self)
     }

@@ -52,7 +52,7 @@ impl Airfoil {
     /// Section coefficients at angle of attack `alpha_rad` and Mach number `mach`; derivatives
     /// with respect to both come through `T` (for a table: those of the bilinear patch
     /// containing the point).
-    #[inline]
+    #[inline(always)]
     pub fn coefficients<T: Real>(&self, alpha_rad: T, mach: T) -> SectionCoefficients<T> {
         self.coefficients_with(alpha_rad, mach, T::sin_values)
     }
@@ -60,6 +60,7 @@ impl Airfoil {
     /// [`Self::coefficients`], with the library values of the analytic model's `sin(2 alpha)`
     /// from `sin_values` (which must return [`Real::sin_values`] of its argument, e.g. from a
     /// cache of earlier calls).
+    #[inline(always)]
     pub fn coefficients_with<T: Real>(
         &self,
         alpha_rad: T,

@@ -141,7 +141,7 @@ impl StripAero {
     }
 
     /// Section loads `(F_x, F_z, M_y)` per unit span from the section's rates and twist.
-    #[inline]
+    #[inline(always)]
     fn section_loads<T: Real>(
         &self,
         heave_rate: T,
@@ -170,7 +170,7 @@ impl StripAero {
     }
 
     /// Loops over stations; calls `visit(station, weight, F_x, F_z, M_y)`.
-    #[inline]
+    #[inline(always)]
     fn integrate<T: Real>(
         &self,
         q: &[T],
@@ -214,6 +214,7 @@ impl WingStructure {
     ///
     /// # Panics
     /// If `q`, `q_dot` or `out` do not have [`WingStructure::n_dofs`] entries.
+    #[inline(always)]
     pub fn aero_generalized_forces<T: Real>(
         &self,
         q: &[T],
@@ -234,6 +235,7 @@ impl WingStructure {
             q_dot,
             speed_m_s,
             density_kg_m3,
+            #[inline(always)]
             |s, weight, fx, fz, my| {
                 let row = &aero.shapes[s * n..(s + 1) * n];
                 for (o, shape) in out.iter_mut().zip(row) {

@@ -45,7 +45,7 @@ impl AlphaIndex {
     }
 
     /// The segment `i` with `alpha[i] <= a < alpha[i + 1]`, clamped to the first and last.
-    #[inline]
+    #[inline(always)]
     pub(super) fn segment(&self, alpha_deg: &[f64], a: f64) -> usize {
         let last_bucket = self.segment_at_bucket.len() - 1;
         // NaN and negative offsets cast to 0; the clamp keeps the index inside.
@@ -89,7 +89,7 @@ impl CoefficientTable {
         &self.grid
     }
 
-    #[inline]
+    #[inline(always)]
     fn stencil<T: Real>(&self, alpha_deg: T, mach: T) -> Stencil<T> {
         let alphas = &self.grid.alpha_deg;
         let machs = &self.grid.mach;
@@ -114,7 +114,7 @@ impl CoefficientTable {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn evaluate<T: Real>(&self, st: &Stencil<T>) -> T {
         let nm = self.grid.mach.len();
         let v = &self.grid.values;
@@ -134,7 +134,7 @@ impl CoefficientTable {
     /// (clamped to the table's Mach range: constant beyond it, zero Mach derivative).
     /// Derivatives carried by `T` are those of the bilinear patch containing the point; on a
     /// grid line the patch above is used (at the highest Mach number, the constant beyond).
-    #[inline]
+    #[inline(always)]
     pub fn interpolate<T: Real>(&self, alpha_deg: T, mach: T) -> T {
         let st = self.stencil(alpha_deg, mach);
         self.evaluate(&st)
@@ -218,7 +218,7 @@ impl C81Table {
     /// Lift, drag and moment coefficients at `alpha_rad` (any value: wrapped into
     /// [-180, 180) deg) and `mach` (clamped to each table's Mach range), interpolated
     /// bilinearly. Allocation-free; one alpha lookup when the three grids agree.
-    #[inline]
+    #[inline(always)]
     pub fn coefficients<T: Real>(&self, alpha_rad: T, mach: T) -> SectionCoefficients<T> {
         let alpha_deg = wrap_deg(alpha_rad * (180.0 / std::f64::consts::PI));
         if self.shared_grid {
@@ -239,7 +239,7 @@ impl C81Table {
 }
 
 /// An angle in degrees wrapped into [-180, 180) by whole turns (derivative unchanged).
-#[inline]
+#[inline(always)]
 pub fn wrap_deg<T: Real>(alpha_deg: T) -> T {
     let a = alpha_deg.re();
     if (-180.0..180.0).contains(&a) {

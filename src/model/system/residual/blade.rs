@@ -50,6 +50,7 @@ pub(super) struct GimbalTilt<T> {
 
 impl<T: Real> GimbalTilt<T> {
     /// The tilt seen by a blade at azimuth `psi_i` and its psi-rate.
+    #[inline(always)]
     fn at_blade(&self, sin_psi: f64, cos_psi: f64) -> (T, T) {
         let [g_c, g_s] = self.tilt;
         let [r_c, r_s] = self.rate;
@@ -62,6 +63,7 @@ impl<T: Real> GimbalTilt<T> {
 
 /// The spring matrix `[K_bb, K_bx, K_xx]` (N m/rad) of the blade's flexure at the commanded
 /// pitch `theta`: the elastic springs' matrix, or the diagonal bending and lag springs.
+#[inline(always)]
 fn flexure_matrix<T: Real>(model: &Model, theta: T) -> [T; 3] {
     let rot = &model.rotor;
     match &rot.elastic {
@@ -75,6 +77,7 @@ fn flexure_matrix<T: Real>(model: &Model, theta: T) -> [T; 3] {
 }
 
 /// The commanded pitch of a blade at azimuth `psi_i` (rad) and its time rate (rad/s).
+#[inline(always)]
 fn controls_pitch<T: Real>(
     controls: &Controls<T>,
     sin_psi: f64,
@@ -95,6 +98,7 @@ fn controls_pitch<T: Real>(
 /// The psi-rate differentiates that system with the blade azimuths and the coordinates'
 /// rates, the springs held at their values (their change with the cyclic pitch's rate only
 /// enters the unsteady pitch-rate terms through the pitch-flap coupling; it is neglected).
+#[inline(always)]
 pub(super) fn gimbal_tilt<T: Real>(
     model: &Model,
     inputs: &BladeInputs<'_, T>,
@@ -164,6 +168,7 @@ pub(crate) struct SectionCalls {
 
 impl SectionCalls {
     /// `y.atan2(x)`.
+    #[inline(always)]
     fn atan2(&mut self, y: f64, x: f64) -> f64 {
         let key = [y.to_bits(), x.to_bits()];
         match self.inflow_angle {
@@ -177,6 +182,7 @@ impl SectionCalls {
     }
 
     /// `T::sin_values(a)`.
+    #[inline(always)]
     fn sin_values<T: Real>(&mut self, a: f64) -> (f64, f64) {
         match self.double_alpha {
             Some((k, values)) if k == a.to_bits() => values,
@@ -192,6 +198,7 @@ impl SectionCalls {
 /// Adds blade `blade`'s hinge generalized forces to `gen_force` (projected on the multi-blade
 /// coordinates), its loads at the hub to `hub` and its section loads to the Peters-He
 /// projections `load_projections`; `calls` holds the library calls of its sections.
+#[inline(always)]
 pub(super) fn add_blade_loads<T: Real>(
     model: &Model,
     inputs: &BladeInputs<'_, T>,
@@ -274,14 +281,14 @@ pub(super) fn add_blade_loads<T: Real>(
     // its components are per-blade constants plus `s` times per-blade slopes, and a section
     // costs scalar operations only. The section velocity is `v_0 + s (w x e_span)`, its
     // acceleration `a_0 + s b_acc`; the relative wind is `air - velocity`.
-    let span_lead_norm = |v: Vec3<T>| [v.dot(e_span), v.dot(e_lead), v.dot(e_norm)];
+    let basis_vectors = [e_span, e_lead, e_norm];
     let uniform_air = match &flow.wake {
         Some(_) => free_stream,
         None => free_stream + induced,
     };
-    let rel_base = span_lead_norm(uniform_air - blade_frame.velocity);
-    let rel_slope = span_lead_norm(w.cross(e_span));
-    let shaft_z = span_lead_norm(frames.shaft_z);
+    let rel_base = span_lead_norm(uniform_air - blade_frame.velocity, basis_vectors);
+    let rel_slope = span_lead_norm(w.cross(e_span), basis_vectors);
+    let shaft_z = span_lead_norm(frames.shaft_z, basis_vectors);
     let normal_acc_base = a0.dot(e_norm);
     let normal_acc_slope = b_acc.dot(e_norm);
     let (half_rho_chord, apparent_mass) = (0.5 * rho * chord, rho * PI * chord * chord / 4.0);
@@ -351,10 +358,9 @@ pub(super) fn add_blade_loads<T: Real>(
         }
         pitch_moment_sum += m_pitch * ds;
     }
-    let from_components = |c: [T; 3]| e_span.scale(c[0]) + e_lead.scale(c[1]) + e_norm.scale(c[2]);
-    let blade_aero_force = from_components(force_sum);
-    let blade_aero_moment =
-        e_span.cross(from_components(force_moment_sum)) + e_span.scale(pitch_moment_sum);
+    let blade_aero_force = from_components(force_sum, basis_vectors);
+    let blade_aero_moment = e_span.cross(from_components(force_moment_sum, basis_vectors))
+        + e_span.scale(pitch_moment_sum);
     force = force + blade_aero_force;
     moment_lag = moment_lag + blade_aero_moment;
     // Hinge spring moments: flap (before the sign of the generalized force), lag, and with
@@ -428,6 +434,18 @@ pub(super) fn add_blade_loads<T: Real>(
     Ok(())
 }
 
+/// The components of `v` along the blade's `[e_span, e_lead, e_norm]`.
+#[inline(always)]
+fn span_lead_norm<T: Real>(v: Vec3<T>, [e_span, e_lead, e_norm]: [Vec3<T>; 3]) -> [T; 3] {
+    [v.dot(e_span), v.dot(e_lead), v.dot(e_norm)]
+}
+
+/// The vector of blade components `c` along `[e_span, e_lead, e_norm]`.
+#[inline(always)]
+fn from_components<T: Real>(c: [T; 3], [e_span, e_lead, e_norm]: [Vec3<T>; 3]) -> Vec3<T> {
+    e_span.scale(c[0]) + e_lead.scale(c[1]) + e_norm.scale(c[2])
+}
+
 /// Most multi-blade coordinates of a rotor (one per blade; at most 12 blades, checked when
 /// the aircraft is read).
 const MAX_BLADE_COORDINATES: usize = 12;
@@ -443,6 +461,7 @@ struct BladeBasis<'a> {
 }
 
 impl<'a> BladeBasis<'a> {
+    #[inline(always)]
     fn new(model: &'a Model, blade: usize, psi: f64) -> Self {
         let mut values = [(0.0, 0.0, 0.0); MAX_BLADE_COORDINATES];
         let count = model.layout.flap.1.max(model.layout.lag.1);
@@ -458,6 +477,7 @@ impl<'a> BladeBasis<'a> {
     }
 
     /// `(T_c, T_c', T_c'')` of coordinate `c`.
+    #[inline(always)]
     fn at(&self, c: usize) -> (f64, f64, f64) {
         match self.values.get(c) {
             Some(&v) => v,
@@ -468,6 +488,7 @@ impl<'a> BladeBasis<'a> {
 
 /// One blade's angle and its first two psi-derivatives from the multi-blade coordinates at
 /// `(start, count)` of `q` (flap or lag): `beta_i = sum_c b_c T_c(psi_i)`, differentiated.
+#[inline(always)]
 fn blade_motion<T: Real>(
     (start, count): (usize, usize),
     basis: &BladeBasis,
@@ -489,6 +510,7 @@ fn blade_motion<T: Real>(
 /// precone's preload), its pitch change from flap `sum_c K_pc beta_c T_c` and that change's
 /// psi-rate, with the per-blade spring `K_c` and coupling `K_pc` of each coordinate's kind
 /// ([`crate::model::gimbal::HubFlapProperties`]).
+#[inline(always)]
 fn flap_spring_and_coupling<T: Real>(
     model: &Model,
     (start, count): (usize, usize),
@@ -512,6 +534,7 @@ fn flap_spring_and_coupling<T: Real>(
 
 /// Blade `blade`'s bending flap angle: `sum_c beta_c T_c(psi_i)` over the flap coordinates
 /// that bend the blade (all but a gimbal's cyclic pair).
+#[inline(always)]
 fn bending_flap<T: Real>(
     model: &Model,
     (start, count): (usize, usize),
@@ -546,6 +569,7 @@ struct Section<T> {
 /// normal) and its pitching moment about the span axis, in the relative wind `rel` (air
 /// velocity minus section velocity, m/s, blade components); `half_rho_chord` is
 /// `rho c / 2`, `apparent_mass` `rho pi c^2 / 4`; `calls` holds the section's library calls.
+#[inline(always)]
 fn section_loads<T: Real>(
     model: &Model,
     section: &Section<T>,
@@ -573,9 +597,12 @@ fn section_loads<T: Real>(
     let phi = u_p_eff.atan2_with(u_t, calls.atan2(u_p_eff.re(), u_t.re()));
     let alpha = wrap_angle(theta - phi);
     let mach = u / model.speed_of_sound;
-    let c = rot
-        .airfoil
-        .coefficients_with(alpha, mach, |a| calls.sin_values::<T>(a));
+    let c = rot.airfoil.coefficients_with(
+        alpha,
+        mach,
+        #[inline(always)]
+        |a| calls.sin_values::<T>(a),
+    );
     let (cl, cd, cm) = (c.lift, c.drag, c.moment);
     let q_dyn = u_sq * half_rho_chord;
     // Lift perpendicular to the section-plane relative wind, along
@@ -596,6 +623,7 @@ fn section_loads<T: Real>(
 }
 
 /// Wraps an angle into [-pi, pi).
+#[inline(always)]
 fn wrap_angle<T: Real>(a: T) -> T {
     let v = a.re();
     if (-PI..PI).contains(&v) {

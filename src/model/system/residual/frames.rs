@@ -25,6 +25,7 @@ pub(super) struct Frames<T> {
 }
 
 /// The frames from the wing coordinates `q`, their psi-rates `v` and accelerations `acc`.
+#[inline(always)]
 pub(super) fn frames<T: Real>(
     model: &Model,
     cond: &FlightCondition,

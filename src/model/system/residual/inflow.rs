@@ -42,6 +42,7 @@ pub(super) struct InducedFlow<'a, T> {
 /// `p_h - beta_1s'` are the tip-path plane's rotation rates in space: `q_h` nose up (the
 /// aft, `psi = 0` edge going down; the forward pylon tilt is nose down), `p_h` raising the
 /// `psi = 270 deg` edge.
+#[inline(always)]
 pub(super) fn induced_flow<'a, T: Real>(
     model: &'a Model,
     cond: &FlightCondition,
@@ -104,6 +105,7 @@ pub(super) fn induced_flow<'a, T: Real>(
 
 /// Writes the inflow rows of `out`: the momentum state's Pitt-Peters equation, or the
 /// Peters-He rows `M (a' - a'_model)`.
+#[inline(always)]
 pub(super) fn inflow_rows<T: Real>(
     model: &Model,
     cond: &FlightCondition,

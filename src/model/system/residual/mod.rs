@@ -109,6 +109,24 @@ impl Model {
         out: &mut [T],
         scratch: &mut ResidualScratch<T>,
     ) -> Result<RotorOutputs<T>, ModelError> {
+        self.residual_inlined(cond, controls, psi, x, xdot, out, scratch)
+    }
+
+    /// [`Self::residual_with`], its whole body inlined into the caller: the exact Jacobian
+    /// calls it inside a function compiled for the processor's vector instructions
+    /// (`analysis::linearize`), so that the dual numbers' derivative loops are vectorized
+    /// for them. The operations are the same; only the instructions differ.
+    #[inline(always)]
+    pub(crate) fn residual_inlined<T: Real>(
+        &self,
+        cond: &FlightCondition,
+        controls: &Controls<T>,
+        psi: f64,
+        x: &[T],
+        xdot: &[T],
+        out: &mut [T],
+        scratch: &mut ResidualScratch<T>,
+    ) -> Result<RotorOutputs<T>, ModelError> {
         let layout = &self.layout;
         let n2 = layout.n_second();
         let n = layout.n_states();

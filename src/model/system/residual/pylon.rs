@@ -7,6 +7,7 @@ use crate::model::scalar::Real;
 use crate::model::system::PylonModel;
 
 /// Adds the pylon's inertial force and moment (about the hub) to `hub`.
+#[inline(always)]
 pub(super) fn add_pylon_loads<T: Real>(
     pylon: &PylonModel,
     frames: &Frames<T>,

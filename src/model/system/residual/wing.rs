@@ -9,6 +9,7 @@ use crate::model::scalar::Real;
 use crate::model::system::{FlightCondition, Model};
 
 /// Writes the wing's generalized forces (SI virtual work) into `gen_force`.
+#[inline(always)]
 pub(super) fn wing_forces<T: Real>(
     model: &Model,
     cond: &FlightCondition,
