@@ -7,7 +7,7 @@ use crate::model::system::{
 };
 use crate::stability::elementwise::Lanes as VectorLanes;
 use faer::Mat;
-use faer::linalg::solvers::Solve;
+use faer::dyn_stack::{MemBuffer, MemStack};
 
 /// Jacobians of the residual at one azimuth: `G` and the rotor outputs with the derivatives
 /// of [`ResidualDerivatives`] (`dG/dx`, `dG/dx'`, `dG/du` and those of the thrust
@@ -48,6 +48,7 @@ pub struct JacobianScratch {
     column: Vec<f64>,
     residual: Option<ResidualScratch<f64>>,
     dual: Option<ResidualScratch<Lanes>>,
+    lu: StateMatrixScratch,
 }
 
 /// Which variable a derivative is taken with respect to.
@@ -296,10 +297,14 @@ fn seeded_columns(
             }
         }
         let (xs, xdots, outs) = (&scratch.x, &scratch.xdot, &mut scratch.out);
-        let o = vector_lanes.run(
+        let wide = vector_lanes.run_wide(
             #[inline(always)]
-            || model.residual_inlined(cond, &u, psi, xs, xdots, outs, dual_scratch),
-        )?;
+            || model.residual_inlined(cond, &u, psi, xs, xdots, &mut *outs, &mut *dual_scratch),
+        );
+        let o = match wide {
+            Some(o) => o,
+            None => model.residual_with(cond, &u, psi, xs, xdots, outs, dual_scratch),
+        }?;
         // Conversion edge (model -> faer): lane `k` of the residual's dual numbers is one
         // Jacobian column, written into the faer matrices here and by `column`.
         for (k, seed) in chunk[..lanes].iter().enumerate() {
@@ -366,10 +371,99 @@ pub fn state_matrix(jac: &PointJacobians) -> Result<Mat<f64>, ModelError> {
 
 /// [`state_matrix`] from `dG/dx` (`d_state`) and `dG/dx'` (`d_rate`).
 pub fn state_matrix_of(d_state: &Mat<f64>, d_rate: &Mat<f64>) -> Result<Mat<f64>, ModelError> {
-    let lu = d_rate.partial_piv_lu();
-    let mut a = -d_state;
-    lu.solve_in_place(&mut a);
-    let n = a.nrows();
+    state_matrix_factored(
+        d_state.clone(),
+        d_rate.clone(),
+        &mut StateMatrixScratch::default(),
+    )
+}
+
+/// [`state_matrix_of`] consuming the derivatives, without allocating: `dG/dx'` is factored in
+/// place and `-dG/dx` is solved in place into `A`, with the factorization's buffers of
+/// `scratch` (the linearization's samples, one per azimuth). The same factorization and
+/// solve as [`state_matrix_of`], so the same `A`, bit for bit.
+pub fn state_matrix_from(
+    derivatives: ResidualDerivatives,
+    scratch: &mut JacobianScratch,
+) -> Result<Mat<f64>, ModelError> {
+    let ResidualDerivatives {
+        d_state, d_rate, ..
+    } = derivatives;
+    state_matrix_factored(d_state, d_rate, &mut scratch.lu)
+}
+
+/// Buffers of the state matrix's LU factorization with partial pivoting, kept between
+/// azimuths: the row permutation and its inverse, and faer's scratch memory for the
+/// factorization and the solve.
+#[derive(Default)]
+pub struct StateMatrixScratch {
+    row_perm: Vec<usize>,
+    row_perm_inverse: Vec<usize>,
+    /// The scratch memory and the dimension it was sized for.
+    stack: Option<(usize, MemBuffer)>,
+}
+
+impl Clone for StateMatrixScratch {
+    /// Scratch memory holds nothing to keep: a clone starts empty.
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl std::fmt::Debug for StateMatrixScratch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("StateMatrixScratch")
+            .field("dim", &self.row_perm.len())
+            .finish_non_exhaustive()
+    }
+}
+
+/// The one implementation of `A = -(dG/dx')^-1 dG/dx`: faer's LU with partial pivoting of
+/// `d_rate` in place (what `Mat::partial_piv_lu` runs on its copy, with the same parallelism
+/// and parameters), then its permutation and triangular solves on `-d_state` in place (what
+/// `PartialPivLu::solve_in_place` runs; the unit-lower and upper solves read only their own
+/// triangle of the combined factors). Non-finite entries are an error.
+fn state_matrix_factored(
+    mut d_state: Mat<f64>,
+    mut d_rate: Mat<f64>,
+    scratch: &mut StateMatrixScratch,
+) -> Result<Mat<f64>, ModelError> {
+    use faer::linalg::lu::partial_pivoting::{factor, solve};
+    let n = d_rate.nrows();
+    let par = faer::get_global_parallelism();
+    scratch.row_perm.resize(n, 0);
+    scratch.row_perm_inverse.resize(n, 0);
+    if scratch.stack.as_ref().is_some_and(|(dim, _)| *dim != n) {
+        scratch.stack = None;
+    }
+    let (_, buffer) = scratch.stack.get_or_insert_with(|| {
+        let req = factor::lu_in_place_scratch::<usize, f64>(n, n, par, faer::Spec::default())
+            .or(solve::solve_in_place_scratch::<usize, f64>(n, n, par));
+        (n, MemBuffer::new(req))
+    });
+    let (_, perm) = factor::lu_in_place(
+        d_rate.as_mut(),
+        &mut scratch.row_perm,
+        &mut scratch.row_perm_inverse,
+        par,
+        MemStack::new(buffer),
+        faer::Spec::default(),
+    );
+    for j in 0..n {
+        for i in 0..n {
+            d_state[(i, j)] = -d_state[(i, j)];
+        }
+    }
+    solve::solve_in_place_with_conj(
+        d_rate.as_ref(),
+        d_rate.as_ref(),
+        perm,
+        faer::Conj::No,
+        d_state.as_mut(),
+        par,
+        MemStack::new(buffer),
+    );
+    let a = d_state;
     for j in 0..n {
         for i in 0..n {
             if !a[(i, j)].is_finite() {

@@ -1,7 +1,7 @@
 //! One flight condition end to end: trim, linearization at `N_psi` azimuths, Floquet analysis,
 //! and mode labels from the participation of the named states.
 
-use super::linearize::{JacobianScratch, derivatives, state_matrix_of};
+use super::linearize::{JacobianScratch, derivatives, state_matrix_from};
 use super::trim::{TrimCache, TrimError, TrimSettings, TrimSolution, trim_with_cache};
 use crate::model::layout::{Coordinate, CoordinateId, CoordinateKind, StateLayout};
 use crate::model::system::{FlightCondition, Model, ModelError};
@@ -225,7 +225,7 @@ fn sample_with_energy_weights(
             if k == 0 {
                 weights = weights_from_mass_matrix(model, &jac.d_rate);
             }
-            state_matrix_of(&jac.d_state, &jac.d_rate)
+            state_matrix_from(jac, scratch)
         })
         .collect::<Result<Vec<_>, _>>()?;
     Ok((samples, weights))

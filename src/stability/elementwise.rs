@@ -46,6 +46,22 @@ impl Lanes {
     pub fn run<R>(self, pass: impl FnOnce() -> R) -> R {
         self.0.dispatch(pass)
     }
+
+    /// Runs `pass` inside a function compiled for AVX2 and FMA if the processor has them and
+    /// returns its result; returns `None` without running it otherwise, so that the caller
+    /// runs its baseline code. Unlike [`Self::run`] it compiles no baseline copy of `pass`:
+    /// for a large pass (the residual of the exact Jacobian, `analysis::linearize`) whose
+    /// baseline version exists anyway, that halves its compile time.
+    #[allow(clippy::inline_always)]
+    #[inline(always)]
+    pub fn run_wide<R>(self, pass: impl FnOnce() -> R) -> Option<R> {
+        match self.0 {
+            #[cfg(target_arch = "x86_64")]
+            pulp::Arch::V3(simd) => Some(pulp::Simd::vectorize(simd, pass)),
+            #[allow(unreachable_patterns)]
+            _ => None,
+        }
+    }
 }
 
 /// An n x n matrix of `f64` in one contiguous column-major buffer of n^2 values.
