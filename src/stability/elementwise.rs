@@ -41,7 +41,6 @@ impl Lanes {
     /// `lanes.run(#[inline(always)] || ...)`: a closure that is not inlined into the dispatched
     /// function keeps the binary's baseline instruction set.
     // Inlined so that the dispatch adds no call of its own between a pass and its loop.
-    #[allow(clippy::inline_always)]
     #[inline(always)]
     pub fn run<R>(self, pass: impl FnOnce() -> R) -> R {
         self.0.dispatch(pass)
@@ -52,7 +51,6 @@ impl Lanes {
     /// runs its baseline code. Unlike [`Self::run`] it compiles no baseline copy of `pass`:
     /// for a large pass (the residual of the exact Jacobian, `analysis::linearize`) whose
     /// baseline version exists anyway, that halves its compile time.
-    #[allow(clippy::inline_always)]
     #[inline(always)]
     pub fn run_wide<R>(self, pass: impl FnOnce() -> R) -> Option<R> {
         match self.0 {
