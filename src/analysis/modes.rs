@@ -519,20 +519,18 @@ pub fn mode_label(
     /// A group of coordinates a mode is labelled by.
     #[derive(Clone, Copy, PartialEq)]
     enum Group {
-        /// The cosine and sine coordinates of one harmonic of flap (`true`) or lag.
-        Cyclic { flap: bool, harmonic: u32 },
+        /// The cosine and sine coordinates of one harmonic of flap, lag or feathering.
+        Cyclic { kind: CoordinateKind, harmonic: u32 },
         /// All inflow states.
         Inflow,
         /// One coordinate on its own (by its position).
         Single(usize),
     }
     let group_of = |i: usize, c: &Coordinate| match c.id {
-        CoordinateId::Flap(MbcHarmonic::Cos(n) | MbcHarmonic::Sin(n)) => Group::Cyclic {
-            flap: true,
-            harmonic: n,
-        },
-        CoordinateId::Lag(MbcHarmonic::Cos(n) | MbcHarmonic::Sin(n)) => Group::Cyclic {
-            flap: false,
+        CoordinateId::Flap(MbcHarmonic::Cos(n) | MbcHarmonic::Sin(n))
+        | CoordinateId::Lag(MbcHarmonic::Cos(n) | MbcHarmonic::Sin(n))
+        | CoordinateId::Pitch(MbcHarmonic::Cos(n) | MbcHarmonic::Sin(n)) => Group::Cyclic {
+            kind: c.kind(),
             harmonic: n,
         },
         // All inflow states form one group (a dynamic-wake mode spreads over many of them).
@@ -571,8 +569,12 @@ pub fn mode_label(
                         family: ModeFamily::Inflow,
                     }
                 }
-                Group::Cyclic { flap, harmonic } => {
-                    let stem = if flap { "beta" } else { "xi" };
+                Group::Cyclic { kind, harmonic } => {
+                    let stem = match kind {
+                        CoordinateKind::Flap => "beta",
+                        CoordinateKind::Pitch => "theta",
+                        _ => "xi",
+                    };
                     let whirl = if frequency_per_rev < 1.0 {
                         "reg"
                     } else {
@@ -581,11 +583,7 @@ pub fn mode_label(
                     ModeLabel {
                         name: format!("{stem}_{harmonic}{whirl}"),
                         share,
-                        family: if flap {
-                            ModeFamily::Flap
-                        } else {
-                            ModeFamily::Lag
-                        },
+                        family: kind.into(),
                     }
                 }
                 Group::Single(i) => ModeLabel {
@@ -713,8 +711,12 @@ pub fn participation_groups(
             CoordinateId::Lag(MbcHarmonic::Cos(n) | MbcHarmonic::Sin(n)) => {
                 (format!("xi_{n}{whirl}"), GroupKind::Lag)
             }
+            CoordinateId::Pitch(MbcHarmonic::Cos(n) | MbcHarmonic::Sin(n)) => {
+                (format!("theta_{n}{whirl}"), GroupKind::Pitch)
+            }
             CoordinateId::Flap(_) => (c.name.clone(), GroupKind::Flap),
             CoordinateId::Lag(_) => (c.name.clone(), GroupKind::Lag),
+            CoordinateId::Pitch(_) => (c.name.clone(), GroupKind::Pitch),
             CoordinateId::InflowMean => ("inflow^0".to_string(), GroupKind::Inflow),
             CoordinateId::Inflow(state) => {
                 (format!("inflow^{}", state.harmonic), GroupKind::Inflow)
@@ -807,6 +809,8 @@ pub enum GroupKind {
     Flap,
     /// Blade lag (`xi_0`, `xi_1prog`, ...).
     Lag,
+    /// Blade feathering on the control system (`theta_0`, `theta_1reg`, ...).
+    Pitch,
     /// One wing coordinate that is a mode already (`wing.q2`, `wing.vertical_1`, ...).
     Wing,
     /// A beam wing's node DOFs of one motion (`wing.vertical`, `wing.torsion`, ...): a beam
@@ -823,6 +827,7 @@ impl GroupKind {
         match self {
             Self::Flap => ModeFamily::Flap,
             Self::Lag => ModeFamily::Lag,
+            Self::Pitch => ModeFamily::Pitch,
             Self::Wing | Self::BeamMotion => ModeFamily::Wing,
             Self::Inflow => ModeFamily::Inflow,
         }
@@ -862,6 +867,8 @@ pub enum ModeFamily {
     Flap,
     /// Blade lag (`xi_0`, `xi_1prog`, ...).
     Lag,
+    /// Blade feathering on the control system (`theta_0`, `theta_1prog`, ...).
+    Pitch,
     /// A wing coordinate (`wing.q1`, `wing.vertical_1`, ...).
     Wing,
     /// The inflow states (`inflow.lambda_0`, `inflow.alpha_1^0`, ...).
@@ -873,6 +880,7 @@ impl From<CoordinateKind> for ModeFamily {
         match kind {
             CoordinateKind::Flap => Self::Flap,
             CoordinateKind::Lag => Self::Lag,
+            CoordinateKind::Pitch => Self::Pitch,
             CoordinateKind::Wing => Self::Wing,
             CoordinateKind::Inflow => Self::Inflow,
         }

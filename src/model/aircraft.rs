@@ -127,6 +127,17 @@ pub struct RotorSpec {
     /// `flap_inertia_kg_m2` and `mass_per_length_kg_m`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub blade_table: Option<BladeTableSpec>,
+    /// The blade's feathering degree of freedom (`[rotor.pitch_dynamics]`): the control system
+    /// as a spring and damper about the feathering axis, the blade's torsional inertia and its
+    /// chordwise c.g. and aerodynamic-centre offsets. Absent: rigid pitch (the commanded pitch
+    /// plus the kinematic couplings, no state).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch_dynamics: Option<PitchDynamicsSpec>,
+    /// The pitch-horn and pitch-link geometry (`[rotor.pitch_horn]`): the pitch-flap and
+    /// pitch-lag couplings follow from it at each blade's commanded pitch, in place of the
+    /// constants `pitch_flap_coupling`, `coning_pitch_flap_coupling` and `pitch_lag_coupling`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch_horn: Option<PitchHornSpec>,
     /// Radial station where the collective is defined, as a fraction of R.
     #[serde(default = "default_collective_station")]
     pub collective_reference_station: f64,
@@ -138,6 +149,132 @@ pub struct RotorSpec {
     /// Include the unsteady terms of paper eq. 13-14 (3/4-chord pitch rate, apparent mass).
     #[serde(default = "default_true")]
     pub unsteady_terms: bool,
+}
+
+/// The blade's rigid feathering about the pitch axis on a flexible control system
+/// (docs/MODEL.md, "Blade pitch dynamics"): one feathering coordinate per blade, in multi-blade
+/// coordinates, measured from the commanded pitch (the control system's deflection).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PitchDynamicsSpec {
+    /// Control-system stiffness about the feathering axis (N m/rad): pitch link, swashplate and
+    /// actuator in series, as seen at the blade.
+    pub control_stiffness_n_m_per_rad: f64,
+    /// Control-system damping about the feathering axis (N m s/rad).
+    #[serde(default)]
+    pub control_damping_n_m_s_per_rad: f64,
+    /// Torsional (polar) inertia of the blade outboard of the lag hinge about the feathering
+    /// axis (kg m^2), distributed along the span like the mass.
+    pub torsional_inertia_kg_m2: f64,
+    /// Chordwise offset of the section centre of gravity behind the feathering axis (m,
+    /// positive aft), the same at every section.
+    #[serde(default)]
+    pub cg_offset_m: f64,
+    /// Chordwise offset of the section aerodynamic centre (where lift and drag act and C_m is
+    /// taken) behind the feathering axis (m, positive aft), the same at every section.
+    #[serde(default)]
+    pub ac_offset_m: f64,
+}
+
+/// The pitch horn and link (docs/MODEL.md, "Pitch-horn geometry"; `model::pitch_horn`), in the
+/// blade frame at zero pitch before flap and lag: x outboard from the rotation axis, y toward
+/// the leading edge, z up along the shaft.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PitchHornSpec {
+    /// Radius of the pitch link's attachment on the horn from the rotation axis (m).
+    pub radial_m: f64,
+    /// Its distance ahead of the feathering axis at zero pitch (m; negative: a trailing horn).
+    pub chordwise_m: f64,
+    /// Its height above the feathering axis at zero pitch (m).
+    #[serde(default)]
+    pub normal_m: f64,
+    /// The pitch link's lean from the shaft direction toward the leading edge (deg).
+    #[serde(default)]
+    pub link_lead_deg: f64,
+    /// The pitch link's lean from the shaft direction outboard (deg).
+    #[serde(default)]
+    pub link_outboard_deg: f64,
+}
+
+impl PitchHornSpec {
+    /// The geometry as the model uses it.
+    #[must_use]
+    pub fn geometry(&self) -> crate::model::pitch_horn::PitchHorn {
+        crate::model::pitch_horn::PitchHorn::new(
+            self.radial_m,
+            self.chordwise_m,
+            self.normal_m,
+            self.link_lead_deg,
+            self.link_outboard_deg,
+        )
+    }
+
+    /// Checks the values against the rotor they belong to.
+    fn validate(&self, v: &mut Validator, rotor: &RotorSpec) {
+        v.in_range(
+            "rotor.pitch_horn.radial_m",
+            self.radial_m,
+            0.0,
+            rotor.radius_m,
+        );
+        let limit = 0.5 * rotor.radius_m;
+        v.in_range(
+            "rotor.pitch_horn.chordwise_m",
+            self.chordwise_m,
+            -limit,
+            limit,
+        );
+        v.in_range("rotor.pitch_horn.normal_m", self.normal_m, -limit, limit);
+        v.in_range(
+            "rotor.pitch_horn.link_lead_deg",
+            self.link_lead_deg,
+            -60.0,
+            60.0,
+        );
+        v.in_range(
+            "rotor.pitch_horn.link_outboard_deg",
+            self.link_outboard_deg,
+            -60.0,
+            60.0,
+        );
+        // The horn must have an arm about the feathering axis across the collectives a rotor
+        // sees (-20 to 75 deg): the link's pull then turns the blade.
+        let horn = self.geometry();
+        let flap_hinge = rotor.flap_hinge_offset * rotor.radius_m;
+        let lag_hinge = rotor.lag_hinge_offset * rotor.radius_m;
+        let arm = self.chordwise_m.hypot(self.normal_m);
+        let singular = (-20..=75).find(|&deg| {
+            let c = horn.couplings(f64::from(deg).to_radians(), flap_hinge, lag_hinge);
+            !(c.pitch_flap.is_finite() && c.pitch_flap.abs() < 20.0 && arm > 0.0)
+        });
+        if let Some(deg) = singular {
+            v.issue(
+                "rotor.pitch_horn.chordwise_m",
+                self.chordwise_m,
+                format!(
+                    "the pitch link has no arm about the feathering axis at a collective of                      {deg} deg (|K_p| above 20): move the horn's end off the axis or lean the                      link less"
+                ),
+            );
+        }
+        for (key, value) in [
+            ("rotor.pitch_flap_coupling", rotor.pitch_flap_coupling),
+            ("rotor.pitch_lag_coupling", rotor.pitch_lag_coupling),
+            (
+                "rotor.coning_pitch_flap_coupling",
+                rotor.coning_pitch_flap_coupling.unwrap_or(0.0),
+            ),
+        ] {
+            if value != 0.0 {
+                v.issue(
+                    key,
+                    value,
+                    "with [rotor.pitch_horn] the couplings follow from the geometry: leave the \
+                     constant out (or 0), or remove the pitch horn",
+                );
+            }
+        }
+    }
 }
 
 fn default_collective_station() -> f64 {
@@ -274,6 +411,10 @@ pub struct DofSpec {
     pub lag: bool,
     /// Wing coordinates (false: rigid wing).
     pub wing: bool,
+    /// Blade feathering, when the rotor has `[rotor.pitch_dynamics]` (false: rigid pitch, as
+    /// without the table). Default true.
+    #[serde(default = "default_true", skip_serializing_if = "is_true")]
+    pub pitch: bool,
 }
 
 impl Default for DofSpec {
@@ -282,6 +423,7 @@ impl Default for DofSpec {
             flap: true,
             lag: true,
             wing: true,
+            pitch: true,
         }
     }
 }
@@ -518,6 +660,12 @@ impl AircraftSpec {
             ),
             (_, None) => {}
         }
+        if let Some(p) = &r.pitch_dynamics {
+            p.validate(&mut v, r, self.chord_m());
+        }
+        if let Some(horn) = &r.pitch_horn {
+            horn.validate(&mut v, r);
+        }
         v.in_range("rotor.precone_deg", r.precone_deg, -15.0, 15.0);
         v.in_range(
             "rotor.pitch_flap_coupling",
@@ -749,6 +897,56 @@ impl AircraftSpec {
 }
 
 #[allow(clippy::trivially_copy_pass_by_ref)]
+impl PitchDynamicsSpec {
+    /// Checks the values against the rotor they belong to (`chord_m`: the blade chord).
+    fn validate(&self, v: &mut Validator, rotor: &RotorSpec, chord_m: f64) {
+        v.positive(
+            "rotor.pitch_dynamics.control_stiffness_n_m_per_rad",
+            self.control_stiffness_n_m_per_rad,
+        );
+        v.non_negative(
+            "rotor.pitch_dynamics.control_damping_n_m_s_per_rad",
+            self.control_damping_n_m_s_per_rad,
+        );
+        v.positive(
+            "rotor.pitch_dynamics.torsional_inertia_kg_m2",
+            self.torsional_inertia_kg_m2,
+        );
+        for (key, offset) in [
+            ("rotor.pitch_dynamics.cg_offset_m", self.cg_offset_m),
+            ("rotor.pitch_dynamics.ac_offset_m", self.ac_offset_m),
+        ] {
+            if chord_m.is_finite() && chord_m > 0.0 {
+                v.in_range(key, offset, -chord_m, chord_m);
+            }
+        }
+        if rotor.hub == HubKind::Gimballed
+            && rotor.cyclic_blade_bending
+            && rotor
+                .coning_pitch_flap_coupling
+                .is_some_and(|k| k != rotor.pitch_flap_coupling)
+        {
+            v.issue(
+                "rotor.coning_pitch_flap_coupling",
+                rotor.coning_pitch_flap_coupling.unwrap_or_default(),
+                format!(
+                    "with rotor.pitch_dynamics and cyclic_blade_bending the pitch-flap coupling \
+                     of the flexure must equal the gimbal's (pitch_flap_coupling = {}): the \
+                     feathering inertia needs the pitch's acceleration, and a different \
+                     coupling would make it depend on the gimbal tilt's",
+                    rotor.pitch_flap_coupling
+                ),
+            );
+        }
+    }
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)] // serde's `skip_serializing_if` passes a reference
+fn is_true(b: &bool) -> bool {
+    *b
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)] // serde's `skip_serializing_if` passes a reference
 fn is_false(b: &bool) -> bool {
     !*b
 }

@@ -408,6 +408,34 @@ impl BladeDistribution {
         total
     }
 
+    /// `int_from^R m(x) f(x) dx` for a smooth weight `f` of the radius `x` (m): six
+    /// Gauss-Legendre points on every table segment (the mass is linear on each, so the rule
+    /// is exact for polynomial `f` up to degree 10; the feathering offsets' twist weights
+    /// `cos`, `sin` of a linear twist are integrated to round-off).
+    #[must_use]
+    pub fn mass_integral(&self, from_m: f64, f: impl Fn(f64) -> f64) -> f64 {
+        const NODES: [(f64, f64); 3] = [
+            (0.238_619_186_083_196_9, 0.467_913_934_572_691_05),
+            (0.661_209_386_466_264_5, 0.360_761_573_048_138_6),
+            (0.932_469_514_203_152, 0.171_324_492_379_170_35),
+        ];
+        let mut total = 0.0;
+        for seg in 0..self.stations_m.len() - 1 {
+            let a = self.stations_m[seg].max(from_m);
+            let b = self.stations_m[seg + 1];
+            if b <= a {
+                continue;
+            }
+            let (mid, half) = (a.midpoint(b), (b - a) / 2.0);
+            for (node, w) in NODES {
+                for x in [mid - half * node, mid + half * node] {
+                    total += w * half * self.lerp(&self.mass_per_length_kg_m, seg, x) * f(x);
+                }
+            }
+        }
+        total
+    }
+
     /// Mass moments `[int m ds, int m s ds, int m s^2 ds]` of the blade outboard of a hinge at
     /// `hinge_m`, about that hinge: the rigid-blade model's inertia data.
     #[must_use]

@@ -19,6 +19,9 @@ pub enum CoordinateKind {
     Flap,
     /// Blade lag in multi-blade coordinates (rad).
     Lag,
+    /// Blade feathering (elastic pitch about the feathering axis, the control system's
+    /// deflection) in multi-blade coordinates (rad).
+    Pitch,
     /// Wing coordinate (translations scaled by the rotor radius, rotations in rad).
     Wing,
     /// Inflow state (nondimensional, by Omega R).
@@ -32,6 +35,9 @@ pub enum CoordinateId {
     Flap(MbcHarmonic),
     /// Blade lag, one multi-blade coordinate (`xi_0`, `xi_1c`, ..., `xi_d`).
     Lag(MbcHarmonic),
+    /// Blade feathering relative to the commanded pitch (the control system's deflection), one
+    /// multi-blade coordinate (`theta_0`, `theta_1c`, ..., `theta_d`).
+    Pitch(MbcHarmonic),
     /// Wing coordinate `index` of the wing structure (a mode or a beam node's DOF), with its
     /// dominant motion.
     Wing {
@@ -56,6 +62,7 @@ impl CoordinateId {
         match self {
             Self::Flap(_) => CoordinateKind::Flap,
             Self::Lag(_) => CoordinateKind::Lag,
+            Self::Pitch(_) => CoordinateKind::Pitch,
             Self::Wing { .. } => CoordinateKind::Wing,
             Self::InflowMean | Self::Inflow(_) => CoordinateKind::Inflow,
         }
@@ -65,7 +72,7 @@ impl CoordinateId {
     #[must_use]
     pub fn rotor_harmonic(self) -> Option<MbcHarmonic> {
         match self {
-            Self::Flap(h) | Self::Lag(h) => Some(h),
+            Self::Flap(h) | Self::Lag(h) | Self::Pitch(h) => Some(h),
             _ => None,
         }
     }
@@ -100,6 +107,17 @@ impl Coordinate {
         Self::rotor(
             CoordinateId::Lag(harmonic),
             format!("xi_{}", harmonic.suffix()),
+        )
+    }
+
+    /// A feathering coordinate (rad), named `theta_<suffix>` from its harmonic (the elastic
+    /// pitch of the control system; the commanded pitch `theta_0.75` is a control, not a
+    /// state).
+    #[must_use]
+    pub fn pitch(harmonic: MbcHarmonic) -> Self {
+        Self::rotor(
+            CoordinateId::Pitch(harmonic),
+            format!("theta_{}", harmonic.suffix()),
         )
     }
 
@@ -143,7 +161,7 @@ impl Coordinate {
 /// The layout of the first-order state `x = [q, q', lambda]`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StateLayout {
-    /// Second-order coordinates: rotor flap MBC, rotor lag MBC, wing.
+    /// Second-order coordinates: rotor flap MBC, rotor lag MBC, rotor feathering MBC, wing.
     pub second_order: Vec<Coordinate>,
     /// First-order coordinates: inflow.
     pub first_order: Vec<Coordinate>,
@@ -151,18 +169,35 @@ pub struct StateLayout {
     pub flap: (usize, usize),
     /// Index of the first lag coordinate in `q` and their count.
     pub lag: (usize, usize),
+    /// Index of the first feathering coordinate in `q` and their count (0 with rigid pitch).
+    pub pitch: (usize, usize),
     /// Index of the first wing coordinate in `q` and their count.
     pub wing: (usize, usize),
 }
 
 impl StateLayout {
     /// Builds the layout from the rotor's multi-blade coordinates (collective, `1c`, `1s`, ...,
-    /// `d`), which rotor DOFs are active, the wing's coordinates and the inflow states.
+    /// `d`), which rotor DOFs are active, the wing's coordinates and the inflow states (rigid
+    /// pitch: no feathering coordinates; [`Self::with_pitch`] for them).
     #[must_use]
     pub fn new(
         mbc: &[MbcHarmonic],
         flap_active: bool,
         lag_active: bool,
+        wing: Vec<Coordinate>,
+        inflow: Vec<Coordinate>,
+    ) -> Self {
+        Self::with_pitch(mbc, flap_active, lag_active, false, wing, inflow)
+    }
+
+    /// [`Self::new`] with the blade feathering coordinates (one per multi-blade coordinate,
+    /// after the lag ones) when `pitch_active`.
+    #[must_use]
+    pub fn with_pitch(
+        mbc: &[MbcHarmonic],
+        flap_active: bool,
+        lag_active: bool,
+        pitch_active: bool,
         wing: Vec<Coordinate>,
         inflow: Vec<Coordinate>,
     ) -> Self {
@@ -177,6 +212,11 @@ impl StateLayout {
             second.extend(mbc.iter().map(|&h| Coordinate::lag(h)));
         }
         let lag = (lag_start, second.len() - lag_start);
+        let pitch_start = second.len();
+        if pitch_active {
+            second.extend(mbc.iter().map(|&h| Coordinate::pitch(h)));
+        }
+        let pitch = (pitch_start, second.len() - pitch_start);
         let wing_start = second.len();
         let wing_count = wing.len();
         second.extend(wing);
@@ -185,6 +225,7 @@ impl StateLayout {
             first_order: inflow,
             flap,
             lag,
+            pitch,
             wing: (wing_start, wing_count),
         }
     }

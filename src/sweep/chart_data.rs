@@ -40,7 +40,7 @@ impl ModeGroup {
     #[must_use]
     pub fn of_family(family: ModeFamily) -> Self {
         match family {
-            ModeFamily::Flap | ModeFamily::Lag => Self::Rotor,
+            ModeFamily::Flap | ModeFamily::Lag | ModeFamily::Pitch => Self::Rotor,
             ModeFamily::Wing => Self::Wing,
             ModeFamily::Inflow => Self::Inflow,
         }
@@ -309,15 +309,18 @@ impl BranchInfo {
     }
 }
 
-const FAMILIES: [ModeFamily; 4] = [
+/// The families in the order branches are sorted by (feathering last, so that the order of
+/// the others does not depend on whether a model has it).
+const FAMILIES: [ModeFamily; 5] = [
     ModeFamily::Flap,
     ModeFamily::Lag,
     ModeFamily::Wing,
     ModeFamily::Inflow,
+    ModeFamily::Pitch,
 ];
 
 /// The marker of a mode family in every chart: flap circle, lag square, wing triangle,
-/// inflow diamond (the colour tells the branches apart, the marker the family, the dash the
+/// inflow diamond, blade pitch cross (the colour tells the branches apart, the marker the family, the dash the
 /// case).
 #[must_use]
 pub fn family_marker(family: ModeFamily) -> Marker {
@@ -326,6 +329,7 @@ pub fn family_marker(family: ModeFamily) -> Marker {
         ModeFamily::Lag => Marker::Square,
         ModeFamily::Wing => Marker::Triangle,
         ModeFamily::Inflow => Marker::Diamond,
+        ModeFamily::Pitch => Marker::Cross,
     }
 }
 
@@ -342,7 +346,7 @@ fn family_index(family: ModeFamily) -> usize {
 /// in colour as long as a line has at most fifteen of them.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ModeStyles {
-    shares: BTreeMap<String, [f64; 4]>,
+    shares: BTreeMap<String, [f64; FAMILIES.len()]>,
     /// For each grid line (an axis and the indices of the others), the branches charted on
     /// it: branches on one line share a chart.
     lines: BTreeMap<(usize, Vec<usize>), std::collections::BTreeSet<String>>,
@@ -406,7 +410,7 @@ impl ModeStyles {
                     .or_default()
                     .insert(label.clone());
             }
-            let shares = self.shares.entry(label).or_insert([0.0; 4]);
+            let shares = self.shares.entry(label).or_insert([0.0; FAMILIES.len()]);
             shares[family_index(mode.family())] += 1.0;
         }
     }
@@ -423,7 +427,7 @@ impl ModeStyles {
                 let best = if shares[inflow] > 0.0 {
                     inflow
                 } else {
-                    (0..4).fold(0, |b, k| if shares[k] > shares[b] { k } else { b })
+                    (0..FAMILIES.len()).fold(0, |b, k| if shares[k] > shares[b] { k } else { b })
                 };
                 let family = FAMILIES[best];
                 (ModeGroup::of_family(family), best, label, family)

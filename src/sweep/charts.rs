@@ -64,7 +64,7 @@ fn panel_of(family: ModeFamily) -> Option<usize> {
     match family {
         ModeFamily::Inflow => None,
         ModeFamily::Flap => Some(0),
-        ModeFamily::Lag | ModeFamily::Wing => Some(1),
+        ModeFamily::Lag | ModeFamily::Pitch | ModeFamily::Wing => Some(1),
     }
 }
 

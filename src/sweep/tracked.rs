@@ -170,6 +170,7 @@ fn groups_of(mode: &ModeReport) -> Vec<ParticipationGroup> {
         let kind = match mode.family() {
             ModeFamily::Flap => GroupKind::Flap,
             ModeFamily::Lag => GroupKind::Lag,
+            ModeFamily::Pitch => GroupKind::Pitch,
             ModeFamily::Wing => GroupKind::Wing,
             ModeFamily::Inflow => GroupKind::Inflow,
         };

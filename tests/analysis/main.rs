@@ -18,5 +18,7 @@ mod rotor_elastic_coupling;
 mod rotor_gimbal_flexure;
 mod rotor_gimbal_model;
 mod rotor_hover;
+mod rotor_pitch_dynamics;
+mod rotor_pitch_horn;
 mod trim_agreement;
 mod vacuum_modes;

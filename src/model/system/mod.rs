@@ -47,7 +47,7 @@ pub mod parameters;
 mod residual;
 
 pub use condition::{Controls, FlightCondition, RotorOutputs};
-pub use parameters::{PylonModel, RotorModel, WingDynamics};
+pub use parameters::{PitchDynamics, PylonModel, RotorModel, WingDynamics};
 pub use residual::{ResidualScratch, UNIFORM_INFLOW_APPARENT_MASS};
 
 use super::aircraft::AircraftSpec;

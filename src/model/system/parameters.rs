@@ -2,9 +2,10 @@
 //! derived once from the aircraft specification by [`Model::new`].
 
 use super::Model;
+use crate::model::aircraft::PitchDynamicsSpec;
 use crate::model::aircraft::{AircraftSpec, InflowModelKind};
 use crate::model::airfoil::Airfoil;
-use crate::model::blade::{EquivalentHinges, PitchedSprings};
+use crate::model::blade::{BladeDistribution, EquivalentHinges, PitchedSprings};
 use crate::model::gimbal::{HubFlapProperties, HubKind};
 use crate::model::inflow::{InflowModel, PetersHe};
 use crate::model::input::{InputError, InputIssue};
@@ -56,6 +57,11 @@ pub struct RotorModel {
     pub elastic: Option<ElasticSprings>,
     /// Pitch-lag coupling.
     pub pitch_lag: f64,
+    /// The blade's feathering degree of freedom (`None`: rigid pitch, no feathering states).
+    pub pitch: Option<PitchDynamics>,
+    /// The pitch-horn geometry whose couplings replace `pitch_flap`, `hub`'s couplings and
+    /// `pitch_lag` (then all zero) at each blade's commanded pitch.
+    pub pitch_horn: Option<crate::model::pitch_horn::PitchHorn>,
     /// Blade mass moments about the lag hinge: int m ds, int m s ds, int m s^2 ds.
     pub mass_moments: [f64; 3],
     /// Flap inertia about the flap hinge (kg m^2): the scale of all rows.
@@ -138,6 +144,72 @@ impl ElasticSprings {
                 Some(v) => springs.at(T::cst(*v), *coupled),
                 None => springs.at(theta, *coupled),
             },
+        }
+    }
+}
+
+/// The blade's feathering dynamics about the pitch axis (docs/MODEL.md, "Blade pitch
+/// dynamics"), as the residual consumes them. The blade outboard of the lag hinge is a rigid
+/// body: the line mass of the flap-lag model plus chordwise offsets. In the frame pitched by
+/// the reference station's pitch (span `e_s`, chord toward the leading edge `e_c`, normal
+/// `e_n`), a section at distance `s` from the lag hinge has its c.g. at
+/// `s e_s - x_I (cos tau e_c + sin tau e_n)`, `tau = twist (r - r_ref)`; its torsional inertia
+/// lies along its own chord. Integrals over the mass (kg, m):
+#[derive(Clone, Debug)]
+pub struct PitchDynamics {
+    /// Control-system stiffness `K_theta` (N m/rad).
+    pub control_stiffness: f64,
+    /// Control-system damping `C_theta` (N m s/rad).
+    pub control_damping: f64,
+    /// Torsional inertia `I_theta` about the feathering axis (kg m^2).
+    pub torsional_inertia: f64,
+    /// `x_I int m cos tau ds`, `x_I int m sin tau ds` (kg m): the chordwise first moment.
+    pub cg_first_moment: [f64; 2],
+    /// `x_I int m s cos tau ds`, `x_I int m s sin tau ds` (kg m^2): the span-chord products.
+    pub cg_product: [f64; 2],
+    /// `(I_theta / M) int m [cos^2 tau, sin tau cos tau, sin^2 tau] ds` (kg m^2): the chordwise
+    /// second moments in the pitched frame (their sum is `I_theta`).
+    pub chord_inertia: [f64; 3],
+    /// Aerodynamic-centre offset `x_A` behind the feathering axis (m).
+    pub ac_offset_m: f64,
+}
+
+impl PitchDynamics {
+    /// The feathering parameters of `spec` for a blade of mass distribution `blade` outboard
+    /// of the lag hinge at `lag_hinge_m`, with linear twist `twist_rad` (per unit r/R) about
+    /// the reference station `reference_station` (r/R) of a rotor of radius `radius_m`.
+    #[must_use]
+    pub fn new(
+        spec: &PitchDynamicsSpec,
+        blade: &BladeDistribution,
+        lag_hinge_m: f64,
+        radius_m: f64,
+        twist_rad: f64,
+        reference_station: f64,
+    ) -> Self {
+        let tau = |x: f64| twist_rad * (x / radius_m - reference_station);
+        let integral = |f: &dyn Fn(f64) -> f64| blade.mass_integral(lag_hinge_m, f);
+        let mass = integral(&|_| 1.0);
+        let x_i = spec.cg_offset_m;
+        let per_mass = spec.torsional_inertia_kg_m2 / mass;
+        Self {
+            control_stiffness: spec.control_stiffness_n_m_per_rad,
+            control_damping: spec.control_damping_n_m_s_per_rad,
+            torsional_inertia: spec.torsional_inertia_kg_m2,
+            cg_first_moment: [
+                x_i * integral(&|x| tau(x).cos()),
+                x_i * integral(&|x| tau(x).sin()),
+            ],
+            cg_product: [
+                x_i * integral(&|x| (x - lag_hinge_m) * tau(x).cos()),
+                x_i * integral(&|x| (x - lag_hinge_m) * tau(x).sin()),
+            ],
+            chord_inertia: [
+                per_mass * integral(&|x| tau(x).cos().powi(2)),
+                per_mass * integral(&|x| tau(x).sin() * tau(x).cos()),
+                per_mass * integral(&|x| tau(x).sin().powi(2)),
+            ],
+            ac_offset_m: spec.ac_offset_m,
         }
     }
 }
@@ -250,7 +322,7 @@ impl Model {
         let flap_hinge_m = r.flap_hinge_offset * radius;
         let blade_length = radius - lag_hinge_m;
         let hinge_gap = lag_hinge_m - flap_hinge_m;
-        let (mass_moments, flap_inertia, blade_hinges, table_elastic) =
+        let (mass_moments, flap_inertia, blade_hinges, table_elastic, distribution) =
             if let Some(table) = &r.blade_table {
                 // Mass moments about the lag hinge by quadrature of the table; the flap inertia
                 // adds the hinge gap; the springs from the rotating beam's coupled modes.
@@ -287,7 +359,7 @@ impl Model {
                 } else {
                     None
                 };
-                (m, i, Some(hinges), elastic)
+                (m, i, Some(hinges), elastic, blade)
             } else {
                 let mass_per_length = match (r.mass_per_length_kg_m, r.flap_inertia_kg_m2) {
                     (Some(m), _) => m,
@@ -300,7 +372,9 @@ impl Model {
                 let s1 = mass_per_length * blade_length.powi(2) / 2.0;
                 let s2 = mass_per_length * blade_length.powi(3) / 3.0;
                 let i = s2 + 2.0 * hinge_gap * s1 + hinge_gap * hinge_gap * s0;
-                ([s0, s1, s2], i, None, None)
+                let uniform =
+                    BladeDistribution::uniform(lag_hinge_m, radius, mass_per_length, 0.0, 0.0, 1);
+                ([s0, s1, s2], i, None, None, uniform)
             };
         let [s0, s1, s2] = mass_moments;
         // Explicit springs win; otherwise the blade table's equivalent springs; otherwise 0.
@@ -366,6 +440,24 @@ impl Model {
             blade_hinges,
             elastic,
             pitch_lag: r.pitch_lag_coupling,
+            pitch: r
+                .pitch_dynamics
+                .as_ref()
+                .filter(|_| spec.dofs.pitch)
+                .map(|p| {
+                    PitchDynamics::new(
+                        p,
+                        &distribution,
+                        lag_hinge_m,
+                        radius,
+                        r.twist_deg.to_radians(),
+                        r.collective_reference_station,
+                    )
+                }),
+            pitch_horn: r
+                .pitch_horn
+                .as_ref()
+                .map(crate::model::aircraft::PitchHornSpec::geometry),
             mass_moments: [s0, s1, s2],
             flap_inertia,
             stations,
@@ -429,10 +521,11 @@ impl Model {
                 .collect(),
         };
         let mbc_coordinates: Vec<_> = (0..basis.n_blades()).map(|k| basis.coordinate(k)).collect();
-        let layout = StateLayout::new(
+        let layout = StateLayout::with_pitch(
             &mbc_coordinates,
             spec.dofs.flap,
             spec.dofs.lag,
+            rotor.pitch.is_some(),
             wing.coordinates.clone(),
             inflow_coords,
         );

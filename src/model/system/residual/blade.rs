@@ -236,6 +236,12 @@ pub(super) fn add_blade_loads<T: Real>(
     let basis = BladeBasis::new(model, blade, psi);
     let beta = blade_motion(layout.flap, &basis, inputs);
     let xi = blade_motion(layout.lag, &basis, inputs);
+    // With pitch dynamics: the blade's feathering from the commanded pitch (rad) and its
+    // psi-derivatives.
+    let feathering = rot
+        .pitch
+        .as_ref()
+        .map(|dynamics| (dynamics, blade_motion(layout.pitch, &basis, inputs)));
     let flap = Motion::new(-beta[0], -beta[1] * omega, -beta[2] * (omega * omega));
     let lag = Motion::new(-xi[0], -xi[1] * omega, -xi[2] * (omega * omega));
     let azimuth = Motion::new(T::cst(psi_i), T::cst(omega), T::zero());
@@ -274,8 +280,24 @@ pub(super) fn add_blade_loads<T: Real>(
             )
         }
     };
-    let theta_couplings = -pitch_from_flap - xi[0] * rot.pitch_lag;
-    let theta_rate_couplings = -(pitch_rate_from_flap * omega) - xi[1] * (rot.pitch_lag * omega);
+    // The couplings of a pitch-horn geometry at the commanded pitch (the constant couplings are
+    // then zero): the pitch follows the blade's total flap and lag, and its rate includes the
+    // couplings' change with the cyclic pitch.
+    let horn = rot
+        .pitch_horn
+        .as_ref()
+        .map(|geometry| geometry.couplings(theta_controls, rot.flap_hinge_m, rot.lag_hinge_m));
+    let (theta_couplings, theta_rate_couplings) = match &horn {
+        None => (
+            -pitch_from_flap - xi[0] * rot.pitch_lag,
+            -(pitch_rate_from_flap * omega) - xi[1] * (rot.pitch_lag * omega),
+        ),
+        Some(k) => (
+            -(k.pitch_flap * beta[0] + k.pitch_lag * xi[0]),
+            -((k.pitch_flap * beta[1] + k.pitch_lag * xi[1]) * omega
+                + (k.pitch_flap_slope * beta[0] + k.pitch_lag_slope * xi[0]) * theta_rate_controls),
+        ),
+    };
     // The section loop works in the blade frame's components (span, lead, normal): every
     // vector that varies along the span is affine in the distance `s` from the lag hinge, so
     // its components are per-blade constants plus `s` times per-blade slopes, and a section
@@ -292,18 +314,43 @@ pub(super) fn add_blade_loads<T: Real>(
     let normal_acc_base = a0.dot(e_norm);
     let normal_acc_slope = b_acc.dot(e_norm);
     let (half_rho_chord, apparent_mass) = (0.5 * rho * chord, rho * PI * chord * chord / 4.0);
-    let theta_common = theta_controls + theta_couplings;
+    let mut theta_common = theta_controls + theta_couplings;
     // The dynamic wake and this blade's azimuthal harmonics, shared by its sections.
     let wake_at_blade = flow
         .wake
         .as_ref()
         .map(|wake| (wake, wake.model.azimuth_harmonics(psi_i)));
-    let theta_rate = theta_rate_controls + theta_rate_couplings;
+    let mut theta_rate = theta_rate_controls + theta_rate_couplings;
+    // The feathering arm of the 3/4-chord pitch-rate term: the 3/4-chord point lies half a
+    // chord behind the aerodynamic centre, which lies `x_A` behind the feathering axis.
+    let mut pitch_rate_arm = 0.5 * chord;
+    if let Some((dynamics, theta_e)) = &feathering {
+        theta_common += theta_e[0];
+        theta_rate += theta_e[1] * omega;
+        pitch_rate_arm += dynamics.ac_offset_m;
+        // The rigid body of the chordwise offsets and the torsional inertia, pitched by the
+        // reference station's pitch (the line mass above does not feel the feathering).
+        let theta_accel =
+            pitch_acceleration(model, &basis, inputs, horn.as_ref(), sin_psi, cos_psi)
+                + theta_e[2] * (omega * omega);
+        let (inertial_force, inertial_moment) = feathering_inertial_loads(
+            dynamics,
+            blade_frame.acceleration,
+            [w, blade_frame.angular_acceleration],
+            [e_span, e_lead, e_norm],
+            [theta_common, theta_rate, theta_accel],
+        );
+        force = force + inertial_force;
+        moment_lag = moment_lag + inertial_moment;
+    }
     // Sums over the sections, blade components: the force, its first moment in `s` (the arm
     // is `s e_span`) and the pitching moment about `e_span`.
     let mut force_sum = [T::zero(); 3];
     let mut force_moment_sum = [T::zero(); 3];
     let mut pitch_moment_sum = T::zero();
+    // With pitch dynamics: `sum (c_LE x f) ds` over the sections (blade components), whose
+    // product with `-x_A` is the moment of the section loads acting at the aerodynamic centre.
+    let mut offset_moment_sum = [T::zero(); 3];
     for (k, (&r, &wgt)) in rot.stations.iter().zip(&rot.weights).enumerate() {
         let s = r * rot.radius_m - rot.lag_hinge_m;
         let ds = wgt * rot.radius_m;
@@ -327,11 +374,16 @@ pub(super) fn add_blade_loads<T: Real>(
             model,
             &section,
             rel,
-            half_rho_chord,
-            apparent_mass,
-            chord,
+            [half_rho_chord, apparent_mass, chord, pitch_rate_arm],
             &mut calls[k],
         );
+        if feathering.is_some() {
+            let (sin_s, cos_s) = section.theta.sin_cos();
+            let element = [cos_s * f[2] - sin_s * f[1], sin_s * f[0], -(cos_s * f[0])];
+            for (sum, e) in offset_moment_sum.iter_mut().zip(element) {
+                *sum += e * ds;
+            }
+        }
         if !(f.iter().all(|c| c.is_finite()) && m_pitch.is_finite()) {
             return Err(ModelError::NonFinite {
                 quantity: "blade section load",
@@ -359,8 +411,12 @@ pub(super) fn add_blade_loads<T: Real>(
         pitch_moment_sum += m_pitch * ds;
     }
     let blade_aero_force = from_components(force_sum, basis_vectors);
-    let blade_aero_moment = e_span.cross(from_components(force_moment_sum, basis_vectors))
+    let mut blade_aero_moment = e_span.cross(from_components(force_moment_sum, basis_vectors))
         + e_span.scale(pitch_moment_sum);
+    if let Some((dynamics, _)) = &feathering {
+        blade_aero_moment = blade_aero_moment
+            - from_components(offset_moment_sum, basis_vectors).scale_f(dynamics.ac_offset_m);
+    }
     force = force + blade_aero_force;
     moment_lag = moment_lag + blade_aero_moment;
     // Hinge spring moments: flap (before the sign of the generalized force), lag, and with
@@ -424,6 +480,16 @@ pub(super) fn add_blade_loads<T: Real>(
         let (b, _, _) = basis.at(c);
         gen_force[lstart + c] += q_lag * (b * model.basis.projection_weight(c));
     }
+    if let Some((dynamics, theta_e)) = &feathering {
+        add_feathering_forces(
+            model,
+            &basis,
+            (dynamics, theta_e),
+            horn.as_ref(),
+            e_span.dot(moment_lag),
+            gen_force,
+        );
+    }
     let to_hub = flap_origin.position - hub.position;
     hub_loads.force = hub_loads.force + force;
     hub_loads.moment = hub_loads.moment + moment_flap + to_hub.cross(force);
@@ -464,7 +530,12 @@ impl<'a> BladeBasis<'a> {
     #[inline(always)]
     fn new(model: &'a Model, blade: usize, psi: f64) -> Self {
         let mut values = [(0.0, 0.0, 0.0); MAX_BLADE_COORDINATES];
-        let count = model.layout.flap.1.max(model.layout.lag.1);
+        let count = model
+            .layout
+            .flap
+            .1
+            .max(model.layout.lag.1)
+            .max(model.layout.pitch.1);
         for (c, slot) in values.iter_mut().enumerate().take(count) {
             *slot = model.basis.basis_with_derivatives(c, blade, psi);
         }
@@ -568,15 +639,15 @@ struct Section<T> {
 /// The aerodynamic force per unit span of one section in blade components (span, lead,
 /// normal) and its pitching moment about the span axis, in the relative wind `rel` (air
 /// velocity minus section velocity, m/s, blade components); `half_rho_chord` is
-/// `rho c / 2`, `apparent_mass` `rho pi c^2 / 4`; `calls` holds the section's library calls.
+/// `rho c / 2`, `apparent_mass` `rho pi c^2 / 4`, `pitch_rate_arm` the distance from the
+/// feathering axis to the 3/4-chord point (`c / 2` with rigid pitch: the axis at the
+/// aerodynamic centre); `calls` holds the section's library calls.
 #[inline(always)]
 fn section_loads<T: Real>(
     model: &Model,
     section: &Section<T>,
     rel: [T; 3],
-    half_rho_chord: f64,
-    apparent_mass: f64,
-    chord: f64,
+    [half_rho_chord, apparent_mass, chord, pitch_rate_arm]: [f64; 4],
     calls: &mut SectionCalls,
 ) -> ([T; 3], T) {
     let rot = &model.rotor;
@@ -590,7 +661,7 @@ fn section_loads<T: Real>(
     let u_sq = u_t * u_t + u_p * u_p;
     let u = u_sq.sqrt();
     let u_p_eff = if rot.unsteady {
-        u_p - theta_rate * (0.5 * chord)
+        u_p - theta_rate * pitch_rate_arm
     } else {
         u_p
     };
@@ -631,5 +702,131 @@ fn wrap_angle<T: Real>(a: T) -> T {
     } else {
         let k = ((v + PI) / (2.0 * PI)).floor();
         a - k * 2.0 * PI
+    }
+}
+
+/// The time acceleration (rad/s^2) of the blade's pitch from the controls and the kinematic
+/// couplings: `d^2/dt^2 (theta_c - sum_c K_pc beta_c T_c - K_xi xi)` (the feathering
+/// coordinate's own acceleration is added by the caller). With cyclic blade bending the
+/// flexure's and the gimbal's couplings are equal (checked when the aircraft is read), so the
+/// pitch follows the blade's total flap. A pitch horn's couplings `horn` act on the blade's
+/// total flap and lag; their change with the cyclic pitch is left out here (products of the
+/// cyclic pitch rate with the flap and lag rates, zero in axial flow).
+#[inline(always)]
+fn pitch_acceleration<T: Real>(
+    model: &Model,
+    basis: &BladeBasis,
+    inputs: &BladeInputs<'_, T>,
+    horn: Option<&crate::model::pitch_horn::HornCouplings<T>>,
+    sin_psi: f64,
+    cos_psi: f64,
+) -> T {
+    let rot = &model.rotor;
+    let controls = inputs.controls;
+    let omega_sq = rot.omega_rad_s * rot.omega_rad_s;
+    let (q, v, acc) = (inputs.q, inputs.v, inputs.acc);
+    let xi = blade_motion(model.layout.lag, basis, inputs);
+    let from_couplings = if let Some(k) = horn {
+        let beta = blade_motion(model.layout.flap, basis, inputs);
+        k.pitch_flap * beta[2] + k.pitch_lag * xi[2]
+    } else {
+        let (fstart, fcount) = model.layout.flap;
+        let mut from_flap = T::zero();
+        for c in 0..fcount {
+            let (b, db, ddb) = basis.at(c);
+            let kind = crate::model::gimbal::MultiBladeKind::from(model.basis.coordinate(c));
+            let k = fstart + c;
+            from_flap += (acc[k] * b + v[k] * (2.0 * db) + q[k] * ddb) * rot.hub.pitch_flap(kind);
+        }
+        from_flap + xi[2] * rot.pitch_lag
+    };
+    -((controls.cyclic_cos * cos_psi + controls.cyclic_sin * sin_psi) * omega_sq)
+        - from_couplings * omega_sq
+}
+
+/// The inertial force and moment (about the lag hinge) of the blade's chordwise offsets and
+/// torsional inertia ([`crate::model::system::PitchDynamics`]): a rigid body with first moment
+/// `u = -(S_c e_c + S_n e_n)` and second moments `J` in the frame pitched by `theta` about
+/// `e_s`, moving with the lag hinge's acceleration `a0`, the blade frame's angular velocity
+/// and acceleration `[w, alpha]` plus the pitch's `[theta, theta', theta'']` (rad, rad/s,
+/// rad/s^2): `F = -(alpha_p x u + w_p x (w_p x u))`,
+/// `M = -(u x a0 + I alpha_p + w_p x (I w_p))`, `I = tr(J) 1 - J`,
+/// `w_p = w + theta' e_s`, `alpha_p = alpha + theta'' e_s + w x theta' e_s`.
+#[inline(always)]
+fn feathering_inertial_loads<T: Real>(
+    dynamics: &crate::model::system::PitchDynamics,
+    a0: Vec3<T>,
+    [w, alpha]: [Vec3<T>; 2],
+    [e_span, e_lead, e_norm]: [Vec3<T>; 3],
+    [theta, theta_rate, theta_accel]: [T; 3],
+) -> (Vec3<T>, Vec3<T>) {
+    let (sin_t, cos_t) = theta.sin_cos();
+    let e_c = e_lead.scale(cos_t) + e_norm.scale(sin_t);
+    let e_n = e_norm.scale(cos_t) - e_lead.scale(sin_t);
+    let spin = e_span.scale(theta_rate);
+    let w_p = w + spin;
+    let alpha_p = alpha + e_span.scale(theta_accel) + w.cross(spin);
+    let [s_c, s_n] = dynamics.cg_first_moment;
+    let [p_c, p_n] = dynamics.cg_product;
+    let [j_cc, j_cn, j_nn] = dynamics.chord_inertia;
+    let u = -(e_c.scale_f(s_c) + e_n.scale_f(s_n));
+    // I v = tr(J) v - J v; J has no span-span part here (the line mass carries it).
+    let inertia = |v: Vec3<T>| {
+        let (vs, vc, vn) = (v.dot(e_span), v.dot(e_c), v.dot(e_n));
+        let j_v = e_span.scale(-(vc * p_c + vn * p_n))
+            + e_c.scale(vc * j_cc + vn * j_cn - vs * p_c)
+            + e_n.scale(vc * j_cn + vn * j_nn - vs * p_n);
+        v.scale_f(dynamics.torsional_inertia) - j_v
+    };
+    let force = -(alpha_p.cross(u) + w_p.cross(w_p.cross(u)));
+    let moment = -(u.cross(a0) + inertia(alpha_p) + w_p.cross(inertia(w_p)));
+    (force, moment)
+}
+
+/// Adds one blade's feathering generalized forces: on its feathering coordinates the moment
+/// about the feathering axis `m_f` (N m, inertial and aerodynamic) less the control system's
+/// spring and damper; on the flap and lag coordinates the work of `m_f` through the kinematic
+/// couplings (`delta theta = -K_pc T_c delta beta_c - K_xi T_c delta xi_c`: the pitch link's
+/// load on the pitch horn).
+#[inline(always)]
+fn add_feathering_forces<T: Real>(
+    model: &Model,
+    basis: &BladeBasis,
+    (dynamics, theta_e): (&crate::model::system::PitchDynamics, &[T; 3]),
+    horn: Option<&crate::model::pitch_horn::HornCouplings<T>>,
+    m_f: T,
+    gen_force: &mut [T],
+) {
+    let rot = &model.rotor;
+    let q_pitch = m_f
+        - theta_e[0] * dynamics.control_stiffness
+        - theta_e[1] * (dynamics.control_damping * rot.omega_rad_s);
+    let (fstart, fcount) = model.layout.flap;
+    let (lstart, lcount) = model.layout.lag;
+    let (pstart, pcount) = model.layout.pitch;
+    for c in 0..pcount {
+        let (b, _, _) = basis.at(c);
+        gen_force[pstart + c] += q_pitch * (b * model.basis.projection_weight(c));
+    }
+    // The feathering moment times the couplings (per blade), then per coordinate.
+    let (flap_moment, lag_moment) = match horn {
+        Some(k) => (Some(m_f * k.pitch_flap), Some(m_f * k.pitch_lag)),
+        None => (None, (rot.pitch_lag != 0.0).then(|| m_f * rot.pitch_lag)),
+    };
+    for c in 0..fcount {
+        let (b, _, _) = basis.at(c);
+        let weight = b * model.basis.projection_weight(c);
+        gen_force[fstart + c] += if let Some(m) = flap_moment {
+            -(m * weight)
+        } else {
+            let kind = crate::model::gimbal::MultiBladeKind::from(model.basis.coordinate(c));
+            -(m_f * (rot.hub.pitch_flap(kind) * weight))
+        };
+    }
+    if let Some(m) = lag_moment {
+        for c in 0..lcount {
+            let (b, _, _) = basis.at(c);
+            gen_force[lstart + c] += -(m * (b * model.basis.projection_weight(c)));
+        }
     }
 }
