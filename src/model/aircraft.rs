@@ -703,11 +703,12 @@ impl AircraftSpec {
             "atmosphere.speed_of_sound_m_s",
             self.atmosphere.speed_of_sound_m_s,
         );
-        if !(self.dofs.flap || self.dofs.lag) {
+        let feathering = self.dofs.pitch && self.rotor.pitch_dynamics.is_some();
+        if !(self.dofs.flap || self.dofs.lag || feathering) {
             v.issue(
                 "dofs",
                 "flap = false, lag = false",
-                "at least one blade DOF must be active",
+                "at least one blade DOF must be active (flap, lag, or pitch with [rotor.pitch_dynamics])",
             );
         }
         let inflow = &self.inflow;
