@@ -20,5 +20,6 @@ mod rotor_gimbal_model;
 mod rotor_hover;
 mod rotor_pitch_dynamics;
 mod rotor_pitch_horn;
+mod section_apparent_mass;
 mod trim_agreement;
 mod vacuum_modes;

@@ -18,7 +18,10 @@
 //!    lift `q c a theta` acts at `x_A` behind the axis, and the drag `q c c_d`, turned with the
 //!    pitch, adds its moment there), so the collective diverges where the static stiffness is
 //!    singular: `K_theta,div = I_x Omega^2 (I_x Omega^2 + A_b) / (K_beta + I_b Omega^2)
-//!    - I_theta Omega^2 - x_A A_t`.
+//!    - I_theta Omega^2 - x_A A_t`. These closed forms are quasi-steady; they hold with the
+//!    unsteady terms on as well (the 3/4-chord term acts on rates, the apparent mass on the
+//!    blade-frame rate of the normal velocity, zero in this static state: see
+//!    `section_apparent_mass.rs`), and both are checked.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use crate::support::linear::{eigenvalue_pairs, jacobians_at_rest, state_matrix_at_rest};
@@ -37,10 +40,12 @@ const LIFT_SLOPE: f64 = 5.7;
 const DRAG: f64 = 0.012;
 const DENSITY: f64 = 1.2;
 
-/// A 3-blade rotor with zero hinge offsets, uniform mass, zero twist, the feathering DOF with
-/// the given control spring and offsets, flap on `flap_spring` (none: flap locked), lag locked.
+/// A rotor of `blades` blades with zero hinge offsets, uniform mass, zero twist, the feathering
+/// DOF with the given control spring and offsets, flap on `flap_spring` (none: flap locked), lag
+/// locked; `unsteady` sets `unsteady_terms` (the 3/4-chord pitch-rate term and apparent mass).
 fn rotor(
     blades: usize,
+    unsteady: bool,
     control_stiffness: f64,
     cg_offset: f64,
     ac_offset: f64,
@@ -59,7 +64,7 @@ mass_per_length_kg_m = {MASS_PER_LENGTH}
 root_cutout = {ROOT_CUTOUT}
 flap_spring_n_m_per_rad = {spring}
 airfoil = {{ model = "analytic", lift_slope_per_rad = {LIFT_SLOPE}, drag_coefficient = {DRAG} }}
-unsteady_terms = true
+unsteady_terms = {unsteady}
 [rotor.pitch_dynamics]
 control_stiffness_n_m_per_rad = {control_stiffness}
 control_damping_n_m_s_per_rad = 0.0
@@ -114,7 +119,7 @@ fn assert_root(got: &[(f64, f64)], nu: f64, tol: f64, what: &str) {
 
 #[test]
 fn feathering_layout_is_one_coordinate_per_blade_after_the_lag() {
-    let model = rotor(4, 5000.0, 0.0, 0.0, Some(1000.0));
+    let model = rotor(4, true, 5000.0, 0.0, 0.0, Some(1000.0));
     let layout = &model.layout;
     assert_eq!(layout.pitch, (4, 4), "{:?}", layout.state_names());
     for h in [
@@ -133,7 +138,7 @@ fn rigid_feathering_on_a_control_spring_rotates_at_the_propeller_moment_frequenc
     let mut worst: f64 = 0.0;
     for blades in [3, 4] {
         for stiffness in [2000.0, 20_000.0] {
-            let mut model = rotor(blades, stiffness, 0.0, 0.0, None);
+            let mut model = rotor(blades, true, stiffness, 0.0, 0.0, None);
             for theta_deg in [0.0_f64, 20.0, 50.0] {
                 let theta = theta_deg.to_radians();
                 let nu =
@@ -219,9 +224,10 @@ impl Divergence {
             - self.ac_offset * a_t
     }
 
-    fn model(&self, k_theta: f64) -> Model {
+    fn model(&self, k_theta: f64, unsteady: bool) -> Model {
         rotor(
             3,
+            unsteady,
             k_theta,
             self.cg_offset,
             self.ac_offset,
@@ -246,19 +252,21 @@ fn offsets_give_the_closed_form_static_pitch_flap_stiffness() {
         },
     ] {
         let k_theta = 30_000.0;
-        let got = collective_stiffness(&case.model(k_theta));
         let want = case.stiffness(k_theta);
         let norm = want.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
-        for a in 0..2 {
-            for b in 0..2 {
-                let e = (got[a][b] - want[a][b]).abs() / norm;
-                worst = worst.max(e);
-                assert!(
-                    e < 1e-10,
-                    "K[{a}][{b}]: {} against {}",
-                    got[a][b],
-                    want[a][b]
-                );
+        for unsteady in [false, true] {
+            let got = collective_stiffness(&case.model(k_theta, unsteady));
+            for a in 0..2 {
+                for b in 0..2 {
+                    let e = (got[a][b] - want[a][b]).abs() / norm;
+                    worst = worst.max(e);
+                    assert!(
+                        e < 1e-10,
+                        "unsteady {unsteady}: K[{a}][{b}]: {} against {}",
+                        got[a][b],
+                        want[a][b]
+                    );
+                }
             }
         }
     }
@@ -279,23 +287,30 @@ fn pitch_flap_divergence_boundary_matches_its_closed_form() {
     );
     let cond = FlightCondition::steady(0.0, 0.0);
     // The largest real part of the state matrix's real eigenvalues.
-    let divergent_root = |k: f64| {
-        let model = case.model(k);
-        eigenvalue_pairs(&state_matrix_at_rest(&model, &cond, &collective(0.0), 0.3))
-            .into_iter()
-            .filter(|e| e.1.abs() < 1e-12)
-            .map(|e| e.0)
-            .fold(f64::NEG_INFINITY, f64::max)
-    };
-    let at = divergent_root(k_div);
-    println!("pitch-flap divergence: K_div = {k_div:.6} N m/rad, root there {at:.3e}/rev");
-    assert!(at.abs() < 1e-9, "the root at the boundary: {at}");
-    assert!(
-        divergent_root(k_div * 0.99) > 1e-6,
-        "below the boundary: divergent"
-    );
-    assert!(
-        divergent_root(k_div * 1.01) < -1e-9,
-        "above the boundary: stable"
-    );
+    for unsteady in [false, true] {
+        let divergent_root = |k: f64| {
+            let model = case.model(k, unsteady);
+            eigenvalue_pairs(&state_matrix_at_rest(&model, &cond, &collective(0.0), 0.3))
+                .into_iter()
+                .filter(|e| e.1.abs() < 1e-12)
+                .map(|e| e.0)
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        let at = divergent_root(k_div);
+        println!(
+            "pitch-flap divergence (unsteady {unsteady}): K_div = {k_div:.6} N m/rad, root there {at:.3e}/rev"
+        );
+        assert!(
+            at.abs() < 1e-9,
+            "unsteady {unsteady}: the root at the boundary: {at}"
+        );
+        assert!(
+            divergent_root(k_div * 0.99) > 1e-6,
+            "unsteady {unsteady}: below the boundary: divergent"
+        );
+        assert!(
+            divergent_root(k_div * 1.01) < -1e-9,
+            "unsteady {unsteady}: above the boundary: stable"
+        );
+    }
 }

@@ -378,13 +378,16 @@ trim = false
 }
 
 #[test]
-fn variant_d_veering_is_named_a_close_approach_not_a_disagreement() {
+fn variant_d_veering_labels_follow_the_shapes_without_a_disagreement() {
     let dir = tempfile::tempdir().unwrap();
     // Variant D with uniform inflow: between V/(Omega R) 0.4 and 0.5, at tilts of 60 deg and
-    // more, the progressive lag and flap modes come within 0.5 Hz and 3 1/s of each other
-    // with near-parallel shapes. The labels carried from the clean seed (tilt 0) along the
-    // tilt lines then cross over between the two speeds, and the cross-line check matches
-    // each mode to the other's label, with its own label's mode nearly as similar.
+    // more, the progressive lag and flap modes veer (closest near 0.48 at 65 deg: 0.12 Hz
+    // apart, 1.6 1/s in damping). The labels carried from the clean seed (tilt 0) along the
+    // tilt lines follow the shapes across the veering, so `xi_1prog` is the lower of the
+    // pair at 0.4 and the upper at 0.5, with no disagreement between the lines. Where the
+    // cross-line check matches a mode to the other's label with its own nearly as similar,
+    // the pair is named a close approach (with the blade-frame apparent mass this grid has
+    // none; tests/stability/tracking.rs builds one).
     let file = sweep(
         dir.path(),
         "veering.toml",
@@ -407,8 +410,35 @@ fn variant_d_veering_is_named_a_close_approach_not_a_disagreement() {
         "{}",
         case["disagreements"]
     );
+    // The veering is in the grid, and the labels cross it with their shapes: at 65 deg the
+    // two progressive modes between 10 and 16 Hz exchange their order.
+    let table = std::fs::read_to_string(out.join("modes.csv")).unwrap();
+    let header = table.lines().next().unwrap().split(',');
+    let column = |name: &str| header.clone().position(|h| h == name).unwrap();
+    let (tilt, speed, mode, hz) = (
+        column("tilt_deg"),
+        column("speed_ratio"),
+        column("mode"),
+        column("frequency_hz"),
+    );
+    for (v, xi_is_lower) in [("0.4", true), ("0.5", false)] {
+        let pair: Vec<(String, f64)> = table
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|c| c[tilt] == "65" && c[speed] == v)
+            .map(|c| (c[mode].to_string(), c[hz].parse::<f64>().unwrap()))
+            .filter(|(_, f)| (10.0..16.0).contains(f))
+            .collect();
+        assert_eq!(pair.len(), 2, "{v}: {pair:?}");
+        let xi = pair
+            .iter()
+            .find(|(m, _)| m == "xi_1prog")
+            .expect("xi_1prog");
+        let other = pair.iter().find(|(m, _)| m != "xi_1prog").unwrap();
+        assert_eq!(xi.1 < other.1, xi_is_lower, "{v}: {pair:?}");
+    }
     let close = case["close_approaches"].as_array().unwrap();
-    assert!(!close.is_empty(), "the veering is named");
     for c in close {
         let labels: BTreeSet<&str> = [&c["label_a"], &c["label_b"]]
             .iter()

@@ -313,6 +313,7 @@ pub(super) fn add_blade_loads<T: Real>(
     let shaft_z = span_lead_norm(frames.shaft_z, basis_vectors);
     let normal_acc_base = a0.dot(e_norm);
     let normal_acc_slope = b_acc.dot(e_norm);
+    let frame_rate = [w.dot(e_span), w.dot(e_lead)];
     let (half_rho_chord, apparent_mass) = (0.5 * rho * chord, rho * PI * chord * chord / 4.0);
     let mut theta_common = theta_controls + theta_couplings;
     // The dynamic wake and this blade's azimuthal harmonics, shared by its sections.
@@ -369,6 +370,7 @@ pub(super) fn add_blade_loads<T: Real>(
             theta: theta_common + rot.twist_rad * (r - theta_station),
             theta_rate,
             normal_acceleration: normal_acc_base + normal_acc_slope * s,
+            frame_rate,
         };
         let (f, m_pitch) = section_loads(
             model,
@@ -634,6 +636,10 @@ struct Section<T> {
     /// Acceleration of the section along the blade normal `e_norm` (m/s^2), for the apparent
     /// mass.
     normal_acceleration: T,
+    /// The blade frame's angular velocity about its span and lead axes `[w_s, w_l]` (rad/s):
+    /// the apparent mass acts on the rate of the normal velocity seen in the blade frame,
+    /// `a_n - (w x V)_n`, not on the inertial acceleration `a_n`.
+    frame_rate: [T; 2],
 }
 
 /// The aerodynamic force per unit span of one section in blade components (span, lead,
@@ -655,6 +661,7 @@ fn section_loads<T: Real>(
         theta,
         theta_rate,
         normal_acceleration,
+        frame_rate: [spin_span, spin_lead],
     } = *section;
     let u_t = -rel[1];
     let u_p = -rel[2];
@@ -687,8 +694,12 @@ fn section_loads<T: Real>(
         u_t * lift_over_u + rel[2] * drag_over_rel,
     ];
     if rot.unsteady {
-        // Apparent mass (paper eq. 14): (rho pi c^2 / 4) (U_T theta' - a_n).
-        f[2] += (u_t * theta_rate - normal_acceleration) * apparent_mass;
+        // Apparent mass (paper eq. 14): (rho pi c^2 / 4) (U_T theta' - dV_n/dt), with the
+        // normal velocity's rate in the blade frame (Kirchhoff's added-mass force):
+        // dV_n/dt = a_n - (w x V)_n = a_n - w_s U_T + w_l V_s, V = -rel the section's
+        // velocity through the air. A coned blade turning steadily then feels none.
+        let frame_rate_n = spin_span * u_t + spin_lead * rel[0];
+        f[2] += (u_t * theta_rate + frame_rate_n - normal_acceleration) * apparent_mass;
     }
     (f, q_dyn * cm * chord)
 }
