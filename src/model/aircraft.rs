@@ -661,7 +661,7 @@ impl AircraftSpec {
             (_, None) => {}
         }
         if let Some(p) = &r.pitch_dynamics {
-            p.validate(&mut v, r, self.chord_m());
+            p.validate(&mut v, r, self.chord_m(), self.dofs.pitch);
         }
         if let Some(horn) = &r.pitch_horn {
             horn.validate(&mut v, r);
@@ -899,8 +899,9 @@ impl AircraftSpec {
 
 #[allow(clippy::trivially_copy_pass_by_ref)]
 impl PitchDynamicsSpec {
-    /// Checks the values against the rotor they belong to (`chord_m`: the blade chord).
-    fn validate(&self, v: &mut Validator, rotor: &RotorSpec, chord_m: f64) {
+    /// Checks the values against the rotor they belong to (`chord_m`: the blade chord;
+    /// `feathering`: whether `[dofs] pitch` turns the feathering on).
+    fn validate(&self, v: &mut Validator, rotor: &RotorSpec, chord_m: f64, feathering: bool) {
         v.positive(
             "rotor.pitch_dynamics.control_stiffness_n_m_per_rad",
             self.control_stiffness_n_m_per_rad,
@@ -921,7 +922,9 @@ impl PitchDynamicsSpec {
                 v.in_range(key, offset, -chord_m, chord_m);
             }
         }
-        if rotor.hub == HubKind::Gimballed
+        // Only where the feathering is on: with `[dofs] pitch = false` the table is inert.
+        if feathering
+            && rotor.hub == HubKind::Gimballed
             && rotor.cyclic_blade_bending
             && rotor
                 .coning_pitch_flap_coupling

@@ -1831,3 +1831,34 @@ fn a_closed_standard_output_ends_a_command_quietly() {
         );
     }
 }
+
+/// The feathering table of the XV-15 assets is inert while `[dofs] pitch = false`: a sweep
+/// case that gives the gimbal another delta-3 than the flexure (the sensitivity study's
+/// "delta-3 +15 deg on the gimbal") checks clean; with the feathering on, the same case is
+/// refused, naming the key and the value, since the feathering inertia needs the pitch's
+/// acceleration.
+#[test]
+fn an_inert_feathering_table_does_not_constrain_the_couplings() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let aircraft = repo().join("assets/aircraft/xv15_thick_antisymmetric.toml");
+    let sweep = |pitch: bool| {
+        format!(
+            "aircraft = {:?}\n[grid]\ntilt_deg = {{ values = [90] }}\n\
+             speed_knots = {{ values = [200] }}\n[[case]]\nname = \"gimbal delta-3 +15\"\n\
+             overrides = {{ \"rotor.pitch_flap_coupling\" = 0.2679, \"dofs.pitch\" = {pitch} }}\n\
+             [trim]\nthrust_over_solidity = 0.08\n",
+            aircraft.display().to_string()
+        )
+    };
+    write(dir, "off.toml", &sweep(false));
+    write(dir, "on.toml", &sweep(true));
+    let args = |file: &str| vec!["check".to_string(), file.to_string()];
+    let (code, text) = run_in(dir, &args("off.toml"));
+    assert_eq!(code, 0, "{text}");
+    let (code, text) = run_in(dir, &args("on.toml"));
+    assert_eq!(code, 2, "{text}");
+    for fragment in ["rotor.coning_pitch_flap_coupling", "-0.2679", "0.2679"] {
+        assert!(text.contains(fragment), "{fragment}: {text}");
+    }
+}
