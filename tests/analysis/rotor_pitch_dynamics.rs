@@ -314,3 +314,38 @@ fn pitch_flap_divergence_boundary_matches_its_closed_form() {
         );
     }
 }
+
+/// 3. Aerodynamic damping of the feathering in hover (flap and lag locked, zero collective and
+///    inflow, c.g. and aerodynamic centre on the feathering axis). The circulatory lift then
+///    acts on the axis, and Theodorsen's non-circulatory loads about the quarter chord leave
+///    the pitch damping `-pi rho b^3 U theta'` per unit span (`b = c/2`, `U = Omega r`), so
+///    `I_theta theta'' + C theta' + (K_theta + I_theta Omega^2) theta = 0` with
+///    `C = pi rho b^3 Omega (R^2 - r_0^2) / 2`: the collective root is
+///    `-C / (2 I_theta) +- i sqrt(omega_0^2 - (C / (2 I_theta))^2)` and the cyclic pair's are
+///    shifted by `+- i Omega` in the rotating frame's multi-blade coordinates.
+#[test]
+fn feathering_in_hover_has_the_pitch_damping_of_the_non_circulatory_moment() {
+    let stiffness = 2000.0;
+    let model = rotor(3, true, stiffness, 0.0, 0.0, None);
+    let cond = FlightCondition::steady(0.0, 0.0);
+    let got = eigenvalue_pairs(&state_matrix_at_rest(&model, &cond, &collective(0.0), 0.3));
+    let b = CHORD / 2.0;
+    let r0 = ROOT_CUTOUT * RADIUS;
+    let damping =
+        std::f64::consts::PI * DENSITY * b.powi(3) * OMEGA * (RADIUS * RADIUS - r0 * r0) / 2.0;
+    let decay = damping / (2.0 * TORSIONAL_INERTIA);
+    let omega_0_sq = stiffness / TORSIONAL_INERTIA + OMEGA * OMEGA;
+    let (re, im) = (-decay / OMEGA, (omega_0_sq - decay * decay).sqrt() / OMEGA);
+    println!("feathering in hover: want {re:.12} +- {im:.12} i per rev; got {got:?}");
+    for (what, shift) in [
+        ("collective", 0.0),
+        ("progressive", 1.0),
+        ("regressive", -1.0),
+    ] {
+        let nearest = got
+            .iter()
+            .map(|g| (g.0 - re).abs().max((g.1 - (im + shift)).abs()))
+            .fold(f64::INFINITY, f64::min);
+        assert!(nearest < 1e-10, "{what}: {nearest:.3e} from {got:?}");
+    }
+}

@@ -693,15 +693,23 @@ fn section_loads<T: Real>(
         -(u_p * lift_over_u) + rel[1] * drag_over_rel,
         u_t * lift_over_u + rel[2] * drag_over_rel,
     ];
+    let mut moment = q_dyn * cm * chord;
     if rot.unsteady {
-        // Apparent mass (paper eq. 14): (rho pi c^2 / 4) (U_T theta' - dV_n/dt), with the
-        // normal velocity's rate in the blade frame (Kirchhoff's added-mass force):
-        // dV_n/dt = a_n - (w x V)_n = a_n - w_s U_T + w_l V_s, V = -rel the section's
-        // velocity through the air. A coned blade turning steadily then feels none.
+        // Apparent mass (paper eq. 14, Theodorsen's non-circulatory loads):
+        // (rho pi c^2 / 4) (U_T theta' - dV_n/dt), with the normal velocity's rate in the
+        // blade frame (Kirchhoff's added-mass force): dV_n/dt = a_n - (w x V)_n =
+        // a_n - w_s U_T + w_l V_s, V = -rel the section's velocity through the air, so a
+        // coned blade turning steadily feels none. The plunge part acts at mid-chord, a
+        // quarter chord behind the aerodynamic centre, the pitch-rate part at the 3/4 chord,
+        // half a chord behind it: about the aerodynamic centre they give Theodorsen's
+        // pitch damping `-pi rho b^3 U_T theta'` and `(c/4)` times the plunge force.
         let frame_rate_n = spin_span * u_t + spin_lead * rel[0];
-        f[2] += (u_t * theta_rate + frame_rate_n - normal_acceleration) * apparent_mass;
+        let pitch_rate_force = u_t * theta_rate * apparent_mass;
+        let plunge_force = (frame_rate_n - normal_acceleration) * apparent_mass;
+        f[2] += pitch_rate_force + plunge_force;
+        moment -= pitch_rate_force * (0.5 * chord) + plunge_force * (0.25 * chord);
     }
-    (f, q_dyn * cm * chord)
+    (f, moment)
 }
 
 /// Wraps an angle into [-pi, pi).
