@@ -5,8 +5,12 @@
 //! (from the neighbouring speed 0.39, as a sweep would), linearization (the A(psi) samples and
 //! their interpolant), monodromy alone, Floquet (monodromy plus eigen-analysis and frequency
 //! resolution) and the whole warm-started point (`analyze_point`). The goal: the whole point,
-//! warm-started, within 3x of the monodromy alone. Times are the benchmark thread's CPU time
-//! (`support/thread_cpu.rs`), so that ratios taken in one run hold on a loaded machine.
+//! warm-started, within 3x of the monodromy alone. The XV-15 (thick wing, antisymmetric hub
+//! modes, gimballed rotor with cyclic blade bending) in airplane mode at V/(Omega R) = 0.85
+//! (about 300 kt) with rigid pitch and with the blade's feathering (`[dofs] pitch = true`:
+//! three more coordinates, six more states) gives the cost of the feathering. Times are the
+//! benchmark thread's CPU time (`support/thread_cpu.rs`), so that ratios taken in one run hold
+//! on a loaded machine.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -35,22 +39,27 @@ fn bench_point(c: &mut Criterion<ThreadCpuTime>) {
         .sample_size(10)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(3));
-    for (name, file, peters_he) in [
-        ("modal", "assets/aircraft/baseline.toml", false),
-        ("modal_peters_he", "assets/aircraft/baseline.toml", true),
-        ("beam6", "assets/aircraft/baseline_beam.toml", false),
+    let xv15 = "assets/aircraft/xv15_thick_antisymmetric.toml";
+    // (name, aircraft, Peters-He inflow, feathering, tilt (deg), speed, neighbouring speed)
+    for (name, file, peters_he, pitch, tilt, speed, neighbour_speed) in [
+        ("modal", "assets/aircraft/baseline.toml", false, false, 30.0, 0.4, 0.39),
+        ("modal_peters_he", "assets/aircraft/baseline.toml", true, false, 30.0, 0.4, 0.39),
+        ("beam6", "assets/aircraft/baseline_beam.toml", false, false, 30.0, 0.4, 0.39),
+        ("xv15_rigid_pitch", xv15, false, false, 90.0, 0.85, 0.84),
+        ("xv15_pitch", xv15, false, true, 90.0, 0.85, 0.84),
     ] {
         let (mut spec, base) = AircraftSpec::load(Path::new(file)).expect("aircraft");
         if peters_he {
             spec.inflow.model = InflowModelKind::PetersHe;
         }
+        spec.dofs.pitch = pitch;
         let model = Model::new(&spec, &base).expect("model");
         let ct = spec.target_thrust_coefficient();
         let settings = PointSettings::for_model(&model);
-        let cond = FlightCondition::steady(30.0, 0.4);
+        let cond = FlightCondition::steady(tilt, speed);
         let neighbour = trim(
             &model,
-            &FlightCondition::steady(30.0, 0.39),
+            &FlightCondition::steady(tilt, neighbour_speed),
             ct,
             &settings.trim,
             None,
