@@ -39,12 +39,16 @@ fn bench_point(c: &mut Criterion<ThreadCpuTime>) {
         .sample_size(10)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(3));
+    let (baseline, beam) = (
+        "assets/aircraft/baseline.toml",
+        "assets/aircraft/baseline_beam.toml",
+    );
     let xv15 = "assets/aircraft/xv15_thick_antisymmetric.toml";
     // (name, aircraft, Peters-He inflow, feathering, tilt (deg), speed, neighbouring speed)
     for (name, file, peters_he, pitch, tilt, speed, neighbour_speed) in [
-        ("modal", "assets/aircraft/baseline.toml", false, false, 30.0, 0.4, 0.39),
-        ("modal_peters_he", "assets/aircraft/baseline.toml", true, false, 30.0, 0.4, 0.39),
-        ("beam6", "assets/aircraft/baseline_beam.toml", false, false, 30.0, 0.4, 0.39),
+        ("modal", baseline, false, false, 30.0, 0.4, 0.39),
+        ("modal_peters_he", baseline, true, false, 30.0, 0.4, 0.39),
+        ("beam6", beam, false, false, 30.0, 0.4, 0.39),
         ("xv15_rigid_pitch", xv15, false, false, 90.0, 0.85, 0.84),
         ("xv15_pitch", xv15, false, true, 90.0, 0.85, 0.84),
     ] {
