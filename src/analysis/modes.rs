@@ -1,7 +1,7 @@
 //! One flight condition end to end: trim, linearization at `N_psi` azimuths, Floquet analysis,
 //! and mode labels from the participation of the named states.
 
-use super::linearize::{JacobianScratch, derivatives, state_matrix_from};
+use super::linearize::{JacobianScratch, ResidualDerivatives, derivatives, state_matrix_from};
 use super::trim::{TrimCache, TrimError, TrimSettings, TrimSolution, trim_with_cache};
 use crate::model::layout::{Coordinate, CoordinateId, CoordinateKind, StateLayout};
 use crate::model::system::{FlightCondition, Model, ModelError};
@@ -250,17 +250,7 @@ fn sample_with_energy_weights(
     let samples = (0..count)
         .map(|k| {
             let psi = sol.period * k as f64 / count as f64;
-            let (x, xd) = sol.state_at(psi);
-            let jac = derivatives(
-                model,
-                &sol.residual_condition(),
-                &sol.controls,
-                psi,
-                &x,
-                &xd,
-                false,
-                scratch,
-            )?;
+            let jac = derivatives_on_orbit(model, sol, psi, scratch)?;
             if k == 0 {
                 weights = weights_from_mass_matrix(model, &jac.d_rate);
             }
@@ -435,17 +425,7 @@ fn refine_samples(
         finer.push(coarse.clone());
         let k = 2 * j + 1;
         let psi = sol.period * k as f64 / count as f64;
-        let (x, xd) = sol.state_at(psi);
-        let jac = derivatives(
-            model,
-            &sol.residual_condition(),
-            &sol.controls,
-            psi,
-            &x,
-            &xd,
-            false,
-            scratch,
-        )?;
+        let jac = derivatives_on_orbit(model, sol, psi, scratch)?;
         finer.push(state_matrix_from(jac, scratch)?);
     }
     Ok(finer)
@@ -927,18 +907,29 @@ pub fn energy_weights(
     sol: &TrimSolution,
     scratch: &mut JacobianScratch,
 ) -> Result<Vec<f64>, ModelError> {
-    let (x, xd) = sol.state_at(0.0);
-    let jac = derivatives(
+    let jac = derivatives_on_orbit(model, sol, 0.0, scratch)?;
+    Ok(weights_from_mass_matrix(model, &jac.d_rate))
+}
+
+/// The residual's derivatives (without the controls) on the trimmed orbit `sol` at azimuth
+/// `psi` (rad): what every sample of `A(psi)` and the energy weights are made from.
+fn derivatives_on_orbit(
+    model: &Model,
+    sol: &TrimSolution,
+    psi: f64,
+    scratch: &mut JacobianScratch,
+) -> Result<ResidualDerivatives, ModelError> {
+    let (x, xd) = sol.state_at(psi);
+    derivatives(
         model,
         &sol.residual_condition(),
         &sol.controls,
-        0.0,
+        psi,
         &x,
         &xd,
         false,
         scratch,
-    )?;
-    Ok(weights_from_mass_matrix(model, &jac.d_rate))
+    )
 }
 
 /// The energy weights from the mass matrix `dG/dx'`: its diagonal at the velocity and inflow

@@ -170,13 +170,10 @@ fn running_screen() {
     insta::assert_snapshot!("running", draw(&app).backend());
 }
 
-/// The small sweep run to its end: every point delivered, then the worker's `Finished`.
-fn finished_app() -> App {
-    let mut app = small_app();
-    start_run(&mut app);
-    deliver(&mut app, 0..16);
+/// The worker's `Finished` for the 16-point sweep: every point evaluated, none failed.
+fn finish_run(app: &mut App) {
     let message = worker(
-        &app,
+        app,
         WorkerEvent::Finished {
             evaluated: 16,
             failed: 0,
@@ -185,6 +182,14 @@ fn finished_app() -> App {
         },
     );
     app.update(message);
+}
+
+/// The small sweep run to its end: every point delivered, then the worker's `Finished`.
+fn finished_app() -> App {
+    let mut app = small_app();
+    start_run(&mut app);
+    deliver(&mut app, 0..16);
+    finish_run(&mut app);
     app
 }
 
@@ -431,16 +436,7 @@ fn many_modes_app() -> App {
         );
         app.update(message);
     }
-    let message = worker(
-        &app,
-        WorkerEvent::Finished {
-            evaluated: 16,
-            failed: 0,
-            wall_s: 8.0,
-            cancelled: false,
-        },
-    );
-    app.update(message);
+    finish_run(&mut app);
     for _ in 0..3 {
         app.update(key(KeyCode::Tab));
     }
