@@ -40,6 +40,7 @@
 //! So the spring that reproduces a rotating frequency `nu` (per rev) is
 //! `K_beta = I Omega^2 (nu^2 - 1) - e S Omega^2` and `K_xi = I Omega^2 nu^2 - e S Omega^2`.
 
+use crate::model::piecewise;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
@@ -368,8 +369,7 @@ impl BladeDistribution {
     /// Linear interpolation of `values` at `x` inside segment `seg`.
     fn lerp(&self, values: &[f64], seg: usize, x: f64) -> f64 {
         let (a, b) = (self.stations_m[seg], self.stations_m[seg + 1]);
-        let t = (x - a) / (b - a);
-        values[seg] + t * (values[seg + 1] - values[seg])
+        piecewise::lerp(values[seg], values[seg + 1], piecewise::fraction(a, b, x))
     }
 
     /// Mass per length (kg/m) at radius `x` (clamped to the table).
@@ -380,11 +380,7 @@ impl BladeDistribution {
     }
 
     fn segment_of(&self, x: f64) -> usize {
-        let n = self.stations_m.len();
-        self.stations_m
-            .windows(2)
-            .position(|w| x <= w[1])
-            .unwrap_or(n - 2)
+        piecewise::segment(&self.stations_m, x)
     }
 
     /// `int_from^R m(s) (s - about)^k ds` (exact for the piecewise-linear table, k <= 2).

@@ -13,6 +13,7 @@ pub mod input;
 pub mod kinematics;
 pub mod layout;
 pub mod multidual;
+pub mod piecewise;
 pub mod pitch_horn;
 pub mod plausibility;
 pub mod quadrature;

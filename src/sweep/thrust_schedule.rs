@@ -11,6 +11,7 @@
 //! method ([`crate::analysis::torque_trim::solve_for_torque`]) on the trim's period-mean
 //! torque.
 
+use crate::model::piecewise;
 use serde::Serialize;
 
 use crate::analysis::torque_trim::{thrust_coefficient, trim_at_torque};
@@ -113,9 +114,8 @@ pub fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
             if x >= xs[n - 1] {
                 return ys[n - 1];
             }
-            let k = xs.windows(2).position(|w| x <= w[1]).unwrap_or(n - 2);
-            let t = (x - xs[k]) / (xs[k + 1] - xs[k]);
-            ys[k] + t * (ys[k + 1] - ys[k])
+            let k = piecewise::segment(xs, x);
+            piecewise::lerp(ys[k], ys[k + 1], piecewise::fraction(xs[k], xs[k + 1], x))
         }
     }
 }

@@ -13,6 +13,7 @@
 //! The elastic axis is taken as the tension and shear-centre axis, so the stiffness does not
 //! couple the four motions; only the CG offset couples heave and torsion, through the mass.
 
+use crate::model::piecewise;
 use nalgebra::{DMatrix, DVector};
 
 use crate::model::quadrature::hermite;
@@ -62,31 +63,24 @@ impl From<&BeamSectionSpec> for Section {
     }
 }
 
-fn lerp(a: f64, b: f64, t: f64) -> f64 {
-    a + (b - a) * t
-}
-
 /// Properties at `y`: uniform, or linear between table stations.
 fn section_at(spec: &BeamWingSpec, y: f64) -> Section {
     if let Some(p) = &spec.properties {
         return Section::from(p);
     }
     let table = spec.property_table.as_deref().unwrap_or(&[]);
-    let mut i = 0;
-    while i + 2 < table.len() && y > table[i + 1].station_m {
-        i += 1;
-    }
+    let i = piecewise::segment_by(table.len(), |k| table[k].station_m, y);
     let (a, b) = (&table[i], &table[i + 1]);
-    let t = ((y - a.station_m) / (b.station_m - a.station_m)).clamp(0.0, 1.0);
+    let t = piecewise::fraction(a.station_m, b.station_m, y).clamp(0.0, 1.0);
     let (sa, sb) = (Section::from(&a.section), Section::from(&b.section));
     Section {
-        mass: lerp(sa.mass, sb.mass, t),
-        ei_vertical: lerp(sa.ei_vertical, sb.ei_vertical, t),
-        ei_chordwise: lerp(sa.ei_chordwise, sb.ei_chordwise, t),
-        gj: lerp(sa.gj, sb.gj, t),
-        ea: lerp(sa.ea, sb.ea, t),
-        inertia_cg: lerp(sa.inertia_cg, sb.inertia_cg, t),
-        cg_aft: lerp(sa.cg_aft, sb.cg_aft, t),
+        mass: piecewise::lerp(sa.mass, sb.mass, t),
+        ei_vertical: piecewise::lerp(sa.ei_vertical, sb.ei_vertical, t),
+        ei_chordwise: piecewise::lerp(sa.ei_chordwise, sb.ei_chordwise, t),
+        gj: piecewise::lerp(sa.gj, sb.gj, t),
+        ea: piecewise::lerp(sa.ea, sb.ea, t),
+        inertia_cg: piecewise::lerp(sa.inertia_cg, sb.inertia_cg, t),
+        cg_aft: piecewise::lerp(sa.cg_aft, sb.cg_aft, t),
     }
 }
 
