@@ -25,24 +25,19 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use crate::support::linear::{eigenvalue_pairs, jacobians_at_rest, state_matrix_at_rest};
-use crate::support::rotor::{MASSLESS_PYLON, model_of};
+use crate::support::rotor::model_of;
+use crate::support::rotor::uniform_blade::{
+    self, CHORD, DENSITY, DRAG, LIFT_SLOPE, MASS_PER_LENGTH, OMEGA, RADIUS, ROOT_CUTOUT,
+};
 use tiltsweep::model::layout::CoordinateId;
 use tiltsweep::model::system::{Controls, FlightCondition, Model};
 use tiltsweep::stability::mbc::MbcHarmonic;
 
-const OMEGA: f64 = 40.0;
-const RADIUS: f64 = 5.0;
-const CHORD: f64 = 0.4;
-const MASS_PER_LENGTH: f64 = 12.0;
 const TORSIONAL_INERTIA: f64 = 0.9;
-const ROOT_CUTOUT: f64 = 0.2;
-const LIFT_SLOPE: f64 = 5.7;
-const DRAG: f64 = 0.012;
-const DENSITY: f64 = 1.2;
 
-/// A rotor of `blades` blades with zero hinge offsets, uniform mass, zero twist, the feathering
-/// DOF with the given control spring and offsets, flap on `flap_spring` (none: flap locked), lag
-/// locked; `unsteady` sets `unsteady_terms` (the 3/4-chord pitch-rate term and apparent mass).
+/// A rotor of `blades` blades of [`uniform_blade`] with the feathering DOF on the given
+/// control spring and offsets, flap on `flap_spring` (none: flap locked), lag locked;
+/// `unsteady` sets `unsteady_terms` (the 3/4-chord pitch-rate term and apparent mass).
 fn rotor(
     blades: usize,
     unsteady: bool,
@@ -51,44 +46,15 @@ fn rotor(
     ac_offset: f64,
     flap_spring: Option<f64>,
 ) -> Model {
-    let flap = flap_spring.is_some();
-    let spring = flap_spring.unwrap_or(0.0);
-    let text = format!(
-        r#"
-[rotor]
-blades = {blades}
-radius_m = {RADIUS}
-chord_m = {CHORD}
-rotor_speed_rad_s = {OMEGA}
-mass_per_length_kg_m = {MASS_PER_LENGTH}
-root_cutout = {ROOT_CUTOUT}
-flap_spring_n_m_per_rad = {spring}
-airfoil = {{ model = "analytic", lift_slope_per_rad = {LIFT_SLOPE}, drag_coefficient = {DRAG} }}
-unsteady_terms = {unsteady}
-[rotor.pitch_dynamics]
-control_stiffness_n_m_per_rad = {control_stiffness}
-control_damping_n_m_s_per_rad = 0.0
-torsional_inertia_kg_m2 = {TORSIONAL_INERTIA}
-cg_offset_m = {cg_offset}
-ac_offset_m = {ac_offset}
-{MASSLESS_PYLON}
-[atmosphere]
-density_kg_m3 = {DENSITY}
-speed_of_sound_m_s = 1e9
-[inflow]
-model = "uniform"
-[dofs]
-flap = {flap}
-lag = false
-wing = false
-[trim]
-thrust_coefficient = 0.0
-collocation_points = 9
-max_iterations = 20
-tolerance = 1e-11
-"#
+    let pitch = format!(
+        "[rotor.pitch_dynamics]\n\
+         control_stiffness_n_m_per_rad = {control_stiffness}\n\
+         control_damping_n_m_s_per_rad = 0.0\n\
+         torsional_inertia_kg_m2 = {TORSIONAL_INERTIA}\n\
+         cg_offset_m = {cg_offset}\n\
+         ac_offset_m = {ac_offset}"
     );
-    model_of(&text)
+    model_of(&uniform_blade::text(blades, unsteady, flap_spring, &pitch))
 }
 
 fn collective(theta: f64) -> Controls<f64> {

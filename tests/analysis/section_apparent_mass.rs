@@ -13,49 +13,18 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use crate::support::linear::jacobians_at_rest;
-use crate::support::rotor::{MASSLESS_PYLON, model_of};
+use crate::support::rotor::model_of;
+use crate::support::rotor::uniform_blade::{
+    self, CHORD, DENSITY, MASS_PER_LENGTH, OMEGA, RADIUS, ROOT_CUTOUT,
+};
 use std::f64::consts::PI;
 use tiltsweep::model::system::{Controls, FlightCondition, Model};
 use tiltsweep::stability::mbc::MbcHarmonic;
 
-const OMEGA: f64 = 40.0;
-const RADIUS: f64 = 5.0;
-const CHORD: f64 = 0.4;
-const MASS_PER_LENGTH: f64 = 12.0;
-const ROOT_CUTOUT: f64 = 0.2;
-const DENSITY: f64 = 1.2;
 const FLAP_SPRING: f64 = 20_000.0;
 
 fn rotor(unsteady: bool) -> Model {
-    model_of(&format!(
-        r#"
-[rotor]
-blades = 3
-radius_m = {RADIUS}
-chord_m = {CHORD}
-rotor_speed_rad_s = {OMEGA}
-mass_per_length_kg_m = {MASS_PER_LENGTH}
-root_cutout = {ROOT_CUTOUT}
-flap_spring_n_m_per_rad = {FLAP_SPRING}
-airfoil = {{ model = "analytic", lift_slope_per_rad = 5.7, drag_coefficient = 0.012 }}
-unsteady_terms = {unsteady}
-{MASSLESS_PYLON}
-[atmosphere]
-density_kg_m3 = {DENSITY}
-speed_of_sound_m_s = 1e9
-[inflow]
-model = "uniform"
-[dofs]
-flap = true
-lag = false
-wing = false
-[trim]
-thrust_coefficient = 0.0
-collocation_points = 9
-max_iterations = 20
-tolerance = 1e-11
-"#
-    ))
+    model_of(&uniform_blade::text(3, unsteady, Some(FLAP_SPRING), ""))
 }
 
 /// The collective flap row's stiffness (N m/rad) and acceleration coefficient (kg m^2) at

@@ -128,3 +128,71 @@ pub fn xv15_rotor_head(blades: usize) -> String {
          rotor_speed_rad_s = {XV15_ROTOR_SPEED_RAD_S}\nflap_inertia_kg_m2 = {XV15_FLAP_INERTIA_KG_M2}\n"
     )
 }
+
+/// The uniform blade of the feathering and apparent-mass closed forms: hinges at the shaft,
+/// 12 kg/m over 5 m, chord 0.4 m, 40 rad/s, aerodynamic from 0.2 R, the analytic airfoil
+/// (5.7 per rad, c_d 0.012), no twist, uniform inflow, air of 1.2 kg/m^3 without
+/// compressibility, zero thrust target.
+pub mod uniform_blade {
+    /// Rotor speed (rad/s).
+    pub const OMEGA: f64 = 40.0;
+    /// Radius (m).
+    pub const RADIUS: f64 = 5.0;
+    /// Chord (m).
+    pub const CHORD: f64 = 0.4;
+    /// Mass per length (kg/m).
+    pub const MASS_PER_LENGTH: f64 = 12.0;
+    /// Root cut-out (r/R).
+    pub const ROOT_CUTOUT: f64 = 0.2;
+    /// Lift slope (1/rad).
+    pub const LIFT_SLOPE: f64 = 5.7;
+    /// Drag coefficient.
+    pub const DRAG: f64 = 0.012;
+    /// Air density (kg/m^3).
+    pub const DENSITY: f64 = 1.2;
+
+    /// The aircraft text: `blades` blades, flap on the spring `flap_spring` (N m/rad; `None`:
+    /// flap locked), lag locked, `unsteady_terms = unsteady`, and `rotor_tables` (sub-tables
+    /// of `[rotor]` such as `[rotor.pitch_dynamics]`, or empty).
+    #[must_use]
+    pub fn text(
+        blades: usize,
+        unsteady: bool,
+        flap_spring: Option<f64>,
+        rotor_tables: &str,
+    ) -> String {
+        let flap = flap_spring.is_some();
+        let spring = flap_spring.unwrap_or(0.0);
+        let pylon = super::MASSLESS_PYLON;
+        format!(
+            r#"
+[rotor]
+blades = {blades}
+radius_m = {RADIUS}
+chord_m = {CHORD}
+rotor_speed_rad_s = {OMEGA}
+mass_per_length_kg_m = {MASS_PER_LENGTH}
+root_cutout = {ROOT_CUTOUT}
+flap_spring_n_m_per_rad = {spring}
+airfoil = {{ model = "analytic", lift_slope_per_rad = {LIFT_SLOPE}, drag_coefficient = {DRAG} }}
+unsteady_terms = {unsteady}
+{rotor_tables}
+{pylon}
+[atmosphere]
+density_kg_m3 = {DENSITY}
+speed_of_sound_m_s = 1e9
+[inflow]
+model = "uniform"
+[dofs]
+flap = {flap}
+lag = false
+wing = false
+[trim]
+thrust_coefficient = 0.0
+collocation_points = 9
+max_iterations = 20
+tolerance = 1e-11
+"#
+        )
+    }
+}
