@@ -314,9 +314,12 @@ fn line_chart<'a>(
         .legend_position(None)
 }
 
-/// The charts' abscissa: the range of grid axis `along` (the last axis when there are fewer),
+/// The charts' abscissa: grid axis `along` (the last axis when there are fewer) and its range,
 /// widened by one unit either side when the axis has a single value.
-fn chart_x_bounds(grid: &crate::sweep::grid::Grid, along: usize) -> [f64; 2] {
+fn chart_axis(
+    grid: &crate::sweep::grid::Grid,
+    along: usize,
+) -> (&crate::sweep::grid::Axis, [f64; 2]) {
     let axis = &grid.axes[along.min(grid.axes.len() - 1)];
     let (lo, hi) = axis
         .values
@@ -324,20 +327,19 @@ fn chart_x_bounds(grid: &crate::sweep::grid::Grid, along: usize) -> [f64; 2] {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
             (a.min(*x), b.max(*x))
         });
-    if hi > lo {
+    let bounds = if hi > lo {
         [lo, hi]
     } else {
         [lo - 1.0, lo + 1.0]
-    }
+    };
+    (axis, bounds)
 }
 
 fn charts_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
     let focused = app.focus == Pane::Charts;
     let spec = app.setup.spec();
     let grid = &spec.grid;
-    let along = app.axis.index();
-    let axis = &grid.axes[along.min(grid.axes.len() - 1)];
-    let x_bounds = chart_x_bounds(grid, along);
+    let (axis, x_bounds) = chart_axis(grid, app.axis.index());
     let (frequency, damping) = line_series(app);
     let fixed = match app.axis {
         ChartAxis::Tilt => format!(
@@ -419,9 +421,7 @@ fn compact_chart_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
     let focused = app.focus == Pane::Charts;
     let spec = app.setup.spec();
     let grid = &spec.grid;
-    let along = app.axis.index();
-    let axis = &grid.axes[along.min(grid.axes.len() - 1)];
-    let x_bounds = chart_x_bounds(grid, along);
+    let (axis, x_bounds) = chart_axis(grid, app.axis.index());
     let (frequency, damping) = line_series(app);
     let highlight = app.selected_branch().filter(|_| app.focus == Pane::Modes);
     // The legend's names laid out in rows as wide as the pane.

@@ -12,7 +12,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use crate::support::linear::jacobians_at_rest;
-use crate::support::rotor::{MASSLESS_PYLON, model_of};
+use crate::support::rotor::{HOVER_TRIM, MASSLESS_PYLON, model_of};
 use tiltsweep::model::multidual::DualVec;
 use tiltsweep::model::pitch_horn::PitchHorn;
 use tiltsweep::model::scalar::Real;
@@ -133,11 +133,7 @@ model = "uniform"
 flap = true
 lag = true
 wing = false
-[trim]
-thrust_coefficient = 0.0
-collocation_points = 9
-max_iterations = 20
-tolerance = 1e-11
+{HOVER_TRIM}
 "#
     )
 }

@@ -16,6 +16,9 @@ pub const FLAP_INERTIA_KG_M2: f64 = 142.0;
 /// A massless pylon of zero length: the hub on a rigid support.
 pub const MASSLESS_PYLON: &str = "[pylon]\nlength_m = 0.0\nmass_kg = 0.0";
 
+/// The `[trim]` table of the isolated-rotor tests: zero thrust, converged to 1e-11.
+pub const HOVER_TRIM: &str = "[trim]\nthrust_coefficient = 0.0\ncollocation_points = 9\nmax_iterations = 20\ntolerance = 1e-11";
+
 /// What a test changes on the isolated rotor.
 #[derive(Clone, Copy, Debug)]
 pub struct TestRotor<'a> {
@@ -98,11 +101,7 @@ model = "uniform"
 flap = true
 lag = {lag}
 wing = {wing}
-[trim]
-thrust_coefficient = 0.0
-collocation_points = 9
-max_iterations = 20
-tolerance = 1e-11
+{HOVER_TRIM}
 "#
     )
 }
@@ -163,7 +162,7 @@ pub mod uniform_blade {
     ) -> String {
         let flap = flap_spring.is_some();
         let spring = flap_spring.unwrap_or(0.0);
-        let pylon = super::MASSLESS_PYLON;
+        let (pylon, trim) = (super::MASSLESS_PYLON, super::HOVER_TRIM);
         format!(
             r#"
 [rotor]
@@ -187,11 +186,7 @@ model = "uniform"
 flap = {flap}
 lag = false
 wing = false
-[trim]
-thrust_coefficient = 0.0
-collocation_points = 9
-max_iterations = 20
-tolerance = 1e-11
+{trim}
 "#
         )
     }
