@@ -83,7 +83,28 @@ pub enum PointError {
     /// Floquet analysis failed.
     #[error("floquet: {0}")]
     Stability(#[from] StabilityError),
+    /// With a free drive train the rotor's azimuth is neutral, so one Floquet multiplier is 1;
+    /// no real multiplier of a mode mostly in `psi_s` lay within
+    /// [`NEUTRAL_MULTIPLIER_TOLERANCE`] of it.
+    #[error(
+        "floquet: the free drive train's neutral multiplier 1 was not found (the nearest real \
+         multiplier of a mode mostly in psi_s lies {distance:.3e} from it, more than \
+         {NEUTRAL_MULTIPLIER_TOLERANCE:e})"
+    )]
+    NeutralMultiplier {
+        /// `|Lambda - 1|` of the nearest multiplier.
+        distance: f64,
+    },
 }
+
+/// How close to 1 the neutral multiplier of a free drive train's rotor azimuth must come
+/// (`|Lambda - 1|`). Where A(psi) is smooth it is 1 to 1e-10 or better (the step and sample
+/// controls' exponent tolerance times the period is 4e-8); with reversed flow at tilt 0 its
+/// distance is the error the non-smooth A(psi) leaves (measured on the baseline with the wake
+/// bent: 1e-7 at V/(Omega R) 0.2, 2e-6 at 0.3, 4e-5 at 0.5; docs/MODEL.md). The tolerance
+/// sits above that and far below the `|Lambda - 1|` of the rotor's speed mode
+/// (`1 - exp(-sigma T)`, a few percent).
+pub const NEUTRAL_MULTIPLIER_TOLERANCE: f64 = 1e-3;
 
 /// One mode of the linearized periodic system at one point, as reported in tables and stored
 /// by sweeps (`sweep::record::ModeReport` is this type).
@@ -187,6 +208,11 @@ pub struct FloquetSummary {
     /// Written only when true.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub samples_at_cap: bool,
+    /// With a free drive train: `|Lambda - 1|` of the multiplier removed from the modes as the
+    /// rotor azimuth's neutral one (the free rotor makes the system autonomous, so its periodic
+    /// orbit has the multiplier 1 exactly). Absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub neutral_multiplier_distance: Option<f64>,
 }
 
 /// The result of one point.
@@ -338,6 +364,13 @@ pub fn analyze_point(
         // reads it.
     }
     drop(system);
+    let neutral_multiplier_distance = if model.rotor.drive.is_some_and(|d| d.azimuth_is_neutral()) {
+        let k = neutral_azimuth_mode(model, &result.modes, &weights)?;
+        let m = result.modes.remove(k);
+        Some((m.multiplier.re - 1.0).abs())
+    } else {
+        None
+    };
     let t3 = Instant::now();
     let modes = result
         .modes
@@ -407,8 +440,33 @@ pub fn analyze_point(
             azimuth_samples: Some(samples.len()),
             sample_change_per_s,
             samples_at_cap,
+            neutral_multiplier_distance,
         },
     })
+}
+
+/// The free drive train's neutral mode among `modes`: the real multiplier nearest to 1 whose
+/// kinetic energy lies mostly in the rotor's azimuth `psi_s` (the orbit's phase shift moves
+/// the whole rotor), within [`NEUTRAL_MULTIPLIER_TOLERANCE`] of 1.
+fn neutral_azimuth_mode(
+    model: &Model,
+    modes: &[crate::stability::floquet::FloquetMode],
+    weights: &[f64],
+) -> Result<usize, PointError> {
+    let azimuth = model.layout.rotor_azimuth_index();
+    let candidates = modes.iter().enumerate().filter(|(_, m)| {
+        let share = coordinate_participation(&model.layout, &m.participation, weights);
+        m.multiplier.im == 0.0 && azimuth.is_some_and(|i| share[i] > 0.5)
+    });
+    let nearest = candidates
+        .map(|(k, m)| (k, (m.multiplier.re - 1.0).abs()))
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    match nearest {
+        Some((k, distance)) if distance <= NEUTRAL_MULTIPLIER_TOLERANCE => Ok(k),
+        _ => Err(PointError::NeutralMultiplier {
+            distance: nearest.map_or(f64::INFINITY, |(_, d)| d),
+        }),
+    }
 }
 
 /// Twice the samples: the given ones (at even positions: `psi_2j` of 2N equals `psi_j` of N
@@ -697,6 +755,7 @@ pub fn participation_groups(
             CoordinateId::Flap(_) => (c.name.clone(), GroupKind::Flap),
             CoordinateId::Lag(_) => (c.name.clone(), GroupKind::Lag),
             CoordinateId::Pitch(_) => (c.name.clone(), GroupKind::Pitch),
+            CoordinateId::RotorAzimuth => (c.name.clone(), GroupKind::Drive),
             CoordinateId::InflowMean => ("inflow^0".to_string(), GroupKind::Inflow),
             CoordinateId::Inflow(state) => {
                 (format!("inflow^{}", state.harmonic), GroupKind::Inflow)
@@ -791,6 +850,8 @@ pub enum GroupKind {
     Lag,
     /// Blade feathering on the control system (`theta_0`, `theta_1reg`, ...).
     Pitch,
+    /// The rotor's azimuth on the drive train (`psi_s`).
+    Drive,
     /// One wing coordinate that is a mode already (`wing.q2`, `wing.vertical_1`, ...).
     Wing,
     /// A beam wing's node DOFs of one motion (`wing.vertical`, `wing.torsion`, ...): a beam
@@ -808,6 +869,7 @@ impl GroupKind {
             Self::Flap => ModeFamily::Flap,
             Self::Lag => ModeFamily::Lag,
             Self::Pitch => ModeFamily::Pitch,
+            Self::Drive => ModeFamily::Drive,
             Self::Wing | Self::BeamMotion => ModeFamily::Wing,
             Self::Inflow => ModeFamily::Inflow,
         }
@@ -849,6 +911,8 @@ pub enum ModeFamily {
     Lag,
     /// Blade feathering on the control system (`theta_0`, `theta_1prog`, ...).
     Pitch,
+    /// The rotor's speed on the drive train (`psi_s`).
+    Drive,
     /// A wing coordinate (`wing.q1`, `wing.vertical_1`, ...).
     Wing,
     /// The inflow states (`inflow.lambda_0`, `inflow.alpha_1^0`, ...).
@@ -861,6 +925,7 @@ impl From<CoordinateKind> for ModeFamily {
             CoordinateKind::Flap => Self::Flap,
             CoordinateKind::Lag => Self::Lag,
             CoordinateKind::Pitch => Self::Pitch,
+            CoordinateKind::Drive => Self::Drive,
             CoordinateKind::Wing => Self::Wing,
             CoordinateKind::Inflow => Self::Inflow,
         }

@@ -456,6 +456,8 @@ pub fn simulate_from(
         y[n + 1] = controls.cyclic_cos;
         y[n + 2] = controls.cyclic_sin;
     }
+    // A drive train's engine torque stays at the starting controls' (zero without them).
+    let drive_torque_n_m = start.map_or(0.0, |(_, controls)| controls.drive_torque_n_m);
     let mut dyn_rhs = Dynamics::new(model);
     let mut history = Vec::new();
     let rhs = |t: f64,
@@ -470,6 +472,7 @@ pub fn simulate_from(
             collective: y[n],
             cyclic_cos: y[n + 1],
             cyclic_sin: y[n + 2],
+            drive_torque_n_m,
         };
         let (ct, lam_mean) = dyn_rhs
             .rate(&cond, &controls, psi, &y[..n], &mut dy[..n])

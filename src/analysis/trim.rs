@@ -293,7 +293,11 @@ pub fn trim_with_cache(
     let cond = cond.with_uniform_inflow(lam_i);
     let cyclic = cyclic_indices(model);
     let n_controls = if cyclic.is_some() { 3 } else { 1 };
-    let n_unknowns = n * n_pts + n_controls;
+    // With the rotor-speed degree of freedom: the engine torque is one more unknown, and the
+    // period mean of the rotor's azimuth perturbation is zero (the shaft's wind-up under the
+    // mean torque is not a state: `psi_s` is measured from it).
+    let drive = model.drive_torque_row();
+    let n_unknowns = n * n_pts + n_controls + usize::from(drive.is_some());
     let psi: Vec<f64> = (0..n_pts)
         .map(|k| period * k as f64 / n_pts as f64)
         .collect();
@@ -317,6 +321,7 @@ pub fn trim_with_cache(
                     + 6.0 * target_ct / (sigma * a) / (1.0 + 1.5 * mu * mu),
                 cyclic_cos: 0.0,
                 cyclic_sin: 0.0,
+                drive_torque_n_m: 0.0,
             };
             for k in 0..n_pts {
                 model.set_momentum_inflow_states(
@@ -357,6 +362,9 @@ pub fn trim_with_cache(
         if let Some((ic, is)) = cyclic {
             residual[base + 1] = collocation_mean(states, ic);
             residual[base + 2] = collocation_mean(states, is);
+        }
+        if let Some(row) = drive {
+            residual[base + n_controls] = collocation_mean(states, row.coordinate);
         }
         Ok(outputs)
     };
@@ -415,6 +423,11 @@ pub fn trim_with_cache(
                 jac[(base + 1, k * n + ic)] = 1.0 / n_pts as f64;
                 jac[(base + 2, k * n + is)] = 1.0 / n_pts as f64;
             }
+            if let Some(row) = drive {
+                // The engine torque enters only its row, linearly (`Model::drive_torque_row`).
+                jac[(k * n + row.residual_row, base + n_controls)] = row.coefficient;
+                jac[(base + n_controls, k * n + row.coordinate)] = 1.0 / n_pts as f64;
+            }
         }
         Ok(jac)
     };
@@ -470,6 +483,9 @@ pub fn trim_with_cache(
             if n_controls == 3 {
                 trial_controls.cyclic_cos += alpha * step[(base + 1, 0)];
                 trial_controls.cyclic_sin += alpha * step[(base + 2, 0)];
+            }
+            if drive.is_some() {
+                trial_controls.drive_torque_n_m += alpha * step[(base + n_controls, 0)];
             }
             (trial_states, trial_controls)
         };

@@ -138,6 +138,12 @@ pub struct RotorSpec {
     /// constants `pitch_flap_coupling`, `coning_pitch_flap_coupling` and `pitch_lag_coupling`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pitch_horn: Option<PitchHornSpec>,
+    /// The rotor-speed degree of freedom (`[rotor.drive_train]`): the rotor's azimuth
+    /// perturbation `psi_s` on the drive train's inertia, held by a shaft spring (engine
+    /// locked), a governor, or nothing (engine torque constant). Absent: the rotor turns at
+    /// exactly `rotor_speed_rad_s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drive_train: Option<DriveTrainSpec>,
     /// Radial station where the collective is defined, as a fraction of R.
     #[serde(default = "default_collective_station")]
     pub collective_reference_station: f64,
@@ -174,6 +180,137 @@ pub struct PitchDynamicsSpec {
     /// taken) behind the feathering axis (m, positive aft), the same at every section.
     #[serde(default)]
     pub ac_offset_m: f64,
+}
+
+/// What holds the rotor's speed (`[rotor.drive_train] engine`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EngineKind {
+    /// The engine side is held at the nominal speed: the rotor and drive inertia twist the
+    /// shaft (and interconnect) spring `shaft_stiffness_n_m_per_rad` (with its damper).
+    Locked,
+    /// A proportional-integral governor on the rotor speed: the engine torque changes by
+    /// `-K_g (dOmega + psi_s / tau)` (gain `governor_gain_n_m_s_per_rad`, integral time
+    /// constant `governor_time_constant_s`).
+    Governed,
+    /// The engine torque stays at its trimmed value whatever the speed: the rotor speed is
+    /// held by the rotor's aerodynamic torque alone, and the rotor's azimuth is neutral (its
+    /// Floquet multiplier 1 is removed from the modes).
+    Free,
+}
+
+impl EngineKind {
+    /// The value as written in the aircraft file.
+    #[must_use]
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::Locked => "locked",
+            Self::Governed => "governed",
+            Self::Free => "free",
+        }
+    }
+}
+
+/// The rotor-speed degree of freedom (docs/MODEL.md, "Rotor speed and drive train"): the
+/// rotor's azimuth perturbation `psi_s` (rad) from `Omega t`, one coordinate shared by all
+/// blades, on the inertia of the hub and drive train referred to rotor speed. The blades'
+/// own inertia about the shaft comes from their mass; the engine's trimmed torque balances
+/// the rotor's mean torque.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveTrainSpec {
+    /// What holds the rotor speed.
+    pub engine: EngineKind,
+    /// Inertia about the shaft of everything that turns with the rotor apart from the blades
+    /// (hub, rotor shaft, gearbox, engine), referred to rotor speed (kg m^2).
+    pub inertia_kg_m2: f64,
+    /// `engine = "locked"`: torsional stiffness of the shaft and interconnect between the
+    /// rotor and the held engine side, referred to rotor speed (N m/rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shaft_stiffness_n_m_per_rad: Option<f64>,
+    /// `engine = "locked"`: the shaft's torsional damping (N m s/rad); default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shaft_damping_n_m_s_per_rad: Option<f64>,
+    /// `engine = "governed"`: the governor's torque per rotor-speed error (N m s/rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub governor_gain_n_m_s_per_rad: Option<f64>,
+    /// `engine = "governed"`: the governor's integral time constant (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub governor_time_constant_s: Option<f64>,
+}
+
+impl DriveTrainSpec {
+    /// The torsional stiffness (N m/rad) and damping (N m s/rad) that act on the rotor's
+    /// azimuth perturbation: the shaft's (locked), the governor's `K_g / tau` and `K_g`
+    /// (governed), none (free). Valid after [`AircraftSpec::validate`].
+    #[must_use]
+    pub fn stiffness_and_damping(&self) -> (f64, f64) {
+        match self.engine {
+            EngineKind::Locked => (
+                self.shaft_stiffness_n_m_per_rad.unwrap_or(0.0),
+                self.shaft_damping_n_m_s_per_rad.unwrap_or(0.0),
+            ),
+            EngineKind::Governed => {
+                let gain = self.governor_gain_n_m_s_per_rad.unwrap_or(0.0);
+                (
+                    gain / self.governor_time_constant_s.unwrap_or(f64::INFINITY),
+                    gain,
+                )
+            }
+            EngineKind::Free => (0.0, 0.0),
+        }
+    }
+
+    fn validate(&self, v: &mut Validator) {
+        v.non_negative("rotor.drive_train.inertia_kg_m2", self.inertia_kg_m2);
+        let keys = [
+            (
+                "rotor.drive_train.shaft_stiffness_n_m_per_rad",
+                self.shaft_stiffness_n_m_per_rad,
+                EngineKind::Locked,
+                true,
+            ),
+            (
+                "rotor.drive_train.shaft_damping_n_m_s_per_rad",
+                self.shaft_damping_n_m_s_per_rad,
+                EngineKind::Locked,
+                false,
+            ),
+            (
+                "rotor.drive_train.governor_gain_n_m_s_per_rad",
+                self.governor_gain_n_m_s_per_rad,
+                EngineKind::Governed,
+                true,
+            ),
+            (
+                "rotor.drive_train.governor_time_constant_s",
+                self.governor_time_constant_s,
+                EngineKind::Governed,
+                true,
+            ),
+        ];
+        let engine_name = self.engine.key();
+        for (key, value, applies_to, required) in keys {
+            match value {
+                Some(x) if self.engine != applies_to => v.issue(
+                    key,
+                    x,
+                    format!(
+                        "applies only with engine = \"{}\" (this drive train has engine = \"{engine_name}\")",
+                        applies_to.key()
+                    ),
+                ),
+                Some(x) if required => v.positive(key, x),
+                Some(x) => v.non_negative(key, x),
+                None if required && self.engine == applies_to => v.issue(
+                    key,
+                    "(missing)",
+                    format!("required with engine = \"{engine_name}\""),
+                ),
+                None => {}
+            }
+        }
+    }
 }
 
 /// The pitch horn and link (docs/MODEL.md, "Pitch-horn geometry"; `model::pitch_horn`), in the
@@ -415,6 +552,10 @@ pub struct DofSpec {
     /// without the table). Default true.
     #[serde(default = "default_true", skip_serializing_if = "is_true")]
     pub pitch: bool,
+    /// The rotor's speed, when the rotor has `[rotor.drive_train]` (false: fixed rotor speed,
+    /// as without the table). Default true.
+    #[serde(default = "default_true", skip_serializing_if = "is_true")]
+    pub rotor_speed: bool,
 }
 
 impl Default for DofSpec {
@@ -424,6 +565,7 @@ impl Default for DofSpec {
             lag: true,
             wing: true,
             pitch: true,
+            rotor_speed: true,
         }
     }
 }
@@ -660,6 +802,9 @@ impl AircraftSpec {
             ),
             (_, None) => {}
         }
+        if let Some(d) = &r.drive_train {
+            d.validate(&mut v);
+        }
         if let Some(p) = &r.pitch_dynamics {
             p.validate(&mut v, r, self.chord_m(), self.dofs.pitch);
         }
@@ -704,11 +849,13 @@ impl AircraftSpec {
             self.atmosphere.speed_of_sound_m_s,
         );
         let feathering = self.dofs.pitch && self.rotor.pitch_dynamics.is_some();
-        if !(self.dofs.flap || self.dofs.lag || feathering) {
+        let rotor_speed = self.dofs.rotor_speed && self.rotor.drive_train.is_some();
+        if !(self.dofs.flap || self.dofs.lag || feathering || rotor_speed) {
             v.issue(
                 "dofs",
                 "flap = false, lag = false",
-                "at least one blade DOF must be active (flap, lag, or pitch with [rotor.pitch_dynamics])",
+                "at least one rotor DOF must be active (flap, lag, pitch with \
+                 [rotor.pitch_dynamics], or rotor_speed with [rotor.drive_train])",
             );
         }
         let inflow = &self.inflow;

@@ -22,6 +22,9 @@ pub enum CoordinateKind {
     /// Blade feathering (elastic pitch about the feathering axis, the control system's
     /// deflection) in multi-blade coordinates (rad).
     Pitch,
+    /// The rotor's azimuth perturbation on the drive train (rad): the rotor-speed degree of
+    /// freedom.
+    Drive,
     /// Wing coordinate (translations scaled by the rotor radius, rotations in rad).
     Wing,
     /// Inflow state (nondimensional, by Omega R).
@@ -38,6 +41,9 @@ pub enum CoordinateId {
     /// Blade feathering relative to the commanded pitch (the control system's deflection), one
     /// multi-blade coordinate (`theta_0`, `theta_1c`, ..., `theta_d`).
     Pitch(MbcHarmonic),
+    /// The rotor's azimuth perturbation `psi_s` from `Omega t` (rad; its psi-rate is the
+    /// relative rotor-speed change `dOmega / Omega`), one coordinate for the whole rotor.
+    RotorAzimuth,
     /// Wing coordinate `index` of the wing structure (a mode or a beam node's DOF), with its
     /// dominant motion.
     Wing {
@@ -63,6 +69,7 @@ impl CoordinateId {
             Self::Flap(_) => CoordinateKind::Flap,
             Self::Lag(_) => CoordinateKind::Lag,
             Self::Pitch(_) => CoordinateKind::Pitch,
+            Self::RotorAzimuth => CoordinateKind::Drive,
             Self::Wing { .. } => CoordinateKind::Wing,
             Self::InflowMean | Self::Inflow(_) => CoordinateKind::Inflow,
         }
@@ -121,6 +128,12 @@ impl Coordinate {
         )
     }
 
+    /// The rotor's azimuth perturbation `psi_s` (rad) on the drive train.
+    #[must_use]
+    pub fn rotor_azimuth() -> Self {
+        Self::rotor(CoordinateId::RotorAzimuth, "psi_s".into())
+    }
+
     fn rotor(id: CoordinateId, name: String) -> Self {
         Self {
             name,
@@ -158,10 +171,27 @@ impl Coordinate {
     }
 }
 
+/// Which rotor coordinates a layout has: the blades' flap, lag and feathering multi-blade
+/// coordinates, and the rotor's azimuth on the drive train (one switch per degree of freedom,
+/// as `[dofs]` has them).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[allow(clippy::struct_excessive_bools)]
+pub struct RotorCoordinates {
+    /// Blade flap.
+    pub flap: bool,
+    /// Blade lag.
+    pub lag: bool,
+    /// Blade feathering.
+    pub pitch: bool,
+    /// The rotor's azimuth perturbation `psi_s`.
+    pub rotor_speed: bool,
+}
+
 /// The layout of the first-order state `x = [q, q', lambda]`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StateLayout {
-    /// Second-order coordinates: rotor flap MBC, rotor lag MBC, rotor feathering MBC, wing.
+    /// Second-order coordinates: rotor flap MBC, rotor lag MBC, rotor feathering MBC, the
+    /// rotor's azimuth, wing.
     pub second_order: Vec<Coordinate>,
     /// First-order coordinates: inflow.
     pub first_order: Vec<Coordinate>,
@@ -171,6 +201,8 @@ pub struct StateLayout {
     pub lag: (usize, usize),
     /// Index of the first feathering coordinate in `q` and their count (0 with rigid pitch).
     pub pitch: (usize, usize),
+    /// Index of the rotor's azimuth perturbation `psi_s` in `q` and its count (0 or 1).
+    pub drive: (usize, usize),
     /// Index of the first wing coordinate in `q` and their count.
     pub wing: (usize, usize),
 }
@@ -201,6 +233,34 @@ impl StateLayout {
         wing: Vec<Coordinate>,
         inflow: Vec<Coordinate>,
     ) -> Self {
+        Self::with_rotor(
+            mbc,
+            RotorCoordinates {
+                flap: flap_active,
+                lag: lag_active,
+                pitch: pitch_active,
+                rotor_speed: false,
+            },
+            wing,
+            inflow,
+        )
+    }
+
+    /// The layout of the rotor coordinates `rotor` asks for (flap, lag and feathering MBC in
+    /// that order, then the rotor's azimuth), the wing's coordinates and the inflow states.
+    #[must_use]
+    pub fn with_rotor(
+        mbc: &[MbcHarmonic],
+        rotor: RotorCoordinates,
+        wing: Vec<Coordinate>,
+        inflow: Vec<Coordinate>,
+    ) -> Self {
+        let RotorCoordinates {
+            flap: flap_active,
+            lag: lag_active,
+            pitch: pitch_active,
+            rotor_speed,
+        } = rotor;
         let mut second = Vec::new();
         let flap_start = second.len();
         if flap_active {
@@ -217,6 +277,11 @@ impl StateLayout {
             second.extend(mbc.iter().map(|&h| Coordinate::pitch(h)));
         }
         let pitch = (pitch_start, second.len() - pitch_start);
+        let drive_start = second.len();
+        if rotor_speed {
+            second.push(Coordinate::rotor_azimuth());
+        }
+        let drive = (drive_start, second.len() - drive_start);
         let wing_start = second.len();
         let wing_count = wing.len();
         second.extend(wing);
@@ -226,6 +291,7 @@ impl StateLayout {
             flap,
             lag,
             pitch,
+            drive,
             wing: (wing_start, wing_count),
         }
     }
@@ -290,6 +356,12 @@ impl StateLayout {
     #[must_use]
     pub fn index_of(&self, id: CoordinateId) -> Option<usize> {
         self.second_order.iter().position(|c| c.id == id)
+    }
+
+    /// Index of the rotor's azimuth perturbation `psi_s` in `q` (with the drive train).
+    #[must_use]
+    pub fn rotor_azimuth_index(&self) -> Option<usize> {
+        (self.drive.1 > 0).then_some(self.drive.0)
     }
 
     /// Index of the flap coordinate of multi-blade harmonic `harmonic` (`beta_0`: collective).

@@ -186,6 +186,34 @@ pub(crate) fn legend_width_px(entries: &[LegendEntry], font_px: f64, total_width
 
 const SAMPLE_PX: f64 = 30.0;
 
+/// How many characters of a legend note (text without a sample) fit a legend `legend_px`
+/// wide at `font_px`.
+pub(crate) fn legend_note_chars(legend_px: u32, font_px: f64) -> usize {
+    let room = f64::from(legend_px) - 2.0 * LEGEND_PAD_PX;
+    ((room / (0.56 * font_px)).floor() as usize).max(12)
+}
+
+/// `text` broken at spaces into lines of at most `chars` characters (a longer word stands
+/// alone on its line); continuation lines are indented by two spaces.
+pub(crate) fn wrap_words(text: &str, chars: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        let width = line.chars().count();
+        if width > 0 && width + 1 + word.chars().count() > chars {
+            lines.push(std::mem::take(&mut line));
+            line.push_str("  ");
+        } else if width > 0 {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    if !line.trim().is_empty() {
+        lines.push(line);
+    }
+    lines
+}
+
 /// Ink of heat-map contours.
 pub(crate) const CONTOUR_INK: Rgb = Rgb(0, 0, 0);
 /// Halo under heat-map contours.
@@ -233,7 +261,32 @@ pub(crate) fn draw_legend(
     font_px: f64,
     top_px: i32,
 ) -> Result<(), PlotError> {
+    // Rows that would run past the bottom shrink, down to 0.6 of the font; beyond that the
+    // last row says how many entries are left out.
+    let room = f64::from(area.dim_in_pixel().1) - f64::from(top_px) - 4.0;
+    let wanted = entries.len() as f64 * font_px * 1.6;
+    let font_px = if wanted > room && room > 0.0 {
+        (font_px * room / wanted).max(0.6 * font_px)
+    } else {
+        font_px
+    };
     let row = (font_px * 1.6).round() as i32;
+    let fitting = ((room / f64::from(row.max(1))).floor().max(1.0)) as usize;
+    let shortened: Vec<LegendEntry>;
+    let entries = if entries.len() > fitting {
+        let kept = fitting - 1;
+        shortened = entries[..kept]
+            .iter()
+            .cloned()
+            .chain(std::iter::once(LegendEntry {
+                label: format!("... {} more entries", entries.len() - kept),
+                sample: LegendSample::Note,
+            }))
+            .collect();
+        &shortened[..]
+    } else {
+        entries
+    };
     let left = LEGEND_PAD_PX as i32;
     let sample = SAMPLE_PX as i32;
     let text_style = font(font_px, theme.foreground()).pos(Pos::new(HPos::Left, VPos::Center));
@@ -358,6 +411,9 @@ pub(crate) fn draw_marker_px(
                     stroke,
                 ))
             }),
+        Marker::Plus => area
+            .draw(&PathElement::new(vec![(x - 4, y), (x + 4, y)], stroke))
+            .and_then(|()| area.draw(&PathElement::new(vec![(x, y - 4), (x, y + 4)], stroke))),
     }
     .map_err(drawing)
 }
@@ -390,6 +446,29 @@ pub(crate) fn draw_hatched_pixels(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn legend_notes_wrap_at_spaces() {
+        let lines = wrap_words(
+            "12 wing.antisym_beam (control stiffness nu 3/rev) 319.528 kt",
+            24,
+        );
+        assert_eq!(
+            lines,
+            vec![
+                "12 wing.antisym_beam",
+                "  (control stiffness nu",
+                "  3/rev) 319.528 kt"
+            ]
+        );
+        assert!(lines.iter().all(|l| l.chars().count() <= 24));
+        // A word longer than the line stands alone.
+        assert_eq!(
+            wrap_words("a verylongwordindeed b", 6),
+            vec!["a", "  verylongwordindeed", "  b"]
+        );
+        assert!(wrap_words("   ", 10).is_empty());
+    }
 
     #[test]
     fn tick_formatting() {

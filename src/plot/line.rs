@@ -464,7 +464,6 @@ pub fn render_stacked(
         panel.check()?;
     }
     let theme = options.theme;
-    let font_px = options.font_px;
     let x_range = stacked.panels[0].x_range.unwrap_or_else(|| {
         let ranges: Vec<(f64, f64)> = stacked
             .panels
@@ -528,10 +527,52 @@ pub fn render_stacked(
         }
     }
 
+    // A legend longer than the chart is tall (many branches, cases and listed crossings)
+    // makes the chart taller instead of cramming it: a second rendering at the height the
+    // first one's legend needed (taller panels fit more labels, so it needs no more).
+    let (svg, legend_needed_px) = draw_stacked(
+        stacked,
+        options,
+        &legend,
+        &y_ranges,
+        x_range,
+        options.height_px,
+    )?;
+    if legend_needed_px > options.height_px {
+        return Ok(draw_stacked(
+            stacked,
+            options,
+            &legend,
+            &y_ranges,
+            x_range,
+            legend_needed_px,
+        )?
+        .0);
+    }
+    Ok(svg)
+}
+
+/// [`render_stacked`]'s drawing at `height_px`, with the legend `legend` (to which the
+/// crossings without room for their text are added): the SVG and the height its legend needs.
+fn draw_stacked(
+    stacked: &StackedChart,
+    options: &RenderOptions,
+    legend: &[LegendEntry],
+    y_ranges: &[(f64, f64)],
+    x_range: (f64, f64),
+    height_px: u32,
+) -> Result<(String, u32), PlotError> {
+    let (theme, font_px) = (options.theme, options.font_px);
+    let mut legend = legend.to_vec();
+    let title_height_px = if stacked.title.is_empty() {
+        0.0
+    } else {
+        2.0 * super::layout::title_px(&stacked.title, font_px, options.width_px)
+    };
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (options.width_px, options.height_px))
-            .into_drawing_area();
+        let root =
+            SVGBackend::with_string(&mut svg, (options.width_px, height_px)).into_drawing_area();
         root.fill(&theme.background().plotters()).map_err(drawing)?;
         let body = if stacked.title.is_empty() {
             root.clone()
@@ -547,11 +588,12 @@ pub fn render_stacked(
         };
         let legend_px = legend_width_px(&legend, font_px, options.width_px);
         let (plots, legend_area) = body.split_horizontally(options.width_px - legend_px);
-        let y_label_px = y_label_area_px(&y_ranges, font_px);
+        let y_label_px = y_label_area_px(y_ranges, font_px);
         let panel_areas = plots.split_evenly((stacked.panels.len(), 1));
         let last = stacked.panels.len() - 1;
+        let mut untold: Vec<String> = Vec::new();
         for (i, (panel, area)) in stacked.panels.iter().zip(&panel_areas).enumerate() {
-            draw_panel(
+            let overflow = draw_panel(
                 panel,
                 area,
                 PanelLayout {
@@ -561,13 +603,32 @@ pub fn render_stacked(
                     show_x_axis: i == last,
                     theme,
                     font_px,
+                    first_tag: untold.len() + 1,
                 },
             )?;
+            untold.extend(overflow);
+        }
+        if !untold.is_empty() {
+            // The crossings that had no room for their text, by tag, wrapped to the legend.
+            legend.push(LegendEntry {
+                label: "crossings".to_owned(),
+                sample: LegendSample::Heading,
+            });
+            let chars = super::layout::legend_note_chars(legend_px, font_px);
+            for (k, text) in untold.iter().enumerate() {
+                for line in super::layout::wrap_words(&format!("{} {text}", k + 1), chars) {
+                    legend.push(LegendEntry {
+                        label: line,
+                        sample: LegendSample::Note,
+                    });
+                }
+            }
         }
         draw_legend(&legend_area, &legend, theme, font_px, 12)?;
         root.present().map_err(drawing)?;
     }
-    Ok(svg)
+    let legend_px = title_height_px + 12.0 + legend.len() as f64 * (font_px * 1.6).round() + 8.0;
+    Ok((svg, legend_px.ceil() as u32))
 }
 
 /// Legend rows with each group's entries gathered under a heading row, groups in order of
@@ -639,9 +700,18 @@ struct PanelLayout {
     show_x_axis: bool,
     theme: Theme,
     font_px: f64,
+    /// The number of this panel's first crossing tag ([`draw_panel`]).
+    first_tag: usize,
 }
 
-fn draw_panel(chart: &LineChart, area: &Area<'_>, layout: PanelLayout) -> Result<(), PlotError> {
+/// Draws one panel. Returns the labels of the crossings whose text did not fit above the zero
+/// line: those are marked by a number tag (`first_tag`, `first_tag + 1`, ...) and the caller
+/// lists the texts in the legend.
+fn draw_panel(
+    chart: &LineChart,
+    area: &Area<'_>,
+    layout: PanelLayout,
+) -> Result<Vec<String>, PlotError> {
     let PanelLayout {
         x_range,
         y_range,
@@ -649,6 +719,7 @@ fn draw_panel(chart: &LineChart, area: &Area<'_>, layout: PanelLayout) -> Result
         show_x_axis,
         theme,
         font_px,
+        first_tag,
     } = layout;
     let fg = theme.foreground();
     let tick_font = font(font_px * 0.85, fg);
@@ -833,25 +904,109 @@ fn draw_panel(chart: &LineChart, area: &Area<'_>, layout: PanelLayout) -> Result
         .collect();
     visible.sort_by(|a, b| a.x.total_cmp(&b.x));
     // Labels go in the lowest row above the zero line where they do not overlap a label
-    // already placed (pixel extents estimated from the text length).
-    let mut row_ends: Vec<f64> = Vec::new();
-    for crossing in visible {
-        let left = f64::from(ctx.backend_coord(&(crossing.x, 0.0)).0) + LABEL_OFFSET_PX;
-        let right = left + text_width_px(&crossing.label, font_px * 0.85);
-        let row = if let Some(row) = row_ends.iter().position(|&end| end + 4.0 <= left) {
-            row
+    // already placed (pixel extents estimated from the text length), in the rows that fit
+    // below the panel's top. A label with no room left is replaced by a number tag, placed the
+    // same way, and its text is listed in the legend.
+    let labelled = chart.zero_line && window_y.0 < 0.0 && window_y.1 > 0.0;
+    let label_px = font_px * 0.85;
+    let rows_fitting = if labelled {
+        let zero_px = f64::from(ctx.backend_coord(&(window_x.0, 0.0)).1);
+        let top_px = f64::from(ctx.backend_coord(&(window_x.0, window_y.1)).1);
+        let room = zero_px - top_px - 6.0 - label_px;
+        if room < 0.0 {
+            0
         } else {
-            row_ends.push(f64::NEG_INFINITY);
-            row_ends.len() - 1
-        };
-        row_ends[row] = right;
+            (room / (label_px * 1.3)).floor() as usize + 1
+        }
+    } else {
+        0
+    };
+    // Row placement of texts at pixel lefts: the row of each, or None where the rows that fit
+    // are full or the text would run past the plot's right edge.
+    let right_edge = f64::from(ctx.backend_coord(&(window_x.1, 0.0)).0);
+    // A text that would run past the right edge goes to the left of its mark instead.
+    let left_edge = f64::from(ctx.backend_coord(&(window_x.0, 0.0)).0);
+    let place_all = |texts: &[(f64, &str)]| -> Vec<LabelPlace> {
+        let mut rows: Vec<Vec<(f64, f64)>> = Vec::new();
+        texts
+            .iter()
+            .map(|&(left, text)| {
+                let width = text_width_px(text, label_px);
+                let (span, on_left) = if left + width <= right_edge {
+                    ((left, left + width), false)
+                } else {
+                    let end = left - 2.0 * LABEL_OFFSET_PX;
+                    if end - width < left_edge {
+                        return None;
+                    }
+                    ((end - width, end), true)
+                };
+                let free = |row: &Vec<(f64, f64)>| {
+                    row.iter()
+                        .all(|&(a, b)| span.0 >= b + 4.0 || span.1 + 4.0 <= a)
+                };
+                let row = match rows.iter().position(free) {
+                    Some(row) => row,
+                    None if rows.len() < rows_fitting => {
+                        rows.push(Vec::new());
+                        rows.len() - 1
+                    }
+                    None => return None,
+                };
+                rows[row].push(span);
+                Some((row, on_left))
+            })
+            .collect()
+    };
+    let lefts: Vec<f64> = visible
+        .iter()
+        .map(|c| f64::from(ctx.backend_coord(&(c.x, 0.0)).0) + LABEL_OFFSET_PX)
+        .collect();
+    let full: Vec<(f64, &str)> = lefts
+        .iter()
+        .zip(&visible)
+        .map(|(&left, c)| (left, c.label.as_str()))
+        .collect();
+    let full_rows = place_all(&full);
+    // Every label fits: they are written. Otherwise every crossing of the panel gets a number
+    // tag (one scheme per panel) and the caller lists the texts.
+    let (texts, rows, overflow): (Vec<String>, Vec<LabelPlace>, Vec<String>) = if !labelled {
+        // No labels, so nothing to list either: the marks alone.
+        (
+            vec![String::new(); visible.len()],
+            vec![None; visible.len()],
+            Vec::new(),
+        )
+    } else if full_rows.iter().all(Option::is_some) {
+        (
+            visible.iter().map(|c| c.label.clone()).collect(),
+            full_rows,
+            Vec::new(),
+        )
+    } else {
+        let tags: Vec<String> = (0..visible.len())
+            .map(|k| (first_tag + k).to_string())
+            .collect();
+        let tagged: Vec<(f64, &str)> = lefts
+            .iter()
+            .zip(&tags)
+            .map(|(&left, t)| (left, t.as_str()))
+            .collect();
+        let rows = place_all(&tagged);
+        (
+            tags,
+            rows,
+            visible.iter().map(|c| c.label.clone()).collect(),
+        )
+    };
+    for ((crossing, text), row) in visible.iter().zip(texts).zip(rows) {
         draw_crossing(
             &mut ctx,
             crossing,
             CrossingLayout {
                 window_y,
                 on_zero_line: chart.zero_line,
-                label_row: row,
+                label: row.map(|(r, on_left)| (text, r, on_left)),
                 theme,
                 font_px,
             },
@@ -864,7 +1019,7 @@ fn draw_panel(chart: &LineChart, area: &Area<'_>, layout: PanelLayout) -> Result
         fg.plotters().stroke_width(1),
     )))
     .map_err(drawing)?;
-    Ok(())
+    Ok(overflow)
 }
 
 /// The farthest value beyond each edge of the y window, written beside its off-scale
@@ -1046,6 +1201,11 @@ fn draw_markers(
                 + PathElement::new(vec![(-3, -3), (3, 3)], stroke)
                 + PathElement::new(vec![(-3, 3), (3, -3)], stroke)
         })),
+        Marker::Plus => ctx.draw_series(at.map(|p| {
+            EmptyElement::at(p)
+                + PathElement::new(vec![(-4, 0), (4, 0)], stroke)
+                + PathElement::new(vec![(0, -4), (0, 4)], stroke)
+        })),
     }
     .map(|_| ())
     .map_err(drawing)
@@ -1057,14 +1217,20 @@ type Ctx<'a, 'b> = ChartContext<
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
+/// Where a crossing's text went: its row above the zero line and whether it stands to the
+/// left of the mark, or nowhere.
+type LabelPlace = Option<(usize, bool)>;
+
 /// Horizontal distance of a crossing label from its mark.
 const LABEL_OFFSET_PX: f64 = 6.0;
 
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 struct CrossingLayout {
     window_y: (f64, f64),
     on_zero_line: bool,
-    label_row: usize,
+    /// The text beside the mark (the crossing's label or its number tag), its row above the
+    /// zero line and whether it stands to the left of the mark; none when it found no room.
+    label: Option<(String, usize, bool)>,
     theme: Theme,
     font_px: f64,
 }
@@ -1077,7 +1243,7 @@ fn draw_crossing(
     let CrossingLayout {
         window_y,
         on_zero_line,
-        label_row,
+        label,
         theme,
         font_px,
     } = layout;
@@ -1096,18 +1262,20 @@ fn draw_crossing(
             theme.foreground().plotters().stroke_width(2),
         )))
         .map_err(drawing)?;
-        let label_px = font_px * 0.85;
-        let style = font(label_px, colour).pos(Pos::new(HPos::Left, VPos::Bottom));
-        let rise = 6 + (label_row as f64 * label_px * 1.3).round() as i32;
-        ctx.draw_series(std::iter::once(
-            EmptyElement::at((crossing.x, 0.0))
-                + Text::new(
-                    crossing.label.clone(),
-                    (LABEL_OFFSET_PX as i32, -rise),
-                    style,
-                ),
-        ))
-        .map_err(drawing)?;
+        if let Some((text, label_row, on_left)) = label {
+            let label_px = font_px * 0.85;
+            let (anchor, dx) = if on_left {
+                (HPos::Right, -(LABEL_OFFSET_PX as i32))
+            } else {
+                (HPos::Left, LABEL_OFFSET_PX as i32)
+            };
+            let style = font(label_px, colour).pos(Pos::new(anchor, VPos::Bottom));
+            let rise = 6 + (label_row as f64 * label_px * 1.3).round() as i32;
+            ctx.draw_series(std::iter::once(
+                EmptyElement::at((crossing.x, 0.0)) + Text::new(text, (dx, -rise), style),
+            ))
+            .map_err(drawing)?;
+        }
     }
     Ok(())
 }

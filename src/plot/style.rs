@@ -130,6 +130,8 @@ pub enum Marker {
     Diamond,
     /// A diagonal cross.
     Cross,
+    /// An upright cross (`+`): the drive train's family marker, outside [`Marker::ALL`].
+    Plus,
 }
 
 impl Marker {
@@ -151,6 +153,7 @@ impl Marker {
             Self::Triangle => "triangle",
             Self::Diamond => "diamond",
             Self::Cross => "cross",
+            Self::Plus => "plus",
         }
     }
 }

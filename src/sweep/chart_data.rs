@@ -40,7 +40,9 @@ impl ModeGroup {
     #[must_use]
     pub fn of_family(family: ModeFamily) -> Self {
         match family {
-            ModeFamily::Flap | ModeFamily::Lag | ModeFamily::Pitch => Self::Rotor,
+            ModeFamily::Flap | ModeFamily::Lag | ModeFamily::Pitch | ModeFamily::Drive => {
+                Self::Rotor
+            }
             ModeFamily::Wing => Self::Wing,
             ModeFamily::Inflow => Self::Inflow,
         }
@@ -311,16 +313,17 @@ impl BranchInfo {
 
 /// The families in the order branches are sorted by (feathering last, so that the order of
 /// the others does not depend on whether a model has it).
-const FAMILIES: [ModeFamily; 5] = [
+const FAMILIES: [ModeFamily; 6] = [
     ModeFamily::Flap,
     ModeFamily::Lag,
     ModeFamily::Wing,
     ModeFamily::Inflow,
     ModeFamily::Pitch,
+    ModeFamily::Drive,
 ];
 
 /// The marker of a mode family in every chart: flap circle, lag square, wing triangle,
-/// inflow diamond, blade pitch cross (the colour tells the branches apart, the marker the family, the dash the
+/// inflow diamond, blade pitch cross, drive train plus (the colour tells the branches apart, the marker the family, the dash the
 /// case).
 #[must_use]
 pub fn family_marker(family: ModeFamily) -> Marker {
@@ -330,6 +333,7 @@ pub fn family_marker(family: ModeFamily) -> Marker {
         ModeFamily::Wing => Marker::Triangle,
         ModeFamily::Inflow => Marker::Diamond,
         ModeFamily::Pitch => Marker::Cross,
+        ModeFamily::Drive => Marker::Plus,
     }
 }
 

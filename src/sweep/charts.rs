@@ -64,7 +64,7 @@ fn panel_of(family: ModeFamily) -> Option<usize> {
     match family {
         ModeFamily::Inflow => None,
         ModeFamily::Flap => Some(0),
-        ModeFamily::Lag | ModeFamily::Pitch | ModeFamily::Wing => Some(1),
+        ModeFamily::Lag | ModeFamily::Pitch | ModeFamily::Drive | ModeFamily::Wing => Some(1),
     }
 }
 
@@ -120,11 +120,22 @@ fn chart_title(inputs: &ChartInputs<'_>, what: &str, line: &str, cases: &[String
         title.push_str(line);
     }
     if !cases.is_empty() {
+        // The cases by name while they read in one line; more, by their count (the legend
+        // names them by dash).
+        let names = cases.join(", ");
         title.push_str("; ");
-        title.push_str(&cases.join(", "));
+        if names.chars().count() <= CASES_IN_TITLE_CHARS {
+            title.push_str(&names);
+        } else {
+            title.push_str(&cases.len().to_string());
+            title.push_str(" cases");
+        }
     }
     title
 }
+
+/// The longest list of case names a title spells out.
+const CASES_IN_TITLE_CHARS: usize = 60;
 
 /// The unit of axis `axis` after a value (`deg`, `m/s`, `kt`, or nothing).
 fn axis_unit(grid: &Grid, axis: usize) -> &'static str {

@@ -123,6 +123,11 @@ fn encode_warm(sol: &TrimSolution) -> WarmStart {
     for k in 0..n_pts {
         v.extend_from_slice(sol.states.col_as_slice(k));
     }
+    // The engine torque of a drive train's trim (the vector of a model without one keeps its
+    // layout).
+    if sol.controls.drive_torque_n_m != 0.0 {
+        v.push(sol.controls.drive_torque_n_m);
+    }
     WarmStart(v)
 }
 
@@ -136,7 +141,8 @@ fn decode_warm(
     period: f64,
 ) -> Option<TrimSolution> {
     let v = &warm.0;
-    if v.len() != 5 + n_pts * n || v[3] as usize != n_pts || v[4] as usize != n {
+    let len = 5 + n_pts * n;
+    if !(v.len() == len || v.len() == len + 1) || v[3] as usize != n_pts || v[4] as usize != n {
         return None;
     }
     let states = faer::Mat::from_fn(n, n_pts, |i, k| v[5 + k * n + i]);
@@ -147,6 +153,7 @@ fn decode_warm(
             collective: v[0],
             cyclic_cos: v[1],
             cyclic_sin: v[2],
+            drive_torque_n_m: v.get(len).copied().unwrap_or(0.0),
         },
         period,
         states,
@@ -249,7 +256,8 @@ impl PointEvaluator for ModelEvaluator<'_> {
                 let stage = match e {
                     crate::analysis::modes::PointError::Trim(_) => "trim",
                     crate::analysis::modes::PointError::Model(_) => "linearization",
-                    crate::analysis::modes::PointError::Stability(_) => "floquet",
+                    crate::analysis::modes::PointError::Stability(_)
+                    | crate::analysis::modes::PointError::NeutralMultiplier { .. } => "floquet",
                 };
                 PointFailure::new(stage, e.to_string())
             })?;

@@ -192,6 +192,12 @@ pub fn write_point_table(
             None => writeln!(out, "samples: {samples} azimuths of A(psi) (fixed count)")?,
         }
     }
+    if let Some(distance) = f.neutral_multiplier_distance {
+        writeln!(
+            out,
+            "rotor azimuth: free drive train, its neutral multiplier (|Lambda - 1| = {distance:.1e}) left out of the modes"
+        )?;
+    }
     writeln!(
         out,
         "{:<16} {:>9} {:>8} {:>11} {:>9}  dominant states",

@@ -171,6 +171,7 @@ fn groups_of(mode: &ModeReport) -> Vec<ParticipationGroup> {
             ModeFamily::Flap => GroupKind::Flap,
             ModeFamily::Lag => GroupKind::Lag,
             ModeFamily::Pitch => GroupKind::Pitch,
+            ModeFamily::Drive => GroupKind::Drive,
             ModeFamily::Wing => GroupKind::Wing,
             ModeFamily::Inflow => GroupKind::Inflow,
         };

@@ -150,6 +150,7 @@ fn wake_bending_off_reproduces_the_no_bending_residual() {
         collective: 0.2,
         cyclic_cos: 0.01,
         cyclic_sin: -0.02,
+        ..Default::default()
     };
     let n = off.n_states();
     let (mut r_off, mut r_on) = (vec![0.0; n], vec![0.0; n]);
@@ -191,6 +192,7 @@ fn peters_he_jacobian_matches_central_differences() {
         collective: 0.25,
         cyclic_cos: 0.02,
         cyclic_sin: -0.01,
+        ..Default::default()
     };
     let cond = tilting(0.3);
     let mut scratch = JacobianScratch::default();
@@ -231,6 +233,7 @@ fn compressed_rate_jacobian_equals_the_full_one() {
             collective: 0.25,
             cyclic_cos: 0.02,
             cyclic_sin: -0.01,
+            ..Default::default()
         };
         let cond = tilting(0.3);
         let mut d = Dynamics::new(m);
@@ -436,6 +439,7 @@ fn resultant_transport_scales_the_flap_rate_feedback_by_lambda_over_v_t() {
         collective: 0.2,
         cyclic_cos: 0.01,
         cyclic_sin: -0.02,
+        ..Default::default()
     };
     let cond = FlightCondition::steady(0.0, 0.55);
     assert_eq!(cond.axial_ratio(), 0.0);

@@ -14,6 +14,7 @@ mod model_jacobian_time;
 mod model_rotor;
 mod model_whirl;
 mod model_wing;
+mod rotor_drive_train;
 mod rotor_elastic_coupling;
 mod rotor_gimbal_flexure;
 mod rotor_gimbal_model;

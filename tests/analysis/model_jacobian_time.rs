@@ -162,6 +162,7 @@ fn multi_direction_jacobian_equals_single_direction_duals_exactly() {
             collective: 0.2,
             cyclic_cos: 0.01,
             cyclic_sin: -0.02,
+            ..Default::default()
         };
         let mut scratch = JacobianScratch::default();
         let jac = jacobians(&model, &cond, &u, 0.7, &x, &xd, true, &mut scratch).unwrap();

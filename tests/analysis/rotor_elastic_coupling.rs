@@ -29,6 +29,7 @@ fn vacuum_eigenvalues(model: &mut Model, theta: f64) -> Vec<(f64, f64)> {
         collective: theta,
         cyclic_cos: 0.0,
         cyclic_sin: 0.0,
+        ..Default::default()
     };
     let cond = FlightCondition::steady(0.0, 0.0);
     eigenvalue_pairs(&state_matrix_at_rest(model, &cond, &controls, 0.3))

@@ -90,6 +90,7 @@ fn eigenvalues(model: &Model, theta: f64) -> Vec<(f64, f64)> {
         collective: theta,
         cyclic_cos: 0.0,
         cyclic_sin: 0.0,
+        ..Default::default()
     };
     let jac = jacobians(
         model,

@@ -62,6 +62,7 @@ fn dual_jacobian_matches_central_differences_in_forward_flight() {
         collective: 0.15,
         cyclic_cos: 0.02,
         cyclic_sin: -0.03,
+        ..Default::default()
     };
     let mut scratch = JacobianScratch::default();
     let jac = jacobians(&model, &cond, &u, 1.1, &x, &xd, false, &mut scratch).unwrap();

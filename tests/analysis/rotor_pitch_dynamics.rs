@@ -62,6 +62,7 @@ fn collective(theta: f64) -> Controls<f64> {
         collective: theta,
         cyclic_cos: 0.0,
         cyclic_sin: 0.0,
+        ..Default::default()
     }
 }
 

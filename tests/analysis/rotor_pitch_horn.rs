@@ -156,6 +156,7 @@ fn a_rotor_with_the_horn_has_the_jacobian_of_its_couplings_at_the_collective() {
             collective: theta,
             cyclic_cos: 0.0,
             cyclic_sin: 0.0,
+            ..Default::default()
         };
         let a = jacobians_at_rest(&with_horn, &cond, &controls, 0.4, false);
         let b = jacobians_at_rest(&constant, &cond, &controls, 0.4, false);

@@ -35,6 +35,7 @@ fn collective_flap_row(model: &Model) -> (f64, f64) {
         collective: 0.0,
         cyclic_cos: 0.0,
         cyclic_sin: 0.0,
+        ..Default::default()
     };
     let jac = jacobians_at_rest(model, &cond, &controls, 0.3, false);
     let n2 = model.layout.n_second();

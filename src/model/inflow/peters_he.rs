@@ -257,10 +257,12 @@ impl<T> InflowScratch<T> {
 }
 
 /// The azimuthal harmonics `(cos(m psi), sin(m psi))`, `m = 1..=count`, of one azimuth
-/// ([`PetersHe::azimuth_harmonics`]).
+/// ([`PetersHe::azimuth_harmonics`]): `f64` for a blade's nominal azimuth, or the model's
+/// scalar when the azimuth depends on the states (the rotor-speed degree of freedom,
+/// [`PetersHe::azimuth_harmonics_of`]).
 #[derive(Clone, Copy, Debug)]
-pub struct AzimuthHarmonics {
-    cos_sin: [(f64, f64); MAX_TRUNCATION],
+pub struct AzimuthHarmonics<C = f64> {
+    cos_sin: [(C, C); MAX_TRUNCATION],
     count: usize,
 }
 
@@ -617,6 +619,24 @@ impl PetersHe {
         harmonics
     }
 
+    /// [`Self::azimuth_harmonics`] of an azimuth that depends on the states (a blade's nominal
+    /// azimuth plus the rotor's azimuth perturbation), by the same recurrence.
+    pub fn azimuth_harmonics_of<T: Real>(&self, psi: T) -> AzimuthHarmonics<T> {
+        let mut harmonics = AzimuthHarmonics {
+            cos_sin: [(T::zero(), T::zero()); MAX_TRUNCATION],
+            count: self.max_harmonic,
+        };
+        let (sin1, cos1) = psi.sin_cos();
+        let (mut sin_m, mut cos_m) = (sin1, cos1);
+        for slot in harmonics.cos_sin.iter_mut().take(self.max_harmonic) {
+            *slot = (cos_m, sin_m);
+            let next_cos = cos_m * cos1 - sin_m * sin1;
+            sin_m = sin_m * cos1 + cos_m * sin1;
+            cos_m = next_cos;
+        }
+        harmonics
+    }
+
     /// Paper eq. 19: induced inflow `lambda_w` at quadrature radius `radius_index` and azimuth
     /// `psi` (positive down through the disk). The azimuth is a plain number (a blade's azimuth
     /// does not depend on the states), so the harmonics `cos(m psi)`, `sin(m psi)` are `f64`
@@ -626,12 +646,15 @@ impl PetersHe {
     }
 
     /// [`Self::inflow_at`] with the azimuth's harmonics given ([`Self::azimuth_harmonics`]).
-    pub fn inflow_with<T: Real>(
+    pub fn inflow_with<T, C: Copy>(
         &self,
         states: &[T],
         radius_index: usize,
-        harmonics: &AzimuthHarmonics,
-    ) -> T {
+        harmonics: &AzimuthHarmonics<C>,
+    ) -> T
+    where
+        T: Real + std::ops::Mul<C, Output = T>,
+    {
         debug_assert_eq!(states.len(), self.states.len());
         debug_assert_eq!(harmonics.count, self.max_harmonic);
         let s = self.shapes_per_harmonic;
@@ -674,14 +697,16 @@ impl PetersHe {
 
     /// [`Self::accumulate_load`] with the azimuth's harmonics given
     /// ([`Self::azimuth_harmonics`]).
-    pub fn accumulate_load_with<T: Real>(
+    pub fn accumulate_load_with<T, C: Copy>(
         &self,
         tau: &mut [T],
         radius_index: usize,
-        harmonics: &AzimuthHarmonics,
+        harmonics: &AzimuthHarmonics<C>,
         weight: f64,
         normal_load: T,
-    ) {
+    ) where
+        T: Real + std::ops::Mul<C, Output = T>,
+    {
         debug_assert_eq!(tau.len(), self.states.len());
         debug_assert_eq!(harmonics.count, self.max_harmonic);
         let s = self.shapes_per_harmonic;

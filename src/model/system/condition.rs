@@ -62,6 +62,10 @@ pub struct Controls<T> {
     pub cyclic_cos: T,
     /// Sine cyclic theta_1s (rad): longitudinal cyclic.
     pub cyclic_sin: T,
+    /// The engine's torque on the rotor about the shaft (N m, in the direction of rotation),
+    /// with the rotor-speed degree of freedom: the trim sets it to balance the rotor's mean
+    /// torque. Without the drive train it acts on nothing.
+    pub drive_torque_n_m: T,
 }
 
 impl Controls<f64> {
@@ -72,6 +76,7 @@ impl Controls<f64> {
             collective: T::cst(self.collective),
             cyclic_cos: T::cst(self.cyclic_cos),
             cyclic_sin: T::cst(self.cyclic_sin),
+            drive_torque_n_m: T::cst(self.drive_torque_n_m),
         }
     }
 }

@@ -16,6 +16,10 @@
 //!   hinge at `e_beta R`, flap `beta` up about the hinge (rotation `-beta` about y), lag hinge at
 //!   `e_xi R`, lag `xi` opposite to the rotation (rotation `-xi` about z).
 //!
+//! - With `[rotor.drive_train]` every blade sits at `psi_i + psi_s` (the rotor's azimuth
+//!   perturbation, a state) and turns at `Omega (1 + psi_s')`; the multi-blade coordinates keep
+//!   the nominal `psi_i` (docs/MODEL.md, "Rotor speed and drive train").
+//!
 //! ## Equations
 //! Virtual work (paper eq. 1-4, 9-10, 18): the inertial loads `-m a` (exact accelerations from
 //! the kinematic chain) and the blade-element aerodynamic loads are integrated over each blade
@@ -47,7 +51,7 @@ pub mod parameters;
 mod residual;
 
 pub use condition::{Controls, FlightCondition, RotorOutputs};
-pub use parameters::{PitchDynamics, PylonModel, RotorModel, WingDynamics};
+pub use parameters::{DriveTrain, PitchDynamics, PylonModel, RotorModel, WingDynamics};
 pub use residual::{ResidualScratch, UNIFORM_INFLOW_APPARENT_MASS};
 
 use super::aircraft::AircraftSpec;
@@ -104,6 +108,17 @@ pub struct Model {
     pub inflow: InflowModel,
 }
 
+/// Where the engine torque enters the residual ([`Model::drive_torque_row`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DriveTorqueRow {
+    /// Index of the rotor's azimuth perturbation `psi_s` in `q` (and in `x`).
+    pub coordinate: usize,
+    /// The residual row the torque enters (the second-order row of `psi_s`).
+    pub residual_row: usize,
+    /// The row's derivative with respect to the torque (per N m).
+    pub coefficient: f64,
+}
+
 impl Model {
     /// Writes the inflow states of a steady rotor with thrust `thrust_coefficient` and the
     /// momentum-theory mean induced inflow `mean_induced_inflow` into `x` (the layout's
@@ -144,6 +159,22 @@ impl Model {
     #[must_use]
     pub fn period(&self) -> f64 {
         crate::stability::mbc::mbc_period(self.rotor.blades)
+    }
+
+    /// Where the engine torque [`Controls::drive_torque_n_m`] enters the residual, with the
+    /// rotor-speed degree of freedom: only in the second-order row of the rotor's azimuth
+    /// `psi_s`, and linearly, as `coefficient` times the torque (the row is the generalized
+    /// force scaled by `-1 / (I_b Omega^2)`), so the trim writes that column of its Jacobian
+    /// instead of evaluating it. `None` without the drive train.
+    #[must_use]
+    pub fn drive_torque_row(&self) -> Option<DriveTorqueRow> {
+        let coordinate = self.layout.rotor_azimuth_index()?;
+        let omega = self.rotor.omega_rad_s;
+        Some(DriveTorqueRow {
+            coordinate,
+            residual_row: self.layout.rate_index(coordinate),
+            coefficient: -(1.0 / (self.rotor.flap_inertia * omega * omega)),
+        })
     }
 
     /// The residual `G(x, x', psi) = 0` of the first-order system `x = [q, q', lambda]`

@@ -9,12 +9,36 @@ use crate::model::blade::{BladeDistribution, EquivalentHinges, PitchedSprings};
 use crate::model::gimbal::{HubFlapProperties, HubKind};
 use crate::model::inflow::{InflowModel, PetersHe};
 use crate::model::input::{InputError, InputIssue};
-use crate::model::layout::{Coordinate, CoordinateId, StateLayout};
+use crate::model::layout::{Coordinate, CoordinateId, RotorCoordinates, StateLayout};
 use crate::model::quadrature::gauss_legendre;
 use crate::model::scalar::Real;
 use crate::model::wing::WingStructure;
 use crate::stability::mbc::MultiBlade;
 use std::path::Path;
+
+/// The rotor-speed degree of freedom as the residual consumes it (docs/MODEL.md, "Rotor speed
+/// and drive train"): the drive train's inertia about the shaft beyond the blades and the
+/// torsional spring and damper on the rotor's azimuth perturbation `psi_s`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DriveTrain {
+    /// What holds the rotor speed.
+    pub engine: crate::model::aircraft::EngineKind,
+    /// Inertia of the hub and drive train referred to rotor speed (kg m^2).
+    pub inertia_kg_m2: f64,
+    /// Torsional stiffness on `psi_s` (N m/rad): the shaft's, or the governor's `K_g / tau`.
+    pub stiffness_n_m_per_rad: f64,
+    /// Torsional damping on `psi_s` (N m s/rad): the shaft's, or the governor's gain.
+    pub damping_n_m_s_per_rad: f64,
+}
+
+impl DriveTrain {
+    /// Whether the rotor's azimuth is neutral (engine torque constant, nothing holds the
+    /// azimuth): the periodic orbit of an autonomous system, one Floquet multiplier exactly 1.
+    #[must_use]
+    pub fn azimuth_is_neutral(&self) -> bool {
+        self.engine == crate::model::aircraft::EngineKind::Free
+    }
+}
 
 /// The rotor's derived parameters (SI).
 #[derive(Clone, Debug)]
@@ -62,6 +86,8 @@ pub struct RotorModel {
     /// The pitch-horn geometry whose couplings replace `pitch_flap`, `hub`'s couplings and
     /// `pitch_lag` (then all zero) at each blade's commanded pitch.
     pub pitch_horn: Option<crate::model::pitch_horn::PitchHorn>,
+    /// The rotor-speed degree of freedom (`None`: the rotor turns at exactly `omega_rad_s`).
+    pub drive: Option<DriveTrain>,
     /// Blade mass moments about the lag hinge: int m ds, int m s ds, int m s^2 ds.
     pub mass_moments: [f64; 3],
     /// Flap inertia about the flap hinge (kg m^2): the scale of all rows.
@@ -458,6 +484,19 @@ impl Model {
                 .pitch_horn
                 .as_ref()
                 .map(crate::model::aircraft::PitchHornSpec::geometry),
+            drive: r
+                .drive_train
+                .as_ref()
+                .filter(|_| spec.dofs.rotor_speed)
+                .map(|d| {
+                    let (stiffness, damping) = d.stiffness_and_damping();
+                    DriveTrain {
+                        engine: d.engine,
+                        inertia_kg_m2: d.inertia_kg_m2,
+                        stiffness_n_m_per_rad: stiffness,
+                        damping_n_m_s_per_rad: damping,
+                    }
+                }),
             mass_moments: [s0, s1, s2],
             flap_inertia,
             stations,
@@ -521,11 +560,14 @@ impl Model {
                 .collect(),
         };
         let mbc_coordinates: Vec<_> = (0..basis.n_blades()).map(|k| basis.coordinate(k)).collect();
-        let layout = StateLayout::with_pitch(
+        let layout = StateLayout::with_rotor(
             &mbc_coordinates,
-            spec.dofs.flap,
-            spec.dofs.lag,
-            rotor.pitch.is_some(),
+            RotorCoordinates {
+                flap: spec.dofs.flap,
+                lag: spec.dofs.lag,
+                pitch: rotor.pitch.is_some(),
+                rotor_speed: rotor.drive.is_some(),
+            },
             wing.coordinates.clone(),
             inflow_coords,
         );

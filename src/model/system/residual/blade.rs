@@ -36,6 +36,71 @@ pub(super) struct BladeInputs<'a, T> {
     /// The gimbal's tilt from its moment balance, when the blades bend relative to it in the
     /// cyclic modes (`rotor.cyclic_blade_bending`; [`gimbal_tilt`]).
     pub gimbal: Option<GimbalTilt<T>>,
+    /// With the rotor-speed degree of freedom: the rotor's azimuth perturbation `psi_s` (rad)
+    /// and its first two psi-derivatives. Every blade then sits at `psi_i + psi_s` and turns at
+    /// `Omega (1 + psi_s')`; the multi-blade coordinates keep the nominal azimuths `psi_i`.
+    pub rotor_azimuth: Option<[T; 3]>,
+}
+
+/// A blade's azimuth as the swashplate and the wake see it, with its time rate and
+/// acceleration: the nominal `psi_i` at `Omega` (plain numbers), or `psi_i + psi_s` on the
+/// drive train (the model's scalar).
+#[derive(Clone, Copy)]
+enum BladeAzimuth<T> {
+    /// `(sin psi_i, cos psi_i)` at the rotor speed.
+    Nominal(f64, f64),
+    /// `(sin, cos)` of `psi_i + psi_s`, its time rate (rad/s) and acceleration (rad/s^2).
+    Perturbed { sin: T, cos: T, rate: T, accel: T },
+}
+
+impl<T: Real> BladeAzimuth<T> {
+    /// Blade `psi_i`'s azimuth with the rotor's azimuth perturbation `rotor_azimuth`, if any.
+    #[inline(always)]
+    fn new(psi_i: f64, omega: f64, rotor_azimuth: Option<[T; 3]>) -> Self {
+        match rotor_azimuth {
+            None => {
+                let (sin, cos) = psi_i.sin_cos();
+                Self::Nominal(sin, cos)
+            }
+            Some([angle, rate, accel]) => {
+                let (sin, cos) = (angle + psi_i).sin_cos();
+                Self::Perturbed {
+                    sin,
+                    cos,
+                    rate: (rate + 1.0) * omega,
+                    accel: accel * (omega * omega),
+                }
+            }
+        }
+    }
+
+    /// The commanded pitch of the swashplate `theta_0 + theta_1c cos + theta_1s sin` at this
+    /// azimuth (rad), its time rate (rad/s) and the cyclic part's time acceleration (rad/s^2).
+    #[inline(always)]
+    fn commanded_pitch(&self, controls: &Controls<T>, omega: f64) -> [T; 3] {
+        match *self {
+            Self::Nominal(sin_psi, cos_psi) => {
+                let (theta, rate) = controls_pitch(controls, sin_psi, cos_psi, omega);
+                let accel = -((controls.cyclic_cos * cos_psi + controls.cyclic_sin * sin_psi)
+                    * (omega * omega));
+                [theta, rate, accel]
+            }
+            Self::Perturbed {
+                sin,
+                cos,
+                rate,
+                accel,
+            } => {
+                let cyclic = controls.cyclic_cos * cos + controls.cyclic_sin * sin;
+                let cyclic_slope = controls.cyclic_sin * cos - controls.cyclic_cos * sin;
+                [
+                    controls.collective + cyclic,
+                    cyclic_slope * rate,
+                    cyclic_slope * accel - cyclic * (rate * rate),
+                ]
+            }
+        }
+    }
 }
 
 /// The tilt `(g_c, g_s)` of a massless gimbal (rad; blade `i` sees
@@ -116,7 +181,8 @@ pub(super) fn gimbal_tilt<T: Real>(
         let basis = BladeBasis::new(model, blade, inputs.psi);
         let beta = blade_motion(model.layout.flap, &basis, inputs);
         let xi = blade_motion(model.layout.lag, &basis, inputs);
-        let (theta, _) = controls_pitch(inputs.controls, sn, cs, rot.omega_rad_s);
+        let [theta, _, _] = BladeAzimuth::new(psi_i, rot.omega_rad_s, inputs.rotor_azimuth)
+            .commanded_pitch(inputs.controls, rot.omega_rad_s);
         let [k_bb, k_bx, _] = flexure_matrix(model, theta);
         let moment = k_bb * (beta[0] - rot.precone_rad) + k_bx * xi[0];
         let moment_rate = k_bb * beta[1] + k_bx * xi[1];
@@ -244,7 +310,13 @@ pub(super) fn add_blade_loads<T: Real>(
         .map(|dynamics| (dynamics, blade_motion(layout.pitch, &basis, inputs)));
     let flap = Motion::new(-beta[0], -beta[1] * omega, -beta[2] * (omega * omega));
     let lag = Motion::new(-xi[0], -xi[1] * omega, -xi[2] * (omega * omega));
-    let azimuth = Motion::new(T::cst(psi_i), T::cst(omega), T::zero());
+    let azimuth = match inputs.rotor_azimuth {
+        None => Motion::new(T::cst(psi_i), T::cst(omega), T::zero()),
+        Some([angle, rate, accel]) => {
+            Motion::new(angle + psi_i, (rate + 1.0) * omega, accel * (omega * omega))
+        }
+    };
+    let blade_azimuth = BladeAzimuth::new(psi_i, omega, inputs.rotor_azimuth);
     let az_frame = hub.rotate(2, azimuth);
     let flap_origin = az_frame.offset(Vec3::cst(rot.flap_hinge_m, 0.0, 0.0));
     let flap_frame = flap_origin.rotate(1, flap);
@@ -260,7 +332,8 @@ pub(super) fn add_blade_loads<T: Real>(
     let mut force = -(a0.scale_f(s0) + b_acc.scale_f(s1));
     let mut moment_lag = -(e_span.cross(a0).scale_f(s1) + e_span.cross(b_acc).scale_f(s2));
     // Pitch (rad) and its time rate (rad/s).
-    let (theta_controls, theta_rate_controls) = controls_pitch(controls, sin_psi, cos_psi, omega);
+    let [theta_controls, theta_rate_controls, theta_accel_controls] =
+        blade_azimuth.commanded_pitch(controls, omega);
     // With cyclic blade bending: the gimbal's tilt at this blade and the flexure's bending
     // `f = beta - g`, with their psi-rates.
     let gimbal_and_bending = inputs.gimbal.map(|tilt| {
@@ -317,10 +390,18 @@ pub(super) fn add_blade_loads<T: Real>(
     let (half_rho_chord, apparent_mass) = (0.5 * rho * chord, rho * PI * chord * chord / 4.0);
     let mut theta_common = theta_controls + theta_couplings;
     // The dynamic wake and this blade's azimuthal harmonics, shared by its sections.
-    let wake_at_blade = flow
-        .wake
-        .as_ref()
-        .map(|wake| (wake, wake.model.azimuth_harmonics(psi_i)));
+    let wake_at_blade = flow.wake.as_ref().map(|wake| {
+        let harmonics = match blade_azimuth {
+            BladeAzimuth::Nominal(..) => {
+                WakeHarmonics::Nominal(wake.model.azimuth_harmonics(psi_i))
+            }
+            BladeAzimuth::Perturbed { .. } => WakeHarmonics::Perturbed(
+                wake.model
+                    .azimuth_harmonics_of(inputs.rotor_azimuth.map_or(T::zero(), |a| a[0]) + psi_i),
+            ),
+        };
+        (wake, harmonics)
+    });
     let mut theta_rate = theta_rate_controls + theta_rate_couplings;
     // The feathering arm of the 3/4-chord pitch-rate term: the 3/4-chord point lies half a
     // chord behind the aerodynamic centre, which lies `x_A` behind the feathering axis.
@@ -332,7 +413,7 @@ pub(super) fn add_blade_loads<T: Real>(
         // The rigid body of the chordwise offsets and the torsional inertia, pitched by the
         // reference station's pitch (the line mass above does not feel the feathering).
         let theta_accel =
-            pitch_acceleration(model, &basis, inputs, horn.as_ref(), sin_psi, cos_psi)
+            pitch_acceleration(model, &basis, inputs, horn.as_ref(), theta_accel_controls)
                 + theta_e[2] * (omega * omega);
         let (inertial_force, inertial_moment) = feathering_inertial_loads(
             dynamics,
@@ -361,7 +442,10 @@ pub(super) fn add_blade_loads<T: Real>(
             rel_base[2] - rel_slope[2] * s,
         ];
         if let Some((wake, harmonics)) = &wake_at_blade {
-            let induced_down = wake.model.inflow_with(wake.states, k, harmonics) * omega_r;
+            let induced_down = match harmonics {
+                WakeHarmonics::Nominal(h) => wake.model.inflow_with(wake.states, k, h),
+                WakeHarmonics::Perturbed(h) => wake.model.inflow_with(wake.states, k, h),
+            } * omega_r;
             for (c, z) in rel.iter_mut().zip(shaft_z) {
                 *c -= z * induced_down;
             }
@@ -397,13 +481,17 @@ pub(super) fn add_blade_loads<T: Real>(
         }
         if let Some((wake, harmonics)) = &wake_at_blade {
             let thrust_load = f[0] * shaft_z[0] + f[1] * shaft_z[1] + f[2] * shaft_z[2];
-            wake.model.accumulate_load_with(
-                load_projections,
-                k,
-                harmonics,
-                wgt,
-                thrust_load * load_scale,
-            );
+            let load = thrust_load * load_scale;
+            match harmonics {
+                WakeHarmonics::Nominal(h) => {
+                    wake.model
+                        .accumulate_load_with(load_projections, k, h, wgt, load);
+                }
+                WakeHarmonics::Perturbed(h) => {
+                    wake.model
+                        .accumulate_load_with(load_projections, k, h, wgt, load);
+                }
+            }
         }
         for c in 0..3 {
             let element = f[c] * ds;
@@ -500,6 +588,13 @@ pub(super) fn add_blade_loads<T: Real>(
     hub_loads.aero_moment =
         hub_loads.aero_moment + blade_aero_moment + lag_to_hub.cross(blade_aero_force);
     Ok(())
+}
+
+/// A blade's azimuthal harmonics for the dynamic wake: at the nominal azimuth (`f64`) or at
+/// the azimuth perturbed by the drive train (the model's scalar).
+enum WakeHarmonics<T> {
+    Nominal(crate::model::inflow::AzimuthHarmonics),
+    Perturbed(crate::model::inflow::AzimuthHarmonics<T>),
 }
 
 /// The components of `v` along the blade's `[e_span, e_lead, e_norm]`.
@@ -737,11 +832,9 @@ fn pitch_acceleration<T: Real>(
     basis: &BladeBasis,
     inputs: &BladeInputs<'_, T>,
     horn: Option<&crate::model::pitch_horn::HornCouplings<T>>,
-    sin_psi: f64,
-    cos_psi: f64,
+    commanded_accel: T,
 ) -> T {
     let rot = &model.rotor;
-    let controls = inputs.controls;
     let omega_sq = rot.omega_rad_s * rot.omega_rad_s;
     let (q, v, acc) = (inputs.q, inputs.v, inputs.acc);
     let xi = blade_motion(model.layout.lag, basis, inputs);
@@ -759,8 +852,7 @@ fn pitch_acceleration<T: Real>(
         }
         from_flap + xi[2] * rot.pitch_lag
     };
-    -((controls.cyclic_cos * cos_psi + controls.cyclic_sin * sin_psi) * omega_sq)
-        - from_couplings * omega_sq
+    commanded_accel - from_couplings * omega_sq
 }
 
 /// The inertial force and moment (about the lag hinge) of the blade's chordwise offsets and

@@ -78,14 +78,32 @@ pub(super) fn induced_flow<'a, T: Real>(
                     .flap_index(harmonic)
                     .map_or(T::zero(), |i| x[layout.rate_index(i)])
             };
+            let (mut tilt_rate_cos, mut tilt_rate_sin) =
+                (rate_of(MbcHarmonic::Cos(1)), rate_of(MbcHarmonic::Sin(1)));
+            if let Some(i) = layout.rotor_azimuth_index() {
+                // On the drive train the multi-blade coordinates keep the nominal azimuths,
+                // so the tip-path plane's tilt in space is theirs turned by the rotor's
+                // azimuth `psi_s`: `B_c = b_c cos psi_s - b_s sin psi_s`,
+                // `B_s = b_c sin psi_s + b_s cos psi_s`, whose psi-rates eq. 27 takes.
+                let angle_of =
+                    |harmonic: MbcHarmonic| layout.flap_index(harmonic).map_or(T::zero(), |k| x[k]);
+                let (b_c, b_s) = (angle_of(MbcHarmonic::Cos(1)), angle_of(MbcHarmonic::Sin(1)));
+                let (sin, cos) = x[i].sin_cos();
+                let azimuth_rate = x[layout.rate_index(i)];
+                let (rate_c, rate_s) = (tilt_rate_cos, tilt_rate_sin);
+                tilt_rate_cos =
+                    rate_c * cos - rate_s * sin - azimuth_rate * (b_c * sin + b_s * cos);
+                tilt_rate_sin =
+                    rate_c * sin + rate_s * cos + azimuth_rate * (b_c * cos - b_s * sin);
+            }
             let conditions =
                 FlowConditions::new(T::cst(cond.advance_ratio()), T::cst(cond.axial_ratio()))
                     .with_wake_bending(
                         *wake_bending,
                         pitch_rate,
                         roll_rate,
-                        rate_of(MbcHarmonic::Cos(1)),
-                        rate_of(MbcHarmonic::Sin(1)),
+                        tilt_rate_cos,
+                        tilt_rate_sin,
                     );
             let flow = ph.flow_from_states(states, &conditions, inflow_scratch)?;
             scratch.load_projections.fill(T::zero());

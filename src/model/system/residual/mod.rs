@@ -171,6 +171,7 @@ impl Model {
             induced: frames.shaft_z.scale(-(flow.mean * omega_r)),
             load_scale: 1.0 / (self.density * omega * omega * self.rotor.radius_m.powi(3)),
             gimbal: None,
+            rotor_azimuth: layout.rotor_azimuth_index().map(|i| [q[i], v[i], acc[i]]),
         };
         if let Some(gimbal_spring) = self.rotor.hub.gimbal_in_series() {
             blade_inputs.gimbal = Some(blade::gimbal_tilt(self, &blade_inputs, gimbal_spring)?);
@@ -195,6 +196,20 @@ impl Model {
                 &mut scratch.load_projections,
                 &mut scratch.section_calls[blade * stations..(blade + 1) * stations],
             )?;
+        }
+        if let (Some(drive), Some(i)) = (&self.rotor.drive, layout.rotor_azimuth_index()) {
+            // The rotor's azimuth `psi_s`: the blades' moment about the shaft (inertial and
+            // aerodynamic, from their loads at the hub), the drive inertia, the shaft's or
+            // governor's spring and damper, and the engine torque. The nacelle takes the drive
+            // train's reaction: the blades' torque less the drive inertia's.
+            let axis = frames.hub.orientation.col(2);
+            let drive_inertia_torque = acc[i] * (drive.inertia_kg_m2 * omega * omega);
+            gen_force[i] += hub.moment.dot(axis)
+                - drive_inertia_torque
+                - v[i] * (drive.damping_n_m_s_per_rad * omega)
+                - q[i] * drive.stiffness_n_m_per_rad
+                + controls.drive_torque_n_m;
+            hub.moment = hub.moment - axis.scale(drive_inertia_torque);
         }
         pylon::add_pylon_loads(&self.pylon, &frames, &mut hub);
         if layout.wing.1 > 0 {
