@@ -20,10 +20,12 @@ arrays, relative to each array's largest entry), for changes that reorder floati
 operations. Everything else (keys, strings, integers, labels, file sets) must still be equal.
 It prints, per JSON key or CSV column, the largest absolute and relative change found.
 """
+import base64
 import csv
 import json
 import os
 import re
+import struct
 import sys
 
 # Old key -> new key, applied to every JSON object key and CSV header cell of the old tree.
@@ -60,6 +62,8 @@ ADDED_KEYS = {
     "azimuth_samples",
     "sample_change_per_s",
     "split_complex_pair",
+    # Issue 26: sweep.json names the points format (2: vectors as base64; its absence is 1).
+    "points_format",
 }
 # Keys whose values are lists of fixed-length arrays to which the new tree may have appended
 # items (fields that records gained), with the old length and the change that added them. An
@@ -208,10 +212,31 @@ def npy_within(old, new):
     return change <= relative * scale + absolute, (change / scale if scale else change)
 
 
+def expand_vectors(record):
+    """A points.jsonl record of points format 2 (a mode's `shape` and the trim's `warm_start`
+    as base64 text of little-endian doubles) in the array form of format 1; a format-1 record
+    is returned as it is. The doubles are the same bits either way."""
+    outcome = record.get("outcome") if isinstance(record, dict) else None
+    if not isinstance(outcome, dict):
+        return record
+
+    def doubles(text):
+        raw = base64.b64decode(text, validate=True)
+        return list(struct.unpack(f"<{len(raw) // 8}d", raw))
+
+    if isinstance(outcome.get("warm_start"), str):
+        outcome["warm_start"] = doubles(outcome["warm_start"])
+    for mode in outcome.get("modes") or []:
+        if isinstance(mode, dict) and isinstance(mode.get("shape"), str):
+            xs = doubles(mode["shape"])
+            mode["shape"] = [[xs[i], xs[i + 1]] for i in range(0, len(xs), 2)]
+    return record
+
+
 def load_json(path):
     with open(path) as f:
         if path.endswith(".jsonl"):
-            records = [json.loads(line) for line in f if line.strip()]
+            records = [expand_vectors(json.loads(line)) for line in f if line.strip()]
             # Points are appended in completion order; compare them by (case, index).
             return {json.dumps([r.get("case"), r.get("index")]): r for r in records}
         return json.load(f)

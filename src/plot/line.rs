@@ -412,21 +412,20 @@ impl StackedChart {
 
 /// Several histories of one quantity on one chart with a zero line (the conversion's
 /// comparison of inflow models): one series per `(label, points)`, coloured in order and told
-/// apart by line style (solid, dashed, dotted, again), rendered at the default size.
+/// apart by line style ([`LineStyle::ALL`] in order, then again), rendered at the default size.
 pub fn render_history_comparison(
     title: &str,
     x_label: &str,
     y_label: &str,
     histories: &[(&str, Vec<(f64, f64)>)],
 ) -> Result<String, PlotError> {
-    const STYLES: [LineStyle; 3] = [LineStyle::Solid, LineStyle::Dashed, LineStyle::Dotted];
     let mut chart = LineChart::new(title, x_label, y_label);
     chart.zero_line = true;
     for (k, (label, points)) in histories.iter().enumerate() {
         let points = points.iter().map(|&(x, y)| (x, Some(y))).collect();
         chart
             .series
-            .push(Series::new(*label, ColourKey(k), points).with_line(STYLES[k % STYLES.len()]));
+            .push(Series::new(*label, ColourKey(k), points).with_line(LineStyle::of_case(k)));
     }
     render_line_chart(&chart, &RenderOptions::default())
 }
@@ -659,10 +658,13 @@ fn grouped_legend(rows: &[(Option<String>, LegendEntry)]) -> Vec<LegendEntry> {
 }
 
 /// Width of the y label area: the widest tick label plus the rotated axis label.
-/// A damping window whose unstable side carries a tick label: with a negative value drawn,
-/// the lower end moves down to the next multiple of the tick step (the step of the widened window, so the label
-/// lands on a tick), so the reader sees how unstable the drawn values are, not only that they
-/// lie below the zero line.
+/// A damping window whose unstable side carries a number: with a negative value drawn, the
+/// lower end moves down to the next multiple of the tick step (the step of the widened
+/// window, so the label lands on a tick), so the reader sees how unstable the drawn values
+/// are, not only that they lie below the zero line. Where that would cost more than
+/// [`UNSTABLE_SNAP_SHARE`] of the panel (a small negative value against a large tick step:
+/// -0.4 1/s on a panel ticked every 5 1/s would take a quarter of it), the window keeps its
+/// padded end and [`draw_panel`] labels the least value instead ([`least_value_label`]).
 fn labelled_unstable_side((lo, hi): (f64, f64)) -> (f64, f64) {
     if !(lo < 0.0 && hi > lo && lo.is_finite() && hi.is_finite()) {
         return (lo, hi);
@@ -676,7 +678,32 @@ fn labelled_unstable_side((lo, hi): (f64, f64)) -> (f64, f64) {
         }
         low = snapped;
     }
-    (low, hi)
+    if lo - low > UNSTABLE_SNAP_SHARE * (hi - low) {
+        (lo, hi)
+    } else {
+        (low, hi)
+    }
+}
+
+/// The largest share of a damping panel that moving its lower end to a tick may add
+/// ([`labelled_unstable_side`]).
+const UNSTABLE_SNAP_SHARE: f64 = 0.1;
+
+/// The label of a panel's least drawn value when no tick label lies below zero in its window
+/// `(lo, hi)` (the snap of [`labelled_unstable_side`] was declined): the value to two
+/// significant digits, drawn at its height beside the axis. `None` when a tick below zero is
+/// labelled or nothing negative is drawn.
+fn least_value_label((lo, hi): (f64, f64), least_drawn: f64) -> Option<String> {
+    if !(least_drawn < 0.0 && least_drawn >= lo && lo < 0.0) {
+        return None;
+    }
+    let step = TickFormat::new(hi - lo, Y_LABELS).step;
+    // The ticks plotters labels are the multiples of the step inside the window.
+    let first_tick_below_zero = -step;
+    if first_tick_below_zero >= lo {
+        return None;
+    }
+    Some(format!("least {}", format_significant(least_drawn, 2)))
 }
 
 fn y_label_area_px(y_ranges: &[(f64, f64)], font_px: f64) -> u32 {
@@ -831,6 +858,35 @@ fn draw_panel(
                 ),
         ))
         .map_err(drawing)?;
+    }
+
+    if chart.unstable_region.is_some() {
+        let least_drawn = chart
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|p| p.0 >= window_x.0 && p.0 <= window_x.1)
+            .filter_map(|p| p.1)
+            .filter(|y| y.is_finite())
+            .fold(f64::INFINITY, f64::min);
+        if let Some(label) = least_value_label(window_y, least_drawn) {
+            // A short mark on the axis at the least value, and its number beside it.
+            let mark = (window_x.1 - window_x.0) * 0.015;
+            ctx.draw_series(std::iter::once(PathElement::new(
+                vec![(window_x.0, least_drawn), (window_x.0 + mark, least_drawn)],
+                fg.plotters().stroke_width(1),
+            )))
+            .map_err(drawing)?;
+            ctx.draw_series(std::iter::once(
+                EmptyElement::at((window_x.0, least_drawn))
+                    + Text::new(
+                        label,
+                        (6, 0),
+                        font(font_px * 0.8, fg).pos(Pos::new(HPos::Left, VPos::Center)),
+                    ),
+            ))
+            .map_err(drawing)?;
+        }
     }
 
     let columns = ctx.plotting_area().dim_in_pixel().0 as usize;

@@ -212,15 +212,41 @@ pub enum LineStyle {
     Dashed,
     /// Short dots.
     Dotted,
+    /// Long dashes with short gaps.
+    LongDashed,
+    /// Short dashes.
+    ShortDashed,
+    /// Dots far apart.
+    SparseDotted,
 }
 
 impl LineStyle {
+    /// Every style, in the order cases (and compared histories) take them: the first three
+    /// are the ones told apart best.
+    pub const ALL: [Self; 6] = [
+        Self::Solid,
+        Self::Dashed,
+        Self::Dotted,
+        Self::LongDashed,
+        Self::ShortDashed,
+        Self::SparseDotted,
+    ];
+
+    /// The style of the `k`-th case (0-based), repeating after [`Self::ALL`].
+    #[must_use]
+    pub fn of_case(k: usize) -> Self {
+        Self::ALL[k % Self::ALL.len()]
+    }
+
     /// Dash length and gap in pixels, or `None` for a solid line.
     pub(crate) fn dash_px(self) -> Option<(f64, f64)> {
         match self {
             Self::Solid => None,
             Self::Dashed => Some((9.0, 5.0)),
             Self::Dotted => Some((2.5, 3.5)),
+            Self::LongDashed => Some((18.0, 4.0)),
+            Self::ShortDashed => Some((4.5, 3.0)),
+            Self::SparseDotted => Some((2.5, 8.0)),
         }
     }
 }

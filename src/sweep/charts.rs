@@ -35,9 +35,6 @@ use std::path::{Path, PathBuf};
 /// Picks one control (deg) from a trim record.
 type TrimPick = fn(&super::record::TrimRecord) -> f64;
 
-/// Line styles of the cases, in case order.
-const CASE_STYLES: [LineStyle; 3] = [LineStyle::Solid, LineStyle::Dashed, LineStyle::Dotted];
-
 /// The styles of a sweep's tracked branches: the one assignment every chart, the report and
 /// the workstation's export use.
 #[must_use]
@@ -395,7 +392,7 @@ fn render_line(
     let mut listed: Vec<String> = Vec::new();
     let label_of = |id: usize, k: usize| inputs.tracked.label(id, k).map(str::to_owned);
     for (case, case_name) in grid.cases.iter().enumerate() {
-        let dash = CASE_STYLES[case % CASE_STYLES.len()];
+        let dash = LineStyle::of_case(case);
         let ids = line_ids(grid, case, line, along);
         let series_name = |label: &str| {
             if several_cases {
@@ -472,7 +469,7 @@ fn render_line(
             .cases
             .iter()
             .enumerate()
-            .map(|(k, c)| (c.clone(), CASE_STYLES[k % CASE_STYLES.len()]))
+            .map(|(k, c)| (c.clone(), LineStyle::of_case(k)))
             .collect();
         for chart in [&mut freq, &mut per_rev, &mut locus] {
             chart.dash_legend.clone_from(&dashes);

@@ -41,27 +41,12 @@ pub fn escape_html(text: &str) -> String {
     out
 }
 
-/// Standard base64 (RFC 4648, with padding) of `bytes`.
+/// Standard base64 (RFC 4648, with padding) of `bytes`: the inlined charts' encoding, the
+/// same engine as the compact points store's vectors.
 #[must_use]
 pub fn base64(bytes: &[u8]) -> String {
-    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
-    for chunk in bytes.chunks(3) {
-        let b = [
-            chunk[0],
-            chunk.get(1).copied().unwrap_or(0),
-            chunk.get(2).copied().unwrap_or(0),
-        ];
-        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
-        for k in 0..4 {
-            if k <= chunk.len() {
-                out.push(ALPHABET[((n >> (18 - 6 * k)) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
+    use base64::Engine as _;
+    base64::engine::general_purpose::STANDARD.encode(bytes)
 }
 
 /// A JSON scalar as a table cell shows it (numbers with up to 4 significant digits: shares,
@@ -534,7 +519,15 @@ fn coordinate_text(summary: &Value, axis: &str, value: f64, refined: bool) -> St
     }
 }
 
-/// The stability boundaries: one row per crossing, coordinates to what they resolve.
+/// Most crossings the first screen's boundary table lists one by one; a study with more (a
+/// study of many cases) shows each case and line's first instability there and folds the
+/// full list below it.
+const FIRST_SCREEN_BOUNDARIES: usize = 8;
+
+/// The stability boundaries: one row per crossing, coordinates to what they resolve. With more
+/// than [`FIRST_SCREEN_BOUNDARIES`] crossings, the table shows the first stable-to-unstable
+/// crossing of each case and grid line (the least coordinate along the line) and every
+/// crossing is in a folded table after it.
 fn boundaries_section(out: &mut String, summary: &Value) {
     out.push_str("<h2 id=\"boundaries\">Stability boundaries</h2>\n");
     let boundaries = summary["boundaries"]
@@ -545,52 +538,99 @@ fn boundaries_section(out: &mut String, summary: &Value) {
         out.push_str("<p>No damping crosses zero on the grid.</p>\n");
         return;
     }
+    let header = [
+        "case",
+        "mode",
+        "line",
+        "zero damping at (~ interpolated)",
+        "",
+        "damping at the bracket (1/s)",
+    ];
     let rows: Vec<Vec<String>> = boundaries
         .iter()
-        .map(|b| {
-            let refined = b["refined"].as_bool() == Some(true);
-            let axis = b["axis"].as_str().unwrap_or("");
-            vec![
-                cell(&b["case"]),
-                cell(&b["mode"]),
-                cell(&b["line"]),
-                format!(
-                    "{axis} {}",
-                    b["coordinate"].as_f64().map_or_else(
-                        || "-".to_owned(),
-                        |v| coordinate_text(summary, axis, v, refined)
-                    )
-                ),
-                match b["direction"].as_str() {
-                    Some("unstable_to_stable") => "restabilizes".to_owned(),
-                    Some("stable_to_unstable") => "goes unstable".to_owned(),
-                    _ => cell(&b["direction"]).replace('_', " "),
-                },
-                b["damping_per_s"].as_array().map_or_else(
-                    || cell(&b["damping_per_s"]),
-                    |pair| {
-                        pair.iter()
-                            .filter_map(Value::as_f64)
-                            .map(|d| crate::plot::numbers::format_significant(d, 3))
-                            .collect::<Vec<_>>()
-                            .join(" to ")
-                    },
-                ),
-            ]
-        })
+        .map(|b| boundary_row(summary, b))
         .collect();
-    table(
+    if rows.len() <= FIRST_SCREEN_BOUNDARIES {
+        table(out, &header, &rows);
+        return;
+    }
+    let firsts = first_instabilities(&boundaries);
+    let _ = writeln!(
         out,
-        &[
-            "case",
-            "mode",
-            "line",
-            "zero damping at (~ interpolated)",
-            "",
-            "damping at the bracket (1/s)",
-        ],
-        &rows,
+        "<p>{} crossings of zero damping; below, the first instability of each case and line \
+         ({} rows), then every crossing.</p>",
+        rows.len(),
+        firsts.len()
     );
+    let first_rows: Vec<Vec<String>> = firsts.iter().map(|&k| rows[k].clone()).collect();
+    table(out, &header, &first_rows);
+    let _ = writeln!(
+        out,
+        "<details><summary>all {} crossings</summary>",
+        rows.len()
+    );
+    table(out, &header, &rows);
+    out.push_str("</details>\n");
+}
+
+/// Indices into `boundaries` of each (case, line)'s first stable-to-unstable crossing: the one
+/// of least coordinate along the line, in the order the cases and lines first appear.
+fn first_instabilities(boundaries: &[Value]) -> Vec<usize> {
+    let mut firsts: Vec<(String, usize)> = Vec::new();
+    for (k, b) in boundaries.iter().enumerate() {
+        if b["direction"].as_str() != Some("stable_to_unstable") {
+            continue;
+        }
+        let Some(x) = b["coordinate"].as_f64() else {
+            continue;
+        };
+        let key = format!("{}|{}", b["case"], b["line"]);
+        match firsts.iter_mut().find(|(name, _)| *name == key) {
+            Some((_, best)) => {
+                if boundaries[*best]["coordinate"]
+                    .as_f64()
+                    .is_some_and(|old| x < old)
+                {
+                    *best = k;
+                }
+            }
+            None => firsts.push((key, k)),
+        }
+    }
+    firsts.into_iter().map(|(_, k)| k).collect()
+}
+
+/// One crossing as a row of the boundary table.
+fn boundary_row(summary: &Value, b: &Value) -> Vec<String> {
+    let refined = b["refined"].as_bool() == Some(true);
+    let axis = b["axis"].as_str().unwrap_or("");
+    vec![
+        cell(&b["case"]),
+        cell(&b["mode"]),
+        cell(&b["line"]),
+        format!(
+            "{axis} {}",
+            b["coordinate"].as_f64().map_or_else(
+                || "-".to_owned(),
+                |v| coordinate_text(summary, axis, v, refined)
+            )
+        ),
+        match b["direction"].as_str() {
+            Some("unstable_to_stable") => "restabilizes".to_owned(),
+            Some("stable_to_unstable") => "goes unstable".to_owned(),
+            _ => cell(&b["direction"]).replace('_', " "),
+        },
+        b["damping_per_s"].as_array().map_or_else(
+            || cell(&b["damping_per_s"]),
+            |pair| {
+                pair.iter()
+                    .filter_map(Value::as_f64)
+                    .map(|d| crate::plot::numbers::format_significant(d, 3))
+                    .collect::<Vec<_>>()
+                    .join(" to ")
+            },
+        ),
+    ]
 }
 
 /// One case's tracking in a few lines (branches, round-off branches in one line, the
@@ -693,6 +733,42 @@ mod tests {
         ] {
             assert_eq!(base64(plain.as_bytes()), encoded);
         }
+    }
+
+    #[test]
+    fn many_crossings_show_each_lines_first_instability_and_fold_the_rest() {
+        let crossing = |case: &str, x: f64, direction: &str| {
+            serde_json::json!({
+                "case": case, "mode": "wing.beam", "line": "tilt_deg = 90", "axis": "speed_knots",
+                "coordinate": x, "direction": direction, "damping_per_s": [0.1, -0.1],
+            })
+        };
+        let few: Vec<Value> = (0..FIRST_SCREEN_BOUNDARIES)
+            .map(|k| crossing(&format!("c{k}"), 300.0, "stable_to_unstable"))
+            .collect();
+        let mut out = String::new();
+        boundaries_section(&mut out, &serde_json::json!({ "boundaries": few }));
+        assert!(!out.contains("<details>"), "{out}");
+        assert_eq!(out.matches("<tr>").count(), FIRST_SCREEN_BOUNDARIES + 1);
+        // Two cases with five crossings each, one restabilizing: the first screen has the
+        // least "goes unstable" coordinate of each case.
+        let mut many = Vec::new();
+        for case in ["a", "b"] {
+            for x in [420.0, 310.0, 360.0, 500.0] {
+                many.push(crossing(case, x, "stable_to_unstable"));
+            }
+            many.push(crossing(case, 200.0, "unstable_to_stable"));
+        }
+        assert_eq!(first_instabilities(&many), vec![1, 6]);
+        let mut out = String::new();
+        boundaries_section(&mut out, &serde_json::json!({ "boundaries": many }));
+        let (first_screen, folded) = out
+            .split_once("<details>")
+            .expect("the full list is folded");
+        assert!(first_screen.contains("10 crossings"), "{first_screen}");
+        assert_eq!(first_screen.matches("<tr>").count(), 3, "{first_screen}");
+        assert!(first_screen.contains("310") && !first_screen.contains("420"));
+        assert_eq!(folded.matches("<tr>").count(), 11, "{folded}");
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! the model and returns the [`Effect`]s the runtime must carry out (start or cancel a run,
 //! export, save, quit); it never blocks and never touches the terminal.
 
-use super::setup::{Field, Setup};
+use super::setup::{Field, Setup, format_number};
 use super::worker::{Generational, RunRequest, WorkerEvent};
 use crate::stability::row_major::multi_index;
 use crate::stability::tracking::TrackingOptions;
@@ -64,6 +64,32 @@ impl ChartAxis {
         match self {
             ChartAxis::Tilt => 0,
             ChartAxis::Speed => 1,
+        }
+    }
+
+    /// The other axis.
+    #[must_use]
+    pub fn other(self) -> Self {
+        match self {
+            ChartAxis::Tilt => ChartAxis::Speed,
+            ChartAxis::Speed => ChartAxis::Tilt,
+        }
+    }
+
+    /// Values of this axis on `grid` (0 when the grid has no such axis).
+    fn values_on(self, grid: &crate::sweep::grid::Grid) -> usize {
+        grid.axes.get(self.index()).map_or(0, |a| a.values.len())
+    }
+
+    /// `self`, or the other axis where `self` has a single value on `grid` and the other has
+    /// several (a chart along one value is one point: an airplane-mode study at tilt 90 deg
+    /// only is read along speed).
+    #[must_use]
+    pub fn usable_on(self, grid: &crate::sweep::grid::Grid) -> Self {
+        if self.values_on(grid) <= 1 && self.other().values_on(grid) > 1 {
+            self.other()
+        } else {
+            self
         }
     }
 }
@@ -261,7 +287,7 @@ impl App {
             tracked: None,
             run: RunState::Idle,
             cursor: Cursor::default(),
-            axis: ChartAxis::Tilt,
+            axis: ChartAxis::Tilt.usable_on(&setup.spec().grid),
             focus: Pane::Setup,
             field: 0,
             mode_row: 0,
@@ -347,6 +373,7 @@ impl App {
 
     fn clamp_cursor(&mut self) {
         let grid = &self.setup.spec().grid;
+        self.axis = self.axis.usable_on(grid);
         let shape = grid.shape();
         self.cursor.case = self.cursor.case.min(grid.cases.len().saturating_sub(1));
         self.cursor.tilt = self.cursor.tilt.min(shape[0].saturating_sub(1));
@@ -586,10 +613,23 @@ impl App {
                 }
             }
             KeyCode::Char('a') => {
-                self.axis = match self.axis {
-                    ChartAxis::Tilt => ChartAxis::Speed,
-                    ChartAxis::Speed => ChartAxis::Tilt,
-                };
+                let grid = &self.setup.spec().grid;
+                let other = self.axis.other();
+                if other.usable_on(grid) == other {
+                    self.axis = other;
+                } else if let (Some(one), Some(along)) = (
+                    grid.axes.get(other.index()),
+                    grid.axes.get(self.axis.index()),
+                ) {
+                    self.notice = Some(Notice::Info(format!(
+                        "{} has one value ({}): the charts stay along {}",
+                        one.name,
+                        one.values
+                            .first()
+                            .map_or_else(String::new, |v| format_number(*v)),
+                        along.name
+                    )));
+                }
             }
             KeyCode::Char(']') => {
                 let n = self.parameter_combinations();

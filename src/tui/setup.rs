@@ -201,6 +201,46 @@ fn issue(file: &str, key: &str, value: impl std::fmt::Display, message: &str) ->
     InputError::single(InputIssue::new(file, key, value, message))
 }
 
+/// A sweep's thrust demand in newtons as the setup pane shows it.
+fn thrust_text(thrust: &crate::sweep::thrust_schedule::ThrustSchedule) -> String {
+    use crate::sweep::thrust_schedule::ThrustSchedule;
+    match thrust {
+        ThrustSchedule::LevelFlight {
+            torque_limit_n_m,
+            torque_limit_speed_m_s,
+        } => format!(
+            "level flight, torque limit {} N m from {:.0} kt",
+            format_number(*torque_limit_n_m),
+            torque_limit_speed_m_s / crate::sweep::grid::METRES_PER_SECOND_PER_KNOT
+        ),
+        ThrustSchedule::DragLaw {
+            reference_thrust_n,
+            reference_speed_m_s,
+        } => format!(
+            "drag law, {} N at {:.0} kt",
+            format_number(*reference_thrust_n),
+            reference_speed_m_s / crate::sweep::grid::METRES_PER_SECOND_PER_KNOT
+        ),
+        ThrustSchedule::Table {
+            axis,
+            points,
+            thrust_n,
+        } => {
+            let (lo, hi) = thrust_n
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
+                    (a.min(*t), b.max(*t))
+                });
+            format!(
+                "{} to {} N along {axis} ({} values)",
+                format_number(lo),
+                format_number(hi),
+                points.len()
+            )
+        }
+    }
+}
+
 /// A number with at most ten significant digits, without trailing zeros.
 #[must_use]
 pub fn format_number(x: f64) -> String {
@@ -432,6 +472,7 @@ impl Setup {
         match field {
             Field::Aircraft => "aircraft".into(),
             Field::RotorSpeed => "rotor speed (rad/s)".into(),
+            Field::ThrustTarget if self.spec.trim.thrust.is_some() => "thrust (N)".into(),
             Field::ThrustTarget => match self.spec.trim.quantity {
                 crate::sweep::spec::ThrustQuantity::ThrustCoefficient => "thrust C_T".into(),
                 crate::sweep::spec::ThrustQuantity::ThrustOverSolidity => "thrust C_T/sigma".into(),
@@ -458,9 +499,12 @@ impl Setup {
             Field::RotorSpeed => {
                 keypath::number_at(&spec.aircraft, ROTOR_SPEED_KEY).map_or_else(na, format_number)
             }
-            Field::ThrustTarget => match &spec.trim.schedule {
-                crate::sweep::spec::TrimSchedule::Fixed(v) => format_number(*v),
-                crate::sweep::spec::TrimSchedule::Tilt { .. } => "scheduled".into(),
+            Field::ThrustTarget => match (&spec.trim.thrust, &spec.trim.schedule) {
+                // A thrust in newtons: what the sweep's [trim] asks for, in its own words (a
+                // number typed here replaces it by a fixed coefficient, as for a schedule).
+                (Some(thrust), _) => thrust_text(thrust),
+                (None, crate::sweep::spec::TrimSchedule::Fixed(v)) => format_number(*v),
+                (None, crate::sweep::spec::TrimSchedule::Tilt { .. }) => "scheduled".into(),
             },
             Field::Cases => spec
                 .cases

@@ -147,9 +147,24 @@ pub fn view(app: &App, frame: &mut Frame<'_>) {
     }
 }
 
+/// Columns of the setup pane's labels.
+const SETUP_LABEL_WIDTH: u16 = 25;
+
+/// `text` cut to `width` characters, its last one an ellipsis where it was cut.
+fn fit_text(text: &str, width: usize) -> String {
+    if text.chars().count() <= width {
+        return text.to_string();
+    }
+    let mut out: String = text.chars().take(width.saturating_sub(1)).collect();
+    out.push('…');
+    out
+}
+
 fn setup_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
     let focused = app.focus == Pane::Setup;
     let spec = app.setup.spec();
+    // The value column: the pane less its borders, the label column and the column gap.
+    let value_width = usize::from(area.width.saturating_sub(2 + SETUP_LABEL_WIDTH + 1));
     let rows: Vec<Row> = Field::ALL
         .iter()
         .enumerate()
@@ -159,11 +174,14 @@ fn setup_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
             } else {
                 Style::default()
             };
-            Row::new(vec![
-                Cell::from(app.setup.label(*field)),
-                Cell::from(app.setup.text(*field).to_string()),
-            ])
-            .style(style)
+            let text = app.setup.text(*field);
+            let shown = if *field == Field::Cases && text.chars().count() > value_width {
+                // A list that does not fit: how many, then as many names as fit.
+                fit_text(&format!("{}: {text}", spec.cases.len()), value_width)
+            } else {
+                fit_text(text, value_width)
+            };
+            Row::new(vec![Cell::from(app.setup.label(*field)), Cell::from(shown)]).style(style)
         })
         .collect();
     let shape = spec.grid.shape();
@@ -174,8 +192,11 @@ fn setup_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
         shape.get(1).copied().unwrap_or(1),
         spec.grid.cases.len()
     );
-    let table = Table::new(rows, [Constraint::Length(25), Constraint::Min(10)])
-        .block(focused_block(title, focused));
+    let table = Table::new(
+        rows,
+        [Constraint::Length(SETUP_LABEL_WIDTH), Constraint::Min(10)],
+    )
+    .block(focused_block(title, focused));
     frame.render_widget(table, area);
 }
 

@@ -214,12 +214,13 @@ fn charts_keep_the_instability_on_scale_and_read_at_a_glance() {
     assert!(!text.iter().any(|t| t.2.contains("along speed_ratio")));
 }
 
-#[test]
-fn the_first_fifteen_branches_of_a_chart_differ_in_colour_and_marker() {
+/// Checks every chart line of the results in `out` (tilt lines, one per speed, and speed
+/// lines, one per tilt, every case on each): no two branches drawn on one chart share colour
+/// and marker, and on a chart of at most 15 branches no two share a colour. Returns the number
+/// of charts checked.
+fn assert_chart_styles_distinct(out: &Path) -> usize {
     use tiltsweep::sweep::chart_data::{branches_along, line_ids};
-    let tmp = tempfile::tempdir().unwrap();
-    let out = study(tmp.path());
-    let (identity, records) = tiltsweep::sweep::store::load_results(&out).unwrap();
+    let (identity, records) = tiltsweep::sweep::store::load_results(out).unwrap();
     let grid = &identity.grid;
     let tracked = tiltsweep::sweep::tracked::track_sweep(
         grid,
@@ -230,11 +231,9 @@ fn the_first_fifteen_branches_of_a_chart_differ_in_colour_and_marker() {
     let styles = tiltsweep::sweep::charts::mode_styles(&records, &tracked);
     let label_of = |id: usize, k: usize| tracked.label(id, k).map(str::to_owned);
     let mut checked = 0;
-    // Every chart draws every case along one line: tilt lines (one per speed) and speed
-    // lines (one per tilt).
     for (along, fixed_axis) in [(0, 1), (1, 0)] {
         for fixed in 0..grid.axes[fixed_axis].values.len() {
-            let mut line = vec![0, 0];
+            let mut line = vec![0; grid.axes.len()];
             line[fixed_axis] = fixed;
             let mut on_chart: BTreeMap<String, tiltsweep::plot::SeriesStyle> = BTreeMap::new();
             for case in 0..grid.cases.len() {
@@ -244,19 +243,51 @@ fn the_first_fifteen_branches_of_a_chart_differ_in_colour_and_marker() {
                 }
             }
             let styles_drawn: BTreeSet<_> = on_chart.values().copied().collect();
-            assert_eq!(styles_drawn.len(), on_chart.len(), "{on_chart:?}");
+            assert_eq!(
+                styles_drawn.len(),
+                on_chart.len(),
+                "{}: {on_chart:?}",
+                out.display()
+            );
             if on_chart.len() <= 15 {
                 let colours: BTreeSet<_> = on_chart.values().map(|s| s.colour).collect();
                 assert_eq!(
                     colours.len(),
                     on_chart.len(),
-                    "colours repeat: {on_chart:?}"
+                    "{}: colours repeat: {on_chart:?}",
+                    out.display()
                 );
             }
             checked += 1;
         }
     }
-    assert!(checked > 0);
+    checked
+}
+
+#[test]
+fn the_first_fifteen_branches_of_a_chart_differ_in_colour_and_marker() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = study(tmp.path());
+    assert!(assert_chart_styles_distinct(&out) > 0);
+}
+
+/// The same check on finished studies: `TILTSWEEP_PALETTE_STUDIES` lists results directories
+/// (separated by `:`), e.g. those `docs/figures/make.sh` leaves under its `RESULTS` folder.
+/// Without it the test says SKIPPED.
+#[test]
+fn the_palette_holds_on_the_studies_named_in_the_environment() {
+    let Ok(list) = std::env::var("TILTSWEEP_PALETTE_STUDIES") else {
+        println!("SKIPPED: set TILTSWEEP_PALETTE_STUDIES to results directories to check");
+        return;
+    };
+    let mut charts = 0;
+    let mut studies = 0;
+    for dir in list.split(':').filter(|d| !d.is_empty()) {
+        charts += assert_chart_styles_distinct(Path::new(dir));
+        studies += 1;
+    }
+    println!("palette: {charts} chart lines of {studies} studies, no repeats");
+    assert!(studies > 0, "TILTSWEEP_PALETTE_STUDIES names no directory");
 }
 
 #[test]

@@ -644,3 +644,53 @@ fn write_svg_names_the_path() {
     let error = write_svg(&missing, "<svg/>").expect_err("directory missing");
     assert!(error.to_string().contains("no/such/dir/chart.svg"));
 }
+
+/// A damping chart of one branch over tilt 0-90 deg: a stable rise to `top` with one point at
+/// `least` (negative).
+fn one_dip_damping(top: f64, least: f64) -> LineChart {
+    let mut tracker = ColourTracker::new();
+    let key = tracker.key("wing beam");
+    let mut chart = LineChart::damping("Damping", "pylon tilt (deg)", "damping (1/s)");
+    let points: Vec<(f64, Option<f64>)> = (0..=18)
+        .map(|k| {
+            let t = 5.0 * f64::from(k);
+            let y = if k == 9 { least } else { top * t / 90.0 };
+            (t, Some(y))
+        })
+        .collect();
+    chart.series.push(Series::new("wing beam", key, points));
+    chart
+}
+
+/// The numbers among a chart's texts.
+fn tick_numbers(texts: &[String]) -> Vec<f64> {
+    texts.iter().filter_map(|t| t.parse::<f64>().ok()).collect()
+}
+
+#[test]
+fn a_small_unstable_value_is_labelled_without_stretching_the_panel() {
+    // -0.4 1/s on a panel ticked every 5 1/s: snapping the lower end to -5 would give the
+    // unstable side a tenth of the panel and more; the window keeps its padded end and the
+    // least value is labelled.
+    let svg = render_line_chart(&one_dip_damping(40.0, -0.4), &RenderOptions::default())
+        .expect("renders");
+    dump("small_unstable.svg", &svg);
+    let texts = texts(&svg);
+    let ticks = tick_numbers(&texts);
+    assert!(
+        ticks.iter().all(|&t| t >= 0.0),
+        "no tick below zero expected: {ticks:?}"
+    );
+    assert!(texts.iter().any(|t| t == "least -0.4"), "{texts:?}");
+    // A value large against the step: the lower end snaps to the tick below it, which is
+    // labelled, and no extra label is drawn.
+    let svg = render_line_chart(&one_dip_damping(40.0, -8.0), &RenderOptions::default())
+        .expect("renders");
+    dump("large_unstable.svg", &svg);
+    let texts = texts(&svg);
+    let lowest = tick_numbers(&texts)
+        .into_iter()
+        .fold(f64::INFINITY, f64::min);
+    assert!(lowest <= -8.0, "lowest tick {lowest}: {texts:?}");
+    assert!(!texts.iter().any(|t| t.starts_with("least")), "{texts:?}");
+}

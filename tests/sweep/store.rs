@@ -16,7 +16,7 @@ use tiltsweep::stability::tracking::TrackingOptions;
 use tiltsweep::sweep::boundaries::CrossingDirection;
 use tiltsweep::sweep::engine::{EngineOptions, SweepRun, run_sweep};
 use tiltsweep::sweep::grid::{Grid, Shard};
-use tiltsweep::sweep::record::PointRecord;
+use tiltsweep::sweep::record::{PointOutcome, PointRecord};
 use tiltsweep::sweep::store::{
     Durability, POINTS_FILE, ResultsStore, RunInfo, StoreError, StoreIdentity, finalize,
     load_results, merge_shards, read_points,
@@ -157,6 +157,112 @@ fn a_torn_last_line_is_dropped_and_a_corrupt_middle_line_is_an_error() {
         err.to_string().contains("points.jsonl:1: corrupt record"),
         "{err}"
     );
+}
+
+/// Base64 characters of `n` doubles (4 for every 3 bytes, padded).
+fn base64_len(doubles: usize) -> usize {
+    (8 * doubles).div_ceil(3) * 4
+}
+
+#[test]
+fn the_compact_points_format_reads_back_bit_for_bit_and_old_files_still_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let g = grid(1, 3, 2);
+    let run = run_into(dir.path(), &g, None, 1, &Synthetic::default());
+    let identity_text = std::fs::read_to_string(dir.path().join("sweep.json")).unwrap();
+    let identity_json: serde_json::Value = serde_json::from_str(&identity_text).unwrap();
+    assert_eq!(identity_json["points_format"], 2, "{identity_text}");
+    let path = dir.path().join(POINTS_FILE);
+    let text = std::fs::read_to_string(&path).unwrap();
+    // Every vector is base64 text of its doubles, 4 characters for 3 bytes.
+    for line in text.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        let key = (
+            v["case"].as_str().unwrap().to_string(),
+            serde_json::from_value::<Vec<usize>>(v["index"].clone()).unwrap(),
+        );
+        let id = g.id_of_named(&key.0, &key.1).unwrap();
+        let PointOutcome::Ok {
+            modes, warm_start, ..
+        } = &run.records[id].as_ref().unwrap().outcome
+        else {
+            panic!("synthetic point failed")
+        };
+        let stored_warm = v["outcome"]["warm_start"].as_str().unwrap();
+        assert_eq!(stored_warm.len(), base64_len(warm_start.len()));
+        for (k, mode) in modes.iter().enumerate() {
+            let stored = v["outcome"]["modes"][k]["shape"].as_str().unwrap();
+            assert_eq!(stored.len(), base64_len(2 * mode.shape.len()), "{line}");
+        }
+    }
+    // Read back bit for bit: the array form of every record (shortest round-trip digits of
+    // each double) equals that of the record the engine returned.
+    let array_form = |r: &PointRecord| serde_json::to_string(r).unwrap();
+    let loaded = read_points(&path).unwrap();
+    assert_eq!(loaded.records.len(), g.len());
+    for record in &loaded.records {
+        let id = g.id_of_named(&record.case, &record.index).unwrap();
+        assert_eq!(
+            array_form(record),
+            array_form(run.records[id].as_ref().unwrap())
+        );
+    }
+
+    // A directory of the earlier format: no `points_format` in sweep.json, arrays in the lines.
+    let old = tempfile::tempdir().unwrap();
+    let mut old_identity = identity_json.clone();
+    old_identity
+        .as_object_mut()
+        .unwrap()
+        .remove("points_format");
+    std::fs::write(
+        old.path().join("sweep.json"),
+        serde_json::to_string_pretty(&old_identity).unwrap(),
+    )
+    .unwrap();
+    let old_lines: Vec<String> = loaded.records.iter().map(array_form).collect();
+    let old_path = old.path().join(POINTS_FILE);
+    std::fs::write(&old_path, old_lines.join("\n") + "\n").unwrap();
+    let old_loaded = read_points(&old_path).unwrap();
+    assert_eq!(
+        old_loaded
+            .records
+            .iter()
+            .map(array_form)
+            .collect::<Vec<_>>(),
+        old_lines
+    );
+    // Resumed with its last point lost, it stays in its own format.
+    std::fs::write(
+        &old_path,
+        old_lines[..old_lines.len() - 1].join("\n") + "\n",
+    )
+    .unwrap();
+    let resumed = run_into(old.path(), &g, None, 1, &Synthetic::default());
+    assert_eq!(resumed.evaluated, 1);
+    let old_text = std::fs::read_to_string(&old_path).unwrap();
+    let appended = old_text.lines().last().unwrap();
+    assert!(appended.contains("\"shape\":[["), "{appended}");
+    assert!(appended.contains("\"warm_start\":["), "{appended}");
+    let identity_after = std::fs::read_to_string(old.path().join("sweep.json")).unwrap();
+    assert!(
+        !identity_after.contains("points_format"),
+        "{identity_after}"
+    );
+
+    // A vector that is not base64, or not whole doubles, in a middle line: corruption, named.
+    for (bad, why) in [("@@@@", "not base64"), ("AAAAAAAA", "8-byte doubles")] {
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let mut v: serde_json::Value = serde_json::from_str(&lines[0]).unwrap();
+        v["outcome"]["modes"][1]["shape"] = serde_json::Value::String(bad.into());
+        lines[0] = serde_json::to_string(&v).unwrap();
+        std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+        let err = read_points(&path).unwrap_err().to_string();
+        assert!(
+            err.contains("points.jsonl:1: corrupt record: modes[1].shape:") && err.contains(why),
+            "{err}"
+        );
+    }
 }
 
 #[test]

@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use tiltsweep::sweep::engine::Progress;
 use tiltsweep::sweep::record::{ModeReport, PointOutcome, PointRecord, TrimRecord};
 use tiltsweep::sweep::store::sweep_hash;
-use tiltsweep::tui::app::{App, Effect, Message, RunState};
+use tiltsweep::tui::app::{App, ChartAxis, Effect, Message, Notice, RunState};
 use tiltsweep::tui::setup::Setup;
 use tiltsweep::tui::view::view;
 use tiltsweep::tui::worker::{Generational, WorkerEvent, point_keys};
@@ -303,6 +303,44 @@ fn prompts_produce_export_and_save_effects() {
         app.update(key(KeyCode::Char('q'))).as_slice(),
         [Effect::Quit]
     ));
+}
+
+#[test]
+fn a_one_value_tilt_axis_is_charted_along_speed() {
+    let study = |tilts: &str| {
+        sweep_on_baseline(&format!(
+            "[grid]\ntilt_deg = {{ values = [{tilts}] }}\nspeed_ratio = {{ values = [0.2, 0.4] }}\n\
+             [trim]\nthrust_over_solidity = 0.08\n"
+        ))
+    };
+    // Airplane mode only: the charts run along speed, and `a` says why it stays there.
+    let mut app = App::new(
+        Setup::from_text(&study("90"), "airplane.toml", std::path::Path::new(".")).unwrap(),
+    );
+    assert_eq!(app.axis, ChartAxis::Speed);
+    app.update(key(KeyCode::Char('a')));
+    assert_eq!(app.axis, ChartAxis::Speed);
+    match &app.notice {
+        Some(Notice::Info(text)) => assert_eq!(
+            text,
+            "tilt_deg has one value (90): the charts stay along speed_ratio"
+        ),
+        other => panic!("no notice: {other:?}"),
+    }
+    // Two tilts: along tilt first, and `a` turns to speed and back.
+    let mut app = App::new(
+        Setup::from_text(
+            &study("0, 90"),
+            "conversion.toml",
+            std::path::Path::new("."),
+        )
+        .unwrap(),
+    );
+    assert_eq!(app.axis, ChartAxis::Tilt);
+    app.update(key(KeyCode::Char('a')));
+    assert_eq!(app.axis, ChartAxis::Speed);
+    app.update(key(KeyCode::Char('a')));
+    assert_eq!(app.axis, ChartAxis::Tilt);
 }
 
 #[test]

@@ -604,19 +604,7 @@ impl PetersHe {
     /// [`Self::accumulate_load`] use, computed once for every station of a blade.
     #[must_use]
     pub fn azimuth_harmonics(&self, psi: f64) -> AzimuthHarmonics {
-        let mut harmonics = AzimuthHarmonics {
-            cos_sin: [(0.0, 0.0); MAX_TRUNCATION],
-            count: self.max_harmonic,
-        };
-        let (sin1, cos1) = psi.sin_cos();
-        let (mut sin_m, mut cos_m) = (sin1, cos1);
-        for slot in harmonics.cos_sin.iter_mut().take(self.max_harmonic) {
-            *slot = (cos_m, sin_m);
-            let next_cos = cos_m * cos1 - sin_m * sin1;
-            sin_m = sin_m * cos1 + cos_m * sin1;
-            cos_m = next_cos;
-        }
-        harmonics
+        self.azimuth_harmonics_of(psi)
     }
 
     /// [`Self::azimuth_harmonics`] of an azimuth that depends on the states (a blade's nominal

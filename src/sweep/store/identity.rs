@@ -22,6 +22,15 @@ pub struct StoreIdentity {
     pub grid: Grid,
     /// The resolved inputs (for the summary and for people).
     pub inputs: serde_json::Value,
+    /// How `points.jsonl` writes a record's vectors of doubles ([`super::compact`]): 2 as
+    /// base64 text, 1 (directories written before the field existed) as number arrays.
+    #[serde(default = "legacy_points_format")]
+    pub points_format: u32,
+}
+
+/// The points format of a `sweep.json` that does not name one.
+fn legacy_points_format() -> u32 {
+    super::compact::LEGACY_POINTS_FORMAT
 }
 
 impl StoreIdentity {
@@ -39,6 +48,7 @@ impl StoreIdentity {
             shard,
             grid,
             inputs,
+            points_format: super::compact::POINTS_FORMAT,
         }
     }
 }

@@ -19,7 +19,9 @@ use serde::{Deserialize, Serialize};
 use super::grid::{Grid, PointId, Shard};
 use super::record::PointRecord;
 
+mod compact;
 mod identity;
+pub use compact::{LEGACY_POINTS_FORMAT, POINTS_FORMAT, decode_line, encode_line};
 pub use identity::{StoreIdentity, sweep_hash};
 
 /// File names inside a results directory.
@@ -180,7 +182,7 @@ pub fn read_points(path: &Path) -> Result<LoadedPoints, StoreError> {
             offset = next;
             continue;
         }
-        match serde_json::from_str::<PointRecord>(&text) {
+        match decode_line(&text) {
             Ok(record) if complete => {
                 if seen.insert((record.case.clone(), record.index.clone())) {
                     loaded.records.push(record);
@@ -193,7 +195,7 @@ pub fn read_points(path: &Path) -> Result<LoadedPoints, StoreError> {
                 return Err(StoreError::Corrupt {
                     path: path.to_path_buf(),
                     line: line_no,
-                    reason: e.to_string(),
+                    reason: e,
                 });
             }
             _ => {
@@ -254,7 +256,7 @@ impl ResultsStore {
     /// the file truncated to its complete records).
     pub fn open(
         dir: &Path,
-        identity: StoreIdentity,
+        mut identity: StoreIdentity,
         resume: bool,
         durability: Durability,
     ) -> Result<(Self, LoadedPoints), StoreError> {
@@ -280,6 +282,8 @@ impl ResultsStore {
                     expected: shard_text(identity.shard),
                 });
             }
+            // A resumed directory keeps the points format its first run chose.
+            identity.points_format = existing.points_format;
         }
         let points_path = dir.join(POINTS_FILE);
         let loaded = read_points(&points_path)?;
@@ -344,10 +348,11 @@ impl ResultsStore {
     /// Appends one record as one line, written in one call and flushed (and synced).
     pub fn append(&self, record: &PointRecord) -> Result<(), StoreError> {
         let path = self.dir.join(POINTS_FILE);
-        let mut line = serde_json::to_string(record).map_err(|e| StoreError::Encode {
-            path: path.clone(),
-            reason: e.to_string(),
-        })?;
+        let mut line =
+            encode_line(record, self.identity.points_format).map_err(|e| StoreError::Encode {
+                path: path.clone(),
+                reason: e.to_string(),
+            })?;
         line.push('\n');
         let mut file = self.points.lock().map_err(|_| StoreError::Io {
             path: path.clone(),
@@ -591,11 +596,13 @@ pub fn merge_shards(
     report.shards_to_rerun = rerun;
 
     identity.shard = None;
+    identity.points_format = POINTS_FORMAT;
     let (store, existing) = ResultsStore::open(out, identity.clone(), false, Durability::Flush)?;
     debug_assert!(existing.records.is_empty());
+    let format = store.identity().points_format;
     let mut text = String::new();
     for record in merged.iter().flatten() {
-        let line = serde_json::to_string(record).map_err(|e| StoreError::Encode {
+        let line = encode_line(record, format).map_err(|e| StoreError::Encode {
             path: out.join(POINTS_FILE),
             reason: e.to_string(),
         })?;

@@ -49,8 +49,15 @@ pub(super) struct BladeInputs<'a, T> {
 enum BladeAzimuth<T> {
     /// `(sin psi_i, cos psi_i)` at the rotor speed.
     Nominal(f64, f64),
-    /// `(sin, cos)` of `psi_i + psi_s`, its time rate (rad/s) and acceleration (rad/s^2).
-    Perturbed { sin: T, cos: T, rate: T, accel: T },
+    /// The azimuth `psi_i + psi_s` (rad), its `(sin, cos)`, its time rate (rad/s) and
+    /// acceleration (rad/s^2).
+    Perturbed {
+        angle: T,
+        sin: T,
+        cos: T,
+        rate: T,
+        accel: T,
+    },
 }
 
 impl<T: Real> BladeAzimuth<T> {
@@ -63,14 +70,28 @@ impl<T: Real> BladeAzimuth<T> {
                 Self::Nominal(sin, cos)
             }
             Some([angle, rate, accel]) => {
-                let (sin, cos) = (angle + psi_i).sin_cos();
+                let angle = angle + psi_i;
+                let (sin, cos) = angle.sin_cos();
                 Self::Perturbed {
+                    angle,
                     sin,
                     cos,
                     rate: (rate + 1.0) * omega,
                     accel: accel * (omega * omega),
                 }
             }
+        }
+    }
+
+    /// The blade's azimuth as a rotation of the hub frame: angle (rad), rate (rad/s) and
+    /// acceleration (rad/s^2); `psi_i` and `omega` are the nominal azimuth and rotor speed.
+    #[inline(always)]
+    fn motion(&self, psi_i: f64, omega: f64) -> Motion<T> {
+        match *self {
+            Self::Nominal(..) => Motion::new(T::cst(psi_i), T::cst(omega), T::zero()),
+            Self::Perturbed {
+                angle, rate, accel, ..
+            } => Motion::new(angle, rate, accel),
         }
     }
 
@@ -90,6 +111,7 @@ impl<T: Real> BladeAzimuth<T> {
                 cos,
                 rate,
                 accel,
+                ..
             } => {
                 let cyclic = controls.cyclic_cos * cos + controls.cyclic_sin * sin;
                 let cyclic_slope = controls.cyclic_sin * cos - controls.cyclic_cos * sin;
@@ -310,14 +332,8 @@ pub(super) fn add_blade_loads<T: Real>(
         .map(|dynamics| (dynamics, blade_motion(layout.pitch, &basis, inputs)));
     let flap = Motion::new(-beta[0], -beta[1] * omega, -beta[2] * (omega * omega));
     let lag = Motion::new(-xi[0], -xi[1] * omega, -xi[2] * (omega * omega));
-    let azimuth = match inputs.rotor_azimuth {
-        None => Motion::new(T::cst(psi_i), T::cst(omega), T::zero()),
-        Some([angle, rate, accel]) => {
-            Motion::new(angle + psi_i, (rate + 1.0) * omega, accel * (omega * omega))
-        }
-    };
     let blade_azimuth = BladeAzimuth::new(psi_i, omega, inputs.rotor_azimuth);
-    let az_frame = hub.rotate(2, azimuth);
+    let az_frame = hub.rotate(2, blade_azimuth.motion(psi_i, omega));
     let flap_origin = az_frame.offset(Vec3::cst(rot.flap_hinge_m, 0.0, 0.0));
     let flap_frame = flap_origin.rotate(1, flap);
     let lag_origin = flap_frame.offset(Vec3::cst(rot.lag_hinge_m - rot.flap_hinge_m, 0.0, 0.0));
@@ -395,10 +411,9 @@ pub(super) fn add_blade_loads<T: Real>(
             BladeAzimuth::Nominal(..) => {
                 WakeHarmonics::Nominal(wake.model.azimuth_harmonics(psi_i))
             }
-            BladeAzimuth::Perturbed { .. } => WakeHarmonics::Perturbed(
-                wake.model
-                    .azimuth_harmonics_of(inputs.rotor_azimuth.map_or(T::zero(), |a| a[0]) + psi_i),
-            ),
+            BladeAzimuth::Perturbed { angle, .. } => {
+                WakeHarmonics::Perturbed(wake.model.azimuth_harmonics_of(angle))
+            }
         };
         (wake, harmonics)
     });
