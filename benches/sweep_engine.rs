@@ -12,11 +12,11 @@ use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use tiltsweep::sweep::engine::{
+use tiltsweep::sweep::running::engine::{
     EngineOptions, PointEvaluator, PointFailure, PointSolution, WarmStart, run_sweep,
 };
-use tiltsweep::sweep::grid::{Axis, Grid, GridPoint, SpeedUnit};
-use tiltsweep::sweep::record::TrimRecord;
+use tiltsweep::sweep::input::grid::{Axis, Grid, GridPoint, SpeedUnit};
+use tiltsweep::sweep::results::record::TrimRecord;
 
 struct Oscillator;
 

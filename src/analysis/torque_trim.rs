@@ -1,6 +1,6 @@
 //! The torque-limited trim: the thrust whose trimmed period-mean shaft torque meets a target,
 //! by the secant method on trims (a propeller's torque grows with its thrust). A sweep's
-//! level-flight schedule above its torque limit uses it (`sweep::thrust_schedule`), and any
+//! level-flight schedule above its torque limit uses it (`sweep::input::thrust_schedule`), and any
 //! command that trims one condition can.
 
 use super::trim::{TrimCache, TrimSettings, TrimSolution, trim_with_cache};

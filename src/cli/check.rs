@@ -3,7 +3,7 @@
 use super::error::CliError;
 use crate::model::aircraft::AircraftSpec;
 use crate::model::input::{InputError, InputIssue};
-use crate::sweep::spec::SweepSpec;
+use crate::sweep::input::spec::SweepSpec;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `check`.
@@ -44,7 +44,7 @@ pub fn exec(args: &CheckArgs) -> Result<(), CliError> {
     if is_toml && has_top_level(file, &["grid"]) {
         return check_sweep(file);
     }
-    if is_toml && has_top_level(file, &crate::sweep::fit::spec::FIT_FILE_KEYS) {
+    if is_toml && has_top_level(file, &crate::fit::spec::FIT_FILE_KEYS) {
         return check_fit(file);
     }
     if is_toml {
@@ -106,7 +106,7 @@ fn has_top_level(file: &Path, keys: &[&str]) -> bool {
 /// Validates a fit file: the file itself, and every target's aircraft built into a model at
 /// the start values and with each fitted key at each of its bounds.
 fn check_fit(file: &Path) -> Result<(), CliError> {
-    let spec = crate::sweep::fit::FitSpec::from_file(file)?;
+    let spec = crate::fit::FitSpec::from_file(file)?;
     super::fit::check_models(&spec)?;
     crate::outln!(
         "{}: fit OK ({} keys: {}; {} targets; {} starts)",

@@ -161,7 +161,7 @@ mod tests {
     #[test]
     fn an_analysis_error_keeps_every_cause_once() {
         let io = std::io::Error::other("disk full");
-        let store = crate::sweep::store::StoreError::Io {
+        let store = crate::sweep::results::store::StoreError::Io {
             path: "results/points.jsonl".into(),
             source: io,
         };

@@ -1,5 +1,5 @@
 //! `tiltsweep fit FIT.toml --out DIR [--jobs N] [--resume]`: the inverse search
-//! ([`crate::sweep::fit`]), with a progress line on a terminal, a table of every target on
+//! ([`crate::fit`]), with a progress line on a terminal, a table of every target on
 //! standard output and the fitted aircraft, `fit.json`, the convergence chart and the targets'
 //! sweep files in DIR.
 
@@ -7,13 +7,13 @@ use super::error::CliError;
 use super::progress::Ticker;
 use crate::model::aircraft::AircraftSpec;
 use crate::model::input::ranges;
-use crate::sweep::fit::outputs::{
+use crate::fit::outputs::{
     CONVERGENCE_FILE, FIT_JSON_FILE, FITTED_AIRCRAFT_FILE, SWEEPS_DIR, convergence_svg, fit_json,
     fitted_aircraft_text, target_sweeps, write_file,
 };
-use crate::sweep::fit::search::LogError;
-use crate::sweep::fit::spec::TargetKind;
-use crate::sweep::fit::{EvaluationLog, FitProgress, FitResult, FitSpec, run_fit};
+use crate::fit::search::LogError;
+use crate::fit::spec::TargetKind;
+use crate::fit::{EvaluationLog, FitProgress, FitResult, FitSpec, run_fit};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -97,8 +97,8 @@ pub fn exec(args: &FitArgs) -> Result<(), CliError> {
     };
     let t0 = Instant::now();
     let result = run_fit(&spec, &log, args.jobs.unwrap_or(0), &progress).map_err(|e| match e {
-        crate::sweep::fit::search::SearchError::Log(e) => CliError::analysis(e),
-        other @ crate::sweep::fit::search::SearchError::Search(_) => CliError::analysis(other),
+        crate::fit::search::SearchError::Log(e) => CliError::analysis(e),
+        other @ crate::fit::search::SearchError::Search(_) => CliError::analysis(other),
     })?;
     ticker.finish(true);
     eprintln!(
@@ -144,7 +144,7 @@ pub fn check_models(spec: &FitSpec) -> Result<(), CliError> {
             .and_then(|f| f.parent())
             .map_or_else(PathBuf::new, Path::to_path_buf);
         for probe in &probes {
-            let sweep = crate::sweep::fit::target::candidate_sweep(target, &spec.keys, probe)
+            let sweep = crate::fit::target::candidate_sweep(target, &spec.keys, probe)
                 .map_err(|e| CliError::usage(&format!("target[{t_index}]"), "", e))?;
             let value = &sweep.aircraft;
             let described: Vec<String> = spec

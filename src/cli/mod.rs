@@ -11,7 +11,7 @@
 //! | [`modes`] | `modes` | [`crate::analysis::vacuum_modes::vacuum_modes`] |
 //! | [`linearize`] | `linearize` | [`crate::analysis::modes::sample_state_matrices`] |
 //! | [`convert`] | `convert` | [`crate::analysis::simulate`], [`crate::plot::render_history_comparison`] |
-//! | [`fit`] | `fit FIT` | [`crate::sweep::fit`]: spec, search, outputs |
+//! | [`fit`] | `fit FIT` | [`crate::fit`]: spec, search, outputs |
 //! | [`check`] | `check FILE` | [`crate::model`] validation, [`crate::sweep::study::validate_sweep`] |
 //!
 //! Every command returns a [`CliError`] ([`error`]); commands import only `error` and, for

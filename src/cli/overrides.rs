@@ -1,10 +1,10 @@
 //! `--set KEY=VALUE` on the commands that read an aircraft file: the sweep's override key
-//! paths ([`crate::sweep::keypath`]: existing keys only, array elements by index or `name`)
+//! paths ([`crate::sweep::input::keypath`]: existing keys only, array elements by index or `name`)
 //! and the aircraft's own validation.
 
 use super::error::CliError;
 use crate::model::aircraft::AircraftSpec;
-use crate::sweep::keypath;
+use crate::sweep::input::keypath;
 use std::path::{Path, PathBuf};
 
 /// A `KEY=VALUE` override's value: TOML (`5.7e5`, `true`, `"peters_he"`), or a bare word as a
@@ -52,7 +52,7 @@ pub fn apply_sets(
 /// its cases' overrides and parameter axes, which set their keys per point): they become part
 /// of the sweep's overrides and so of its identity (`sweep.json`).
 pub fn apply_sets_to_sweep(
-    spec: &mut crate::sweep::spec::SweepSpec,
+    spec: &mut crate::sweep::input::spec::SweepSpec,
     overrides: &[String],
 ) -> Result<(), CliError> {
     let file = spec.aircraft_file.as_ref().map_or_else(

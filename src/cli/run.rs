@@ -3,8 +3,8 @@
 
 use super::error::CliError;
 use super::progress::Ticker;
-use crate::sweep::engine::Progress;
-use crate::sweep::spec::SweepSpec;
+use crate::sweep::running::engine::Progress;
+use crate::sweep::input::spec::SweepSpec;
 use crate::sweep::study::{self, Observer, RunJob};
 use std::path::PathBuf;
 

@@ -2,7 +2,7 @@
 //! translated into a [`Shard`] of the grid.
 
 use super::error::CliError;
-use crate::sweep::grid::Shard;
+use crate::sweep::input::grid::Shard;
 
 /// Parses `--shard`: `K/N` (0 <= K < N) or `slurm`, which reads the job array's variables from
 /// the environment (see [`shard_from_slurm`]).

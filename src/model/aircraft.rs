@@ -572,7 +572,7 @@ impl Default for DofSpec {
 
 /// The aircraft's `[trim]`: its trim solver settings, used everywhere, and its thrust target,
 /// used by the single-point commands (`point`, `linearize`, `convert`) only: a sweep's points
-/// take their target from the sweep's own `[trim]` (`sweep::spec::SweepTrim`), never from here.
+/// take their target from the sweep's own `[trim]` (`sweep::input::spec::SweepTrim`), never from here.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrimSpec {

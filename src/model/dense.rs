@@ -8,7 +8,7 @@
 //! edges, each commented where it happens: `analysis::linearize` (residual derivatives into
 //! faer matrices), `model::wing::symmetric_generalized_eigen` (nalgebra to faer and back for
 //! the eigensolver), and the output files (`cli::linearize`'s JSON, the store's warm start in
-//! `sweep::evaluator`). See docs/ARCHITECTURE.md.
+//! `sweep::running::evaluator`). See docs/ARCHITECTURE.md.
 
 use super::scalar::Real;
 

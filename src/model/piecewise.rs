@@ -1,6 +1,6 @@
 //! Piecewise-linear interpolation on ascending stations: one rule for the blade tables
 //! (`model::blade`), the beam wing's property table (`model::wing::beam`) and the sweep's
-//! thrust schedule (`sweep::thrust_schedule`). The C81 airfoil tables interpolate bilinearly in
+//! thrust schedule (`sweep::input::thrust_schedule`). The C81 airfoil tables interpolate bilinearly in
 //! angle of attack and Mach number on dual numbers with a cached segment index
 //! (`model::airfoil::c81::table`) and keep their own lookup.
 

@@ -1,31 +1,22 @@
-//! Sweeps: the sweep file, the grid, the parallel engine, stability boundaries and the results
-//! store.
+//! Sweeps, in three rooms and the pipeline above them: [`input`] (the sweep file, key paths,
+//! the grid, thrust schedules, the sweep hash), [`running`] (the parallel engine, the point
+//! evaluator, refinement) and [`results`] (records, the store, tracking, boundaries, charts,
+//! the report).
 //!
-//! The data's path: a [`spec::SweepSpec`] (the one source of truth for how a grid point's inputs
-//! are formed) gives a [`grid::Grid`]; the [`engine`] evaluates its points in parallel through a
-//! [`engine::PointEvaluator`] the model implements, continuing the trim along grid lines; each
-//! finished [`record::PointRecord`] is appended to the [`store`] at once; afterwards modes are
-//! tracked across the grid ([`tracked`], built on [`crate::stability::tracking`]), [`boundaries`]
-//! of zero damping are located, and [`store::finalize`] writes `modes.csv` and `summary.json`.
-//! Shards (`--shard K/N`) are a pure partition of the grid ([`grid::Grid::shard_of`]) and
-//! [`store::merge_shards`] joins their directories. [`study`] strings these steps together,
-//! once per job (run, redraw, merge, the workstation's run and export, a fit target's sweep):
-//! the command line and the workstation call only it.
+//! The data's path: a [`input::spec::SweepSpec`] (the one source of truth for how a grid
+//! point's inputs are formed) gives a [`input::grid::Grid`]; the [`running::engine`] evaluates
+//! its points in parallel through a [`running::engine::PointEvaluator`] the model implements,
+//! continuing the trim along grid lines; each finished [`results::record::PointRecord`] is
+//! appended to the [`results::store`] at once; afterwards modes are tracked across the grid
+//! ([`results::tracked`], built on [`crate::stability::tracking`]),
+//! [`results::boundaries`] of zero damping are located, and [`results::store::finalize`]
+//! writes `modes.csv` and `summary.json`. Shards (`--shard K/N`) are a pure partition of the
+//! grid ([`input::grid::Grid::shard_of`]) and [`results::store::merge_shards`] joins their
+//! directories. [`study`] strings these steps together, once per job (run, redraw, merge, the
+//! workstation's run and export, a fit target's sweep): the command line and the workstation
+//! call only it.
 
-pub mod boundaries;
-pub mod chart_data;
-pub mod charts;
-pub mod engine;
-pub mod evaluator;
-pub mod fit;
-pub mod grid;
-pub mod hash;
-pub mod keypath;
-pub mod record;
-pub mod refine;
-pub mod report;
-pub mod spec;
-pub mod store;
+pub mod input;
+pub mod results;
+pub mod running;
 pub mod study;
-pub mod thrust_schedule;
-pub mod tracked;

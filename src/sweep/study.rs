@@ -23,21 +23,21 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use super::boundaries::{Crossing, find_boundaries};
-use super::charts::{ChartInputs, chart_window, render_sweep_charts};
-use super::engine::{EngineOptions, Progress, RecordSink, SweepRun, panic_message, run_sweep};
-use super::evaluator::ModelEvaluator;
-use super::grid::{Grid, Shard};
-use super::record::PointRecord;
-use super::refine::refine_boundaries;
-use super::report::write_report;
-use super::spec::{ChartsSpec, SweepSpec};
-use super::store::{
+use crate::sweep::results::boundaries::{Crossing, find_boundaries};
+use crate::sweep::results::charts::{ChartInputs, chart_window, render_sweep_charts};
+use crate::sweep::running::engine::{EngineOptions, Progress, RecordSink, SweepRun, panic_message, run_sweep};
+use crate::sweep::running::evaluator::ModelEvaluator;
+use crate::sweep::input::grid::{Grid, Shard};
+use crate::sweep::results::record::PointRecord;
+use crate::sweep::running::refine::refine_boundaries;
+use crate::sweep::results::report::write_report;
+use crate::sweep::input::spec::{ChartsSpec, SweepSpec};
+use crate::sweep::results::store::{
     Durability, MergeReport, POINTS_FILE, ReadCounts, ResultsStore, RunInfo, SUMMARY_FILE,
     StoreError, StoreIdentity, Summary, finalize_tracked, load_results_counted, merge_shards,
     read_identity, read_points, read_summary, write_atomic,
 };
-use super::tracked::{TrackedSweep, track_sweep};
+use crate::sweep::results::tracked::{TrackedSweep, track_sweep};
 use crate::model::input::{InputError, InputIssue, ranges};
 use crate::stability::tracking::TrackingOptions;
 
@@ -649,7 +649,7 @@ pub fn run_in_memory(
 /// workstation's records carry.
 #[must_use]
 pub fn sweep_hash(spec: &SweepSpec) -> String {
-    super::store::sweep_hash(spec)
+    crate::sweep::results::store::sweep_hash(spec)
 }
 
 /// The reason of a panic caught around a study, in the engine's words.

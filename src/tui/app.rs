@@ -6,11 +6,11 @@ use super::setup::{Field, Setup, format_number};
 use super::worker::{Generational, RunRequest, WorkerEvent};
 use crate::stability::row_major::multi_index;
 use crate::stability::tracking::TrackingOptions;
-use crate::sweep::chart_data::ModeStyles;
-use crate::sweep::engine::Progress;
-use crate::sweep::record::PointRecord;
+use crate::sweep::results::chart_data::ModeStyles;
+use crate::sweep::running::engine::Progress;
+use crate::sweep::results::record::PointRecord;
 use crate::sweep::study::sweep_hash;
-use crate::sweep::tracked::{TrackedSweep, track_sweep};
+use crate::sweep::results::tracked::{TrackedSweep, track_sweep};
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -77,7 +77,7 @@ impl ChartAxis {
     }
 
     /// Values of this axis on `grid` (0 when the grid has no such axis).
-    fn values_on(self, grid: &crate::sweep::grid::Grid) -> usize {
+    fn values_on(self, grid: &crate::sweep::input::grid::Grid) -> usize {
         grid.axes.get(self.index()).map_or(0, |a| a.values.len())
     }
 
@@ -85,7 +85,7 @@ impl ChartAxis {
     /// several (a chart along one value is one point: an airplane-mode study at tilt 90 deg
     /// only is read along speed).
     #[must_use]
-    pub fn usable_on(self, grid: &crate::sweep::grid::Grid) -> Self {
+    pub fn usable_on(self, grid: &crate::sweep::input::grid::Grid) -> Self {
         if self.values_on(grid) <= 1 && self.other().values_on(grid) > 1 {
             self.other()
         } else {
@@ -848,7 +848,7 @@ impl App {
 /// The charts of a study's current results, to be written by [`ExportJob::run`].
 #[derive(Clone, Debug)]
 pub struct ExportJob {
-    spec: crate::sweep::spec::SweepSpec,
+    spec: crate::sweep::input::spec::SweepSpec,
     records: Vec<Option<PointRecord>>,
     tracked: Option<TrackedSweep>,
 }

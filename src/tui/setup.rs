@@ -9,8 +9,8 @@
 
 use crate::model::aircraft::InflowModelKind;
 use crate::model::input::{InputError, InputIssue};
-use crate::sweep::keypath;
-use crate::sweep::spec::SweepSpec;
+use crate::sweep::input::keypath;
+use crate::sweep::input::spec::SweepSpec;
 use clap::ValueEnum;
 use std::path::{Path, PathBuf};
 use toml_edit::{DocumentMut, Item, TableLike};
@@ -202,8 +202,8 @@ fn issue(file: &str, key: &str, value: impl std::fmt::Display, message: &str) ->
 }
 
 /// A sweep's thrust demand in newtons as the setup pane shows it.
-fn thrust_text(thrust: &crate::sweep::thrust_schedule::ThrustSchedule) -> String {
-    use crate::sweep::thrust_schedule::ThrustSchedule;
+fn thrust_text(thrust: &crate::sweep::input::thrust_schedule::ThrustSchedule) -> String {
+    use crate::sweep::input::thrust_schedule::ThrustSchedule;
     match thrust {
         ThrustSchedule::LevelFlight {
             torque_limit_n_m,
@@ -211,7 +211,7 @@ fn thrust_text(thrust: &crate::sweep::thrust_schedule::ThrustSchedule) -> String
         } => format!(
             "level flight, torque limit {} N m from {:.0} kt",
             format_number(*torque_limit_n_m),
-            torque_limit_speed_m_s / crate::sweep::grid::METRES_PER_SECOND_PER_KNOT
+            torque_limit_speed_m_s / crate::sweep::input::grid::METRES_PER_SECOND_PER_KNOT
         ),
         ThrustSchedule::DragLaw {
             reference_thrust_n,
@@ -219,7 +219,7 @@ fn thrust_text(thrust: &crate::sweep::thrust_schedule::ThrustSchedule) -> String
         } => format!(
             "drag law, {} N at {:.0} kt",
             format_number(*reference_thrust_n),
-            reference_speed_m_s / crate::sweep::grid::METRES_PER_SECOND_PER_KNOT
+            reference_speed_m_s / crate::sweep::input::grid::METRES_PER_SECOND_PER_KNOT
         ),
         ThrustSchedule::Table {
             axis,
@@ -443,7 +443,7 @@ impl Setup {
             .map_err(|e| crate::model::input::from_toml_error(file, &text, &e))?;
         let spec = SweepSpec::parse(&text, file, base_dir)?;
         {
-            use crate::sweep::evaluator::ModelEvaluator;
+            use crate::sweep::running::evaluator::ModelEvaluator;
             let probe = ModelEvaluator::new(&spec, base_dir);
             spec.check_aircraft(|v| ModelEvaluator::deserialize_resolved(v, probe.base_dir()))?;
         }
@@ -474,8 +474,8 @@ impl Setup {
             Field::RotorSpeed => "rotor speed (rad/s)".into(),
             Field::ThrustTarget if self.spec.trim.thrust.is_some() => "thrust (N)".into(),
             Field::ThrustTarget => match self.spec.trim.quantity {
-                crate::sweep::spec::ThrustQuantity::ThrustCoefficient => "thrust C_T".into(),
-                crate::sweep::spec::ThrustQuantity::ThrustOverSolidity => "thrust C_T/sigma".into(),
+                crate::sweep::input::spec::ThrustQuantity::ThrustCoefficient => "thrust C_T".into(),
+                crate::sweep::input::spec::ThrustQuantity::ThrustOverSolidity => "thrust C_T/sigma".into(),
             },
             Field::Cases => "cases".into(),
             Field::WakeBending => "wake bending K_R".into(),
@@ -503,8 +503,8 @@ impl Setup {
                 // A thrust in newtons: what the sweep's [trim] asks for, in its own words (a
                 // number typed here replaces it by a fixed coefficient, as for a schedule).
                 (Some(thrust), _) => thrust_text(thrust),
-                (None, crate::sweep::spec::TrimSchedule::Fixed(v)) => format_number(*v),
-                (None, crate::sweep::spec::TrimSchedule::Tilt { .. }) => "scheduled".into(),
+                (None, crate::sweep::input::spec::TrimSchedule::Fixed(v)) => format_number(*v),
+                (None, crate::sweep::input::spec::TrimSchedule::Tilt { .. }) => "scheduled".into(),
             },
             Field::Cases => spec
                 .cases
@@ -603,8 +603,8 @@ impl Setup {
             Field::ThrustTarget => {
                 let value = number(text)?;
                 let quantity = match self.spec.trim.quantity {
-                    crate::sweep::spec::ThrustQuantity::ThrustCoefficient => "thrust_coefficient",
-                    crate::sweep::spec::ThrustQuantity::ThrustOverSolidity => {
+                    crate::sweep::input::spec::ThrustQuantity::ThrustCoefficient => "thrust_coefficient",
+                    crate::sweep::input::spec::ThrustQuantity::ThrustOverSolidity => {
                         "thrust_over_solidity"
                     }
                 };

@@ -10,7 +10,7 @@
 
 use super::app::{App, ChartAxis, ModeSort, Notice, Pane, PromptKind, RunState};
 use super::setup::{Field, format_number};
-use crate::sweep::chart_data::{
+use crate::sweep::results::chart_data::{
     ModeGroup, branches_along, bulk_range, damping_range, least_damped, line_ids,
 };
 use ratatui::Frame;
@@ -338,9 +338,9 @@ fn line_chart<'a>(
 /// The charts' abscissa: grid axis `along` (the last axis when there are fewer) and its range,
 /// widened by one unit either side when the axis has a single value.
 fn chart_axis(
-    grid: &crate::sweep::grid::Grid,
+    grid: &crate::sweep::input::grid::Grid,
     along: usize,
-) -> (&crate::sweep::grid::Axis, [f64; 2]) {
+) -> (&crate::sweep::input::grid::Axis, [f64; 2]) {
     let axis = &grid.axes[along.min(grid.axes.len() - 1)];
     let (lo, hi) = axis
         .values
@@ -715,7 +715,7 @@ fn modes_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
         frame.render_widget(Paragraph::new(text).block(block), area);
         return;
     };
-    if let crate::sweep::record::PointOutcome::Failed { stage, reason } = &record.outcome {
+    if let crate::sweep::results::record::PointOutcome::Failed { stage, reason } = &record.outcome {
         frame.render_widget(
             Paragraph::new(format!("failed at {stage}: {reason}"))
                 .wrap(Wrap { trim: true })
@@ -756,7 +756,7 @@ fn modes_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
             let mode = &modes[m];
             let label = label_of(m);
             let colour = branch_colour(app, &label);
-            let dominant = crate::sweep::tracked::leading_text(mode, &label);
+            let dominant = crate::sweep::results::tracked::leading_text(mode, &label);
             let style = if mode.damping_per_s < 0.0 {
                 Style::default().fg(Color::Red)
             } else {

@@ -6,10 +6,10 @@
 //! condition, trim target and integrator steps), and records already computed under the same
 //! key are handed to the engine as prior records, so it skips them.
 
-use crate::sweep::engine::Progress;
-use crate::sweep::hash::hex_fingerprint;
-use crate::sweep::record::PointRecord;
-use crate::sweep::spec::SweepSpec;
+use crate::sweep::running::engine::Progress;
+use crate::sweep::input::hash::hex_fingerprint;
+use crate::sweep::results::record::PointRecord;
+use crate::sweep::input::spec::SweepSpec;
 use crate::sweep::study::{self, sweep_hash};
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -252,7 +252,7 @@ fn run<M: Send>(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::sweep::record::PointOutcome;
+    use crate::sweep::results::record::PointOutcome;
     use crate::tui::setup::{Field, Setup};
     use std::time::Duration;
 

@@ -27,8 +27,9 @@ const LAYERS: &[(&str, &[&str])] = &[
     ("model",     &["stability"]),
     ("analysis",  &["model", "stability"]),
     ("sweep",     &["model", "analysis", "stability", "plot"]),
+    ("fit",       &["model", "sweep", "plot"]),
     ("tui",       &["model", "stability", "sweep"]),
-    ("cli",       &["model", "analysis", "sweep", "plot", "tui"]),
+    ("cli",       &["model", "analysis", "sweep", "fit", "plot", "tui"]),
 ];
 
 fn src_graph() -> Graph {
@@ -281,8 +282,10 @@ fn pipeline_calls_around_the_study(graph: &Graph) -> Vec<String> {
         .iter()
         .filter(|e| matches!(e.from.first().map(String::as_str), Some("cli" | "tui")))
         .filter(|e| {
+            // `sweep::running::engine`, `sweep::results::store`, ...: the pipeline's modules
+            // sit in a room of `sweep`.
             e.to.first().is_some_and(|m| m == "sweep")
-                && e.to.get(1).is_some_and(|m| PIPELINE.contains(&m.as_str()))
+                && e.to.get(2).is_some_and(|m| PIPELINE.contains(&m.as_str()))
         })
         .filter(|e| names_a_call(&e.written))
         .map(|e| format!("{} calls {}", e.file, e.written))
@@ -356,7 +359,7 @@ const COMMANDS_OVER_THE_LIMIT: &[(&str, usize)] = &[
     // Runs the conversion per inflow model and writes its files; owed: a conversion study
     // in `analysis` (the simulation loop) and its writer.
     ("convert.rs", 291),
-    // The fit's stdout table, outputs and model checks; owed: `sweep::fit::outputs`.
+    // The fit's stdout table, outputs and model checks; owed: `fit::outputs`.
     ("fit.rs", 245),
     // Writes the state matrices (JSON, .npy); owed: the export in the library.
     ("linearize.rs", 123),

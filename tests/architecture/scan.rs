@@ -34,7 +34,7 @@ pub struct Graph {
 impl Graph {
     /// Import cycles, each as a line naming the module, its members in the cycle and the
     /// imports that close it. An import from file `a` to file `b` joins the two children of
-    /// their closest common module that hold them (`sweep::spec` -> `model::aircraft` joins the
+    /// their closest common module that hold them (`sweep::input::spec` -> `model::aircraft` joins the
     /// top-level `sweep` and `model`; `cli::commands` -> `cli::convert` joins the siblings
     /// `commands` and `convert` of `cli`), so cycles are found between top-level modules,
     /// between sub-modules of one module and between sibling files. A module's root file

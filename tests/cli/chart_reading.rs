@@ -219,16 +219,16 @@ fn charts_keep_the_instability_on_scale_and_read_at_a_glance() {
 /// and marker, and on a chart of at most 15 branches no two share a colour. Returns the number
 /// of charts checked.
 fn assert_chart_styles_distinct(out: &Path) -> usize {
-    use tiltsweep::sweep::chart_data::{branches_along, line_ids};
-    let (identity, records) = tiltsweep::sweep::store::load_results(out).unwrap();
+    use tiltsweep::sweep::results::chart_data::{branches_along, line_ids};
+    let (identity, records) = tiltsweep::sweep::results::store::load_results(out).unwrap();
     let grid = &identity.grid;
-    let tracked = tiltsweep::sweep::tracked::track_sweep(
+    let tracked = tiltsweep::sweep::results::tracked::track_sweep(
         grid,
         &records,
         &tiltsweep::stability::tracking::TrackingOptions::default(),
     )
     .unwrap();
-    let styles = tiltsweep::sweep::charts::mode_styles(&records, &tracked);
+    let styles = tiltsweep::sweep::results::charts::mode_styles(&records, &tracked);
     let label_of = |id: usize, k: usize| tracked.label(id, k).map(str::to_owned);
     let mut checked = 0;
     for (along, fixed_axis) in [(0, 1), (1, 0)] {

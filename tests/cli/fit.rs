@@ -8,8 +8,8 @@ use crate::support::{BASELINE, BINARY, kill_when};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
-use tiltsweep::sweep::fit::FitSpec;
-use tiltsweep::sweep::fit::target::evaluate_target;
+use tiltsweep::fit::FitSpec;
+use tiltsweep::fit::target::evaluate_target;
 
 /// The known answer: generalized masses of q1 and q2 (kg) and the pylon's pitch inertia about
 /// the pivot (kg m^2), away from the baseline's 4750, 17800 and 16205 where the fits start.

@@ -1,7 +1,7 @@
 //! Stability boundaries on synthetic damping fields whose zero sets are known.
 #![allow(clippy::unwrap_used, clippy::missing_panics_doc)]
 
-use tiltsweep::sweep::boundaries::{
+use tiltsweep::sweep::results::boundaries::{
     CrossingDirection, RefineError, crossings_along, refine_crossing,
 };
 

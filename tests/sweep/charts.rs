@@ -10,13 +10,13 @@ use crate::support;
 
 use tiltsweep::analysis::modes::{GroupKind, ParticipationGroup};
 use tiltsweep::plot::SeriesStyle;
-use tiltsweep::sweep::boundaries::{Crossing, CrossingDirection};
-use tiltsweep::sweep::chart_data::{ModeStyles, charted};
-use tiltsweep::sweep::charts::{ChartInputs, mode_styles, render_sweep_charts};
-use tiltsweep::sweep::grid::{Axis, Grid, SpeedUnit};
-use tiltsweep::sweep::record::{ModeReport, PointOutcome, PointRecord, TrimRecord};
-use tiltsweep::sweep::spec::ChartsSpec;
-use tiltsweep::sweep::tracked::{TrackedSweep, mode_at_roundoff, revolution_hz};
+use tiltsweep::sweep::results::boundaries::{Crossing, CrossingDirection};
+use tiltsweep::sweep::results::chart_data::{ModeStyles, charted};
+use tiltsweep::sweep::results::charts::{ChartInputs, mode_styles, render_sweep_charts};
+use tiltsweep::sweep::input::grid::{Axis, Grid, SpeedUnit};
+use tiltsweep::sweep::results::record::{ModeReport, PointOutcome, PointRecord, TrimRecord};
+use tiltsweep::sweep::input::spec::ChartsSpec;
+use tiltsweep::sweep::results::tracked::{TrackedSweep, mode_at_roundoff, revolution_hz};
 
 /// Labels of the synthetic modes: the baseline's nine rotor and wing groups, three more wing
 /// modes and one inflow branch.
@@ -207,7 +207,7 @@ fn every_branch_has_its_own_style_and_round_off_modes_are_left_out() {
     for (_, b) in styles.iter() {
         assert_eq!(
             b.style.marker,
-            tiltsweep::sweep::chart_data::family_marker(b.family)
+            tiltsweep::sweep::results::chart_data::family_marker(b.family)
         );
     }
     // Styles follow (group, name), not the order points came in.
@@ -307,8 +307,8 @@ fn damping_ratio_and_per_rev_units_are_drawn() {
     let (grid, records, tracked) = study();
     let dir = tempfile::tempdir().unwrap();
     let mut spec = ChartsSpec::for_grid(&grid);
-    spec.damping = tiltsweep::sweep::chart_data::DampingUnit::RatioPercent;
-    spec.frequency = tiltsweep::sweep::chart_data::FrequencyUnit::PerRev;
+    spec.damping = tiltsweep::sweep::results::chart_data::DampingUnit::RatioPercent;
+    spec.frequency = tiltsweep::sweep::results::chart_data::FrequencyUnit::PerRev;
     spec.vs = vec!["tilt_deg".into()];
     spec.map = false;
     let files = render(dir.path(), (&grid, &records, &tracked), &[], &spec);
@@ -325,7 +325,7 @@ fn damping_ratio_and_per_rev_units_are_drawn() {
 
 #[test]
 fn the_frequency_window_leaves_high_branches_out_of_the_charts_and_counts_them() {
-    use tiltsweep::sweep::chart_data::{AUTO_WINDOW_FACTOR, FrequencyWindow};
+    use tiltsweep::sweep::results::chart_data::{AUTO_WINDOW_FACTOR, FrequencyWindow};
     let (grid, records, tracked) = study();
     let styles = mode_styles(&records, &tracked);
     // Automatic: the rotor branches are at 1 to 6 Hz (1/7 to 6/7 per rev), so the window
@@ -389,7 +389,7 @@ fn the_frequency_window_leaves_high_branches_out_of_the_charts_and_counts_them()
         "inputs": {},
         "chart_window": styles.window(FrequencyWindow::Hz { max: 9.5 }),
     });
-    let html = tiltsweep::sweep::report::render_report(dir.path(), &summary, &[]);
+    let html = tiltsweep::sweep::results::report::render_report(dir.path(), &summary, &[]);
     let start = html.find("id=\"chart-window\"").expect("window paragraph");
     let paragraph = &html[start..start + html[start..].find("</p>").unwrap()];
     assert!(paragraph.contains("9.5 Hz or less"), "{paragraph}");

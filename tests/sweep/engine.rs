@@ -7,11 +7,11 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::support::synthetic::{Synthetic, check_record, comparable, grid};
-use tiltsweep::sweep::engine::{
+use tiltsweep::sweep::running::engine::{
     EngineError, EngineOptions, Progress, SweepRun, run_sweep, work_units,
 };
-use tiltsweep::sweep::grid::{Grid, SEGMENT_MAX_POINTS, Shard};
-use tiltsweep::sweep::record::{PointOutcome, PointRecord};
+use tiltsweep::sweep::input::grid::{Grid, SEGMENT_MAX_POINTS, Shard};
+use tiltsweep::sweep::results::record::{PointOutcome, PointRecord};
 
 fn run(
     evaluator: &Synthetic,

@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use tiltsweep::model::aircraft::AircraftSpec;
-use tiltsweep::sweep::spec::SweepSpec;
+use tiltsweep::sweep::input::spec::SweepSpec;
 
 #[test]
 fn shipped_sweep_files_are_valid() {
@@ -26,8 +26,8 @@ fn shipped_sweep_files_are_valid() {
 /// that bound (the aircraft is what the fit wrote, not hand-edited out of its bounds).
 #[test]
 fn the_paper_fit_study_and_its_aircraft_agree() {
-    use tiltsweep::sweep::fit::FitSpec;
-    use tiltsweep::sweep::keypath;
+    use tiltsweep::fit::FitSpec;
+    use tiltsweep::sweep::input::keypath;
 
     let dir = std::path::Path::new("sweeps/paper_fit");
     let mut sweeps = 0;

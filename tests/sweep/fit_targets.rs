@@ -5,10 +5,10 @@
 #![allow(clippy::unwrap_used)]
 
 use std::path::Path;
-use tiltsweep::sweep::fit::FitSpec;
-use tiltsweep::sweep::fit::outputs::fitted_aircraft_text;
-use tiltsweep::sweep::fit::search::halton;
-use tiltsweep::sweep::fit::target::{TargetOutcome, evaluate_target};
+use tiltsweep::fit::FitSpec;
+use tiltsweep::fit::outputs::fitted_aircraft_text;
+use tiltsweep::fit::search::halton;
+use tiltsweep::fit::target::{TargetOutcome, evaluate_target};
 
 fn baseline() -> String {
     format!(

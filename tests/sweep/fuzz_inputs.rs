@@ -11,11 +11,11 @@ use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use std::sync::atomic::AtomicBool;
-use tiltsweep::sweep::engine::{EngineOptions, run_sweep};
-use tiltsweep::sweep::evaluator::ModelEvaluator;
-use tiltsweep::sweep::fit::FitSpec;
-use tiltsweep::sweep::spec::SweepSpec;
-use tiltsweep::sweep::store::{
+use tiltsweep::sweep::running::engine::{EngineOptions, run_sweep};
+use tiltsweep::sweep::running::evaluator::ModelEvaluator;
+use tiltsweep::fit::FitSpec;
+use tiltsweep::sweep::input::spec::SweepSpec;
+use tiltsweep::sweep::results::store::{
     Durability, IDENTITY_FILE, POINTS_FILE, ResultsStore, StoreError, StoreIdentity,
     load_results_counted, merge_shards, read_identity,
 };

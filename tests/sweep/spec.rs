@@ -6,9 +6,9 @@ use std::path::Path;
 
 use serde::Deserialize;
 use tiltsweep::model::input::{InputError, InputIssue};
-use tiltsweep::sweep::grid::SpeedUnit;
-use tiltsweep::sweep::spec::{SweepSpec, ThrustQuantity};
-use tiltsweep::sweep::store::sweep_hash;
+use tiltsweep::sweep::input::grid::SpeedUnit;
+use tiltsweep::sweep::input::spec::{SweepSpec, ThrustQuantity};
+use tiltsweep::sweep::results::store::sweep_hash;
 
 const AIRCRAFT: &str = r#"
 [rotor]
@@ -322,17 +322,17 @@ fn charts_are_checked_against_the_grid() {
     let spec = parse(&text).unwrap();
     assert_eq!(
         spec.charts.damping,
-        tiltsweep::sweep::chart_data::DampingUnit::RatioPercent
+        tiltsweep::sweep::results::chart_data::DampingUnit::RatioPercent
     );
     assert_eq!(
         spec.charts.frequency,
-        tiltsweep::sweep::chart_data::FrequencyUnit::PerRev
+        tiltsweep::sweep::results::chart_data::FrequencyUnit::PerRev
     );
 }
 
 #[test]
 fn the_frequency_window_is_one_positive_top() {
-    use tiltsweep::sweep::chart_data::FrequencyWindow;
+    use tiltsweep::sweep::results::chart_data::FrequencyWindow;
     let window = |table: &str| parse(&with_inline(&format!("{BODY}\n[charts]\n{table}\n")));
     assert_eq!(
         parse(&with_inline(BODY)).unwrap().charts.frequency_window,
@@ -488,13 +488,13 @@ fn key_paths_name_array_elements_by_name_or_index() {
         "[wing]\n[[wing.modes]]\nname = \"q1\"\nstiffness = 1.0\n[[wing.modes]]\nname = \"q2\"\nstiffness = 2.0\n",
     )
     .unwrap();
-    tiltsweep::sweep::keypath::set_existing(
+    tiltsweep::sweep::input::keypath::set_existing(
         &mut v,
         "wing.modes.q2.stiffness",
         &toml::Value::Float(5.0),
     )
     .unwrap();
-    tiltsweep::sweep::keypath::set_existing(
+    tiltsweep::sweep::input::keypath::set_existing(
         &mut v,
         "wing.modes.0.stiffness",
         &toml::Value::Float(7.0),
@@ -502,7 +502,7 @@ fn key_paths_name_array_elements_by_name_or_index() {
     .unwrap();
     assert_eq!(v["wing"]["modes"][1]["stiffness"].as_float(), Some(5.0));
     assert_eq!(v["wing"]["modes"][0]["stiffness"].as_float(), Some(7.0));
-    let err = tiltsweep::sweep::keypath::set_existing(
+    let err = tiltsweep::sweep::input::keypath::set_existing(
         &mut v,
         "wing.modes.p.stiffness",
         &toml::Value::Float(1.0),

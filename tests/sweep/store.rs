@@ -13,11 +13,11 @@ use crate::support::synthetic::{
     Synthetic, assert_records_close, check_record, comparable, damping_a, grid,
 };
 use tiltsweep::stability::tracking::TrackingOptions;
-use tiltsweep::sweep::boundaries::CrossingDirection;
-use tiltsweep::sweep::engine::{EngineOptions, SweepRun, run_sweep};
-use tiltsweep::sweep::grid::{Grid, Shard};
-use tiltsweep::sweep::record::{PointOutcome, PointRecord};
-use tiltsweep::sweep::store::{
+use tiltsweep::sweep::results::boundaries::CrossingDirection;
+use tiltsweep::sweep::running::engine::{EngineOptions, SweepRun, run_sweep};
+use tiltsweep::sweep::input::grid::{Grid, Shard};
+use tiltsweep::sweep::results::record::{PointOutcome, PointRecord};
+use tiltsweep::sweep::results::store::{
     Durability, POINTS_FILE, ResultsStore, RunInfo, StoreError, StoreIdentity, finalize,
     load_results, merge_shards, read_points,
 };

@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use tiltsweep::analysis::torque_trim::{solve_for_torque, thrust_coefficient, torque_coefficient};
-use tiltsweep::sweep::thrust_schedule::{ThrustDemand, ThrustSchedule, interpolate};
+use tiltsweep::sweep::input::thrust_schedule::{ThrustDemand, ThrustSchedule, interpolate};
 
 #[test]
 fn level_flight_scales_with_speed_squared_up_to_the_torque_limit() {

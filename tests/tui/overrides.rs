@@ -5,7 +5,7 @@
 
 use crate::support::sweep_on_baseline;
 use std::path::Path;
-use tiltsweep::sweep::keypath;
+use tiltsweep::sweep::input::keypath;
 use tiltsweep::tui::setup::Setup;
 
 const STUDY: &str = "[grid]\ntilt_deg = { values = [0, 90] }\nspeed_ratio = { values = [0.2] }\n\

@@ -6,8 +6,8 @@
 use crate::support::sweep_on_baseline;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use std::path::Path;
-use tiltsweep::sweep::spec::SweepSpec;
-use tiltsweep::sweep::store::sweep_hash;
+use tiltsweep::sweep::input::spec::SweepSpec;
+use tiltsweep::sweep::results::store::sweep_hash;
 use tiltsweep::tui::app::{App, Effect, Message, Notice, PromptKind};
 use tiltsweep::tui::setup::{Field, Setup};
 

@@ -8,9 +8,9 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use std::collections::BTreeMap;
-use tiltsweep::sweep::engine::Progress;
-use tiltsweep::sweep::record::{ModeReport, PointOutcome, PointRecord, TrimRecord};
-use tiltsweep::sweep::store::sweep_hash;
+use tiltsweep::sweep::running::engine::Progress;
+use tiltsweep::sweep::results::record::{ModeReport, PointOutcome, PointRecord, TrimRecord};
+use tiltsweep::sweep::results::store::sweep_hash;
 use tiltsweep::tui::app::{App, ChartAxis, Effect, Message, Notice, RunState};
 use tiltsweep::tui::setup::Setup;
 use tiltsweep::tui::view::view;
@@ -296,7 +296,7 @@ fn prompts_produce_export_and_save_effects() {
     };
     assert_eq!(path.as_os_str(), "study.toml");
     let saved =
-        tiltsweep::sweep::spec::SweepSpec::parse(text, "study.toml", std::path::Path::new("."))
+        tiltsweep::sweep::input::spec::SweepSpec::parse(text, "study.toml", std::path::Path::new("."))
             .unwrap();
     assert_eq!(sweep_hash(&saved), sweep_hash(app.setup.spec()));
     assert!(matches!(

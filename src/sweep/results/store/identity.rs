@@ -5,9 +5,9 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
-use crate::sweep::grid::{Grid, Shard};
-use crate::sweep::hash::{canonical_toml, hex_fingerprint};
-use crate::sweep::spec::{SweepSpec, TrimSchedule};
+use crate::sweep::input::grid::{Grid, Shard};
+use crate::sweep::input::hash::{canonical_toml, hex_fingerprint};
+use crate::sweep::input::spec::{SweepSpec, TrimSchedule};
 
 /// What identifies the results in a directory (`sweep.json`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -57,14 +57,14 @@ impl StoreIdentity {
     /// The `[charts]` choices stored with the inputs; the grid's defaults for results written
     /// before they were stored. The chart titles' aircraft name comes from the stored aircraft.
     #[must_use]
-    pub fn charts_spec(&self) -> crate::sweep::spec::ChartsSpec {
+    pub fn charts_spec(&self) -> crate::sweep::input::spec::ChartsSpec {
         let spec = self
             .inputs
             .get("charts")
             .and_then(|c| serde_json::from_value(c.clone()).ok())
-            .unwrap_or_else(|| crate::sweep::spec::ChartsSpec::for_grid(&self.grid));
+            .unwrap_or_else(|| crate::sweep::input::spec::ChartsSpec::for_grid(&self.grid));
         match self.inputs.get("aircraft").and_then(|a| a.get("name")) {
-            Some(serde_json::Value::String(name)) => crate::sweep::spec::ChartsSpec {
+            Some(serde_json::Value::String(name)) => crate::sweep::input::spec::ChartsSpec {
                 aircraft_name: Some(name.clone()),
                 ..spec
             },

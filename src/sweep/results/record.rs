@@ -1,7 +1,7 @@
 //! The records a sweep writes: one per grid point, serialized as one JSON line each.
 //!
 //! Field names are stable: scripts read `points.jsonl` directly (its vectors of doubles in the
-//! points format the directory's `sweep.json` names, `sweep::store`'s compact form). A failed
+//! points format the directory's `sweep.json` names, `sweep::results::store`'s compact form). A failed
 //! point is recorded as a failure with its stage and reason, never as numbers.
 
 use std::collections::BTreeMap;

@@ -20,9 +20,9 @@ use super::boundaries::{Crossing as Boundary, CrossingDirection};
 use super::chart_data::{
     Branch, ChartWindow, DampingUnit, ModeStyles, branches_along, least_damped, line_ids,
 };
-use super::grid::{Grid, SpeedUnit};
+use crate::sweep::input::grid::{Grid, SpeedUnit};
 use super::record::PointRecord;
-use super::spec::ChartsSpec;
+use crate::sweep::input::spec::ChartsSpec;
 use super::tracked::TrackedSweep;
 use crate::analysis::modes::ModeFamily;
 use crate::plot::numbers::{format_decimals, format_grid_value, grid_decimals, stable_side_range};

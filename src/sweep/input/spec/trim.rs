@@ -1,10 +1,10 @@
 //! The `[trim]` table: the thrust target, fixed or scheduled with tilt, or a thrust in
 //! physical units (`thrust_n` along any axis, `level_flight` with a torque limit;
-//! [`crate::sweep::thrust_schedule`]).
+//! [`crate::sweep::input::thrust_schedule`]).
 
 use super::raw::RawTrim;
 use crate::model::input::Validator;
-use crate::sweep::keypath::{as_number, number_list, show};
+use crate::sweep::input::keypath::{as_number, number_list, show};
 
 /// Which thrust quantity the trim targets.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -46,7 +46,7 @@ pub struct SweepTrim {
     /// A thrust in physical units instead (`thrust_n` or `level_flight`): when present it is
     /// the target and `quantity`, `schedule` are unused.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub thrust: Option<crate::sweep::thrust_schedule::ThrustSchedule>,
+    pub thrust: Option<crate::sweep::input::thrust_schedule::ThrustSchedule>,
 }
 
 /// The trim target at one point (besides zero first-harmonic flapping).
@@ -146,7 +146,7 @@ pub(super) fn parse_trim(
     grid_tilts: &[f64],
     axis_names: &[String],
 ) -> Option<SweepTrim> {
-    use crate::sweep::thrust_schedule::{parse_level_flight, parse_thrust_n};
+    use crate::sweep::input::thrust_schedule::{parse_level_flight, parse_thrust_n};
     let physical = match (&raw.thrust_n, &raw.level_flight) {
         (None, None) => None,
         (Some(x), None) => parse_thrust_n(v, "trim.thrust_n", x, axis_names),

@@ -24,7 +24,7 @@ use super::spec::FitSpec;
 use super::target::{TargetOutcome, evaluate_target};
 
 /// The evaluation log's file name in the output directory.
-pub const EVALUATIONS_FILE: &str = super::super::store::FIT_LOG_FILE;
+pub const EVALUATIONS_FILE: &str = crate::sweep::results::store::FIT_LOG_FILE;
 
 /// One evaluation of the objective, as one line of `evaluations.jsonl`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -76,7 +76,7 @@ pub enum LogError {
     #[error(
         "{}: holds a sweep's results ({}), not a fit's output; give another --out",
         path.display(),
-        super::super::store::IDENTITY_FILE
+        crate::sweep::results::store::IDENTITY_FILE
     )]
     OtherJob {
         /// The directory.
@@ -112,7 +112,7 @@ impl EvaluationLog {
     /// log is refused; with it, the log must belong to `spec` and its evaluations are
     /// replayed. A last line cut short by a kill is dropped.
     pub fn open(dir: &Path, spec: &FitSpec, resume: bool) -> Result<Self, LogError> {
-        if dir.join(super::super::store::IDENTITY_FILE).exists() {
+        if dir.join(crate::sweep::results::store::IDENTITY_FILE).exists() {
             return Err(LogError::OtherJob {
                 path: dir.to_path_buf(),
             });

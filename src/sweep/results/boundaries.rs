@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::grid::Grid;
+use crate::sweep::input::grid::Grid;
 use super::record::PointRecord;
 use super::tracked::TrackedSweep;
 

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use toml_edit::{DocumentMut, Item, Value};
 
-use super::super::keypath::{self, EditSlot};
+use crate::sweep::input::keypath::{self, EditSlot};
 
 use super::search::FitResult;
 use super::spec::{FitSpec, Scale, TargetKind};
@@ -297,7 +297,7 @@ pub fn write_file(dir: &Path, name: &str, text: &str) -> Result<PathBuf, String>
     if let Some(parent) = path.parent() {
         std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
     }
-    super::super::store::write_atomic(&path, text.as_bytes())
+    crate::sweep::results::store::write_atomic(&path, text.as_bytes())
         .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(path)
 }

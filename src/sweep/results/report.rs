@@ -153,7 +153,7 @@ fn record_table(out: &mut String, caption: &str, items: &[Value]) {
     }
 }
 
-/// The charts' frequency window (`chart_window`, [`crate::sweep::chart_data::ChartWindow`]):
+/// The charts' frequency window (`chart_window`, [`crate::sweep::results::chart_data::ChartWindow`]):
 /// its top, how it was chosen, and the branches above it by name. Nothing when absent.
 fn chart_window_section(out: &mut String, window: &Value) {
     let Some(rule) = window["rule"].as_str() else {
@@ -169,7 +169,7 @@ fn chart_window_section(out: &mut String, window: &Value) {
         } else {
             "/rev"
         };
-        format!("{}{unit}", crate::sweep::chart_data::short_number(t))
+        format!("{}{unit}", crate::sweep::results::chart_data::short_number(t))
     });
     match top {
         None => {

@@ -36,7 +36,7 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use serde::{Deserialize, Serialize};
 
-use super::grid::Grid;
+use crate::sweep::input::grid::Grid;
 use super::record::{ModeReport, PointRecord};
 use crate::analysis::modes::{GroupKind, ModeFamily, ParticipationGroup, cyclic_stem, whirl_name};
 use crate::stability::tracking::{

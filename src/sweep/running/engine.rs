@@ -20,8 +20,8 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Mutex, OnceLock};
 use std::time::Instant;
 
-use super::grid::{Grid, GridPoint, PointId, Shard};
-use super::record::{ModeReport, PointOutcome, PointRecord, TrimRecord};
+use crate::sweep::input::grid::{Grid, GridPoint, PointId, Shard};
+use crate::sweep::results::record::{ModeReport, PointOutcome, PointRecord, TrimRecord};
 use crate::analysis::modes::FloquetSummary;
 
 /// Opaque warm-start data of a trim (e.g. the previous point's periodic orbit coefficients).
@@ -420,7 +420,7 @@ pub fn run_sweep<E: PointEvaluator>(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::sweep::grid::{Axis, SpeedUnit};
+    use crate::sweep::input::grid::{Axis, SpeedUnit};
 
     fn grid(nt: usize, ns: usize) -> Grid {
         Grid {

@@ -2,9 +2,9 @@
 //! trim, linearization and Floquet analysis ([`crate::analysis::modes::analyze_point`]).
 
 use super::engine::{PointEvaluator, PointFailure, PointSolution, WarmStart};
-use super::grid::GridPoint;
-use super::record::{ModeReport, TrimRecord};
-use super::spec::{SweepSpec, ThrustQuantity};
+use crate::sweep::input::grid::GridPoint;
+use crate::sweep::results::record::{ModeReport, TrimRecord};
+use crate::sweep::input::spec::{SweepSpec, ThrustQuantity};
 use crate::analysis::modes::{PointSettings, PointWorkspace, analyze_point};
 use crate::analysis::trim::TrimSolution;
 use crate::model::aircraft::AircraftSpec;
@@ -230,13 +230,13 @@ impl PointEvaluator for ModelEvaluator<'_> {
             Some(schedule) => {
                 let speed_m_s = cond.speed_ratio * omega * radius;
                 let axis_value = match schedule {
-                    crate::sweep::thrust_schedule::ThrustSchedule::Table { axis, .. } => {
+                    crate::sweep::input::thrust_schedule::ThrustSchedule::Table { axis, .. } => {
                         point.coords().get(axis).copied().unwrap_or(f64::NAN)
                     }
                     _ => 0.0,
                 };
                 let demand = schedule.demand(speed_m_s, axis_value);
-                crate::sweep::thrust_schedule::resolve_thrust_coefficient(
+                crate::sweep::input::thrust_schedule::resolve_thrust_coefficient(
                     &model,
                     &cond,
                     demand,

@@ -7,7 +7,7 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use serde::{Deserialize, Serialize};
 
-use super::grid::Grid;
+use crate::sweep::input::grid::Grid;
 use super::record::{ModeReport, PointRecord};
 use super::tracked::{mode_at_roundoff, revolution_hz};
 use crate::analysis::modes::ModeFamily;

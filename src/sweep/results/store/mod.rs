@@ -16,7 +16,7 @@ use std::sync::Mutex;
 
 use serde::{Deserialize, Serialize};
 
-use super::grid::{Grid, PointId, Shard};
+use crate::sweep::input::grid::{Grid, PointId, Shard};
 use super::record::PointRecord;
 
 mod compact;
@@ -33,7 +33,7 @@ pub const MODES_FILE: &str = "modes.csv";
 /// The summary.
 pub const SUMMARY_FILE: &str = "summary.json";
 /// The evaluation log of `tiltsweep fit`, the file that marks a fit's output directory
-/// (`sweep::fit::search` writes it).
+/// (`fit::search` writes it).
 pub const FIT_LOG_FILE: &str = "evaluations.jsonl";
 
 /// How hard each append pushes the record toward the disk.
@@ -638,7 +638,7 @@ pub struct RunInfo {
 impl RunInfo {
     /// From an engine run.
     #[must_use]
-    pub fn from_run(run: &super::engine::SweepRun) -> Self {
+    pub fn from_run(run: &crate::sweep::running::engine::SweepRun) -> Self {
         let busy: f64 = run.worker_busy_s.iter().sum();
         Self {
             wall_s: run.wall_s,

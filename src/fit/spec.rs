@@ -10,10 +10,10 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::super::boundaries::CrossingDirection;
-use super::super::hash::{canonical_toml, hex_fingerprint};
-use super::super::keypath;
-use super::super::spec::{SweepSpec, apply_overrides};
+use crate::sweep::results::boundaries::CrossingDirection;
+use crate::sweep::input::hash::{canonical_toml, hex_fingerprint};
+use crate::sweep::input::keypath;
+use crate::sweep::input::spec::{SweepSpec, apply_overrides};
 use crate::model::input::{InputError, InputIssue, Validator, from_toml_error, read_input_file};
 
 /// How a key's bounds are searched: evenly in the value or in its logarithm.

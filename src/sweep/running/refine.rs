@@ -1,11 +1,11 @@
 //! Bisection refinement of zero-damping crossings along the tilt and speed axes, evaluating new
 //! points with the sweep's own evaluator and identifying the mode by its shape.
 
-use super::boundaries::{Crossing, refine_crossing};
+use crate::sweep::results::boundaries::{Crossing, refine_crossing};
 use super::engine::{PointEvaluator, PointFailure, WarmStart};
-use super::grid::Grid;
-use super::record::{ModeReport, PointOutcome, PointRecord};
-use super::tracked::TrackedSweep;
+use crate::sweep::input::grid::Grid;
+use crate::sweep::results::record::{ModeReport, PointOutcome, PointRecord};
+use crate::sweep::results::tracked::TrackedSweep;
 use crate::stability::tracking::{ModeSample, TrackingOptions, similarity};
 
 /// Bisection stops when the bracket is narrower than this fraction of the grid spacing.

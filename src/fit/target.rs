@@ -1,16 +1,16 @@
 //! Measuring a target on one candidate: its small sweep run through the study layer
-//! ([`super::super::study::run_target_sweep`]: the engine's continuation segments, warm-started
+//! ([`crate::sweep::study::run_target_sweep`]: the engine's continuation segments, warm-started
 //! trims along a line, the modes tracked and named as `tiltsweep run` tracks them), its
 //! zero-damping crossings found by [`find_boundaries`], then the wanted quantity read off.
 
 use serde::{Deserialize, Serialize};
 
-use super::super::boundaries::find_boundaries;
-use super::super::keypath;
-use super::super::record::PointRecord;
-use super::super::spec::SweepSpec;
-use super::super::study::StudyError;
-use super::super::tracked::TrackedSweep;
+use crate::sweep::results::boundaries::find_boundaries;
+use crate::sweep::input::keypath;
+use crate::sweep::results::record::PointRecord;
+use crate::sweep::input::spec::SweepSpec;
+use crate::sweep::study::StudyError;
+use crate::sweep::results::tracked::TrackedSweep;
 use super::spec::{FittedKey, ModeQuantity, Target, TargetKind};
 
 /// What one target gave on one candidate.
@@ -42,12 +42,12 @@ pub fn candidate_sweep(
     Ok(sweep)
 }
 
-/// Runs a sweep on one thread and tracks its modes ([`super::super::study::run_target_sweep`]);
+/// Runs a sweep on one thread and tracks its modes ([`crate::sweep::study::run_target_sweep`]);
 /// `None` records are points that failed.
 pub fn run_small_sweep(
     sweep: &SweepSpec,
 ) -> Result<(Vec<Option<PointRecord>>, TrackedSweep), String> {
-    super::super::study::run_target_sweep(sweep).map_err(|e| match e {
+    crate::sweep::study::run_target_sweep(sweep).map_err(|e| match e {
         StudyError::Failed { step, source } if step == "tracking" => format!("tracking: {source}"),
         StudyError::Failed { source, .. } => source.to_string(),
         StudyError::Input(e) => e.to_string(),
@@ -129,10 +129,10 @@ fn first_point(records: &[Option<PointRecord>]) -> Result<&PointRecord, String> 
         .and_then(Option::as_ref)
         .ok_or_else(|| "the point was not evaluated".to_string())?;
     match &record.outcome {
-        super::super::record::PointOutcome::Failed { stage, reason } => {
+        crate::sweep::results::record::PointOutcome::Failed { stage, reason } => {
             Err(format!("{stage}: {reason}"))
         }
-        super::super::record::PointOutcome::Ok { .. } => Ok(record),
+        crate::sweep::results::record::PointOutcome::Ok { .. } => Ok(record),
     }
 }
 
@@ -272,7 +272,7 @@ fn measure_crossing(
     tracked: &TrackedSweep,
     mode: &ModeName<'_>,
     axis: &str,
-    direction: Option<super::super::boundaries::CrossingDirection>,
+    direction: Option<crate::sweep::results::boundaries::CrossingDirection>,
     wanted: f64,
 ) -> Result<f64, (String, f64)> {
     let name = mode.name;

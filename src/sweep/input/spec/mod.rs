@@ -9,11 +9,11 @@
 //! The parts: `raw` is the document as serde reads it, `axes` the grid's axes, `trim`
 //! the trim target; this module resolves the aircraft, overrides, cases, charts and run
 //! defaults, and forms each point's inputs. Overrides and parameter values are applied to the
-//! aircraft parsed as a `toml::Value` by dotted key path ([`crate::sweep::keypath`]), creating
+//! aircraft parsed as a `toml::Value` by dotted key path ([`crate::sweep::input::keypath`]), creating
 //! nothing: a path that does not exist in the aircraft is an error naming the sweep file, the
 //! key and the value. The resulting value is handed to a deserialize callback the model
 //! supplies, so this module needs to know nothing of the model's types. The results' identity
-//! (the sweep hash) is the store's: [`crate::sweep::store::sweep_hash`].
+//! (the sweep hash) is the store's: [`crate::sweep::results::store::sweep_hash`].
 
 mod axes;
 mod raw;
@@ -22,7 +22,7 @@ mod trim;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use super::chart_data::{DampingUnit, FrequencyUnit, FrequencyWindow};
+use crate::sweep::results::chart_data::{DampingUnit, FrequencyUnit, FrequencyWindow};
 use super::grid::{Grid, GridPoint, Speed};
 use super::keypath;
 use crate::model::input::{InputError, InputIssue, Validator, from_toml_error, ranges};

@@ -15,7 +15,7 @@ use crate::model::piecewise;
 use serde::Serialize;
 
 use crate::analysis::torque_trim::{thrust_coefficient, trim_at_torque};
-use crate::sweep::keypath::as_number as number;
+use crate::sweep::input::keypath::as_number as number;
 
 /// What the trim must meet at one point besides zero first-harmonic flapping.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -207,7 +207,7 @@ pub fn parse_thrust_n(
         return None;
     }
     let list = |name: &str, v: &mut crate::model::input::Validator| {
-        crate::sweep::keypath::number_list(v, key, table, name, show)
+        crate::sweep::input::keypath::number_list(v, key, table, name, show)
     };
     let points = list(axis, v);
     let thrust_n = list("values", v);

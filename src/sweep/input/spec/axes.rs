@@ -3,8 +3,8 @@
 use super::CaseSpec;
 use super::raw::{AxisRange, RawAxis, RawGrid};
 use crate::model::input::{Validator, ranges};
-use crate::sweep::grid::{Axis, Grid, SpeedUnit};
-use crate::sweep::keypath;
+use crate::sweep::input::grid::{Axis, Grid, SpeedUnit};
+use crate::sweep::input::keypath;
 
 /// Largest number of values one axis may have.
 pub const MAX_AXIS_VALUES: usize = 100_000;
@@ -141,7 +141,7 @@ pub(super) fn check_speed_ratio(
             continue;
         }
         for (i, x) in grid.axes[1].values.iter().enumerate() {
-            let ratio = crate::sweep::grid::Speed {
+            let ratio = crate::sweep::input::grid::Speed {
                 unit: grid.speed_unit,
                 value: *x,
             }
