@@ -279,6 +279,7 @@ impl App {
     #[must_use]
     pub fn new(setup: Setup) -> Self {
         let n = setup.spec().grid.len();
+        let axis = ChartAxis::Tilt.usable_on(&setup.spec().grid);
         Self {
             setup,
             generation: 0,
@@ -287,7 +288,7 @@ impl App {
             tracked: None,
             run: RunState::Idle,
             cursor: Cursor::default(),
-            axis: ChartAxis::Tilt.usable_on(&setup.spec().grid),
+            axis,
             focus: Pane::Setup,
             field: 0,
             mode_row: 0,

@@ -675,22 +675,22 @@ fn a_small_unstable_value_is_labelled_without_stretching_the_panel() {
     let svg = render_line_chart(&one_dip_damping(40.0, -0.4), &RenderOptions::default())
         .expect("renders");
     dump("small_unstable.svg", &svg);
-    let texts = texts(&svg);
-    let ticks = tick_numbers(&texts);
+    let drawn = texts(&svg);
+    let ticks = tick_numbers(&drawn);
     assert!(
         ticks.iter().all(|&t| t >= 0.0),
         "no tick below zero expected: {ticks:?}"
     );
-    assert!(texts.iter().any(|t| t == "least -0.4"), "{texts:?}");
+    assert!(drawn.iter().any(|t| t == "least -0.4"), "{drawn:?}");
     // A value large against the step: the lower end snaps to the tick below it, which is
     // labelled, and no extra label is drawn.
     let svg = render_line_chart(&one_dip_damping(40.0, -8.0), &RenderOptions::default())
         .expect("renders");
     dump("large_unstable.svg", &svg);
-    let texts = texts(&svg);
-    let lowest = tick_numbers(&texts)
+    let drawn = texts(&svg);
+    let lowest = tick_numbers(&drawn)
         .into_iter()
         .fold(f64::INFINITY, f64::min);
-    assert!(lowest <= -8.0, "lowest tick {lowest}: {texts:?}");
-    assert!(!texts.iter().any(|t| t.starts_with("least")), "{texts:?}");
+    assert!(lowest <= -8.0, "lowest tick {lowest}: {drawn:?}");
+    assert!(!drawn.iter().any(|t| t.starts_with("least")), "{drawn:?}");
 }

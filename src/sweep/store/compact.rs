@@ -141,6 +141,7 @@ pub fn decode_line(text: &str) -> Result<PointRecord, String> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 
