@@ -671,7 +671,7 @@ fn tick_numbers(texts: &[String]) -> Vec<f64> {
 fn a_small_unstable_value_is_labelled_without_stretching_the_panel() {
     // -0.4 1/s on a panel ticked every 5 1/s: snapping the lower end to -5 would give the
     // unstable side a tenth of the panel and more; the window keeps its padded end and the
-    // least value is labelled.
+    // least value is labelled (two significant digits).
     let svg = render_line_chart(&one_dip_damping(40.0, -0.4), &RenderOptions::default())
         .expect("renders");
     dump("small_unstable.svg", &svg);
@@ -681,7 +681,7 @@ fn a_small_unstable_value_is_labelled_without_stretching_the_panel() {
         ticks.iter().all(|&t| t >= 0.0),
         "no tick below zero expected: {ticks:?}"
     );
-    assert!(drawn.iter().any(|t| t == "least -0.4"), "{drawn:?}");
+    assert!(drawn.iter().any(|t| t == "least -0.40"), "{drawn:?}");
     // A value large against the step: the lower end snaps to the tick below it, which is
     // labelled, and no extra label is drawn.
     let svg = render_line_chart(&one_dip_damping(40.0, -8.0), &RenderOptions::default())
