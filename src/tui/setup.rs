@@ -482,7 +482,7 @@ impl Setup {
             Field::WingBendingStiffness => "wing bending K (N/m)".into(),
             Field::WingTorsionStiffness => "wing torsion K (N m/rad)".into(),
             Field::Tilt => "tilt (deg)".into(),
-            Field::Speed => format!("speed ({})", self.spec.grid.speed_unit.axis_name()),
+            Field::Speed => format!("speed ({})", self.spec.grid.speed_unit.unit_text()),
             Field::Threads => "threads".into(),
         }
     }

@@ -1,4 +1,4 @@
-//! Thrust schedules along speed (`src/sweep/thrust_schedule.rs`): the level-flight law and its
+//! Thrust schedules along speed (`src/sweep/input/thrust_schedule.rs`): the level-flight law and its
 //! torque limit, tables along any axis, unit conversions, and the secant torque iteration on
 //! closed-form torque curves.
 #![allow(clippy::unwrap_used, clippy::expect_used)]

@@ -43,6 +43,16 @@ impl SpeedUnit {
             Self::Knots => "speed_knots",
         }
     }
+
+    /// The unit as a reader writes it beside a value: `V/(Omega R)`, `m/s` or `kt`.
+    #[must_use]
+    pub fn unit_text(self) -> &'static str {
+        match self {
+            Self::SpeedRatio => "V/(Omega R)",
+            Self::MetresPerSecond => "m/s",
+            Self::Knots => "kt",
+        }
+    }
 }
 
 /// A flight speed as the sweep gives it.
