@@ -444,12 +444,20 @@ impl ModeStyles {
         // Two branches are neighbours when they share a grid line (a chart); close neighbours
         // when that line has at most as many branches as the palette has colours, so that its
         // chart can and must show each in a colour of its own.
+        // Inflow branches are not drawn on the line charts (their damping is of another
+        // order), so they neither constrain nor count in a line's colours.
         let palette = crate::plot::PALETTE.len();
+        let inflow: BTreeSet<&String> = order
+            .iter()
+            .filter(|(_, _, _, family)| *family == ModeFamily::Inflow)
+            .map(|(_, _, label, _)| *label)
+            .collect();
         let mut neighbours: BTreeMap<&String, BTreeSet<&String>> = BTreeMap::new();
         let mut close: BTreeMap<&String, BTreeSet<&String>> = BTreeMap::new();
-        for members in self.lines.values() {
-            for a in members {
-                for b in members {
+        for all in self.lines.values() {
+            let members: Vec<&String> = all.iter().filter(|m| !inflow.contains(m)).collect();
+            for &a in &members {
+                for &b in &members {
                     if a != b {
                         neighbours.entry(a).or_default().insert(b);
                         if members.len() <= palette {

@@ -215,10 +215,12 @@ fn charts_keep_the_instability_on_scale_and_read_at_a_glance() {
 }
 
 /// Checks every chart line of the results in `out` (tilt lines, one per speed, and speed
-/// lines, one per tilt, every case on each): no two branches drawn on one chart share colour
-/// and marker, and on a chart of at most 15 branches no two share a colour. Returns the number
-/// of charts checked.
+/// lines, one per tilt, every case on each): of the branches a chart draws (not the inflow
+/// branches, which the frequency and damping charts leave out, nor those above the frequency
+/// window), no two share colour and marker, and on a chart of at most 15 of them no two share
+/// a colour. Returns the number of charts checked.
 fn assert_chart_styles_distinct(out: &Path) -> usize {
+    use tiltsweep::analysis::modes::ModeFamily;
     use tiltsweep::sweep::chart_data::{branches_along, line_ids};
     let (identity, records) = tiltsweep::sweep::store::load_results(out).unwrap();
     let grid = &identity.grid;
@@ -229,6 +231,7 @@ fn assert_chart_styles_distinct(out: &Path) -> usize {
     )
     .unwrap();
     let styles = tiltsweep::sweep::charts::mode_styles(&records, &tracked);
+    let window = styles.window(identity.charts_spec().frequency_window);
     let label_of = |id: usize, k: usize| tracked.label(id, k).map(str::to_owned);
     let mut checked = 0;
     for (along, fixed_axis) in [(0, 1), (1, 0)] {
@@ -239,7 +242,9 @@ fn assert_chart_styles_distinct(out: &Path) -> usize {
             for case in 0..grid.cases.len() {
                 let ids = line_ids(grid, case, &line, along);
                 for b in branches_along(&records, &ids, &styles, &label_of) {
-                    on_chart.insert(b.label.clone(), b.info.style);
+                    if b.info.family != ModeFamily::Inflow && window.contains(&b.label) {
+                        on_chart.insert(b.label.clone(), b.info.style);
+                    }
                 }
             }
             let styles_drawn: BTreeSet<_> = on_chart.values().copied().collect();
