@@ -5,8 +5,6 @@
 
 use super::error::CliError;
 use super::progress::Ticker;
-use crate::model::aircraft::AircraftSpec;
-use crate::model::input::ranges;
 use crate::fit::outputs::{
     CONVERGENCE_FILE, FIT_JSON_FILE, FITTED_AIRCRAFT_FILE, SWEEPS_DIR, convergence_svg, fit_json,
     fitted_aircraft_text, target_sweeps, write_file,
@@ -14,6 +12,8 @@ use crate::fit::outputs::{
 use crate::fit::search::LogError;
 use crate::fit::spec::TargetKind;
 use crate::fit::{EvaluationLog, FitProgress, FitResult, FitSpec, run_fit};
+use crate::model::aircraft::AircraftSpec;
+use crate::model::input::ranges;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;

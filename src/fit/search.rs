@@ -112,7 +112,10 @@ impl EvaluationLog {
     /// log is refused; with it, the log must belong to `spec` and its evaluations are
     /// replayed. A last line cut short by a kill is dropped.
     pub fn open(dir: &Path, spec: &FitSpec, resume: bool) -> Result<Self, LogError> {
-        if dir.join(crate::sweep::results::store::IDENTITY_FILE).exists() {
+        if dir
+            .join(crate::sweep::results::store::IDENTITY_FILE)
+            .exists()
+        {
             return Err(LogError::OtherJob {
                 path: dir.to_path_buf(),
             });

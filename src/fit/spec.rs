@@ -10,11 +10,11 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::sweep::results::boundaries::CrossingDirection;
+use crate::model::input::{InputError, InputIssue, Validator, from_toml_error, read_input_file};
 use crate::sweep::input::hash::{canonical_toml, hex_fingerprint};
 use crate::sweep::input::keypath;
 use crate::sweep::input::spec::{SweepSpec, apply_overrides};
-use crate::model::input::{InputError, InputIssue, Validator, from_toml_error, read_input_file};
+use crate::sweep::results::boundaries::CrossingDirection;
 
 /// How a key's bounds are searched: evenly in the value or in its logarithm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]

@@ -5,13 +5,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::sweep::results::boundaries::find_boundaries;
-use crate::sweep::input::keypath;
-use crate::sweep::results::record::PointRecord;
-use crate::sweep::input::spec::SweepSpec;
-use crate::sweep::study::StudyError;
-use crate::sweep::results::tracked::TrackedSweep;
 use super::spec::{FittedKey, ModeQuantity, Target, TargetKind};
+use crate::sweep::input::keypath;
+use crate::sweep::input::spec::SweepSpec;
+use crate::sweep::results::boundaries::find_boundaries;
+use crate::sweep::results::record::PointRecord;
+use crate::sweep::results::tracked::TrackedSweep;
+use crate::sweep::study::StudyError;
 
 /// What one target gave on one candidate.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -23,23 +23,25 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
+use crate::model::input::{InputError, InputIssue, ranges};
+use crate::stability::tracking::TrackingOptions;
+use crate::sweep::input::grid::{Grid, Shard};
+use crate::sweep::input::spec::{ChartsSpec, SweepSpec};
 use crate::sweep::results::boundaries::{Crossing, find_boundaries};
 use crate::sweep::results::charts::{ChartInputs, chart_window, render_sweep_charts};
-use crate::sweep::running::engine::{EngineOptions, Progress, RecordSink, SweepRun, panic_message, run_sweep};
-use crate::sweep::running::evaluator::ModelEvaluator;
-use crate::sweep::input::grid::{Grid, Shard};
 use crate::sweep::results::record::PointRecord;
-use crate::sweep::running::refine::refine_boundaries;
 use crate::sweep::results::report::write_report;
-use crate::sweep::input::spec::{ChartsSpec, SweepSpec};
 use crate::sweep::results::store::{
     Durability, MergeReport, POINTS_FILE, ReadCounts, ResultsStore, RunInfo, SUMMARY_FILE,
     StoreError, StoreIdentity, Summary, finalize_tracked, load_results_counted, merge_shards,
     read_identity, read_points, read_summary, write_atomic,
 };
 use crate::sweep::results::tracked::{TrackedSweep, track_sweep};
-use crate::model::input::{InputError, InputIssue, ranges};
-use crate::stability::tracking::TrackingOptions;
+use crate::sweep::running::engine::{
+    EngineOptions, Progress, RecordSink, SweepRun, panic_message, run_sweep,
+};
+use crate::sweep::running::evaluator::ModelEvaluator;
+use crate::sweep::running::refine::refine_boundaries;
 
 /// A failure with its causes.
 pub type Cause = Box<dyn std::error::Error + Send + Sync>;

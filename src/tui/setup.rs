@@ -475,7 +475,9 @@ impl Setup {
             Field::ThrustTarget if self.spec.trim.thrust.is_some() => "thrust (N)".into(),
             Field::ThrustTarget => match self.spec.trim.quantity {
                 crate::sweep::input::spec::ThrustQuantity::ThrustCoefficient => "thrust C_T".into(),
-                crate::sweep::input::spec::ThrustQuantity::ThrustOverSolidity => "thrust C_T/sigma".into(),
+                crate::sweep::input::spec::ThrustQuantity::ThrustOverSolidity => {
+                    "thrust C_T/sigma".into()
+                }
             },
             Field::Cases => "cases".into(),
             Field::WakeBending => "wake bending K_R".into(),
@@ -603,7 +605,9 @@ impl Setup {
             Field::ThrustTarget => {
                 let value = number(text)?;
                 let quantity = match self.spec.trim.quantity {
-                    crate::sweep::input::spec::ThrustQuantity::ThrustCoefficient => "thrust_coefficient",
+                    crate::sweep::input::spec::ThrustQuantity::ThrustCoefficient => {
+                        "thrust_coefficient"
+                    }
                     crate::sweep::input::spec::ThrustQuantity::ThrustOverSolidity => {
                         "thrust_over_solidity"
                     }

@@ -220,8 +220,8 @@ fn charts_keep_the_instability_on_scale_and_read_at_a_glance() {
 /// window), no two share colour and marker, and on a chart of at most 15 of them no two share
 /// a colour. Returns the number of charts checked.
 fn assert_chart_styles_distinct(out: &Path) -> usize {
-    use tiltsweep::sweep::results::chart_data::{branches_along, line_ids};
     use tiltsweep::analysis::modes::ModeFamily;
+    use tiltsweep::sweep::results::chart_data::{branches_along, line_ids};
     let (identity, records) = tiltsweep::sweep::results::store::load_results(out).unwrap();
     let grid = &identity.grid;
     let tracked = tiltsweep::sweep::results::tracked::track_sweep(
@@ -230,7 +230,11 @@ fn assert_chart_styles_distinct(out: &Path) -> usize {
         &tiltsweep::stability::tracking::TrackingOptions::default(),
     )
     .unwrap();
+<<<<<<< HEAD
     let styles = tiltsweep::sweep::results::charts::mode_styles(&records, &tracked);
+=======
+    let styles = tiltsweep::sweep::charts::mode_styles(&records, &tracked);
+>>>>>>> issue-26
     let window = styles.window(identity.charts_spec().frequency_window);
     let label_of = |id: usize, k: usize| tracked.label(id, k).map(str::to_owned);
     let mut checked = 0;

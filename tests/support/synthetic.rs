@@ -7,9 +7,9 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
-use tiltsweep::sweep::running::engine::{PointEvaluator, PointFailure, PointSolution, WarmStart};
 use tiltsweep::sweep::input::grid::{Axis, Grid, GridPoint, PointId, SpeedUnit};
 use tiltsweep::sweep::results::record::{ModeReport, PointRecord, TrimRecord};
+use tiltsweep::sweep::running::engine::{PointEvaluator, PointFailure, PointSolution, WarmStart};
 
 /// A grid of `cases` x tilt (0..90 in `nt` steps) x advance ratio (0..0.6 in `ns` steps).
 pub fn grid(cases: usize, nt: usize, ns: usize) -> Grid {

@@ -10,12 +10,12 @@ use crate::support;
 
 use tiltsweep::analysis::modes::{GroupKind, ParticipationGroup};
 use tiltsweep::plot::SeriesStyle;
+use tiltsweep::sweep::input::grid::{Axis, Grid, SpeedUnit};
+use tiltsweep::sweep::input::spec::ChartsSpec;
 use tiltsweep::sweep::results::boundaries::{Crossing, CrossingDirection};
 use tiltsweep::sweep::results::chart_data::{ModeStyles, charted};
 use tiltsweep::sweep::results::charts::{ChartInputs, mode_styles, render_sweep_charts};
-use tiltsweep::sweep::input::grid::{Axis, Grid, SpeedUnit};
 use tiltsweep::sweep::results::record::{ModeReport, PointOutcome, PointRecord, TrimRecord};
-use tiltsweep::sweep::input::spec::ChartsSpec;
 use tiltsweep::sweep::results::tracked::{TrackedSweep, mode_at_roundoff, revolution_hz};
 
 /// Labels of the synthetic modes: the baseline's nine rotor and wing groups, three more wing

@@ -11,14 +11,14 @@ use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use std::sync::atomic::AtomicBool;
-use tiltsweep::sweep::running::engine::{EngineOptions, run_sweep};
-use tiltsweep::sweep::running::evaluator::ModelEvaluator;
 use tiltsweep::fit::FitSpec;
 use tiltsweep::sweep::input::spec::SweepSpec;
 use tiltsweep::sweep::results::store::{
     Durability, IDENTITY_FILE, POINTS_FILE, ResultsStore, StoreError, StoreIdentity,
     load_results_counted, merge_shards, read_identity,
 };
+use tiltsweep::sweep::running::engine::{EngineOptions, run_sweep};
+use tiltsweep::sweep::running::evaluator::ModelEvaluator;
 
 /// The identity a resume of `dir` would ask for: the one stored there, or the seed's when it
 /// does not read.

@@ -6,14 +6,14 @@ use crate::support::synthetic::mode_report;
 use std::collections::BTreeMap;
 use std::sync::atomic::AtomicBool;
 use tiltsweep::stability::tracking::TrackingOptions;
+use tiltsweep::sweep::input::grid::GridPoint;
 use tiltsweep::sweep::results::boundaries::find_boundaries;
+use tiltsweep::sweep::results::record::{ModeReport, TrimRecord};
+use tiltsweep::sweep::results::tracked::track_sweep;
 use tiltsweep::sweep::running::engine::{
     EngineOptions, PointEvaluator, PointFailure, PointSolution, WarmStart, run_sweep,
 };
-use tiltsweep::sweep::input::grid::GridPoint;
-use tiltsweep::sweep::results::record::{ModeReport, TrimRecord};
 use tiltsweep::sweep::running::refine::{BRACKET_FRACTION, refine_boundaries};
-use tiltsweep::sweep::results::tracked::track_sweep;
 
 /// Damping d = 0.25 - mu^2 (1 + tilt/90): zero at mu = 0.5 / sqrt(1 + tilt/90).
 fn damping(tilt: f64, mu: f64) -> f64 {

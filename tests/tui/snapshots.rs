@@ -8,9 +8,9 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use std::collections::BTreeMap;
-use tiltsweep::sweep::running::engine::Progress;
 use tiltsweep::sweep::results::record::{ModeReport, PointOutcome, PointRecord, TrimRecord};
 use tiltsweep::sweep::results::store::sweep_hash;
+use tiltsweep::sweep::running::engine::Progress;
 use tiltsweep::tui::app::{App, ChartAxis, Effect, Message, Notice, RunState};
 use tiltsweep::tui::setup::Setup;
 use tiltsweep::tui::view::view;
@@ -295,9 +295,12 @@ fn prompts_produce_export_and_save_effects() {
         panic!("{effects:?}");
     };
     assert_eq!(path.as_os_str(), "study.toml");
-    let saved =
-        tiltsweep::sweep::input::spec::SweepSpec::parse(text, "study.toml", std::path::Path::new("."))
-            .unwrap();
+    let saved = tiltsweep::sweep::input::spec::SweepSpec::parse(
+        text,
+        "study.toml",
+        std::path::Path::new("."),
+    )
+    .unwrap();
     assert_eq!(sweep_hash(&saved), sweep_hash(app.setup.spec()));
     assert!(matches!(
         app.update(key(KeyCode::Char('q'))).as_slice(),

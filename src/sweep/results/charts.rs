@@ -20,9 +20,7 @@ use super::boundaries::{Crossing as Boundary, CrossingDirection};
 use super::chart_data::{
     Branch, ChartWindow, DampingUnit, ModeStyles, branches_along, least_damped, line_ids,
 };
-use crate::sweep::input::grid::{Grid, SpeedUnit};
 use super::record::PointRecord;
-use crate::sweep::input::spec::ChartsSpec;
 use super::tracked::TrackedSweep;
 use crate::analysis::modes::ModeFamily;
 use crate::plot::numbers::{format_decimals, format_grid_value, grid_decimals, stable_side_range};
@@ -30,6 +28,8 @@ use crate::plot::{
     ColourKey, Crossing, HeatMap, LineChart, LineStyle, PlotError, RenderOptions, Series,
     StackedChart, render_heat_map, render_stacked, write_svg,
 };
+use crate::sweep::input::grid::{Grid, SpeedUnit};
+use crate::sweep::input::spec::ChartsSpec;
 use std::path::{Path, PathBuf};
 
 /// Picks one control (deg) from a trim record.

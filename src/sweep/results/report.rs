@@ -169,7 +169,10 @@ fn chart_window_section(out: &mut String, window: &Value) {
         } else {
             "/rev"
         };
-        format!("{}{unit}", crate::sweep::results::chart_data::short_number(t))
+        format!(
+            "{}{unit}",
+            crate::sweep::results::chart_data::short_number(t)
+        )
     });
     match top {
         None => {

@@ -20,9 +20,9 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Mutex, OnceLock};
 use std::time::Instant;
 
+use crate::analysis::modes::FloquetSummary;
 use crate::sweep::input::grid::{Grid, GridPoint, PointId, Shard};
 use crate::sweep::results::record::{ModeReport, PointOutcome, PointRecord, TrimRecord};
-use crate::analysis::modes::FloquetSummary;
 
 /// Opaque warm-start data of a trim (e.g. the previous point's periodic orbit coefficients).
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -2,14 +2,14 @@
 //! trim, linearization and Floquet analysis ([`crate::analysis::modes::analyze_point`]).
 
 use super::engine::{PointEvaluator, PointFailure, PointSolution, WarmStart};
-use crate::sweep::input::grid::GridPoint;
-use crate::sweep::results::record::{ModeReport, TrimRecord};
-use crate::sweep::input::spec::{SweepSpec, ThrustQuantity};
 use crate::analysis::modes::{PointSettings, PointWorkspace, analyze_point};
 use crate::analysis::trim::TrimSolution;
 use crate::model::aircraft::AircraftSpec;
 use crate::model::input::InputError;
 use crate::model::system::{Controls, FlightCondition, Model};
+use crate::sweep::input::grid::GridPoint;
+use crate::sweep::input::spec::{SweepSpec, ThrustQuantity};
+use crate::sweep::results::record::{ModeReport, TrimRecord};
 use std::collections::BTreeMap;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -230,9 +230,9 @@ impl PointEvaluator for ModelEvaluator<'_> {
             Some(schedule) => {
                 let speed_m_s = cond.speed_ratio * omega * radius;
                 let axis_value = match schedule {
-                    crate::sweep::input::thrust_schedule::ThrustSchedule::Table { axis, .. } => {
-                        point.coords().get(axis).copied().unwrap_or(f64::NAN)
-                    }
+                    crate::sweep::input::thrust_schedule::ThrustSchedule::Table {
+                        axis, ..
+                    } => point.coords().get(axis).copied().unwrap_or(f64::NAN),
                     _ => 0.0,
                 };
                 let demand = schedule.demand(speed_m_s, axis_value);

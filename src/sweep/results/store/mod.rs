@@ -16,8 +16,8 @@ use std::sync::Mutex;
 
 use serde::{Deserialize, Serialize};
 
-use crate::sweep::input::grid::{Grid, PointId, Shard};
 use super::record::PointRecord;
+use crate::sweep::input::grid::{Grid, PointId, Shard};
 
 mod compact;
 mod identity;
