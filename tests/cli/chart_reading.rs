@@ -230,11 +230,7 @@ fn assert_chart_styles_distinct(out: &Path) -> usize {
         &tiltsweep::stability::tracking::TrackingOptions::default(),
     )
     .unwrap();
-<<<<<<< HEAD
     let styles = tiltsweep::sweep::results::charts::mode_styles(&records, &tracked);
-=======
-    let styles = tiltsweep::sweep::charts::mode_styles(&records, &tracked);
->>>>>>> issue-26
     let window = styles.window(identity.charts_spec().frequency_window);
     let label_of = |id: usize, k: usize| tracked.label(id, k).map(str::to_owned);
     let mut checked = 0;
