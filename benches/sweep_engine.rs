@@ -13,10 +13,10 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use tiltsweep::sweep::input::grid::{Axis, Grid, GridPoint, SpeedUnit};
-use tiltsweep::sweep::results::record::TrimRecord;
 use tiltsweep::sweep::running::engine::{
     EngineOptions, PointEvaluator, PointFailure, PointSolution, WarmStart, run_sweep,
 };
+use tiltsweep::sweep::running::record::TrimRecord;
 
 struct Oscillator;
 

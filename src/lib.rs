@@ -14,7 +14,7 @@
 //! | [`plot`] | SVG charts: line charts, stacked frequency and damping panels, heat maps with contours | (leaf) |
 //! | [`model`] | aircraft and airfoil input, state layout, kinematics, loads, inflow: the residual | `stability` (multi-blade coordinates: `stability::mbc`) |
 //! | [`analysis`] | trim, time simulation, linearization, point analysis and mode labels, vacuum modes, wing-mode calibration | `model`, `stability` |
-//! | [`sweep`] | `input` (sweep file, key paths, grid, thrust schedules, sweep hash), `running` (parallel engine, point evaluator, refinement), `results` (records, store, tracked sweeps, boundaries, sweep charts, report) and the study pipeline every job runs through (`study`) | `model`, `analysis`, `stability`, `plot` |
+//! | [`sweep`] | `input` (sweep file, key paths, grid, thrust schedules, chart units, sweep hash), `running` (parallel engine, point evaluator, point records), `results` (store, tracked sweeps, boundaries and their refinement, sweep charts, report) and the study pipeline every job runs through (`study`) | `model`, `analysis`, `stability`, `plot` |
 //! | [`fit`] | the inverse search: the fit file, each target's small sweep through `sweep::study`, the Nelder-Mead starts, the fitted aircraft | `model`, `sweep`, `plot` |
 //! | [`tui`] | the terminal workstation (ratatui): model, update, pure view, worker bridge | `model`, `stability`, `sweep` |
 //! | [`cli`] | the command line: one file per command, each with an `exec` | `model`, `analysis`, `sweep`, `fit`, `plot`, `tui` (`stability` through `analysis` and `sweep`) |

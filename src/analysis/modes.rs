@@ -107,7 +107,7 @@ pub enum PointError {
 pub const NEUTRAL_MULTIPLIER_TOLERANCE: f64 = 1e-3;
 
 /// One mode of the linearized periodic system at one point, as reported in tables and stored
-/// by sweeps (`sweep::results::record::ModeReport` is this type).
+/// by sweeps (`sweep::running::record::ModeReport` is this type).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ModeReport {
     /// The mode's name: the dominant coordinate (`beta_1c`, `xi_1s`, `wing.q2`,

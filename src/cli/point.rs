@@ -6,7 +6,7 @@ use crate::model::aircraft::InflowModelKind;
 use crate::model::input::ranges;
 use crate::model::system::{FlightCondition, Model};
 
-use crate::sweep::results::record::TrimRecord;
+use crate::sweep::running::record::TrimRecord;
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -97,7 +97,7 @@ pub fn exec(args: &PointArgs) -> Result<(), CliError> {
         return Ok(());
     }
     let mut out = std::io::stdout().lock();
-    crate::sweep::results::record::write_point_table(
+    crate::sweep::running::record::write_point_table(
         &mut out,
         (args.tilt, args.speed),
         &cond,

@@ -9,8 +9,8 @@ use super::spec::{FittedKey, ModeQuantity, Target, TargetKind};
 use crate::sweep::input::keypath;
 use crate::sweep::input::spec::SweepSpec;
 use crate::sweep::results::boundaries::find_boundaries;
-use crate::sweep::results::record::PointRecord;
 use crate::sweep::results::tracked::TrackedSweep;
+use crate::sweep::running::record::PointRecord;
 use crate::sweep::study::StudyError;
 
 /// What one target gave on one candidate.
@@ -129,10 +129,10 @@ fn first_point(records: &[Option<PointRecord>]) -> Result<&PointRecord, String> 
         .and_then(Option::as_ref)
         .ok_or_else(|| "the point was not evaluated".to_string())?;
     match &record.outcome {
-        crate::sweep::results::record::PointOutcome::Failed { stage, reason } => {
+        crate::sweep::running::record::PointOutcome::Failed { stage, reason } => {
             Err(format!("{stage}: {reason}"))
         }
-        crate::sweep::results::record::PointOutcome::Ok { .. } => Ok(record),
+        crate::sweep::running::record::PointOutcome::Ok { .. } => Ok(record),
     }
 }
 

@@ -29,7 +29,7 @@ use crate::sweep::input::grid::{Grid, Shard};
 use crate::sweep::input::spec::{ChartsSpec, SweepSpec};
 use crate::sweep::results::boundaries::{Crossing, find_boundaries};
 use crate::sweep::results::charts::{ChartInputs, chart_window, render_sweep_charts};
-use crate::sweep::results::record::PointRecord;
+use crate::sweep::results::refine::refine_boundaries;
 use crate::sweep::results::report::write_report;
 use crate::sweep::results::store::{
     Durability, MergeReport, POINTS_FILE, ReadCounts, ResultsStore, RunInfo, SUMMARY_FILE,
@@ -41,7 +41,7 @@ use crate::sweep::running::engine::{
     EngineOptions, Progress, RecordSink, SweepRun, panic_message, run_sweep,
 };
 use crate::sweep::running::evaluator::ModelEvaluator;
-use crate::sweep::running::refine::refine_boundaries;
+use crate::sweep::running::record::PointRecord;
 
 /// A failure with its causes.
 pub type Cause = Box<dyn std::error::Error + Send + Sync>;

@@ -715,7 +715,7 @@ fn modes_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
         frame.render_widget(Paragraph::new(text).block(block), area);
         return;
     };
-    if let crate::sweep::results::record::PointOutcome::Failed { stage, reason } = &record.outcome {
+    if let crate::sweep::running::record::PointOutcome::Failed { stage, reason } = &record.outcome {
         frame.render_widget(
             Paragraph::new(format!("failed at {stage}: {reason}"))
                 .wrap(Wrap { trim: true })

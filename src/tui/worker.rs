@@ -8,8 +8,8 @@
 
 use crate::sweep::input::hash::hex_fingerprint;
 use crate::sweep::input::spec::SweepSpec;
-use crate::sweep::results::record::PointRecord;
 use crate::sweep::running::engine::Progress;
+use crate::sweep::running::record::PointRecord;
 use crate::sweep::study::{self, sweep_hash};
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -252,7 +252,7 @@ fn run<M: Send>(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::sweep::results::record::PointOutcome;
+    use crate::sweep::running::record::PointOutcome;
     use crate::tui::setup::{Field, Setup};
     use std::time::Duration;
 

@@ -8,8 +8,8 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
 use tiltsweep::sweep::input::grid::{Axis, Grid, GridPoint, PointId, SpeedUnit};
-use tiltsweep::sweep::results::record::{ModeReport, PointRecord, TrimRecord};
 use tiltsweep::sweep::running::engine::{PointEvaluator, PointFailure, PointSolution, WarmStart};
+use tiltsweep::sweep::running::record::{ModeReport, PointRecord, TrimRecord};
 
 /// A grid of `cases` x tilt (0..90 in `nt` steps) x advance ratio (0..0.6 in `ns` steps).
 pub fn grid(cases: usize, nt: usize, ns: usize) -> Grid {
@@ -261,7 +261,7 @@ pub fn check_record(grid: &Grid, record: &PointRecord) {
 /// vector and iteration counts depend on which neighbour warm-started the point).
 pub fn comparable(record: &PointRecord) -> PointRecord {
     let mut r = record.clone();
-    if let tiltsweep::sweep::results::record::PointOutcome::Ok {
+    if let tiltsweep::sweep::running::record::PointOutcome::Ok {
         timings_s,
         warm_start,
         trim,

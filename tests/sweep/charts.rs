@@ -15,8 +15,8 @@ use tiltsweep::sweep::input::spec::ChartsSpec;
 use tiltsweep::sweep::results::boundaries::{Crossing, CrossingDirection};
 use tiltsweep::sweep::results::chart_data::{ModeStyles, charted};
 use tiltsweep::sweep::results::charts::{ChartInputs, mode_styles, render_sweep_charts};
-use tiltsweep::sweep::results::record::{ModeReport, PointOutcome, PointRecord, TrimRecord};
 use tiltsweep::sweep::results::tracked::{TrackedSweep, mode_at_roundoff, revolution_hz};
+use tiltsweep::sweep::running::record::{ModeReport, PointOutcome, PointRecord, TrimRecord};
 
 /// Labels of the synthetic modes: the baseline's nine rotor and wing groups, three more wing
 /// modes and one inflow branch.
@@ -307,8 +307,8 @@ fn damping_ratio_and_per_rev_units_are_drawn() {
     let (grid, records, tracked) = study();
     let dir = tempfile::tempdir().unwrap();
     let mut spec = ChartsSpec::for_grid(&grid);
-    spec.damping = tiltsweep::sweep::results::chart_data::DampingUnit::RatioPercent;
-    spec.frequency = tiltsweep::sweep::results::chart_data::FrequencyUnit::PerRev;
+    spec.damping = tiltsweep::sweep::input::chart_units::DampingUnit::RatioPercent;
+    spec.frequency = tiltsweep::sweep::input::chart_units::FrequencyUnit::PerRev;
     spec.vs = vec!["tilt_deg".into()];
     spec.map = false;
     let files = render(dir.path(), (&grid, &records, &tracked), &[], &spec);
@@ -325,7 +325,7 @@ fn damping_ratio_and_per_rev_units_are_drawn() {
 
 #[test]
 fn the_frequency_window_leaves_high_branches_out_of_the_charts_and_counts_them() {
-    use tiltsweep::sweep::results::chart_data::{AUTO_WINDOW_FACTOR, FrequencyWindow};
+    use tiltsweep::sweep::input::chart_units::{AUTO_WINDOW_FACTOR, FrequencyWindow};
     let (grid, records, tracked) = study();
     let styles = mode_styles(&records, &tracked);
     // Automatic: the rotor branches are at 1 to 6 Hz (1/7 to 6/7 per rev), so the window

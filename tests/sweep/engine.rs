@@ -8,10 +8,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::support::synthetic::{Synthetic, check_record, comparable, grid};
 use tiltsweep::sweep::input::grid::{Grid, SEGMENT_MAX_POINTS, Shard};
-use tiltsweep::sweep::results::record::{PointOutcome, PointRecord};
 use tiltsweep::sweep::running::engine::{
     EngineError, EngineOptions, Progress, SweepRun, run_sweep, work_units,
 };
+use tiltsweep::sweep::running::record::{PointOutcome, PointRecord};
 
 fn run(
     evaluator: &Synthetic,

@@ -8,12 +8,12 @@ use std::sync::atomic::AtomicBool;
 use tiltsweep::stability::tracking::TrackingOptions;
 use tiltsweep::sweep::input::grid::GridPoint;
 use tiltsweep::sweep::results::boundaries::find_boundaries;
-use tiltsweep::sweep::results::record::{ModeReport, TrimRecord};
+use tiltsweep::sweep::results::refine::{BRACKET_FRACTION, refine_boundaries};
 use tiltsweep::sweep::results::tracked::track_sweep;
 use tiltsweep::sweep::running::engine::{
     EngineOptions, PointEvaluator, PointFailure, PointSolution, WarmStart, run_sweep,
 };
-use tiltsweep::sweep::running::refine::{BRACKET_FRACTION, refine_boundaries};
+use tiltsweep::sweep::running::record::{ModeReport, TrimRecord};
 
 /// Damping d = 0.25 - mu^2 (1 + tilt/90): zero at mu = 0.5 / sqrt(1 + tilt/90).
 fn damping(tilt: f64, mu: f64) -> f64 {
@@ -62,7 +62,7 @@ impl PointEvaluator for Curved {
 #[test]
 fn refined_crossings_are_within_the_bracket_tolerance_of_the_exact_zero() {
     let grid = crate::support::synthetic::grid(1, 4, 7); // tilt 0, 30, 60, 90; mu 0..0.6 by 0.1
-    let sink = |_: &tiltsweep::sweep::results::record::PointRecord| Ok(());
+    let sink = |_: &tiltsweep::sweep::running::record::PointRecord| Ok(());
     let run = run_sweep(
         &Curved,
         &grid,

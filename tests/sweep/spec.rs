@@ -322,17 +322,17 @@ fn charts_are_checked_against_the_grid() {
     let spec = parse(&text).unwrap();
     assert_eq!(
         spec.charts.damping,
-        tiltsweep::sweep::results::chart_data::DampingUnit::RatioPercent
+        tiltsweep::sweep::input::chart_units::DampingUnit::RatioPercent
     );
     assert_eq!(
         spec.charts.frequency,
-        tiltsweep::sweep::results::chart_data::FrequencyUnit::PerRev
+        tiltsweep::sweep::input::chart_units::FrequencyUnit::PerRev
     );
 }
 
 #[test]
 fn the_frequency_window_is_one_positive_top() {
-    use tiltsweep::sweep::results::chart_data::FrequencyWindow;
+    use tiltsweep::sweep::input::chart_units::FrequencyWindow;
     let window = |table: &str| parse(&with_inline(&format!("{BODY}\n[charts]\n{table}\n")));
     assert_eq!(
         parse(&with_inline(BODY)).unwrap().charts.frequency_window,

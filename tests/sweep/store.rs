@@ -15,12 +15,12 @@ use crate::support::synthetic::{
 use tiltsweep::stability::tracking::TrackingOptions;
 use tiltsweep::sweep::input::grid::{Grid, Shard};
 use tiltsweep::sweep::results::boundaries::CrossingDirection;
-use tiltsweep::sweep::results::record::{PointOutcome, PointRecord};
 use tiltsweep::sweep::results::store::{
     Durability, POINTS_FILE, ResultsStore, RunInfo, StoreError, StoreIdentity, finalize,
     load_results, merge_shards, read_points,
 };
 use tiltsweep::sweep::running::engine::{EngineOptions, SweepRun, run_sweep};
+use tiltsweep::sweep::running::record::{PointOutcome, PointRecord};
 
 fn identity(g: &Grid, hash: &str, shard: Option<Shard>) -> StoreIdentity {
     StoreIdentity::new(hash, shard, g.clone(), serde_json::json!({ "test": true }))

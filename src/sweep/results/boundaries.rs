@@ -9,9 +9,9 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::record::PointRecord;
 use super::tracked::TrackedSweep;
 use crate::sweep::input::grid::Grid;
+use crate::sweep::running::record::PointRecord;
 
 /// Which way stability changes, in the direction of increasing coordinate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

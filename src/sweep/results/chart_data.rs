@@ -5,13 +5,16 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
-use super::record::{ModeReport, PointRecord};
 use super::tracked::{mode_at_roundoff, revolution_hz};
 use crate::analysis::modes::ModeFamily;
 use crate::plot::{Marker, SeriesStyle};
+use crate::sweep::input::chart_units::{
+    AUTO_WINDOW_FACTOR, DampingUnit, FrequencyUnit, FrequencyWindow,
+};
 use crate::sweep::input::grid::Grid;
+use crate::sweep::running::record::{ModeReport, PointRecord};
 
 /// Whether a mode is drawn at all: not when it is at round-off by the tracker's own test
 /// ([`mode_at_roundoff`]: multiplier at round-off, damping not finite, or decaying by more than
@@ -58,152 +61,6 @@ impl ModeGroup {
         }
     }
 }
-
-/// How damping is shown (`[charts] damping`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum DampingUnit {
-    /// Damping `-Re(eta)` in 1/s (`"per_s"`, the default).
-    #[default]
-    PerS,
-    /// Damping ratio in percent (`"ratio_percent"`).
-    RatioPercent,
-}
-
-impl DampingUnit {
-    /// The value of a mode in this unit.
-    #[must_use]
-    pub fn value(self, mode: &ModeReport) -> f64 {
-        match self {
-            Self::PerS => mode.damping_per_s,
-            // An unresolved mode has no ratio: NaN, a gap in the line.
-            Self::RatioPercent => mode.damping_ratio.map_or(f64::NAN, |z| 100.0 * z),
-        }
-    }
-
-    /// The unit as axis labels write it: `1/s` or `%`.
-    #[must_use]
-    pub fn unit(self) -> &'static str {
-        match self {
-            Self::PerS => "1/s",
-            Self::RatioPercent => "%",
-        }
-    }
-
-    /// The axis label: `damping (1/s)` or `damping ratio (%)`.
-    #[must_use]
-    pub fn axis_label(self) -> &'static str {
-        match self {
-            Self::PerS => "damping (1/s)",
-            Self::RatioPercent => "damping ratio (%)",
-        }
-    }
-
-    /// The value written in a sweep file.
-    #[must_use]
-    pub fn key(self) -> &'static str {
-        match self {
-            Self::PerS => "per_s",
-            Self::RatioPercent => "ratio_percent",
-        }
-    }
-
-    /// The unit a sweep file names, if it is one.
-    #[must_use]
-    pub fn from_key(key: &str) -> Option<Self> {
-        [Self::PerS, Self::RatioPercent]
-            .into_iter()
-            .find(|u| u.key() == key)
-    }
-}
-
-/// How frequency is shown (`[charts] frequency`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FrequencyUnit {
-    /// Hz (`"hz"`, the default).
-    #[default]
-    Hz,
-    /// Per rotor revolution (`"per_rev"`).
-    PerRev,
-}
-
-impl FrequencyUnit {
-    /// The value of a mode in this unit.
-    #[must_use]
-    pub fn value(self, mode: &ModeReport) -> f64 {
-        match self {
-            Self::Hz => mode.frequency_hz,
-            Self::PerRev => mode.frequency_per_rev,
-        }
-    }
-
-    /// The unit as axis labels write it: `Hz` or `/rev`.
-    #[must_use]
-    pub fn unit(self) -> &'static str {
-        match self {
-            Self::Hz => "Hz",
-            Self::PerRev => "/rev",
-        }
-    }
-
-    /// The axis label: `frequency (Hz)` or `frequency (per rev)`.
-    #[must_use]
-    pub fn axis_label(self) -> &'static str {
-        match self {
-            Self::Hz => "frequency (Hz)",
-            Self::PerRev => "frequency (per rev)",
-        }
-    }
-
-    /// The value written in a sweep file.
-    #[must_use]
-    pub fn key(self) -> &'static str {
-        match self {
-            Self::Hz => "hz",
-            Self::PerRev => "per_rev",
-        }
-    }
-
-    /// The unit a sweep file names, if it is one.
-    #[must_use]
-    pub fn from_key(key: &str) -> Option<Self> {
-        [Self::Hz, Self::PerRev]
-            .into_iter()
-            .find(|u| u.key() == key)
-    }
-}
-
-/// Which branches the frequency, damping, per-rev and locus charts (and the workstation's
-/// charts) draw (`[charts] max_frequency_per_rev` or `max_frequency_hz`): a branch is drawn when
-/// its lowest charted frequency lies at or below the window's top, so a beam's structural modes
-/// far above the rotor's range do not squash the rotor's. Branches outside are listed (chart
-/// legends count them, the report names them) and stay in every data file.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case", tag = "kind")]
-pub enum FrequencyWindow {
-    /// [`AUTO_WINDOW_FACTOR`] times the highest mean frequency per rev of a rotor (flap or
-    /// lag) branch; every branch when there is none (the default).
-    #[default]
-    Auto,
-    /// Up to `max` per rotor revolution.
-    PerRev {
-        /// The top of the window, per rev (> 0).
-        max: f64,
-    },
-    /// Up to `max` Hz.
-    Hz {
-        /// The top of the window, Hz (> 0).
-        max: f64,
-    },
-    /// Every branch (a top of `inf`).
-    All,
-}
-
-/// The automatic window ([`FrequencyWindow::Auto`]) reaches this factor times the highest
-/// mean frequency per rev of the rotor's branches: the rotor's modes and the wing modes they
-/// couple with, not a beam's higher structural modes.
-pub const AUTO_WINDOW_FACTOR: f64 = 1.5;
 
 /// The frequency window of a study resolved against its branches ([`ModeStyles::window`]).
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -445,7 +302,8 @@ impl ModeStyles {
         // when that line has at most as many branches as the palette has colours, so that its
         // chart can and must show each in a colour of its own.
         // Inflow branches are not drawn on the line charts (their damping is of another
-        // order), so they neither constrain nor count in a line's colours.
+        // order): they are neighbours (a colour of their own where one is free, for the mode
+        // table) but never close ones, and a line's count of drawn branches leaves them out.
         let palette = crate::plot::PALETTE.len();
         let inflow: BTreeSet<&String> = order
             .iter()
@@ -454,13 +312,19 @@ impl ModeStyles {
             .collect();
         let mut neighbours: BTreeMap<&String, BTreeSet<&String>> = BTreeMap::new();
         let mut close: BTreeMap<&String, BTreeSet<&String>> = BTreeMap::new();
-        for all in self.lines.values() {
-            let members: Vec<&String> = all.iter().filter(|m| !inflow.contains(m)).collect();
-            for &a in &members {
-                for &b in &members {
+        for members in self.lines.values() {
+            let drawn: Vec<&String> = members.iter().filter(|m| !inflow.contains(m)).collect();
+            for a in members {
+                for b in members {
                     if a != b {
                         neighbours.entry(a).or_default().insert(b);
-                        if members.len() <= palette {
+                    }
+                }
+            }
+            if drawn.len() <= palette {
+                for &a in &drawn {
+                    for &b in &drawn {
+                        if a != b {
                             close.entry(a).or_default().insert(b);
                         }
                     }

@@ -13,14 +13,11 @@
 //! values printed at the grid's precision. Branches keep their style (colour and marker) in every
 //! chart; cases are told apart by dash. Zero crossings are the summary's boundaries (refined
 //! values where the run refined them), drawn with their values. Branches above the frequency
-//! window ([`super::chart_data::FrequencyWindow`]) are left out of the line charts, which count
+//! window ([`crate::sweep::input::chart_units::FrequencyWindow`]) are left out of the line charts, which count
 //! them in the legend.
 
 use super::boundaries::{Crossing as Boundary, CrossingDirection};
-use super::chart_data::{
-    Branch, ChartWindow, DampingUnit, ModeStyles, branches_along, least_damped, line_ids,
-};
-use super::record::PointRecord;
+use super::chart_data::{Branch, ChartWindow, ModeStyles, branches_along, least_damped, line_ids};
 use super::tracked::TrackedSweep;
 use crate::analysis::modes::ModeFamily;
 use crate::plot::numbers::{format_decimals, format_grid_value, grid_decimals, stable_side_range};
@@ -28,12 +25,14 @@ use crate::plot::{
     ColourKey, Crossing, HeatMap, LineChart, LineStyle, PlotError, RenderOptions, Series,
     StackedChart, render_heat_map, render_stacked, write_svg,
 };
+use crate::sweep::input::chart_units::DampingUnit;
 use crate::sweep::input::grid::{Grid, SpeedUnit};
 use crate::sweep::input::spec::ChartsSpec;
+use crate::sweep::running::record::PointRecord;
 use std::path::{Path, PathBuf};
 
 /// Picks one control (deg) from a trim record.
-type TrimPick = fn(&super::record::TrimRecord) -> f64;
+type TrimPick = fn(&crate::sweep::running::record::TrimRecord) -> f64;
 
 /// The styles of a sweep's tracked branches: the one assignment every chart, the report and
 /// the workstation's export use.

@@ -36,12 +36,12 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use serde::{Deserialize, Serialize};
 
-use super::record::{ModeReport, PointRecord};
 use crate::analysis::modes::{GroupKind, ModeFamily, ParticipationGroup, cyclic_stem, whirl_name};
 use crate::stability::tracking::{
     CloseApproach, Disagreement, ModeSample, TrackingError, TrackingOptions, WeakMatch, track_grid,
 };
 use crate::sweep::input::grid::Grid;
+use crate::sweep::running::record::{ModeReport, PointRecord};
 
 /// A mode whose multiplier over one rotor revolution is below `exp(-ROUNDOFF_DECAY_PER_REV)`
 /// (its damping times the rotor period at least this) is outside the physical range: at

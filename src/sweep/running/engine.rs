@@ -22,7 +22,7 @@ use std::time::Instant;
 
 use crate::analysis::modes::FloquetSummary;
 use crate::sweep::input::grid::{Grid, GridPoint, PointId, Shard};
-use crate::sweep::results::record::{ModeReport, PointOutcome, PointRecord, TrimRecord};
+use crate::sweep::running::record::{ModeReport, PointOutcome, PointRecord, TrimRecord};
 
 /// Opaque warm-start data of a trim (e.g. the previous point's periodic orbit coefficients).
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -9,7 +9,7 @@ use crate::model::input::InputError;
 use crate::model::system::{Controls, FlightCondition, Model};
 use crate::sweep::input::grid::GridPoint;
 use crate::sweep::input::spec::{SweepSpec, ThrustQuantity};
-use crate::sweep::results::record::{ModeReport, TrimRecord};
+use crate::sweep::running::record::{ModeReport, TrimRecord};
 use std::collections::BTreeMap;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};

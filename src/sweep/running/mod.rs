@@ -1,6 +1,6 @@
 //! Running a sweep's points: the parallel engine ([`engine`]) over the model's point evaluator
-//! ([`evaluator`]) and the bisection refinement of zero-damping crossings ([`refine`]).
+//! ([`evaluator`]), and what each point leaves: its record ([`record`]).
 
 pub mod engine;
 pub mod evaluator;
-pub mod refine;
+pub mod record;

@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 use super::grid::{Grid, GridPoint, Speed};
 use super::keypath;
 use crate::model::input::{InputError, InputIssue, Validator, from_toml_error, ranges};
-use crate::sweep::results::chart_data::{DampingUnit, FrequencyUnit, FrequencyWindow};
+use crate::sweep::input::chart_units::{DampingUnit, FrequencyUnit, FrequencyWindow};
 pub use axes::{MAX_AXIS_VALUES, MAX_GRID_POINTS};
 use raw::{RawCase, RawSweep};
 pub use trim::{SweepTrim, ThrustQuantity, TrimSchedule, TrimTarget};

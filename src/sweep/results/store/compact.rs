@@ -14,7 +14,7 @@ use base64::Engine as _;
 use base64::engine::general_purpose::STANDARD;
 use serde_json::Value;
 
-use crate::sweep::results::record::PointRecord;
+use crate::sweep::running::record::PointRecord;
 
 /// The points format of directories written by this version: base64 vectors.
 pub const POINTS_FORMAT: u32 = 2;

@@ -16,8 +16,8 @@ use std::sync::Mutex;
 
 use serde::{Deserialize, Serialize};
 
-use super::record::PointRecord;
 use crate::sweep::input::grid::{Grid, PointId, Shard};
+use crate::sweep::running::record::PointRecord;
 
 mod compact;
 mod identity;
@@ -440,7 +440,7 @@ impl MergeReport {
 
 fn without_timings(record: &PointRecord) -> PointRecord {
     let mut r = record.clone();
-    if let super::record::PointOutcome::Ok { timings_s, .. } = &mut r.outcome {
+    if let crate::sweep::running::record::PointOutcome::Ok { timings_s, .. } = &mut r.outcome {
         timings_s.clear();
     }
     r
@@ -830,7 +830,7 @@ pub fn finalize_tracked(
         match records.get(id).and_then(Option::as_ref) {
             None => counts.missing += 1,
             Some(record) => match &record.outcome {
-                super::record::PointOutcome::Ok { timings_s, .. } => {
+                crate::sweep::running::record::PointOutcome::Ok { timings_s, .. } => {
                     counts.ok += 1;
                     for (stage, &seconds) in timings_s {
                         let t = timings.entry(stage.clone()).or_insert(StageTiming {
@@ -842,7 +842,7 @@ pub fn finalize_tracked(
                         t.points += 1;
                     }
                 }
-                super::record::PointOutcome::Failed { stage, reason } => {
+                crate::sweep::running::record::PointOutcome::Failed { stage, reason } => {
                     counts.failed += 1;
                     failures.push(FailureEntry {
                         case: record.case.clone(),

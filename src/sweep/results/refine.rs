@@ -1,12 +1,12 @@
 //! Bisection refinement of zero-damping crossings along the tilt and speed axes, evaluating new
 //! points with the sweep's own evaluator and identifying the mode by its shape.
 
-use super::engine::{PointEvaluator, PointFailure, WarmStart};
 use crate::stability::tracking::{ModeSample, TrackingOptions, similarity};
 use crate::sweep::input::grid::Grid;
 use crate::sweep::results::boundaries::{Crossing, refine_crossing};
-use crate::sweep::results::record::{ModeReport, PointOutcome, PointRecord};
 use crate::sweep::results::tracked::TrackedSweep;
+use crate::sweep::running::engine::{PointEvaluator, PointFailure, WarmStart};
+use crate::sweep::running::record::{ModeReport, PointOutcome, PointRecord};
 
 /// Bisection stops when the bracket is narrower than this fraction of the grid spacing.
 pub const BRACKET_FRACTION: f64 = 1e-3;
