@@ -22,7 +22,7 @@ pub struct StoreIdentity {
     pub grid: Grid,
     /// The resolved inputs (for the summary and for people).
     pub inputs: serde_json::Value,
-    /// How `points.jsonl` writes a record's vectors of doubles ([`super::compact`]): 2 as
+    /// How `points.jsonl` writes a record's vectors of doubles ([`super::encode_line`]): 2 as
     /// base64 text, 1 (directories written before the field existed) as number arrays.
     #[serde(default = "legacy_points_format")]
     pub points_format: u32,
