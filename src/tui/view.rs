@@ -150,6 +150,19 @@ pub fn view(app: &App, frame: &mut Frame<'_>) {
 /// Columns of the setup pane's labels.
 const SETUP_LABEL_WIDTH: u16 = 25;
 
+/// `text` cut to `width` characters from the front, its first one an ellipsis where it was
+/// cut: `…craft/paper_fit.toml`.
+fn fit_text_keeping_end(text: &str, width: usize) -> String {
+    let count = text.chars().count();
+    if count <= width {
+        return text.to_string();
+    }
+    let keep = width.saturating_sub(1);
+    let mut out = String::from('…');
+    out.extend(text.chars().skip(count - keep));
+    out
+}
+
 /// `text` cut to `width` characters, its last one an ellipsis where it was cut.
 fn fit_text(text: &str, width: usize) -> String {
     if text.chars().count() <= width {
@@ -175,11 +188,15 @@ fn setup_pane(app: &App, frame: &mut Frame<'_>, area: Rect) {
                 Style::default()
             };
             let text = app.setup.text(*field);
-            let shown = if *field == Field::Cases && text.chars().count() > value_width {
+            let too_long = text.chars().count() > value_width;
+            let shown = match field {
                 // A list that does not fit: how many, then as many names as fit.
-                fit_text(&format!("{}: {text}", spec.cases.len()), value_width)
-            } else {
-                fit_text(text, value_width)
+                Field::Cases if too_long => {
+                    fit_text(&format!("{}: {text}", spec.cases.len()), value_width)
+                }
+                // A path that does not fit keeps its end: the file's name.
+                Field::Aircraft if too_long => fit_text_keeping_end(text, value_width),
+                _ => fit_text(text, value_width),
             };
             Row::new(vec![Cell::from(app.setup.label(*field)), Cell::from(shown)]).style(style)
         })
@@ -946,4 +963,22 @@ fn help_popup(frame: &mut Frame<'_>, area: Rect) {
             .block(Block::default().borders(Borders::ALL).title(" Keys ")),
         popup,
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{fit_text, fit_text_keeping_end};
+
+    #[test]
+    fn cut_values_end_or_start_in_an_ellipsis_and_keep_their_width() {
+        let path = "../assets/aircraft/paper_fit.toml";
+        assert_eq!(fit_text(path, 40), path);
+        assert_eq!(fit_text_keeping_end(path, 40), path);
+        assert_eq!(fit_text(path, 12), "../assets/a…");
+        assert_eq!(fit_text_keeping_end(path, 16), "…/paper_fit.toml");
+        for width in 1..path.len() {
+            assert_eq!(fit_text(path, width).chars().count(), width);
+            assert_eq!(fit_text_keeping_end(path, width).chars().count(), width);
+        }
+    }
 }
