@@ -258,18 +258,27 @@ impl LineChart {
         })
     }
 
+    /// The finite y values of every series at x within `x_range`.
+    fn values_within(&self, x_range: (f64, f64)) -> impl Iterator<Item = f64> + '_ {
+        self.series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(move |p| p.0 >= x_range.0 && p.0 <= x_range.1)
+            .filter_map(|p| p.1)
+            .filter(|y| y.is_finite())
+    }
+
+    /// The least of [`Self::values_within`] (infinity when there is none).
+    fn least_within(&self, x_range: (f64, f64)) -> f64 {
+        self.values_within(x_range).fold(f64::INFINITY, f64::min)
+    }
+
     fn data_y_range(&self, x_range: (f64, f64)) -> (f64, f64) {
         if let Some(range) = self.y_range {
             return range;
         }
         let include_zero = self.zero_line || self.unstable_region.is_some();
-        let ys = self
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter())
-            .filter(|p| p.0 >= x_range.0 && p.0 <= x_range.1)
-            .filter_map(|p| p.1)
-            .filter(|y| y.is_finite());
+        let ys = self.values_within(x_range);
         let range = if self.robust_y {
             // A damping chart compresses only its stable side: every unstable value is drawn.
             let bulk = if self.unstable_region.is_some() {
@@ -284,15 +293,7 @@ impl LineChart {
         };
         // Only where a drawn value is negative: a window that reaches below zero by its
         // padding alone keeps its ends.
-        let least_drawn = self
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter())
-            .filter(|p| p.0 >= x_range.0 && p.0 <= x_range.1)
-            .filter_map(|p| p.1)
-            .filter(|y| y.is_finite())
-            .fold(f64::INFINITY, f64::min);
-        if self.unstable_region.is_some() && least_drawn < 0.0 {
+        if self.unstable_region.is_some() && self.least_within(x_range) < 0.0 {
             labelled_unstable_side(range)
         } else {
             range
@@ -861,14 +862,7 @@ fn draw_panel(
     }
 
     if chart.unstable_region.is_some() {
-        let least_drawn = chart
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter())
-            .filter(|p| p.0 >= window_x.0 && p.0 <= window_x.1)
-            .filter_map(|p| p.1)
-            .filter(|y| y.is_finite())
-            .fold(f64::INFINITY, f64::min);
+        let least_drawn = chart.least_within(window_x);
         if let Some(label) = least_value_label(window_y, least_drawn) {
             // A short mark on the axis at the least value, and its number beside it.
             let mark = (window_x.1 - window_x.0) * 0.015;
